@@ -1,0 +1,2 @@
+//! idlearn command-line interface.
+fn main() {}

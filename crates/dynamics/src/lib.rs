@@ -1,0 +1,1 @@
+//! idlearn dynamics crate.

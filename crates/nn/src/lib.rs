@@ -1,0 +1,1 @@
+//! idlearn nn crate.

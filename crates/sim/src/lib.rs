@@ -1,0 +1,1 @@
+//! idlearn sim crate.

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# The project's whole test suite: lint gates, Rust tests, the Python package and pytest.
+# Installs what it needs by itself (a venv under .venv with the test requirements, PyTorch
+# included for the parity tests, and the package built by `maturin develop`).
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+step() { printf '\n== %s\n' "$*"; }
+
+step "python environment (.venv)"
+bash scripts/setup-venv.sh torch
+export PATH="$root/.venv/bin:$PATH"
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy (all targets, warnings are errors)"
+cargo clippy --workspace --all-targets --locked -- -D warnings
+
+step "cargo doc (warnings are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
+
+step "cargo test"
+cargo test --workspace --locked
+
+if [ -f pyproject.toml ]; then
+  step "maturin develop (release) into .venv"
+  maturin develop --release --locked --quiet
+fi
+
+step "pytest"
+python -m pytest -q python/tests
