@@ -21,7 +21,7 @@ step "cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
 
 step "cargo test"
-cargo test --workspace --locked
+cargo test --workspace --release --locked
 
 if [ -f pyproject.toml ]; then
   step "maturin develop (release) into .venv"
