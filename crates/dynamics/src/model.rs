@@ -5,7 +5,13 @@
 //! stored in topological order (a parent's index is always smaller than its child's), and links
 //! attached by fixed joints are merged into their moving ancestor.
 
-use nalgebra::{Isometry3, Matrix3, Unit, Vector3};
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Unit, Vector3};
+
+use crate::error::DynamicsError;
+use crate::joint::JointModel;
+use crate::spatial::{SpatialInertia, Transform};
 
 /// How a joint moves along (or about) its axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -89,4 +95,360 @@ pub struct Frame {
     pub body: usize,
     /// Placement of the frame in the body frame.
     pub body_from_frame: Isometry3<f64>,
+}
+
+/// Standard gravity in the world frame (m/s²), the default of [`Model::gravity`].
+pub const DEFAULT_GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+
+impl RigidInertia {
+    /// Inertia of two rigidly joined bodies, expressed in `self`'s frame (parallel-axis theorem,
+    /// RBDA (2.71)): masses add, centres of mass average by mass, and each rotational inertia is
+    /// rotated into `self`'s axes and shifted to the joint centre of mass.
+    pub fn combined(&self, other: &RigidInertia, self_from_other: &Isometry3<f64>) -> RigidInertia {
+        let mass = self.mass + other.mass;
+        let other_com = self_from_other.transform_point(&other.com.into()).coords;
+        let com = if mass > 0.0 {
+            (self.com * self.mass + other_com * other.mass) / mass
+        } else {
+            Vector3::zeros()
+        };
+        let rot = self_from_other.rotation.to_rotation_matrix();
+        let shift = |m: f64, c: Vector3<f64>| {
+            let d = (c - com).cross_matrix();
+            -(d * d) * m
+        };
+        RigidInertia {
+            mass,
+            com,
+            inertia_about_com: self.inertia_about_com
+                + shift(self.mass, self.com)
+                + rot.matrix() * other.inertia_about_com * rot.matrix().transpose()
+                + shift(other.mass, other_com),
+        }
+    }
+
+    /// The inertia of no body at all: zero mass and zero rotational inertia.
+    pub fn zero() -> RigidInertia {
+        RigidInertia {
+            mass: 0.0,
+            com: Vector3::zeros(),
+            inertia_about_com: Matrix3::zeros(),
+        }
+    }
+}
+
+impl Payload {
+    /// No payload (zero mass).
+    pub fn none() -> Payload {
+        Payload {
+            mass: 0.0,
+            com_in_tool: Vector3::zeros(),
+            inertia_about_com: Matrix3::zeros(),
+        }
+    }
+
+    /// A point mass at `com_in_tool` (tool frame, m).
+    pub fn point_mass(mass: f64, com_in_tool: Vector3<f64>) -> Payload {
+        Payload {
+            mass,
+            com_in_tool,
+            inertia_about_com: Matrix3::zeros(),
+        }
+    }
+}
+
+/// A kinematic tree of 1-DoF bodies with its inertial parameters, a tool frame, gravity and a
+/// payload: everything the algorithms read and never write.
+#[derive(Debug, Clone)]
+pub struct Model {
+    name: String,
+    bodies: Vec<Body>,
+    tool: Frame,
+    gravity: Vector3<f64>,
+    payload: Payload,
+    /// Per-body joint models (same order as `bodies`).
+    pub(crate) joints: Vec<JointModel>,
+    /// Per-body spatial inertia in the body frame, payload folded into the tool's body.
+    pub(crate) inertias: Vec<SpatialInertia>,
+    /// The tool frame in its body's frame.
+    pub(crate) body_from_tool: Transform,
+}
+
+impl Model {
+    /// Validating constructor (used by the URDF builder and by tests that build chains in code).
+    ///
+    /// Checks: at least one body; topological order (every parent index smaller than its
+    /// child's); unit, finite axes; finite placements; positive mass, finite centre of mass,
+    /// inertia symmetric positive definite and satisfying the triangle inequality; friction and
+    /// damping `>= 0`; effort and velocity limits `> 0`; `lower <= upper`; a tool body that exists.
+    pub fn new(
+        name: impl Into<String>,
+        bodies: Vec<Body>,
+        tool: Frame,
+    ) -> Result<Model, DynamicsError> {
+        if bodies.is_empty() {
+            return Err(DynamicsError::NoMovingJoint);
+        }
+        for (i, b) in bodies.iter().enumerate() {
+            validate_body(i, b)?;
+        }
+        if tool.body >= bodies.len() {
+            return Err(DynamicsError::BadToolBody {
+                body: tool.body,
+                nbodies: bodies.len(),
+            });
+        }
+        check_isometry(
+            &format!("tool frame `{}` placement", tool.name),
+            &tool.body_from_frame,
+        )?;
+        let joints = bodies.iter().map(JointModel::new).collect();
+        let body_from_tool = Transform {
+            rot: *tool.body_from_frame.rotation.to_rotation_matrix().matrix(),
+            trans: tool.body_from_frame.translation.vector,
+        };
+        let mut model = Model {
+            name: name.into(),
+            bodies,
+            tool,
+            gravity: DEFAULT_GRAVITY,
+            payload: Payload::none(),
+            joints,
+            inertias: Vec::new(),
+            body_from_tool,
+        };
+        model.inertias = (0..model.bodies.len())
+            .map(|i| {
+                let r = model.body_inertia(i);
+                SpatialInertia::from_com(r.mass, &r.com, &r.inertia_about_com)
+            })
+            .collect();
+        Ok(model)
+    }
+
+    /// Builds the model from a URDF file; see [`Model::from_urdf_str`].
+    pub fn from_urdf_file(
+        path: impl AsRef<Path>,
+        tool_frame: &str,
+    ) -> Result<Model, DynamicsError> {
+        let path = path.as_ref();
+        let xml = std::fs::read_to_string(path).map_err(|source| DynamicsError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Model::from_urdf_str(&xml, tool_frame)
+    }
+
+    /// Builds the model from URDF text; `tool_frame` names the link that becomes
+    /// [`Model::tool`]. Rules, as in Pinocchio's `buildModel` for a fixed base:
+    /// - the single parentless link is the fixed world (links fixed to it are ignored);
+    /// - `revolute`/`continuous` joints are revolute, `prismatic` prismatic; `floating`,
+    ///   `planar`, `spherical` and mimic joints are [`DynamicsError::UnsupportedJoint`], and a
+    ///   type name URDF does not know is [`DynamicsError::MalformedUrdf`];
+    /// - a link on a `fixed` joint is merged into its nearest moving ancestor (inertia added,
+    ///   placement folded into the next joint's `parent_from_joint`);
+    /// - a link without `<inertial>` (or with mass 0 and zero inertia) is massless, which is
+    ///   fine unless its whole moving body is massless ([`DynamicsError::MasslessBody`]);
+    /// - bodies are numbered depth first from the root, children in file order;
+    /// - axes are normalised; `continuous` joints have infinite position limits and, without
+    ///   `<limit>`, infinite effort and velocity limits; no `<dynamics>` means zero friction
+    ///   and damping.
+    pub fn from_urdf_str(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
+        crate::urdf::build(xml, tool_frame)
+    }
+
+    /// The robot name (URDF `<robot name>`).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Number of joint coordinates; equals the number of velocity coordinates and of bodies.
+    pub fn nq(&self) -> usize {
+        self.bodies.len()
+    }
+
+    /// The moving bodies in topological order.
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
+    }
+
+    /// Joint names in the order of `q`.
+    pub fn joint_names(&self) -> impl Iterator<Item = &str> {
+        self.bodies.iter().map(|b| b.joint_name.as_str())
+    }
+
+    /// The tool frame.
+    pub fn tool(&self) -> &Frame {
+        &self.tool
+    }
+
+    /// Gravity in the world frame (m/s²), default [`DEFAULT_GRAVITY`].
+    pub fn gravity(&self) -> Vector3<f64> {
+        self.gravity
+    }
+
+    /// Sets gravity (world frame, m/s²).
+    pub fn set_gravity(&mut self, g: Vector3<f64>) -> Result<(), DynamicsError> {
+        check_finite("gravity", g.as_slice())?;
+        self.gravity = g;
+        Ok(())
+    }
+
+    /// The payload held at the tool frame (default: none).
+    pub fn payload(&self) -> &Payload {
+        &self.payload
+    }
+
+    /// Replaces the payload. Mass must be `>= 0`; zero means no payload and the rest is ignored.
+    /// The inertia about the payload's centre of mass must be symmetric positive semi-definite
+    /// and satisfy the triangle inequality (a point mass has zero inertia).
+    pub fn set_payload(&mut self, p: Payload) -> Result<(), DynamicsError> {
+        check_finite("payload mass", &[p.mass])?;
+        check_finite("payload centre of mass", p.com_in_tool.as_slice())?;
+        check_finite("payload inertia", p.inertia_about_com.as_slice())?;
+        if p.mass < 0.0 {
+            return Err(DynamicsError::NonPositiveMass {
+                what: "payload".into(),
+                mass: p.mass,
+            });
+        }
+        if p.mass > 0.0 {
+            check_inertia("payload", &p.inertia_about_com, false)?;
+        }
+        self.payload = p;
+        let i = self.tool.body;
+        let r = self.body_inertia(i);
+        self.inertias[i] = SpatialInertia::from_com(r.mass, &r.com, &r.inertia_about_com);
+        Ok(())
+    }
+
+    /// Inertia the algorithms use for body `i`: its own, plus the payload if body `i` holds the
+    /// tool. Panics if `i >= nq()`.
+    pub fn body_inertia(&self, i: usize) -> RigidInertia {
+        let own = self.bodies[i].inertia;
+        if i != self.tool.body || self.payload.mass == 0.0 {
+            return own;
+        }
+        let payload = RigidInertia {
+            mass: self.payload.mass,
+            com: self.payload.com_in_tool,
+            inertia_about_com: self.payload.inertia_about_com,
+        };
+        own.combined(&payload, &self.tool.body_from_frame)
+    }
+
+    /// Checks that a joint-space argument has length `nq` and finite entries.
+    pub(crate) fn check_joint_vector(
+        &self,
+        what: &'static str,
+        v: &[f64],
+    ) -> Result<(), DynamicsError> {
+        if v.len() != self.nq() {
+            return Err(DynamicsError::SizeMismatch {
+                what,
+                expected: self.nq(),
+                got: v.len(),
+            });
+        }
+        check_finite(what, v)
+    }
+}
+
+pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<(), DynamicsError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(DynamicsError::NonFinite {
+            what: what.to_owned(),
+            index,
+        }),
+        None => Ok(()),
+    }
+}
+
+fn check_isometry(what: &str, x: &Isometry3<f64>) -> Result<(), DynamicsError> {
+    check_finite(what, x.translation.vector.as_slice())?;
+    check_finite(what, x.rotation.coords.as_slice())
+}
+
+/// Symmetric, positive definite (semi-definite unless `strict`), and principal moments obeying
+/// `I_a <= I_b + I_c`, each up to a relative tolerance for rounding in the input.
+pub(crate) fn check_inertia(
+    what: &str,
+    inertia: &Matrix3<f64>,
+    strict: bool,
+) -> Result<(), DynamicsError> {
+    let scale = inertia.abs().max().max(f64::MIN_POSITIVE);
+    let tol = 1e-9 * scale;
+    let eig = SymmetricEigen::new((inertia + inertia.transpose()) * 0.5).eigenvalues;
+    let e = [eig[0], eig[1], eig[2]];
+    let asymmetric = (inertia - inertia.transpose()).abs().max() > tol;
+    let definite = if strict {
+        e.iter().all(|&x| x > 0.0)
+    } else {
+        e.iter().all(|&x| x >= -tol)
+    };
+    if asymmetric || !definite {
+        return Err(DynamicsError::InertiaNotPositiveDefinite {
+            what: what.to_owned(),
+            eigenvalues: e,
+        });
+    }
+    let sum: f64 = e.iter().sum();
+    if e.iter().any(|&x| x > sum - x + tol) {
+        return Err(DynamicsError::TriangleInequality {
+            what: what.to_owned(),
+            principal: e,
+        });
+    }
+    Ok(())
+}
+
+fn validate_body(i: usize, b: &Body) -> Result<(), DynamicsError> {
+    let what = |s: &str| format!("body {i} (`{}`) {s}", b.link_name);
+    if let Some(p) = b.parent
+        && p >= i
+    {
+        return Err(DynamicsError::BadTopology { body: i, parent: p });
+    }
+    let axis = b.axis.into_inner();
+    if !axis.iter().all(|x| x.is_finite()) || (axis.norm() - 1.0).abs() > 1e-9 {
+        return Err(DynamicsError::BadAxis {
+            joint: b.joint_name.clone(),
+            axis: [axis.x, axis.y, axis.z],
+        });
+    }
+    check_isometry(&what("parent_from_joint"), &b.parent_from_joint)?;
+    let l = &b.limits;
+    check_finite(&what("friction, damping"), &[b.friction, b.damping])?;
+    let bad = |what: &'static str, value: f64| DynamicsError::InvalidJointParameter {
+        joint: b.joint_name.clone(),
+        what,
+        value,
+    };
+    if b.friction < 0.0 {
+        return Err(bad("friction", b.friction));
+    }
+    if b.damping < 0.0 {
+        return Err(bad("damping", b.damping));
+    }
+    // Limits may be infinite (a continuous joint) but never NaN.
+    if l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper {
+        return Err(bad("lower limit", l.lower));
+    }
+    if l.effort.is_nan() || l.effort <= 0.0 {
+        return Err(bad("effort limit", l.effort));
+    }
+    if l.velocity.is_nan() || l.velocity <= 0.0 {
+        return Err(bad("velocity limit", l.velocity));
+    }
+    let inertia = &b.inertia;
+    check_finite(&what("mass"), &[inertia.mass])?;
+    check_finite(&what("centre of mass"), inertia.com.as_slice())?;
+    check_finite(&what("inertia"), inertia.inertia_about_com.as_slice())?;
+    if inertia.mass <= 0.0 {
+        return Err(DynamicsError::NonPositiveMass {
+            what: what("").trim_end().to_owned(),
+            mass: inertia.mass,
+        });
+    }
+    check_inertia(what("").trim_end(), &inertia.inertia_about_com, true)
 }

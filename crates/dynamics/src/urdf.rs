@@ -1,0 +1,284 @@
+//! Building a [`Model`] from URDF text (parsed by `urdf-rs`).
+//!
+//! Rules, chosen to match Pinocchio's `buildModel` for a fixed-base robot:
+//! - the single parentless link is the fixed world; everything rigidly attached to it is ignored
+//!   by the dynamics;
+//! - `revolute` and `continuous` joints become [`JointKind::Revolute`], `prismatic` joints
+//!   [`JointKind::Prismatic`]; `floating`, `planar`, `spherical` and `mimic` joints are rejected
+//!   ([`DynamicsError::UnsupportedJoint`]); a type string URDF does not define is a schema error
+//!   ([`DynamicsError::MalformedUrdf`]);
+//! - a link attached by a `fixed` joint is merged into its nearest moving ancestor: its inertia is
+//!   added (parallel-axis theorem) and the placements of fixed joints are folded into the next
+//!   moving joint's `parent_from_joint`;
+//! - a link without `<inertial>` is massless (urdf-rs cannot tell it from `<mass value="0"/>`,
+//!   which must then come with a zero inertia); a massless link is fine as long as the moving
+//!   body it belongs to (with its fixed children) has positive mass
+//!   ([`DynamicsError::MasslessBody`] otherwise);
+//! - bodies are numbered in depth-first order from the root, children in the order of their
+//!   joints in the file, so `q` follows the file for a serial chain;
+//! - a joint axis is normalised (a zero axis is an error); a `continuous` joint has infinite
+//!   position limits, and infinite effort and velocity limits unless `<limit>` gives them;
+//!   a missing `<dynamics>` means zero friction and damping.
+
+use std::collections::HashMap;
+
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::DynamicsError;
+use crate::model::{
+    Body, Frame, JointKind, JointLimits, Model, RigidInertia, check_finite, check_inertia,
+};
+
+/// Parses `xml` and builds the model; see the module docs for the rules.
+pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| DynamicsError::MalformedUrdf {
+        message: e.to_string(),
+    })?;
+
+    let mut link_index = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_index.insert(l.name.as_str(), i).is_some() {
+            return Err(DynamicsError::DuplicateName {
+                what: "link",
+                name: l.name.clone(),
+            });
+        }
+    }
+
+    // parent_joint[link] and children[link] (joint indices, file order).
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_names = HashMap::new();
+    for (j, joint) in robot.joints.iter().enumerate() {
+        if joint_names.insert(joint.name.as_str(), j).is_some() {
+            return Err(DynamicsError::DuplicateName {
+                what: "joint",
+                name: joint.name.clone(),
+            });
+        }
+        let lookup = |role: &'static str, link: &str| {
+            link_index
+                .get(link)
+                .copied()
+                .ok_or_else(|| DynamicsError::MissingLink {
+                    joint: joint.name.clone(),
+                    role,
+                    link: link.to_owned(),
+                })
+        };
+        let parent = lookup("parent", &joint.parent.link)?;
+        let child = lookup("child", &joint.child.link)?;
+        if let Some(first) = parent_joint[child] {
+            return Err(DynamicsError::MultipleParents {
+                link: joint.child.link.clone(),
+                first: robot.joints[first].name.clone(),
+                second: joint.name.clone(),
+            });
+        }
+        parent_joint[child] = Some(j);
+        children[parent].push(j);
+    }
+
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => {
+            // Every link has a parent, so following parents from any link must cycle.
+            return Err(match robot.links.first() {
+                Some(l) => DynamicsError::KinematicLoop {
+                    link: l.name.clone(),
+                },
+                None => DynamicsError::NoRoot,
+            });
+        }
+        _ => {
+            return Err(DynamicsError::MultipleRoots {
+                roots: roots.iter().map(|&l| robot.links[l].name.clone()).collect(),
+            });
+        }
+    };
+
+    // Where each link ended up: (moving body or None for the world, body_from_link).
+    let mut placement: Vec<Option<(Option<usize>, Isometry3<f64>)>> = vec![None; robot.links.len()];
+    placement[root] = Some((None, Isometry3::identity()));
+    let mut bodies: Vec<Body> = Vec::new();
+    let mut stack = vec![root];
+    while let Some(link) = stack.pop() {
+        let Some((body, body_from_link)) = placement[link] else {
+            continue;
+        };
+        // Push in reverse so that the first child in the file is numbered first.
+        for &j in children[link].iter().rev() {
+            let joint = &robot.joints[j];
+            let child = link_index[joint.child.link.as_str()];
+            let what = format!("joint `{}` origin", joint.name);
+            let body_from_joint = body_from_link * pose(&what, &joint.origin)?;
+            let kind = match joint.joint_type {
+                urdf_rs::JointType::Fixed => None,
+                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                    Some(JointKind::Revolute)
+                }
+                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+                ref other => {
+                    return Err(DynamicsError::UnsupportedJoint {
+                        joint: joint.name.clone(),
+                        kind: format!("{other:?}").to_lowercase(),
+                    });
+                }
+            };
+            if joint.mimic.is_some() {
+                return Err(DynamicsError::UnsupportedJoint {
+                    joint: joint.name.clone(),
+                    kind: "mimic".into(),
+                });
+            }
+            let link_inertia = inertia(&robot.links[child])?;
+            match kind {
+                None => {
+                    placement[child] = Some((body, body_from_joint));
+                    if let Some(b) = body {
+                        let own = &mut bodies[b].inertia;
+                        *own = own.combined(&link_inertia, &body_from_joint);
+                    }
+                }
+                Some(kind) => {
+                    placement[child] = Some((Some(bodies.len()), Isometry3::identity()));
+                    bodies.push(moving_body(
+                        joint,
+                        kind,
+                        body,
+                        body_from_joint,
+                        link_inertia,
+                    )?);
+                }
+            }
+            stack.push(child);
+        }
+    }
+
+    if let Some(l) = placement.iter().position(Option::is_none) {
+        // Not reachable from the root although it has a parent: its ancestors form a cycle.
+        return Err(DynamicsError::KinematicLoop {
+            link: robot.links[l].name.clone(),
+        });
+    }
+    for b in &bodies {
+        if b.inertia.mass == 0.0 {
+            return Err(DynamicsError::MasslessBody {
+                link: b.link_name.clone(),
+            });
+        }
+    }
+    let tool_link =
+        link_index
+            .get(tool_frame)
+            .copied()
+            .ok_or_else(|| DynamicsError::UnknownToolFrame {
+                name: tool_frame.to_owned(),
+            })?;
+    let tool = match placement[tool_link] {
+        Some((Some(body), body_from_frame)) => Frame {
+            name: tool_frame.to_owned(),
+            body,
+            body_from_frame,
+        },
+        _ => {
+            return Err(DynamicsError::ToolOnRoot {
+                name: tool_frame.to_owned(),
+            });
+        }
+    };
+    Model::new(robot.name.clone(), bodies, tool)
+}
+
+fn moving_body(
+    joint: &urdf_rs::Joint,
+    kind: JointKind,
+    parent: Option<usize>,
+    parent_from_joint: Isometry3<f64>,
+    inertia: RigidInertia,
+) -> Result<Body, DynamicsError> {
+    let a = Vector3::from(joint.axis.xyz.0);
+    check_finite(&format!("joint `{}` axis", joint.name), &joint.axis.xyz.0)?;
+    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| DynamicsError::BadAxis {
+        joint: joint.name.clone(),
+        axis: joint.axis.xyz.0,
+    })?;
+    let l = &joint.limit;
+    let unlimited = |x: f64| if x == 0.0 { f64::INFINITY } else { x };
+    let limits = if joint.joint_type == urdf_rs::JointType::Continuous {
+        JointLimits {
+            lower: f64::NEG_INFINITY,
+            upper: f64::INFINITY,
+            effort: unlimited(l.effort),
+            velocity: unlimited(l.velocity),
+        }
+    } else {
+        JointLimits {
+            lower: l.lower,
+            upper: l.upper,
+            effort: l.effort,
+            velocity: l.velocity,
+        }
+    };
+    let (friction, damping) = joint
+        .dynamics
+        .as_ref()
+        .map_or((0.0, 0.0), |d| (d.friction, d.damping));
+    Ok(Body {
+        joint_name: joint.name.clone(),
+        link_name: joint.child.link.clone(),
+        kind,
+        parent,
+        parent_from_joint,
+        axis,
+        limits,
+        friction,
+        damping,
+        inertia,
+    })
+}
+
+/// URDF `<origin xyz rpy>`: `Trans(xyz) · Rz(yaw) Ry(pitch) Rx(roll)`.
+fn pose(what: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, DynamicsError> {
+    check_finite(
+        what,
+        &[p.xyz[0], p.xyz[1], p.xyz[2], p.rpy[0], p.rpy[1], p.rpy[2]],
+    )?;
+    Ok(Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    ))
+}
+
+/// A link's `<inertial>` in the link frame (zero when absent).
+fn inertia(link: &urdf_rs::Link) -> Result<RigidInertia, DynamicsError> {
+    let what = format!("link `{}` inertial", link.name);
+    let inertial = &link.inertial;
+    let i = &inertial.inertia;
+    let com_frame = pose(&what, &inertial.origin)?;
+    let mass = inertial.mass.value;
+    check_finite(&what, &[mass, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz])?;
+    let in_com_frame = Matrix3::new(
+        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+    );
+    let zero_inertia = in_com_frame == Matrix3::zeros();
+    if mass < 0.0 || (mass == 0.0 && !zero_inertia) {
+        return Err(DynamicsError::NonPositiveMass {
+            what: format!("link `{}`", link.name),
+            mass,
+        });
+    }
+    if mass == 0.0 {
+        return Ok(RigidInertia::zero());
+    }
+    check_inertia(&format!("link `{}`", link.name), &in_com_frame, true)?;
+    let rot = com_frame.rotation.to_rotation_matrix();
+    Ok(RigidInertia {
+        mass,
+        com: com_frame.translation.vector,
+        inertia_about_com: rot.matrix() * in_com_frame * rot.matrix().transpose(),
+    })
+}
