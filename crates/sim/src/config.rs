@@ -1,0 +1,49 @@
+//! How a [`crate::Plant`] integrates: step length, substeps, joint friction and damping, and
+//! the divergence bound.
+
+/// Step length of the paper's experiments: a 5 s trajectory in 1540 control steps.
+pub const PAPER_DT: f64 = 5.0 / 1540.0;
+
+/// Settings of a [`crate::Plant`], fixed at construction (friction and damping can also be
+/// changed later with [`crate::Plant::set_friction`] and [`crate::Plant::set_damping`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantConfig {
+    /// Control step length (s): torques are held over one step. Default [`PAPER_DT`].
+    pub dt: f64,
+    /// Substeps per control step (Rapier's `num_solver_iterations`): the semi-implicit Euler
+    /// integrator advances `substeps` times by `dt / substeps`. Default 4: the one-step
+    /// acceleration then matches the exact dynamics to about 1e-3 relative (see the crate docs).
+    pub substeps: usize,
+    /// Coulomb friction per joint (N·m or N), `None` for the URDF `<dynamics friction>` values.
+    pub friction: Option<Vec<f64>>,
+    /// Viscous damping per joint (N·m·s/rad or N·s/m), `None` for the URDF
+    /// `<dynamics damping>` values. Replaces Rapier's built-in 0.1 joint damping.
+    pub damping: Option<Vec<f64>>,
+    /// Divergence bound on every joint speed |qd_i| (rad/s or m/s): a step that ends above it is
+    /// an error. Default 50 rad/s, sixteen times the UR5's rated 3.15 rad/s.
+    pub max_speed: f64,
+}
+
+impl Default for PlantConfig {
+    fn default() -> Self {
+        Self {
+            dt: PAPER_DT,
+            substeps: 4,
+            friction: None,
+            damping: None,
+            max_speed: 50.0,
+        }
+    }
+}
+
+impl PlantConfig {
+    /// The default configuration with no friction and no damping on any joint (an ideal arm,
+    /// e.g. for comparing against rigid-body dynamics).
+    pub fn frictionless(nq: usize) -> Self {
+        Self {
+            friction: Some(vec![0.0; nq]),
+            damping: Some(vec![0.0; nq]),
+            ..Self::default()
+        }
+    }
+}

@@ -1,0 +1,73 @@
+//! The one error type of this crate.
+
+/// Everything that can go wrong when building or stepping a [`crate::Plant`].
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SimError {
+    /// A joint-space vector has the wrong length.
+    #[error("{what} has length {got}, expected {expected}")]
+    SizeMismatch {
+        /// The argument (`"q"`, `"qd"`, `"tau"`, `"friction"`, `"damping"`).
+        what: &'static str,
+        /// The plant's `nq`.
+        expected: usize,
+        /// The length passed.
+        got: usize,
+    },
+    /// An input is NaN or infinite.
+    #[error("{what}[{index}] is not finite")]
+    NonFinite {
+        /// The argument (`"q"`, `"qd"`, `"tau"`, ...).
+        what: &'static str,
+        /// The element index in that argument.
+        index: usize,
+    },
+    /// A configuration value is out of range (`dt`, `substeps`, `max_speed`).
+    #[error("plant configuration: {what} = {value} is out of range")]
+    InvalidConfig {
+        /// The field.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A per-joint parameter is out of range (negative or non-finite friction or damping).
+    #[error("joint `{joint}`: {what} = {value} is out of range")]
+    InvalidJointParameter {
+        /// The joint.
+        joint: String,
+        /// `"friction"` or `"damping"`.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The dynamics model rejected a value (e.g. an invalid payload).
+    #[error(transparent)]
+    Dynamics(#[from] dynamics::DynamicsError),
+    /// Rapier did not build the multibody the model describes (a joint was refused, or its
+    /// degrees of freedom do not follow the model's joint order).
+    #[error("cannot build the multibody at joint `{joint}`: {reason}")]
+    Build {
+        /// The joint being inserted or checked.
+        joint: String,
+        /// What went wrong.
+        reason: &'static str,
+    },
+    /// The state became non-finite or a joint speed exceeded the configured bound on this step.
+    #[error("diverged at step {step}: joint `{joint}` has {quantity} = {value}")]
+    Diverged {
+        /// The step index at which the state went bad.
+        step: u64,
+        /// The first offending joint.
+        joint: String,
+        /// `"q"` or `"qd"`.
+        quantity: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The plant diverged earlier; it must be [`crate::Plant::reset`] before it steps again.
+    #[error("the plant diverged at step {step}; reset it before stepping")]
+    ResetRequired {
+        /// The step at which it diverged.
+        step: u64,
+    },
+}
