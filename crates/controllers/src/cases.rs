@@ -1,0 +1,307 @@
+//! The operating conditions of the paper's Table II as editable data (`assets/cases/*.toml`).
+//!
+//! A case gives the payload the plant carries (and its changes at given steps), whether the
+//! backstepping controller knows it, and the Coulomb friction and viscous damping of every
+//! joint. The five paper cases are compiled in from `assets/cases/case{1..5}.toml`
+//! ([`Case::paper`]), so those files are both the defaults and the templates a user copies.
+//!
+//! ```toml
+//! name = "my case"
+//! description = "2 kg held 5 cm in front of the flange"
+//! controller_knows_payload = false
+//! friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]      # Coulomb, N·m
+//! damping = [1.5, 1.5, 1.0, 0.5, 0.5, 0.5]        # viscous, N·m·s/rad
+//!
+//! [payload]
+//! mass = 2.0
+//! com_in_tool = [0.0, 0.0, 0.05]                  # optional, m (default: the tool origin)
+//! inertia_diagonal = [1e-3, 1e-3, 1e-3]           # optional, kg·m² about the com (default 0)
+//!
+//! [[events]]                                      # optional: a new payload from this step on
+//! step = 200
+//! payload = { mass = 2.2 }
+//! ```
+
+use std::path::Path;
+
+use dynamics::Payload;
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ControllerError;
+
+/// The payload the controllers assume when the case's payload is unknown to them, and the one
+/// the training data were collected with (paper §IV-D: "by default takes the mass to be 0.2 Kg").
+pub const NOMINAL_PAYLOAD_MASS: f64 = 0.2;
+
+/// A payload as a case file writes it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// Mass (kg), non-negative.
+    pub mass: f64,
+    /// Centre of mass in the `tool0` frame (m); the tool origin by default.
+    #[serde(default)]
+    pub com_in_tool: [f64; 3],
+    /// Principal moments about the centre of mass in `tool0` axes (kg·m²); a point mass by default.
+    #[serde(default)]
+    pub inertia_diagonal: [f64; 3],
+}
+
+impl PayloadSpec {
+    /// A point mass at the tool origin.
+    pub fn point_mass(mass: f64) -> PayloadSpec {
+        PayloadSpec {
+            mass,
+            com_in_tool: [0.0; 3],
+            inertia_diagonal: [0.0; 3],
+        }
+    }
+
+    /// The payload in the dynamics crate's terms.
+    pub fn to_payload(&self) -> Payload {
+        Payload {
+            mass: self.mass,
+            com_in_tool: Vector3::from(self.com_in_tool),
+            inertia_about_com: Matrix3::from_diagonal(&Vector3::from(self.inertia_diagonal)),
+        }
+    }
+
+    fn validate(&self, case: &str) -> Result<(), ControllerError> {
+        let invalid = |reason: String| ControllerError::InvalidCase {
+            name: case.to_owned(),
+            reason,
+        };
+        if !(self.mass.is_finite() && self.mass >= 0.0) {
+            return Err(invalid(format!(
+                "payload mass {} must be finite and >= 0",
+                self.mass
+            )));
+        }
+        if self.com_in_tool.iter().any(|x| !x.is_finite()) {
+            return Err(invalid("payload com_in_tool must be finite".into()));
+        }
+        let [a, b, c] = self.inertia_diagonal;
+        if [a, b, c].iter().any(|x| !(x.is_finite() && *x >= 0.0)) {
+            return Err(invalid(
+                "payload inertia_diagonal must be finite and >= 0".into(),
+            ));
+        }
+        if a > b + c || b > a + c || c > a + b {
+            return Err(invalid(format!(
+                "payload inertia_diagonal {:?} breaks the triangle inequality",
+                self.inertia_diagonal
+            )));
+        }
+        Ok(())
+    }
+}
+
+/// From control step `step` on, the plant carries `payload` instead (a pick or a release).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadEvent {
+    /// The first control step (0-based) that runs with the new payload.
+    pub step: usize,
+    /// The payload carried from then on.
+    pub payload: PayloadSpec,
+}
+
+/// One operating condition of Table II.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    /// Short name (`"case1"`).
+    pub name: String,
+    /// One line for tables and logs.
+    pub description: String,
+    /// The payload at step 0.
+    pub payload: PayloadSpec,
+    /// Whether backstepping models the true initial payload; if not, it assumes
+    /// [`NOMINAL_PAYLOAD_MASS`] at the tool origin. It never learns of events.
+    pub controller_knows_payload: bool,
+    /// Coulomb friction torque per joint (N·m), non-negative.
+    pub friction: Vec<f64>,
+    /// Viscous damping per joint (N·m·s/rad), non-negative.
+    pub damping: Vec<f64>,
+    /// Payload changes, in increasing step order.
+    #[serde(default)]
+    pub events: Vec<PayloadEvent>,
+}
+
+/// The paper cases' files, compiled in.
+const PAPER_CASES: [&str; 5] = [
+    include_str!("../../../assets/cases/case1.toml"),
+    include_str!("../../../assets/cases/case2.toml"),
+    include_str!("../../../assets/cases/case3.toml"),
+    include_str!("../../../assets/cases/case4.toml"),
+    include_str!("../../../assets/cases/case5.toml"),
+];
+
+impl Case {
+    /// Case `number` (1 to 5) of Table II, as shipped in `assets/cases/case{number}.toml`.
+    pub fn paper(number: usize) -> Result<Case, ControllerError> {
+        let text = number
+            .checked_sub(1)
+            .and_then(|i| PAPER_CASES.get(i))
+            .ok_or(ControllerError::InvalidParameter {
+                what: "case number",
+                value: number as f64,
+                reason: "the paper has cases 1 to 5",
+            })?;
+        Case::from_toml_str(text, &format!("case{number}"))
+    }
+
+    /// All five paper cases in order.
+    pub fn paper_cases() -> Result<Vec<Case>, ControllerError> {
+        (1..=PAPER_CASES.len()).map(Case::paper).collect()
+    }
+
+    /// Parses and validates a case; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Case, ControllerError> {
+        let case: Case = toml::from_str(text).map_err(|e| ControllerError::MalformedCase {
+            name: origin.to_owned(),
+            message: e.to_string(),
+        })?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// Reads, parses and validates a case file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Case, ControllerError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| ControllerError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Case::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Checks values and event order (sizes against the model are checked by [`Case::check_nq`]).
+    pub fn validate(&self) -> Result<(), ControllerError> {
+        let invalid = |reason: String| ControllerError::InvalidCase {
+            name: self.name.clone(),
+            reason,
+        };
+        self.payload.validate(&self.name)?;
+        for (what, values) in [("friction", &self.friction), ("damping", &self.damping)] {
+            if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(invalid(format!("{what} {v} must be finite and >= 0")));
+            }
+        }
+        if self.friction.len() != self.damping.len() {
+            return Err(invalid(format!(
+                "friction has {} entries, damping {}",
+                self.friction.len(),
+                self.damping.len()
+            )));
+        }
+        for pair in self.events.windows(2) {
+            if pair[1].step <= pair[0].step {
+                return Err(invalid(format!(
+                    "events must be in increasing step order ({} then {})",
+                    pair[0].step, pair[1].step
+                )));
+            }
+        }
+        for event in &self.events {
+            event.payload.validate(&self.name)?;
+        }
+        Ok(())
+    }
+
+    /// Checks that friction and damping have one entry per joint of a `nq`-joint model.
+    pub fn check_nq(&self, nq: usize) -> Result<(), ControllerError> {
+        if self.friction.len() != nq {
+            return Err(ControllerError::SizeMismatch {
+                what: "case friction",
+                expected: nq,
+                got: self.friction.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The payload the backstepping controller models.
+    pub fn controller_payload(&self) -> Payload {
+        if self.controller_knows_payload {
+            self.payload.to_payload()
+        } else {
+            PayloadSpec::point_mass(NOMINAL_PAYLOAD_MASS).to_payload()
+        }
+    }
+
+    /// The event that takes effect exactly at control step `step`, if any.
+    pub fn event_at(&self, step: usize) -> Option<&PayloadEvent> {
+        self.events.iter().find(|e| e.step == step)
+    }
+
+    /// The payload the plant carries during control step `step`.
+    pub fn payload_at(&self, step: usize) -> &PayloadSpec {
+        self.events
+            .iter()
+            .rev()
+            .find(|e| e.step <= step)
+            .map_or(&self.payload, |e| &e.payload)
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_cases_follow_table_ii() {
+        let cases = Case::paper_cases().unwrap();
+        let masses: Vec<f64> = cases.iter().map(|c| c.payload.mass).collect();
+        assert_eq!(masses, [0.2, 2.0, 0.4, 2.0, 0.2]);
+        let known: Vec<bool> = cases.iter().map(|c| c.controller_knows_payload).collect();
+        assert_eq!(known, [true, false, false, false, false]);
+        let has_friction: Vec<bool> = cases
+            .iter()
+            .map(|c| c.friction.iter().any(|f| *f > 0.0))
+            .collect();
+        assert_eq!(has_friction, [false, false, true, true, true]);
+        let has_damping: Vec<bool> = cases
+            .iter()
+            .map(|c| c.damping.iter().any(|f| *f > 0.0))
+            .collect();
+        assert_eq!(has_damping, [false, false, false, true, true]);
+        for c in &cases {
+            c.check_nq(6).unwrap();
+        }
+        // case 5: pick 2 kg at step 200 (0.2 kg held before), release at step 1300
+        let c5 = &cases[4];
+        assert_eq!(c5.payload_at(199).mass, 0.2);
+        assert!((c5.payload_at(200).mass - 2.2).abs() < 1e-12);
+        assert!((c5.payload_at(1299).mass - 2.2).abs() < 1e-12);
+        assert_eq!(c5.payload_at(1300).mass, 0.2);
+        assert!(c5.event_at(200).is_some() && c5.event_at(201).is_none());
+        assert_eq!(cases[1].controller_payload().mass, NOMINAL_PAYLOAD_MASS);
+        assert_eq!(cases[0].controller_payload().mass, 0.2);
+    }
+
+    #[test]
+    fn unknown_fields_and_bad_values_are_rejected() {
+        let good = include_str!("../../../assets/cases/case1.toml");
+        assert!(Case::from_toml_str(good, "ok").is_ok());
+        let typo = good.replace("controller_knows_payload", "controller_know_payload");
+        assert!(matches!(
+            Case::from_toml_str(&typo, "typo"),
+            Err(ControllerError::MalformedCase { .. })
+        ));
+        let negative = good.replace("mass = 0.2", "mass = -0.2");
+        assert!(matches!(
+            Case::from_toml_str(&negative, "neg"),
+            Err(ControllerError::InvalidCase { .. })
+        ));
+        let c5 =
+            include_str!("../../../assets/cases/case5.toml").replace("step = 1300", "step = 100");
+        assert!(matches!(
+            Case::from_toml_str(&c5, "order"),
+            Err(ControllerError::InvalidCase { .. })
+        ));
+        assert!(Case::paper(0).is_err() && Case::paper(6).is_err());
+    }
+}

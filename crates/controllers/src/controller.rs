@@ -1,0 +1,76 @@
+//! The interface the closed-loop harness drives every controller through.
+//!
+//! One control step is two calls. [`Controller::torque`] gets the measured state `(q, qd)` at
+//! step `k` and the desired `(q_d, qd_d, qdd_d)` at the same time and writes the torque command.
+//! After the plant has integrated that command over one period, [`Controller::observe`] gets the
+//! measured acceleration of that step (finite difference of `qd`) and the torque the plant
+//! actually applied (after saturation), which is what an online learner trains on (paper eq. 8)
+//! and what the offset update compares with its reference acceleration (paper eq. 12).
+
+use crate::error::ControllerError;
+
+/// The desired motion at one control step, each slice of length `nq`.
+#[derive(Debug, Clone, Copy)]
+pub struct Reference<'a> {
+    /// Desired joint positions `q_d` (rad).
+    pub q: &'a [f64],
+    /// Desired joint velocities `qd_d` (rad/s).
+    pub qd: &'a [f64],
+    /// Desired joint accelerations `qdd_d` (rad/s²).
+    pub qdd: &'a [f64],
+}
+
+/// What a controller exposes for logging after [`Controller::torque`]; `None` where it has no
+/// such quantity.
+#[derive(Debug, Clone, Copy)]
+pub struct Telemetry<'a> {
+    /// The acceleration the controller asked for (rad/s², `nq`).
+    pub qdd_reference: &'a [f64],
+    /// The offset `w` of paper eq. 12 (N·m, `nq`).
+    pub offset: Option<&'a [f64]>,
+    /// The learned model's torque prediction `f(q, qd, qdd_ref)` of paper eq. 13 (N·m, `nq`).
+    pub prediction: Option<&'a [f64]>,
+}
+
+/// A joint-torque controller driven one step at a time; implementations do not allocate per step.
+pub trait Controller: Send {
+    /// Number of joints.
+    fn nq(&self) -> usize;
+
+    /// Writes the torque command for state `(q, qd)` and `reference` into `tau` (N·m).
+    fn torque(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        reference: &Reference<'_>,
+        tau: &mut [f64],
+    ) -> Result<(), ControllerError>;
+
+    /// Reports the outcome of the last command: the measured acceleration over the step (rad/s²)
+    /// and the torque the plant applied (N·m). Controllers that do not learn ignore it.
+    fn observe(&mut self, qdd_measured: &[f64], tau_applied: &[f64])
+    -> Result<(), ControllerError>;
+
+    /// Internal signals of the last [`Controller::torque`] call.
+    fn telemetry(&self) -> Telemetry<'_>;
+}
+
+/// Checks that every slice in `args` has length `nq` and finite entries.
+pub(crate) fn check_inputs(
+    nq: usize,
+    args: &[(&'static str, &[f64])],
+) -> Result<(), ControllerError> {
+    for (what, v) in args {
+        if v.len() != nq {
+            return Err(ControllerError::SizeMismatch {
+                what,
+                expected: nq,
+                got: v.len(),
+            });
+        }
+        if let Some(index) = v.iter().position(|x| !x.is_finite()) {
+            return Err(ControllerError::NonFinite { what, index });
+        }
+    }
+    Ok(())
+}

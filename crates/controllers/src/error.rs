@@ -1,0 +1,85 @@
+//! The one error type of this crate.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong when sampling a trajectory, reading a case or running a controller.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ControllerError {
+    /// A rigid-body algorithm of the nominal model failed (size or finiteness check).
+    #[error("dynamics: {0}")]
+    Dynamics(#[from] dynamics::DynamicsError),
+    /// The neural-network bank failed (shape check, load, update).
+    #[error("neural network: {0}")]
+    Nn(#[from] nn::NnError),
+    /// A joint-space vector has the wrong length.
+    #[error("{what} has length {got}, expected {expected}")]
+    SizeMismatch {
+        /// The argument (`"q"`, `"tau"`, `"friction"`, ...).
+        what: &'static str,
+        /// The length required (usually the model's `nq`).
+        expected: usize,
+        /// The length passed.
+        got: usize,
+    },
+    /// A number is NaN or infinite.
+    #[error("{what}[{index}] is not finite")]
+    NonFinite {
+        /// The quantity.
+        what: &'static str,
+        /// The element index in that quantity.
+        index: usize,
+    },
+    /// A parameter is out of its documented range.
+    #[error("{what} = {value} is out of range ({reason})")]
+    InvalidParameter {
+        /// The parameter.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The range it must lie in.
+        reason: &'static str,
+    },
+    /// The model is not the six-joint UR5 chain the workspace checks are written for.
+    #[error("workspace checks need a 6-joint serial arm, the model has {nq} joints")]
+    NotASixJointArm {
+        /// The model's `nq`.
+        nq: usize,
+    },
+    /// Rejection sampling found no trajectory that respects the margins.
+    #[error("no valid trajectory after {attempts} candidates; loosen the margins or the joint box")]
+    NoValidTrajectory {
+        /// Candidates tried.
+        attempts: usize,
+    },
+    /// The network bank does not match what the learned controller needs.
+    #[error("network bank: {reason}")]
+    BankMismatch {
+        /// What does not match.
+        reason: String,
+    },
+    /// A case file could not be read.
+    #[error("cannot read case file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// A case file is not valid TOML or does not follow the case schema.
+    #[error("malformed case {name}: {message}")]
+    MalformedCase {
+        /// The file or built-in case name.
+        name: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A case is well-formed but inconsistent (negative friction, events out of order, ...).
+    #[error("invalid case {name}: {reason}")]
+    InvalidCase {
+        /// The case name.
+        name: String,
+        /// What is wrong.
+        reason: String,
+    },
+}

@@ -1,0 +1,396 @@
+//! The learned inverse-dynamics controller of the paper (eqs. 7–13).
+//!
+//! Each control step:
+//! 1. reference acceleration `qdd_ref = qdd_d + (Kp + Kd)·ė + (Kd·Kp + 1)·e`, exactly the
+//!    bracket of backstepping's eq. 14 with the same gains ([`BacksteppingGains`]). Tracking
+//!    accelerations alone lets position errors drift (any integrator error accumulates twice),
+//!    so the paper's "feedback term on accelerations" gets this outer position/velocity loop; it
+//!    is a reference for the acceleration, not a torque: there is no PID torque term;
+//! 2. torque `tau = f(q, qd, qdd_ref; W) + w` (eq. 13), `f` the network bank (one net per
+//!    predicted joint; joints without a net, joint 6 in the paper's Table I bank, get `w` only);
+//! 3. after the plant step, with the measured acceleration `qdd_a` (finite difference of `qd`):
+//!    the offset `w ← w + η ⊙ (qdd_ref − qdd_a)` (eq. 12, the gradient step of eq. 11 on the
+//!    inertia-weighted acceleration error of eq. 10), and the sample `(q, qd, qdd_a) → tau_applied`
+//!    enters a sliding window that drops its oldest sample (§III-C), and `W` takes
+//!    [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque error over a minibatch of
+//!    the newest sample plus [`LearnedConfig::draws`] samples drawn (seeded) from the window.
+//!
+//! # The offset rate `η`
+//! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units. If `f` were exact
+//! the next step's acceleration error would respond to `w` through `M⁻¹`, so with
+//! `η_i = c · M̂_ii` the error of joint `i` shrinks by about `(1 − c)` per step: stable for
+//! `0 < c < 2`, with a time constant of `dt / c`. `M̂_ii` is the nominal model's mass-matrix
+//! diagonal at one fixed reference pose ([`LearnedConfig::offset_reference_q`]), evaluated once
+//! when the controller is built: at run time the controller uses no analytic model.
+//!
+//! # Defaults and their cost
+//! One SGD step per control step on the newest sample plus one draw from a 200-sample window
+//! (0.65 s of motion), learning rate 5e-3 on standardised torques, `c = 0.1`. The criterion
+//! bench `learned_step` measures one such control step (predict + offset + update).
+
+use dynamics::{Data, Model};
+use nn::{Bank, BankData, Normalizer, SampleWindow};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::backstepping::BacksteppingGains;
+use crate::controller::{Controller, Reference, Telemetry, check_inputs};
+use crate::error::ControllerError;
+
+/// Whether the network learns online.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum OnlineMode {
+    /// The paper's scheme: SGD on the sliding window every step.
+    Online,
+    /// The offline model frozen (an ablation): only the offset `w` adapts.
+    Frozen,
+}
+
+/// Parameters of the learned controller, with the documented defaults.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LearnedConfig {
+    /// Outer-loop gains of the reference acceleration; the backstepping gains.
+    pub gains: BacksteppingGains,
+    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.1.
+    pub offset_rate: f64,
+    /// Reference pose of the nominal mass-matrix diagonal that scales `η` (rad); default
+    /// `[0, −π/2, π/2, −π/2, π/2, 0]` (upper arm up, forearm horizontal, away from singularities).
+    pub offset_reference_q: Vec<f64>,
+    /// Samples kept in the sliding window; default 200.
+    pub window: usize,
+    /// Samples drawn uniformly from the window, besides the newest, per SGD minibatch; default 1.
+    pub draws: usize,
+    /// SGD steps per control step; default 1.
+    pub sgd_steps: usize,
+    /// SGD learning rate on the standardised torque loss; default 5e-3.
+    pub learning_rate: f64,
+    /// Seed of the window draws.
+    pub seed: u64,
+}
+
+impl Default for LearnedConfig {
+    fn default() -> LearnedConfig {
+        use std::f64::consts::FRAC_PI_2;
+        LearnedConfig {
+            gains: BacksteppingGains::default(),
+            offset_rate: 0.1,
+            offset_reference_q: vec![0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0],
+            window: 200,
+            draws: 1,
+            sgd_steps: 1,
+            learning_rate: 5e-3,
+            seed: 0,
+        }
+    }
+}
+
+impl LearnedConfig {
+    fn validate(&self, nq: usize) -> Result<(), ControllerError> {
+        self.gains.validate()?;
+        if !(self.offset_rate.is_finite() && self.offset_rate >= 0.0 && self.offset_rate < 2.0) {
+            return Err(ControllerError::InvalidParameter {
+                what: "offset_rate",
+                value: self.offset_rate,
+                reason: "0 <= c < 2 (the offset update diverges beyond)",
+            });
+        }
+        if !(self.learning_rate.is_finite() && self.learning_rate >= 0.0) {
+            return Err(ControllerError::InvalidParameter {
+                what: "learning_rate",
+                value: self.learning_rate,
+                reason: "finite and >= 0",
+            });
+        }
+        if self.window == 0 {
+            return Err(ControllerError::InvalidParameter {
+                what: "window",
+                value: 0.0,
+                reason: "at least 1 sample",
+            });
+        }
+        check_inputs(nq, &[("offset_reference_q", &self.offset_reference_q)])
+    }
+}
+
+/// The network part: the bank, its workspaces and the online-learning state.
+#[derive(Debug, Clone)]
+struct Learner {
+    bank: Bank,
+    data: BankData,
+    /// For each joint, the net predicting it.
+    net_of_joint: Vec<Option<usize>>,
+    input: Vec<f64>,
+    target: Vec<f64>,
+    output: Vec<f64>,
+    window: SampleWindow,
+    batch: SampleWindow,
+}
+
+/// Paper eqs. 7–13: network prediction plus offset, learning online; see the module docs.
+#[derive(Debug, Clone)]
+pub struct LearnedController {
+    config: LearnedConfig,
+    mode: OnlineMode,
+    learner: Option<Learner>,
+    rng: ChaCha8Rng,
+    /// `η` per joint (N·m per rad/s²).
+    eta: Vec<f64>,
+    /// The offset `w` (N·m).
+    offset: Vec<f64>,
+    /// `f(q, qd, qdd_ref)` of the last step, zero for joints without a net (N·m).
+    prediction: Vec<f64>,
+    qdd_ref: Vec<f64>,
+    /// The state the last command was computed at: the input of the next training sample.
+    q_last: Vec<f64>,
+    qd_last: Vec<f64>,
+    /// Whether a command is waiting for its outcome.
+    pending: bool,
+}
+
+impl LearnedController {
+    /// A controller with network `bank` (`None`: the offset alone, `f = 0`), learning online or
+    /// not per `mode`. `nominal` is used once, for the mass-matrix diagonal that scales `η`.
+    pub fn new(
+        bank: Option<Bank>,
+        nominal: &Model,
+        mode: OnlineMode,
+        config: LearnedConfig,
+    ) -> Result<LearnedController, ControllerError> {
+        let nq = nominal.nq();
+        config.validate(nq)?;
+        let mut data = Data::new(nominal);
+        let mass = dynamics::crba(nominal, &mut data, &config.offset_reference_q)?;
+        let eta = (0..nq).map(|i| config.offset_rate * mass[(i, i)]).collect();
+        let learner = bank
+            .map(|bank| Learner::new(bank, nq, &config))
+            .transpose()?;
+        Ok(LearnedController {
+            rng: ChaCha8Rng::seed_from_u64(config.seed),
+            config,
+            mode,
+            learner,
+            eta,
+            offset: vec![0.0; nq],
+            prediction: vec![0.0; nq],
+            qdd_ref: vec![0.0; nq],
+            q_last: vec![0.0; nq],
+            qd_last: vec![0.0; nq],
+            pending: false,
+        })
+    }
+
+    /// The ablation "online from scratch" (paper §III: `f⁰(x; w⁰) = 0`): a bank of `like`'s shape
+    /// and input standardisation whose last layers are zero and whose output mean is zero, so it
+    /// predicts exactly zero torque, learning online from the first step. Hidden layers are
+    /// random (seeded by `config.seed`).
+    pub fn from_scratch(
+        like: &Bank,
+        nominal: &Model,
+        config: LearnedConfig,
+    ) -> Result<LearnedController, ControllerError> {
+        let n = like.normalizer();
+        let normalizer = Normalizer::new(
+            n.input_mean().to_vec(),
+            n.input_std().to_vec(),
+            vec![0.0; n.n_outputs()],
+            n.output_std().to_vec(),
+        )?;
+        let bank = Bank::zero_output(like.config(), normalizer, config.seed)?;
+        LearnedController::new(Some(bank), nominal, OnlineMode::Online, config)
+    }
+
+    /// `η` per joint (N·m per rad/s²).
+    pub fn eta(&self) -> &[f64] {
+        &self.eta
+    }
+
+    /// The offset `w` (N·m).
+    pub fn offset(&self) -> &[f64] {
+        &self.offset
+    }
+
+    /// The current network bank, if any.
+    pub fn bank(&self) -> Option<&Bank> {
+        self.learner.as_ref().map(|l| &l.bank)
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &LearnedConfig {
+        &self.config
+    }
+}
+
+impl Learner {
+    fn new(bank: Bank, nq: usize, config: &LearnedConfig) -> Result<Learner, ControllerError> {
+        let bank_config = bank.config();
+        if bank_config.n_joints() > nq {
+            return Err(ControllerError::BankMismatch {
+                reason: format!(
+                    "the bank refers to joint {} of a {nq}-joint model",
+                    bank_config.n_joints() - 1
+                ),
+            });
+        }
+        let mut net_of_joint = vec![None; nq];
+        for (k, &j) in bank_config.output_joints.iter().enumerate() {
+            if net_of_joint[j].replace(k).is_some() {
+                return Err(ControllerError::BankMismatch {
+                    reason: format!("two nets predict joint {j}"),
+                });
+            }
+        }
+        let (n_in, n_out) = (bank.n_inputs(), bank.n_nets());
+        let batch = 1 + config.draws;
+        Ok(Learner {
+            data: BankData::new(&bank, batch),
+            net_of_joint,
+            input: vec![0.0; n_in],
+            target: vec![0.0; n_out],
+            output: vec![0.0; n_out],
+            window: SampleWindow::new(n_in, n_out, config.window),
+            batch: SampleWindow::new(n_in, n_out, batch),
+            bank,
+        })
+    }
+
+    /// `f(q, qd, qdd)` into `prediction` (zero where no net predicts the joint).
+    fn predict(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        prediction: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        self.bank
+            .config()
+            .assemble_input(q, qd, qdd, &mut self.input)?;
+        self.bank
+            .predict(&mut self.data, &self.input, &mut self.output)?;
+        for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
+            *p = net.map_or(0.0, |k| self.output[k]);
+        }
+        Ok(())
+    }
+
+    /// Adds the sample `(q, qd, qdd_a) → tau_applied` to the window and takes the SGD steps.
+    fn learn(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        qdd_measured: &[f64],
+        tau_applied: &[f64],
+        config: &LearnedConfig,
+        rng: &mut ChaCha8Rng,
+    ) -> Result<(), ControllerError> {
+        let bank_config = self.bank.config();
+        bank_config.assemble_input(q, qd, qdd_measured, &mut self.input)?;
+        bank_config.assemble_target(tau_applied, &mut self.target)?;
+        self.window.push(&self.input, &self.target)?;
+        self.batch.clear();
+        self.batch.push(&self.input, &self.target)?;
+        for _ in 0..config.draws {
+            let i = rng.random_range(0..self.window.len());
+            if let Some((x, y)) = self.window.iter().nth(i) {
+                self.batch.push(x, y)?;
+            }
+        }
+        for _ in 0..config.sgd_steps {
+            self.bank
+                .sgd_step(&mut self.data, &self.batch, config.learning_rate)?;
+        }
+        Ok(())
+    }
+}
+
+impl Controller for LearnedController {
+    fn nq(&self) -> usize {
+        self.offset.len()
+    }
+
+    fn torque(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        reference: &Reference<'_>,
+        tau: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        let nq = self.nq();
+        check_inputs(
+            nq,
+            &[
+                ("q", q),
+                ("qd", qd),
+                ("q_d", reference.q),
+                ("qd_d", reference.qd),
+                ("qdd_d", reference.qdd),
+            ],
+        )?;
+        if tau.len() != nq {
+            return Err(ControllerError::SizeMismatch {
+                what: "tau",
+                expected: nq,
+                got: tau.len(),
+            });
+        }
+        self.config
+            .gains
+            .reference_acceleration(q, qd, reference, &mut self.qdd_ref);
+        match self.learner.as_mut() {
+            Some(learner) => learner.predict(q, qd, &self.qdd_ref, &mut self.prediction)?,
+            None => self.prediction.fill(0.0),
+        }
+        // paper eq. 13: tau = f(q, qd, qdd_ref) + w
+        for ((t, f), w) in tau.iter_mut().zip(&self.prediction).zip(&self.offset) {
+            *t = f + w;
+        }
+        self.q_last.copy_from_slice(q);
+        self.qd_last.copy_from_slice(qd);
+        self.pending = true;
+        Ok(())
+    }
+
+    fn observe(
+        &mut self,
+        qdd_measured: &[f64],
+        tau_applied: &[f64],
+    ) -> Result<(), ControllerError> {
+        check_inputs(
+            self.nq(),
+            &[("qdd_measured", qdd_measured), ("tau_applied", tau_applied)],
+        )?;
+        if !std::mem::replace(&mut self.pending, false) {
+            return Ok(());
+        }
+        // paper eq. 12: w ← w + η (qdd_ref − qdd_a)
+        for (((w, eta), r), a) in self
+            .offset
+            .iter_mut()
+            .zip(&self.eta)
+            .zip(&self.qdd_ref)
+            .zip(qdd_measured)
+        {
+            *w += eta * (r - a);
+        }
+        if self.mode == OnlineMode::Online
+            && let Some(learner) = self.learner.as_mut()
+        {
+            learner.learn(
+                &self.q_last,
+                &self.qd_last,
+                qdd_measured,
+                tau_applied,
+                &self.config,
+                &mut self.rng,
+            )?;
+        }
+        Ok(())
+    }
+
+    fn telemetry(&self) -> Telemetry<'_> {
+        Telemetry {
+            qdd_reference: &self.qdd_ref,
+            offset: Some(&self.offset),
+            prediction: self.learner.as_ref().map(|_| self.prediction.as_slice()),
+        }
+    }
+}
