@@ -1,0 +1,91 @@
+//! The paper's data collection (§IV-B): the nominal analytic model drives the arm along random
+//! quintics and every step's `(q, qd, qdd_a) → tau_applied` is recorded.
+
+use controllers::seed::{self, Stream};
+use controllers::{Backstepping, Case};
+use rayon::prelude::*;
+
+use super::run::Harness;
+use super::{Dataset, HarnessError};
+
+/// What to collect.
+#[derive(Debug, Clone)]
+pub struct CollectOptions {
+    /// Master seed of the trajectories.
+    pub seed: u64,
+    /// Number of trajectories; the default 65 × 1540 steps gives 100,100 samples (paper: "nearly
+    /// 100,000").
+    pub trajectories: usize,
+    /// Operating conditions; the paper's nominal ones (case 1: 0.2 kg known, no friction or
+    /// damping) by default.
+    pub case: Case,
+}
+
+impl CollectOptions {
+    /// The paper's collection: case 1, 65 trajectories, with `seed`.
+    pub fn paper(seed: u64) -> Result<CollectOptions, HarnessError> {
+        Ok(CollectOptions {
+            seed,
+            trajectories: 65,
+            case: Case::paper(1)?,
+        })
+    }
+}
+
+impl Harness {
+    /// Runs the collection: trajectory `i` is drawn from the stream `(seed, Collection, i)` and
+    /// tracked by backstepping (paper eq. 14) on the model the case lets the controller know;
+    /// each control step adds the state it started from, the acceleration measured over it and
+    /// the torque the plant applied. Trajectories run in parallel (rayon) and are concatenated in
+    /// index order, so the result does not depend on the thread count.
+    pub fn collect(&self, options: &CollectOptions) -> Result<Dataset, HarnessError> {
+        let nq = self.model().nq();
+        let steps = self.options().steps;
+        let chunks = (0..options.trajectories as u64)
+            .into_par_iter()
+            .map(|i| {
+                let trajectory =
+                    self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
+                let mut nominal = self.model().clone();
+                nominal.set_payload(options.case.controller_payload())?;
+                let mut controller = Backstepping::new(nominal, self.options().gains)?;
+                let mut chunk = Dataset::with_capacity(nq, steps);
+                self.simulate(&options.case, &trajectory, &mut controller, |v| {
+                    chunk.push(
+                        v.q_before,
+                        v.qd_before,
+                        v.state.qdd.as_slice(),
+                        v.state.tau_applied.as_slice(),
+                    );
+                })?;
+                Ok(chunk)
+            })
+            .collect::<Result<Vec<Dataset>, HarnessError>>()?;
+        let mut dataset = Dataset::with_capacity(nq, options.trajectories * steps);
+        for chunk in &chunks {
+            dataset.append(chunk);
+        }
+        let o = self.options();
+        let gains = o.gains;
+        let case_toml = toml::to_string(&options.case).unwrap_or_default();
+        for (key, value) in [
+            ("format", "idlearn-dataset/1".to_owned()),
+            ("generator", format!("idlearn-cli {}", env!("CARGO_PKG_VERSION"))),
+            ("seed", options.seed.to_string()),
+            ("trajectories", options.trajectories.to_string()),
+            ("steps_per_trajectory", steps.to_string()),
+            ("samples", dataset.len().to_string()),
+            ("dt", format!("{:e}", o.duration / steps as f64)),
+            ("duration", o.duration.to_string()),
+            ("substeps", o.substeps.to_string()),
+            ("controller", format!("backstepping (paper eq. 14), kp = {}, kd = {}", gains.kp, gains.kd)),
+            ("case", options.case.name.clone()),
+            ("case_toml", case_toml),
+            ("joint_names", self.model().joint_names().collect::<Vec<_>>().join(",")),
+            ("columns", "q, qd: state at the start of the step; qdd: finite-difference acceleration over the step; tau: applied torque".to_owned()),
+        ] {
+            dataset.metadata.insert(key.to_owned(), value);
+        }
+        Ok(dataset)
+    }
+}
