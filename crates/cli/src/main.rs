@@ -1,2 +1,38 @@
-//! idlearn command-line interface.
-fn main() {}
+//! `idlearn`: the Table III benchmark (`idlearn bench`, the main job), single runs with a full
+//! MCAP log (`idlearn run`) and the paper's data collection (`idlearn collect`).
+//!
+//! Exit codes: 0 success, 1 runtime error, 2 usage error (clap), 130 / 143 interrupted by
+//! SIGINT / SIGTERM (after finishing open logs and writing the results gathered so far).
+
+mod commands;
+
+use std::process::ExitCode;
+
+use clap::Parser;
+
+fn main() -> ExitCode {
+    // usage errors exit with code 2 here, `--help` and `--version` with 0
+    let cli = commands::Cli::parse();
+    let interrupt = match commands::Interrupt::install() {
+        Ok(i) => i,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            return ExitCode::FAILURE;
+        }
+    };
+    let result = commands::dispatch(cli, &interrupt);
+    if let Some(code) = interrupt.exit_code() {
+        if let Err(e) = &result {
+            eprintln!("error: {e:#}");
+        }
+        eprintln!("interrupted");
+        return ExitCode::from(code);
+    }
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

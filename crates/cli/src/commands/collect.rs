@@ -1,0 +1,80 @@
+//! `idlearn collect`: the paper's data collection (§IV-B), the dataset `python -m
+//! idlearn.training` trains on.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use clap::Args;
+use idlearn_cli::harness::{CollectOptions, ControllerKind};
+
+use super::{Assets, Interrupt, output};
+
+/// Collect training data as the paper does: backstepping on the nominal analytic model tracks
+/// random quintics and every control step records (q, qd, measured qdd) → applied tau.
+///
+/// The default, 65 trajectories × 1540 steps, gives 100,100 samples (the paper: "nearly
+/// 100,000"). The output is one safetensors file with float64 tensors q, qd, qdd, tau of shape
+/// [N, 6] and metadata (seed, case, controller, ...); it is deterministic in --seed whatever
+/// --threads is, and written atomically.
+#[derive(Debug, Args)]
+pub struct CollectArgs {
+    /// Output file.
+    #[arg(long, default_value = "data/dataset.safetensors", value_name = "FILE")]
+    out: PathBuf,
+    /// Master seed of the trajectories.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Number of trajectories.
+    #[arg(long, default_value_t = 65, value_parser = clap::value_parser!(u64).range(1..), value_name = "N")]
+    trajectories: u64,
+    /// Operating conditions to collect under (a case number, name or `.toml` path); the paper
+    /// collects under case 1's (0.2 kg known, no friction or damping).
+    #[arg(long, default_value = "1", value_name = "CASE")]
+    case: String,
+    /// Worker threads (0: one per core).
+    #[arg(long, default_value_t = 0, value_name = "N")]
+    threads: usize,
+}
+
+pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+    let case = assets.case(&args.case)?;
+    let (model, _) = assets.model()?;
+    let (harness, _) = assets.harness(model, &[ControllerKind::Backstepping], None)?;
+    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
+        output::prepare_dir(parent)?;
+    }
+    let options = CollectOptions {
+        seed: args.seed,
+        trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,
+        case: case.case.clone(),
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()
+        .context("starting the worker threads")?;
+    eprintln!(
+        "collect: {} trajectories under {} ...",
+        args.trajectories, case.case.name
+    );
+    let dataset = pool
+        .install(|| harness.collect(&options))
+        .with_context(|| {
+            format!(
+                "collecting under case `{}` ({})",
+                case.case.name,
+                case.path.display()
+            )
+        })?;
+    // a partial dataset would train a different model, so an interrupt writes nothing
+    if interrupt.is_raised() {
+        bail!("interrupted before the dataset was complete; nothing written");
+    }
+    let bytes = dataset.to_safetensors().context("encoding the dataset")?;
+    output::write_atomic(&args.out, &bytes)?;
+    println!(
+        "{} samples written to {}",
+        dataset.len(),
+        args.out.display()
+    );
+    Ok(())
+}
