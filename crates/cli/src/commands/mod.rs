@@ -123,7 +123,7 @@ impl Assets {
         let case = Case::from_file(&path)
             .with_context(|| format!("loading case `{spec}` from {}", path.display()))?;
         Ok(NamedCase {
-            id: case_id(&case.name),
+            id: harness::case_id(&case.name),
             case,
             path,
         })
@@ -184,19 +184,6 @@ struct NamedCase {
     id: u64,
     case: Case,
     path: PathBuf,
-}
-
-fn case_id(name: &str) -> u64 {
-    if let Some(n) = name
-        .strip_prefix("case")
-        .and_then(|n| n.parse::<u64>().ok())
-    {
-        return n;
-    }
-    // FNV-1a: stable across platforms and releases, unlike std's hasher
-    name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
 }
 
 /// clap value parser for controller names.

@@ -49,6 +49,22 @@ pub fn default_weights_path() -> PathBuf {
     assets_dir().join("weights/ur5_table1.safetensors")
 }
 
+/// The id a case's trajectory and learner seeds derive from: `N` for a case named `caseN` (so
+/// an edited copy of `case2.toml` that keeps the name runs the same trajectories), otherwise a
+/// hash of the name. Shared by the CLI and the Python bindings so both replay the same runs.
+pub fn case_id(name: &str) -> u64 {
+    if let Some(n) = name
+        .strip_prefix("case")
+        .and_then(|n| n.parse::<u64>().ok())
+    {
+        return n;
+    }
+    // FNV-1a: stable across platforms and releases, unlike std's hasher
+    name.bytes().fold(0xcbf2_9ce4_8422_2325_u64, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
 /// The UR5 model from a URDF, tool frame [`TOOL_FRAME`], no payload.
 pub fn load_model(urdf: impl AsRef<Path>) -> Result<dynamics::Model, HarnessError> {
     Ok(dynamics::Model::from_urdf_file(urdf, TOOL_FRAME)?)
