@@ -14,39 +14,51 @@ fn ur5() -> Model {
     Model::from_urdf_file(path, "tool0").unwrap()
 }
 
+const Q0: [f64; 6] = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4];
+const QD0: [f64; 6] = [0.5, -0.4, 0.6, 0.3, -0.5, 0.8];
+const EPISODE: usize = 1000;
+
+/// Torques of a computed-torque PD (RNEA on the model) that swings the arm back to `Q0`,
+/// recorded once so the timed loop replays them and measures the plant alone.
+fn recorded_torques(model: &Model, config: &PlantConfig) -> Vec<[f64; 6]> {
+    let mut data = dynamics::Data::new(model);
+    let mut plant = Plant::new(model, config.clone()).unwrap();
+    plant.reset(&Q0, &QD0).unwrap();
+    (0..EPISODE)
+        .map(|_| {
+            let s = plant.state();
+            let qdd: Vec<f64> = (0..6)
+                .map(|i| -25.0 * (s.q[i] - Q0[i]) - 10.0 * s.qd[i])
+                .collect();
+            let tau =
+                dynamics::rnea(model, &mut data, s.q.as_slice(), s.qd.as_slice(), &qdd).unwrap();
+            let tau: [f64; 6] = std::array::from_fn(|i| tau[i]);
+            plant.step(&tau).unwrap();
+            tau
+        })
+        .collect()
+}
+
 fn step(c: &mut Criterion) {
     let model = ur5();
-    let q0 = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4];
-    let qd0 = [0.5, -0.4, 0.6, 0.3, -0.5, 0.8];
-    // a torque that keeps the arm moving without running away: gravity-sized, oscillating
-    let tau = |k: usize| {
-        let s = (k as f64 * 0.01).sin();
-        [
-            5.0 * s,
-            -40.0 + 10.0 * s,
-            -10.0 * s,
-            1.0 * s,
-            -0.5 * s,
-            0.1 * s,
-        ]
-    };
     let mut group = c.benchmark_group("plant_step");
     for substeps in [4, 2, 1] {
         let config = PlantConfig {
             substeps,
             ..PlantConfig::default()
         };
+        let torques = recorded_torques(&model, &config);
         let mut plant = Plant::new(&model, config).unwrap();
-        plant.reset(&q0, &qd0).unwrap();
         let mut k = 0usize;
         group.bench_function(format!("ur5_{substeps}_substeps"), |b| {
             b.iter(|| {
-                k += 1;
-                // restart the episode now and then so the state stays in the workspace
-                if k.is_multiple_of(1000) {
-                    plant.reset(&q0, &qd0).unwrap();
+                // replay the recorded episode from its start, over and over
+                if k.is_multiple_of(EPISODE) {
+                    plant.reset(&Q0, &QD0).unwrap();
                 }
-                black_box(plant.step(black_box(&tau(k))).unwrap().q[0])
+                let tau = &torques[k % EPISODE];
+                k += 1;
+                black_box(plant.step(black_box(tau)).unwrap().q[0])
             })
         });
     }

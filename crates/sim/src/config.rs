@@ -11,16 +11,24 @@ pub struct PlantConfig {
     /// Control step length (s): torques are held over one step. Default [`PAPER_DT`].
     pub dt: f64,
     /// Substeps per control step (Rapier's `num_solver_iterations`): the semi-implicit Euler
-    /// integrator advances `substeps` times by `dt / substeps`. Default 4: the one-step
-    /// acceleration then matches the exact dynamics to about 1e-3 relative (see the crate docs).
+    /// integrator advances `substeps` times by `dt / substeps`. Its error is first order in
+    /// `dt / substeps`; default 4, the fewest for which the one-step acceleration of the UR5 in
+    /// motion is within 1e-2 (median relative) of the exact dynamics (see the crate docs).
     pub substeps: usize,
     /// Coulomb friction per joint (N·m or N), `None` for the URDF `<dynamics friction>` values.
     pub friction: Option<Vec<f64>>,
     /// Viscous damping per joint (N·m·s/rad or N·s/m), `None` for the URDF
     /// `<dynamics damping>` values. Replaces Rapier's built-in 0.1 joint damping.
     pub damping: Option<Vec<f64>>,
+    /// Gauss–Seidel sweeps per substep over the joint-friction constraints (Rapier's
+    /// `num_internal_pgs_iterations`; no cost without friction). Friction on one joint is
+    /// solved exactly by one sweep, but the arm's joints are coupled: with one sweep a UR5
+    /// joint held below its friction threshold creeps at about 1e-2 rad/s, with 16 at about
+    /// 1e-7 rad/s. Default 16.
+    pub friction_iterations: usize,
     /// Divergence bound on every joint speed |qd_i| (rad/s or m/s): a step that ends above it is
-    /// an error. Default 50 rad/s, sixteen times the UR5's rated 3.15 rad/s.
+    /// an error. Default 50 rad/s, sixteen times the UR5's rated 3.15 rad/s;
+    /// `f64::INFINITY` disables the bound (non-finite states are still errors).
     pub max_speed: f64,
 }
 
@@ -29,6 +37,7 @@ impl Default for PlantConfig {
         Self {
             dt: PAPER_DT,
             substeps: 4,
+            friction_iterations: 16,
             friction: None,
             damping: None,
             max_speed: 50.0,

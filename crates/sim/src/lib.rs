@@ -12,14 +12,23 @@
 //!
 //! What the plant models, and how exactly (the tests in `tests/` measure each figure):
 //! - rigid-body dynamics: Rapier's multibody dynamics equal Featherstone's articulated-body
-//!   algorithm (RBDA ch. 7) to round-off; at `qd = 0` with one substep the measured
-//!   acceleration is `dynamics::forward_dynamics` to about 1e-13;
+//!   algorithm (RBDA ch. 7): at `qd = 0` with one substep the measured acceleration is
+//!   `dynamics::forward_dynamics` to round-off, and the link and tool poses are
+//!   `dynamics::forward_kinematics` to round-off;
 //! - integration: semi-implicit Euler over `substeps` substeps of `dt / substeps`, with joint
-//!   damping and the velocity-product terms treated implicitly; first order in `dt`;
+//!   damping and the velocity-product terms treated implicitly, so first order in the substep.
+//!   From random moving UR5 states (|qd| <= 1.5 rad/s, |qdd| <= 5 rad/s²) the one-step
+//!   acceleration is within 2.9e-2 / 1.4e-2 / 7.2e-3 / 3.6e-3 (median relative) of the exact
+//!   step at 1 / 2 / 4 / 8 substeps. Against the articulated-body acceleration at the *start*
+//!   of the step it differs by about 2.4e-2 at 4 substeps: most of that is the true change of
+//!   `qdd` over the step, which a finite difference measures;
+//! - energy: the implicit terms dissipate; over a 5 s unactuated swing the total energy
+//!   drifts by about 2e-2 of the peak kinetic energy at 4 substeps, halving per doubling;
 //! - joint torques: exact (equal-and-opposite world torques on each joint's two bodies),
 //!   clamped to the URDF effort limits, with saturation reported;
-//! - joint Coulomb friction (a velocity-level constraint that sticks when `|tau| < f`) and
-//!   viscous damping `−b·qd`, per joint, from the URDF `<dynamics>` unless overridden;
+//! - joint Coulomb friction (velocity-level constraints that stick when `|tau| < f`, solved by
+//!   Gauss–Seidel sweeps) and viscous damping `−b·qd`, per joint, from the URDF `<dynamics>`
+//!   unless overridden; Rapier's default 0.1 N·m·s/rad joint damping is never used;
 //! - a payload at the tool frame, changeable at any step; no contacts, no joint limits.
 
 mod config;

@@ -84,8 +84,8 @@ impl Plant {
     /// sets it at `q = 0`, `qd = 0`.
     ///
     /// # Errors
-    /// [`SimError::InvalidConfig`] for a non-positive or non-finite `dt` or `max_speed` or zero
-    /// `substeps`; [`SimError::SizeMismatch`] / [`SimError::InvalidJointParameter`] for friction
+    /// [`SimError::InvalidConfig`] for a non-positive or non-finite `dt`, a non-positive
+    /// `max_speed`, or zero `substeps` or `friction_iterations`; [`SimError::SizeMismatch`] / [`SimError::InvalidJointParameter`] for friction
     /// or damping overrides of the wrong length or with negative or non-finite entries;
     /// [`SimError::Build`] if Rapier refuses the chain.
     pub fn new(model: &Model, config: PlantConfig) -> Result<Plant, SimError> {
@@ -99,6 +99,12 @@ impl Plant {
         if config.substeps == 0 {
             return Err(SimError::InvalidConfig {
                 what: "substeps",
+                value: 0.0,
+            });
+        }
+        if config.friction_iterations == 0 {
+            return Err(SimError::InvalidConfig {
+                what: "friction_iterations",
                 value: 0.0,
             });
         }
@@ -124,6 +130,7 @@ impl Plant {
         world.gravity = convert::vector(&model.gravity());
         world.integration_parameters.dt = config.dt;
         world.integration_parameters.num_solver_iterations = config.substeps;
+        world.integration_parameters.num_internal_pgs_iterations = config.friction_iterations;
 
         // insert root to leaf: the model's bodies are topologically ordered
         let base = world.bodies.insert(RigidBodyBuilder::fixed());

@@ -122,6 +122,10 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
             ..PlantConfig::default()
         },
         PlantConfig {
+            friction_iterations: 0,
+            ..PlantConfig::default()
+        },
+        PlantConfig {
             max_speed: -1.0,
             ..PlantConfig::default()
         },

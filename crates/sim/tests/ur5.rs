@@ -305,3 +305,71 @@ fn payload_on_the_model_is_built_in() {
     let expected = dynamics::forward_dynamics(&loaded, &mut data, &q, &[0.0; 6], &tau).unwrap();
     assert!(relative_error(&measured, expected.as_slice()) < 1e-9);
 }
+
+const FRICTION: [f64; 6] = [6.0, 6.0, 4.0, 1.0, 1.0, 0.3];
+const SIGNS: [f64; 6] = [1.0, -1.0, 1.0, -1.0, 1.0, -1.0];
+
+/// With friction on every (coupled) joint, gravity compensation plus 90% of each joint's
+/// friction torque leaves the arm at rest (to the friction solver's convergence, see
+/// `PlantConfig::friction_iterations`).
+#[test]
+fn coulomb_friction_holds_the_arm_below_the_threshold() {
+    let model = ur5();
+    let mut data = Data::new(&model);
+    let config = PlantConfig {
+        friction: Some(FRICTION.to_vec()),
+        ..PlantConfig::frictionless(6)
+    };
+    let mut plant = Plant::new(&model, config).unwrap();
+    let q0 = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4];
+    plant.reset(&q0, &[0.0; 6]).unwrap();
+    for _ in 0..308 {
+        let q = plant.state().q.as_slice().to_vec();
+        let g = dynamics::gravity(&model, &mut data, &q).unwrap().clone();
+        let tau: Vec<f64> = (0..6)
+            .map(|i| g[i] + 0.9 * FRICTION[i] * SIGNS[i])
+            .collect();
+        plant.step(&tau).unwrap();
+    }
+    let moved = plant
+        .state()
+        .q
+        .iter()
+        .zip(&q0)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    eprintln!("UR5 held by friction: moved {moved:.2e} rad in 1 s");
+    assert!(moved < 1e-6, "crept by {moved:e} rad");
+}
+
+/// Above the thresholds every joint slides, and friction subtracts exactly `f_i` against the
+/// motion: from rest with one substep the acceleration is ABA with `tau − f·sign(qd)`.
+#[test]
+fn coulomb_friction_on_the_sliding_arm_subtracts_f() {
+    let model = ur5();
+    let mut data = Data::new(&model);
+    let config = PlantConfig {
+        substeps: 1,
+        friction: Some(FRICTION.to_vec()),
+        ..PlantConfig::frictionless(6)
+    };
+    let mut plant = Plant::new(&model, config).unwrap();
+    let q = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4];
+    plant.reset(&q, &[0.0; 6]).unwrap();
+    let g = dynamics::gravity(&model, &mut data, &q).unwrap().clone();
+    let tau: Vec<f64> = (0..6)
+        .map(|i| g[i] + 1.5 * FRICTION[i] * SIGNS[i])
+        .collect();
+    let s = plant.step(&tau).unwrap();
+    assert!(
+        s.qd.iter().all(|v| v.abs() > 1e-6),
+        "every joint slides: {:?}",
+        s.qd
+    );
+    let net: Vec<f64> = (0..6)
+        .map(|i| tau[i] - FRICTION[i] * s.qd[i].signum())
+        .collect();
+    let expected = dynamics::forward_dynamics(&model, &mut data, &q, &[0.0; 6], &net).unwrap();
+    let err = relative_error(s.qdd.as_slice(), expected.as_slice());
+    assert!(err < 1e-9, "relative error {err:e}");
+}
