@@ -67,7 +67,7 @@ pub fn coriolis_matrix<'d>(
     }
 
     // C_kj and C_jk for every ancestor j of k (the other entries vanish)
-    d.coriolis.fill(0.0);
+    d.coriolis.as_mut_slice().fill(0.0);
     for k in 0..m.nq() {
         let (ic, bc) = (&d.subtree_inertia[k], &d.subtree_gyro[k]);
         let (s_k, sdot_k) = (&d.s_world[k], &d.sdot_world[k]);

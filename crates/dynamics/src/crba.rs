@@ -20,7 +20,7 @@ pub fn crba<'d>(m: &Model, d: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64
 /// CRBA on `d.parent_from_body` (already updated for `q`).
 pub(crate) fn mass_matrix(m: &Model, d: &mut Data) {
     d.composite.copy_from_slice(&m.inertias);
-    d.mass_matrix.fill(0.0);
+    d.mass_matrix.as_mut_slice().fill(0.0);
     // backward pass over bodies: composite inertias and the columns they induce
     for (i, joint) in m.joints.iter().enumerate().rev() {
         let ic = d.composite[i];

@@ -25,7 +25,7 @@ pub fn tool_jacobian<'d>(
     let tool_body = m.tool().body;
     let world_from_tool_body = &d.world[tool_body];
     let p_tool = world_from_tool_body.rot * m.body_from_tool.trans + world_from_tool_body.trans;
-    d.tool_jacobian.fill(0.0);
+    d.tool_jacobian.as_mut_slice().fill(0.0);
     // walk from the tool's body to the root over the supporting joints
     let mut j = Some(tool_body);
     while let Some(jj) = j {

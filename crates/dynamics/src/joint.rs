@@ -53,7 +53,7 @@ impl Axis {
     /// `r · Rot(axis, q)` without forming `Rot(axis, q)` for the coordinate axes.
     #[inline(always)]
     fn rotate(&self, r: &Matrix3<f64>, q: f64) -> Matrix3<f64> {
-        let (s, c) = q.sin_cos();
+        let (s, c) = crate::trig::sin_cos(q);
         let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
         match self {
             Axis::X => Matrix3::from_columns(&[c0.into(), c1 * c + c2 * s, c2 * c - c1 * s]),

@@ -40,6 +40,7 @@ mod kinematics;
 mod model;
 mod rnea;
 mod spatial;
+mod trig;
 mod urdf;
 
 pub use coriolis::coriolis_matrix;

@@ -115,27 +115,27 @@ impl Transform {
     #[inline(always)]
     pub fn motion_to_child(&self, m: &Motion) -> Motion {
         Motion {
-            w: self.rot.tr_mul(&m.w),
-            v: self.rot.tr_mul(&(m.v + m.w.cross(&self.trans))),
+            w: mat_tr_vec(&self.rot, &m.w),
+            v: mat_tr_vec(&self.rot, &(m.v + m.w.cross(&self.trans))),
         }
     }
 
     /// parent_X_child · m (inverse of RBDA (2.24)): `[R w; R v + r × (R w)]`.
     #[inline(always)]
     pub fn motion_to_parent(&self, m: &Motion) -> Motion {
-        let w = self.rot * m.w;
+        let w = mat_vec(&self.rot, &m.w);
         Motion {
             w,
-            v: self.rot * m.v + self.trans.cross(&w),
+            v: mat_vec(&self.rot, &m.v) + self.trans.cross(&w),
         }
     }
 
     /// parent_X*_child · f = child_X_parentᵀ f (RBDA (2.25)): `[R n + r × (R f); R f]`.
     #[inline(always)]
     pub fn force_to_parent(&self, f: &Force) -> Force {
-        let ff = self.rot * f.f;
+        let ff = mat_vec(&self.rot, &f.f);
         Force {
-            n: self.rot * f.n + self.trans.cross(&ff),
+            n: mat_vec(&self.rot, &f.n) + self.trans.cross(&ff),
             f: ff,
         }
     }
@@ -144,8 +144,8 @@ impl Transform {
     #[inline(always)]
     pub fn compose(&self, child: &Transform) -> Transform {
         Transform {
-            rot: self.rot * child.rot,
-            trans: self.rot * child.trans + self.trans,
+            rot: mat_mat(&self.rot, &child.rot),
+            trans: mat_vec(&self.rot, &child.trans) + self.trans,
         }
     }
 }
@@ -193,7 +193,7 @@ impl SpatialInertia {
     #[inline(always)]
     pub fn mul_motion(&self, m: &Motion) -> Force {
         Force {
-            n: self.ibar * m.w + self.h.cross(&m.v),
+            n: mat_vec(&self.ibar, &m.w) + self.h.cross(&m.v),
             f: m.v * self.mass - self.h.cross(&m.w),
         }
     }
@@ -203,24 +203,58 @@ impl SpatialInertia {
     /// `ibar' = R ibar Rᵀ - S(r) S(y) - S(y) S(r) - m S(r) S(r)` with `y = R h`.
     #[inline(always)]
     pub fn expressed_in_parent(&self, x: &Transform) -> SpatialInertia {
-        let r = &x.trans;
-        let y = x.rot * self.h;
-        let rot_ibar = x.rot * self.ibar * x.rot.transpose();
-        // S(a) S(b) = b aᵀ - (a·b) 1, so the shift term is symmetric and needs only outer products.
-        let ry = r.dot(&y);
-        let rr = r.dot(r);
-        let shift = y * r.transpose() + r * y.transpose() + r * r.transpose() * self.mass;
-        let diag = 2.0 * ry + self.mass * rr;
-        let mut ibar = rot_ibar - shift;
-        ibar[(0, 0)] += diag;
-        ibar[(1, 1)] += diag;
-        ibar[(2, 2)] += diag;
+        let (r, rot) = (&x.trans, &x.rot);
+        let y = mat_vec(rot, &self.h);
+        // R ibar Rᵀ is symmetric: form R ibar, then only the upper triangle of (R ibar) Rᵀ.
+        let a = mat_mat(rot, &self.ibar);
+        let row_dot = |i: usize, j: usize| {
+            a[(i, 0)] * rot[(j, 0)] + a[(i, 1)] * rot[(j, 1)] + a[(i, 2)] * rot[(j, 2)]
+        };
+        // S(a) S(b) = b aᵀ - (a·b) 1, so the shift -S(r)S(y) - S(y)S(r) - m S(r)S(r) is
+        // -(y rᵀ + r yᵀ + m r rᵀ) + (2 r·y + m r·r) 1.
+        let m = self.mass;
+        let diag = 2.0 * r.dot(&y) + m * r.dot(r);
+        let entry = |i: usize, j: usize| {
+            let shift = y[i] * r[j] + r[i] * y[j] + m * r[i] * r[j];
+            row_dot(i, j) - shift + if i == j { diag } else { 0.0 }
+        };
+        let (xx, yy, zz) = (entry(0, 0), entry(1, 1), entry(2, 2));
+        let (xy, xz, yz) = (entry(0, 1), entry(0, 2), entry(1, 2));
         SpatialInertia {
-            mass: self.mass,
-            h: y + r * self.mass,
-            ibar,
+            mass: m,
+            h: y + r * m,
+            ibar: Matrix3::new(xx, xy, xz, xy, yy, yz, xz, yz, zz),
         }
     }
+}
+
+/// `R v` as a sum of scaled columns, written out: nalgebra's generic product does not unroll for
+/// 3x3, and the column form lets the compiler pair up x and y lanes.
+#[inline(always)]
+pub(crate) fn mat_vec(r: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    let (x, y, z) = (v.x, v.y, v.z);
+    Vector3::new(
+        r[(0, 0)] * x + r[(0, 1)] * y + r[(0, 2)] * z,
+        r[(1, 0)] * x + r[(1, 1)] * y + r[(1, 2)] * z,
+        r[(2, 0)] * x + r[(2, 1)] * y + r[(2, 2)] * z,
+    )
+}
+
+/// `Rᵀ v`, written out.
+#[inline(always)]
+pub(crate) fn mat_tr_vec(r: &Matrix3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        r[(0, 0)] * v.x + r[(1, 0)] * v.y + r[(2, 0)] * v.z,
+        r[(0, 1)] * v.x + r[(1, 1)] * v.y + r[(2, 1)] * v.z,
+        r[(0, 2)] * v.x + r[(1, 2)] * v.y + r[(2, 2)] * v.z,
+    )
+}
+
+/// `A B`, written out column by column.
+#[inline(always)]
+pub(crate) fn mat_mat(a: &Matrix3<f64>, b: &Matrix3<f64>) -> Matrix3<f64> {
+    let col = |j: usize| mat_vec(a, &Vector3::new(b[(0, j)], b[(1, j)], b[(2, j)]));
+    Matrix3::from_columns(&[col(0), col(1), col(2)])
 }
 
 impl std::ops::AddAssign for SpatialInertia {
