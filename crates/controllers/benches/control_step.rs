@@ -1,0 +1,87 @@
+//! One control step of each controller, without the plant: backstepping (eq. 14) and the
+//! learned controller (predict + offset + online update, eqs. 8, 12, 13) with a Table I bank.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use idlearn_controllers::{
+    Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController, OnlineMode,
+    Reference,
+};
+use nn::{Bank, BankConfig, Normalizer};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn model() -> dynamics::Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
+    let mut model = dynamics::Model::from_urdf_file(path, "tool0").unwrap();
+    model
+        .set_payload(dynamics::Payload::point_mass(
+            0.2,
+            nalgebra::Vector3::zeros(),
+        ))
+        .unwrap();
+    model
+}
+
+/// Seeded states and references around a typical pose; cycled through by the benches.
+fn inputs() -> Vec<[[f64; 6]; 6]> {
+    let mut rng = ChaCha8Rng::seed_from_u64(17);
+    (0..64)
+        .map(|_| {
+            let mut s = [[0.0; 6]; 6];
+            for row in s.iter_mut() {
+                for v in row.iter_mut() {
+                    *v = rng.random_range(-1.0..1.0);
+                }
+            }
+            s
+        })
+        .collect()
+}
+
+fn step(c: &mut dyn Controller, s: &[[f64; 6]; 6], tau: &mut [f64; 6]) {
+    let reference = Reference {
+        q: &s[2],
+        qd: &s[3],
+        qdd: &s[4],
+    };
+    c.torque(&s[0], &s[1], &reference, tau).unwrap();
+    c.observe(&s[5], tau).unwrap();
+}
+
+fn control_step(c: &mut Criterion) {
+    let model = model();
+    let states = inputs();
+    let mut tau = [0.0; 6];
+
+    let mut backstepping = Backstepping::new(model.clone(), BacksteppingGains::default()).unwrap();
+    let mut i = 0;
+    c.bench_function("backstepping_step", |b| {
+        b.iter(|| {
+            i = (i + 1) % states.len();
+            step(&mut backstepping, black_box(&states[i]), &mut tau);
+        })
+    });
+
+    // weights do not change the cost; the default online update does
+    let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
+    for (name, mode) in [
+        ("learned_step", OnlineMode::Online),
+        ("learned_step_frozen", OnlineMode::Frozen),
+    ] {
+        let mut learned =
+            LearnedController::new(Some(bank.clone()), &model, mode, LearnedConfig::default())
+                .unwrap();
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % states.len();
+                step(&mut learned, black_box(&states[i]), &mut tau);
+            })
+        });
+    }
+}
+
+criterion_group!(benches, control_step);
+criterion_main!(benches);
