@@ -85,9 +85,10 @@ impl Plant {
     ///
     /// # Errors
     /// [`SimError::InvalidConfig`] for a non-positive or non-finite `dt`, a non-positive
-    /// `max_speed`, or zero `substeps` or `friction_iterations`; [`SimError::SizeMismatch`] / [`SimError::InvalidJointParameter`] for friction
-    /// or damping overrides of the wrong length or with negative or non-finite entries;
-    /// [`SimError::Build`] if Rapier refuses the chain.
+    /// `max_speed`, or zero `substeps` or `friction_iterations`; [`SimError::SizeMismatch`] or
+    /// [`SimError::InvalidJointParameter`] for friction or damping overrides of the wrong
+    /// length or with negative or non-finite entries; [`SimError::Build`] if Rapier builds a
+    /// different chain than the model's.
     pub fn new(model: &Model, config: PlantConfig) -> Result<Plant, SimError> {
         let nq = model.nq();
         if !(config.dt.is_finite() && config.dt > 0.0) {
@@ -152,11 +153,11 @@ impl Plant {
                         reason: "parent body comes after its child",
                     })?,
             };
-            let (mask, axis) = match body.kind {
-                JointKind::Revolute => (JointAxesMask::LOCKED_REVOLUTE_AXES, body.axis),
-                JointKind::Prismatic => (JointAxesMask::LOCKED_PRISMATIC_AXES, body.axis),
+            let mask = match body.kind {
+                JointKind::Revolute => JointAxesMask::LOCKED_REVOLUTE_AXES,
+                JointKind::Prismatic => JointAxesMask::LOCKED_PRISMATIC_AXES,
             };
-            let joint_from_free = joint_frame_from_axis(&axis);
+            let joint_from_free = joint_frame_from_axis(&body.axis);
             let generic = GenericJointBuilder::new(mask)
                 .local_frame1(convert::pose(&(body.parent_from_joint * joint_from_free)))
                 .local_frame2(convert::pose(&joint_from_free))
@@ -187,14 +188,19 @@ impl Plant {
                 joint: joint_names.first().cloned().unwrap_or_default(),
                 reason: "no multibody holds the base",
             })?;
-        if let Some(mb) = world.multibody_joints.get_multibody_mut(multibody) {
-            // resolves the fixed root (removing its 6 free DoFs) and places every link
-            mb.forward_kinematics(&world.bodies, true);
-            check_dof_order(mb, &joints, &joint_names)?;
-            mb.damping_mut().copy_from_slice(&damping);
-            mb.frictions_mut().copy_from_slice(&friction);
-            mb.update_rigid_bodies(&mut world.bodies, true);
-        }
+        let mb = world
+            .multibody_joints
+            .get_multibody_mut(multibody)
+            .ok_or_else(|| SimError::Build {
+                joint: joint_names.first().cloned().unwrap_or_default(),
+                reason: "no multibody holds the base",
+            })?;
+        // resolves the fixed root (removing its 6 free DoFs) and places every link
+        mb.forward_kinematics(&world.bodies, true);
+        check_dof_order(mb, &joints, &joint_names)?;
+        mb.damping_mut().copy_from_slice(&damping);
+        mb.frictions_mut().copy_from_slice(&friction);
+        mb.update_rigid_bodies(&mut world.bodies, true);
 
         let mut plant = Plant {
             world,
@@ -259,7 +265,7 @@ impl Plant {
         self.model.payload()
     }
 
-    /// Moves the arm to `(q, qd)` at rest from any previous motion: time and step count restart
+    /// Puts the arm at `(q, qd)`, discarding any previous motion: time and step count restart
     /// at zero, the measured acceleration and applied torques are zero, and a divergence is
     /// cleared. Payload, friction and damping are kept.
     ///
@@ -313,7 +319,6 @@ impl Plant {
     /// # Errors
     /// [`SimError::SizeMismatch`] or [`SimError::InvalidJointParameter`].
     pub fn set_friction(&mut self, friction: &[f64]) -> Result<(), SimError> {
-        check_size("friction", friction, self.nq())?;
         check_joint_parameters(&self.joint_names, "friction", friction)?;
         self.multibody_mut()
             .frictions_mut()
@@ -326,7 +331,6 @@ impl Plant {
     /// # Errors
     /// [`SimError::SizeMismatch`] or [`SimError::InvalidJointParameter`].
     pub fn set_damping(&mut self, damping: &[f64]) -> Result<(), SimError> {
-        check_size("damping", damping, self.nq())?;
         check_joint_parameters(&self.joint_names, "damping", damping)?;
         self.multibody_mut().damping_mut().copy_from_slice(damping);
         Ok(())
@@ -398,7 +402,8 @@ impl Plant {
         }
         for (joint, &tau) in self.joints.iter().zip(self.state.tau_applied.iter()) {
             let world_from_body = convert::isometry(bodies[joint.body].position());
-            let effort = convert::vector(&(world_from_body.rotation * joint.axis_in_body * tau));
+            let effort_in_world = world_from_body.rotation * joint.axis_in_body * tau;
+            let effort = convert::vector(&effort_in_world);
             match joint.kind {
                 JointKind::Revolute => {
                     bodies[joint.body].add_torque(effort, false);
@@ -408,7 +413,7 @@ impl Plant {
                     // the pair acts at the body origin; Rapier sums a body's forces at its
                     // centre of mass, so each side also carries the moment (origin − com) × force
                     let origin = world_from_body.translation.vector;
-                    let force = world_from_body.rotation * joint.axis_in_body * tau;
+                    let force = effort_in_world;
                     let moment_on_body = (origin
                         - world_from_body
                             .transform_point(&joint.com_in_body.into())
