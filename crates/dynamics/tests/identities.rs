@@ -225,3 +225,27 @@ fn unforced_rk4_motion_conserves_energy() {
         );
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+
+    /// On the UR5 over arbitrary states: forward dynamics inverts RNEA, and RNEA splits into
+    /// `M qdd + C qd + g` with the Coriolis matrix.
+    #[test]
+    fn ur5_inverse_and_forward_dynamics_agree(
+        q in proptest::array::uniform6(-6.2f64..6.2),
+        qd in proptest::array::uniform6(-3.15f64..3.15),
+        qdd in proptest::array::uniform6(-20.0f64..20.0),
+    ) {
+        let m = ur5();
+        let mut d = Data::new(&m);
+        let tau = dynamics::rnea(&m, &mut d, &q, &qd, &qdd).unwrap().clone();
+        let g = dynamics::gravity(&m, &mut d, &q).unwrap().clone();
+        let c = dynamics::coriolis_matrix(&m, &mut d, &q, &qd).unwrap().clone();
+        let mass = dynamics::crba(&m, &mut d, &q).unwrap().clone();
+        let split = &mass * DVector::from_column_slice(&qdd) + c * DVector::from_column_slice(&qd) + g;
+        proptest::prop_assert!((&split - &tau).amax() < 1e-10 * (1.0 + tau.amax()));
+        let back = dynamics::forward_dynamics(&m, &mut d, &q, &qd, tau.as_slice()).unwrap();
+        proptest::prop_assert!((back - DVector::from_column_slice(&qdd)).amax() < 1e-9);
+    }
+}
