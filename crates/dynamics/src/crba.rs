@@ -30,7 +30,7 @@ pub(crate) fn mass_matrix(m: &Model, d: &mut Data) {
             d.composite[p] += moved;
         }
         // RBDA Table 6.2: F = I^c_i S_i; H_ii = S_iᵀ F
-        let mut f = ic.mul_motion(&joint.motion(1.0));
+        let mut f = joint.inertia_times_s(&ic);
         d.mass_matrix[(i, i)] = joint.project(&f);
         // RBDA Table 6.2: up the ancestors, F = X_jᵀ F; H_ij = H_ji = S_jᵀ F
         let mut j = i;

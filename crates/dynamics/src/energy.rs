@@ -22,7 +22,8 @@ pub fn kinetic_energy(
     let mut twice_t = 0.0;
     for (i, joint) in m.joints.iter().enumerate() {
         let v_parent = joint.parent.map_or(Motion::ZERO, |p| d.v[p]);
-        let v = d.parent_from_body[i].motion_to_child(&v_parent) + joint.motion(qd[i]);
+        let mut v = d.parent_from_body[i].motion_to_child(&v_parent);
+        joint.add_motion(&mut v, qd[i]);
         let h = m.inertias[i].mul_motion(&v);
         twice_t += v.w.dot(&h.n) + v.v.dot(&h.f);
         d.v[i] = v;

@@ -4,7 +4,7 @@
 use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 use crate::model::{Body, JointKind};
-use crate::spatial::{Force, Motion, Transform};
+use crate::spatial::{Force, Motion, SpatialInertia, Transform};
 
 /// The joint axis in the joint frame, with the coordinate axes singled out so that `S qd`,
 /// `Sᵀ f` and the joint rotation touch only the components they need.
@@ -47,6 +47,39 @@ impl Axis {
             Axis::Y => x.y,
             Axis::Z => x.z,
             Axis::General(a) => a.dot(x),
+        }
+    }
+
+    /// `v += axis · s`, touching one component for the coordinate axes.
+    #[inline(always)]
+    fn add_scaled(&self, v: &mut Vector3<f64>, s: f64) {
+        match self {
+            Axis::X => v.x += s,
+            Axis::Y => v.y += s,
+            Axis::Z => v.z += s,
+            Axis::General(a) => *v += a * s,
+        }
+    }
+
+    /// `v × (axis · s)`.
+    #[inline(always)]
+    fn cross_with(&self, v: &Vector3<f64>, s: f64) -> Vector3<f64> {
+        match self {
+            Axis::X => Vector3::new(0.0, v.z * s, -v.y * s),
+            Axis::Y => Vector3::new(-v.z * s, 0.0, v.x * s),
+            Axis::Z => Vector3::new(v.y * s, -v.x * s, 0.0),
+            Axis::General(a) => v.cross(&(a * s)),
+        }
+    }
+
+    /// `m · axis`: a column of `m` for the coordinate axes.
+    #[inline(always)]
+    fn mat_mul(&self, m: &Matrix3<f64>) -> Vector3<f64> {
+        match self {
+            Axis::X => m.column(0).into(),
+            Axis::Y => m.column(1).into(),
+            Axis::Z => m.column(2).into(),
+            Axis::General(a) => crate::spatial::mat_vec(m, a),
         }
     }
 
@@ -127,6 +160,33 @@ impl JointModel {
         }
     }
 
+    /// `m += S qd` (RBDA Table 4.1).
+    #[inline(always)]
+    pub fn add_motion(&self, m: &mut Motion, qd: f64) {
+        if self.revolute {
+            self.axis.add_scaled(&mut m.w, qd);
+        } else {
+            self.axis.add_scaled(&mut m.v, qd);
+        }
+    }
+
+    /// `I S` (RBDA (2.63) applied to the motion subspace): `[ibar a; a × h]` for revolute,
+    /// `[h × a; m a]` for prismatic.
+    #[inline(always)]
+    pub fn inertia_times_s(&self, inertia: &SpatialInertia) -> Force {
+        if self.revolute {
+            Force {
+                n: self.axis.mat_mul(&inertia.ibar),
+                f: self.axis.cross_with(&inertia.h, -1.0),
+            }
+        } else {
+            Force {
+                n: self.axis.cross_with(&inertia.h, 1.0),
+                f: self.axis.vector(inertia.mass),
+            }
+        }
+    }
+
     /// `Sᵀ f`: the generalised force a spatial force exerts along this joint.
     #[inline(always)]
     pub fn project(&self, f: &Force) -> f64 {
@@ -140,16 +200,15 @@ impl JointModel {
     /// `v × S qd` (RBDA (5.7) velocity-product term for a joint with constant `S`).
     #[inline(always)]
     pub fn velocity_product(&self, v: &Motion, qd: f64) -> Motion {
-        let s = self.axis.vector(qd);
         if self.revolute {
             Motion {
-                w: v.w.cross(&s),
-                v: v.v.cross(&s),
+                w: self.axis.cross_with(&v.w, qd),
+                v: self.axis.cross_with(&v.v, qd),
             }
         } else {
             Motion {
                 w: Vector3::zeros(),
-                v: v.w.cross(&s),
+                v: self.axis.cross_with(&v.w, qd),
             }
         }
     }
@@ -172,6 +231,12 @@ mod tests {
             let general = Axis::General(v).rotate(&r, 0.83);
             assert!((fast - general).norm() < 1e-15, "{axis:?}");
             assert_eq!(axis.vector(2.0), v * 2.0);
+            let w = Vector3::new(0.3, -1.2, 0.7);
+            assert!((axis.cross_with(&w, 1.5) - w.cross(&(v * 1.5))).norm() < 1e-15);
+            assert_eq!(axis.mat_mul(&r), r * v);
+            let mut sum = w;
+            axis.add_scaled(&mut sum, 0.4);
+            assert_eq!(sum, w + v * 0.4);
             assert_eq!(
                 axis.dot(&Vector3::new(1.0, 2.0, 3.0)),
                 v.dot(&Vector3::new(1.0, 2.0, 3.0))

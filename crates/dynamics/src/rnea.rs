@@ -87,12 +87,13 @@ fn pass(m: &Model, d: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64], terms: Term
         // RBDA Table 5.1: a_i = X_i a_parent + S_i qdd_i + v_i × S_i qd_i
         let mut a = x.motion_to_child(&a_parent);
         if with_acceleration {
-            a = a + joint.motion(qdd[i]);
+            joint.add_motion(&mut a, qdd[i]);
         }
         let inertia = &m.inertias[i];
         if with_velocity {
             // RBDA Table 5.1: v_i = X_i v_parent + S_i qd_i
-            let v = x.motion_to_child(&v_parent) + joint.motion(qd[i]);
+            let mut v = x.motion_to_child(&v_parent);
+            joint.add_motion(&mut v, qd[i]);
             a = a + joint.velocity_product(&v, qd[i]);
             // RBDA Table 5.1: f_i = I_i a_i + v_i ×* I_i v_i
             d.f[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
