@@ -1,0 +1,108 @@
+//! Bank of Table I (5 nets, 17 → 200 → 200 → 200 → 1): prediction and online updates.
+//!
+//! `cargo bench -p idlearn-nn --bench bank -- --warm-up-time 1 --measurement-time 3`
+
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::hint::black_box;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use idlearn_nn::{Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, SampleWindow, Sgd};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn sample(rng: &mut ChaCha8Rng, n: usize) -> Vec<f64> {
+    (0..n).map(|_| rng.random_range(-1.0..1.0)).collect()
+}
+
+fn setup(window_len: usize) -> (Bank, BankData, SampleWindow, Vec<f64>) {
+    let config = BankConfig::table_i();
+    let bank = Bank::new_random(&config, Normalizer::identity(17, 5), 1).unwrap();
+    let data = BankData::new(&bank, window_len);
+    let mut rng = ChaCha8Rng::seed_from_u64(2);
+    let mut window = SampleWindow::new(17, 5, window_len);
+    for _ in 0..window_len {
+        window
+            .push(&sample(&mut rng, 17), &sample(&mut rng, 5))
+            .unwrap();
+    }
+    (bank, data, window, sample(&mut rng, 17))
+}
+
+fn predict(c: &mut Criterion) {
+    let (bank, mut data, _, x) = setup(1);
+    let mut tau = [0.0; 5];
+    c.bench_function("bank_predict", |b| {
+        b.iter(|| bank.predict(&mut data, black_box(&x), &mut tau).unwrap());
+    });
+}
+
+fn predict_and_sgd(c: &mut Criterion) {
+    for window_len in [1, 32] {
+        let (mut bank, mut data, window, x) = setup(window_len);
+        let mut tau = [0.0; 5];
+        c.bench_function(&format!("bank_predict_sgd_window{window_len}"), |b| {
+            b.iter(|| {
+                bank.predict(&mut data, black_box(&x), &mut tau).unwrap();
+                bank.sgd_step(&mut data, &window, 1e-3).unwrap();
+            });
+        });
+    }
+}
+
+fn predict_then_sgd(c: &mut Criterion) {
+    for window_len in [1, 32] {
+        let (mut bank, mut data, window, x) = setup(window_len);
+        let mut tau = [0.0; 5];
+        c.bench_function(
+            &format!("bank_predict_then_step_sgd_window{window_len}"),
+            |b| {
+                b.iter(|| {
+                    bank.predict_then_step(
+                        &mut data,
+                        black_box(&x),
+                        &mut tau,
+                        &window,
+                        &mut Sgd::plain(1e-3),
+                    )
+                    .unwrap()
+                });
+            },
+        );
+    }
+}
+
+fn predict_and_adam(c: &mut Criterion) {
+    let (mut bank, mut data, window, x) = setup(1);
+    let mut adam = Adam::new(AdamConfig::default(), bank.n_params());
+    let mut tau = [0.0; 5];
+    c.bench_function("bank_predict_adam_window1", |b| {
+        b.iter(|| {
+            bank.predict(&mut data, black_box(&x), &mut tau).unwrap();
+            bank.step(&mut data, &window, &mut adam).unwrap();
+        });
+    });
+}
+
+/// Adam on one repeated sample drives the moments towards zero (the regime where PyTorch
+/// without flush-to-zero slowed down several-fold): time a step after 30 000 of them.
+fn adam_after_long_run(c: &mut Criterion) {
+    let (mut bank, mut data, window, _) = setup(1);
+    let mut adam = Adam::new(AdamConfig::default(), bank.n_params());
+    for _ in 0..30_000 {
+        bank.step(&mut data, &window, &mut adam).unwrap();
+    }
+    c.bench_function("bank_adam_window1_after_30k_steps", |b| {
+        b.iter(|| bank.step(&mut data, &window, &mut adam).unwrap());
+    });
+}
+
+criterion_group!(
+    benches,
+    predict,
+    predict_and_sgd,
+    predict_then_sgd,
+    predict_and_adam,
+    adam_after_long_run
+);
+criterion_main!(benches);

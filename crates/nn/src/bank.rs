@@ -1,0 +1,466 @@
+//! The bank of independent per-joint nets (paper §IV-C: "each joint a separate learning
+//! problem", Table I), its prediction and its online update.
+
+use std::collections::BTreeMap;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use crate::optim::{Optimizer, Sgd};
+use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow};
+
+/// Independent MLPs, one per predicted joint, all reading the same standardised input;
+/// net `k` outputs the standardised torque of joint `config.output_joints[k]`.
+///
+/// Parameters are f32: forward, backward and update are bandwidth-bound on the weights, so
+/// f32 halves the time of f64, and it is PyTorch's training precision, so parity is exact up to
+/// summation order. The normalisation runs in f64.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bank {
+    config: BankConfig,
+    nets: Vec<Mlp>,
+    normalizer: Normalizer,
+    /// Metadata entries other than the format keys (dataset hash, seed), saved with the weights.
+    pub(crate) provenance: BTreeMap<String, String>,
+}
+
+impl Bank {
+    /// A bank from its nets; checks that every net has the widths `[inputs, hidden…, 1]`.
+    pub fn new(
+        config: BankConfig,
+        nets: Vec<Mlp>,
+        normalizer: Normalizer,
+    ) -> Result<Self, NnError> {
+        config.validate()?;
+        if nets.len() != config.output_joints.len() {
+            return Err(NnError::SizeMismatch {
+                what: "nets",
+                expected: config.output_joints.len(),
+                found: nets.len(),
+            });
+        }
+        let widths = Self::widths_of(&config);
+        for (k, net) in nets.iter().enumerate() {
+            if net.widths() != widths {
+                return Err(NnError::InvalidConfig {
+                    message: format!(
+                        "net {k} has widths {:?}, the bank needs {widths:?}",
+                        net.widths()
+                    ),
+                });
+            }
+        }
+        if normalizer.n_inputs() != config.inputs.len() || normalizer.n_outputs() != nets.len() {
+            return Err(NnError::InvalidConfig {
+                message: format!(
+                    "normaliser is {} → {}, the bank is {} → {}",
+                    normalizer.n_inputs(),
+                    normalizer.n_outputs(),
+                    config.inputs.len(),
+                    nets.len()
+                ),
+            });
+        }
+        Ok(Self {
+            config,
+            nets,
+            normalizer,
+            provenance: BTreeMap::new(),
+        })
+    }
+
+    /// A bank with every net initialised like PyTorch's `nn.Linear`, from a seeded ChaCha8 RNG.
+    pub fn new_random(
+        config: &BankConfig,
+        normalizer: Normalizer,
+        seed: u64,
+    ) -> Result<Self, NnError> {
+        config.validate()?;
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let widths = Self::widths_of(config);
+        let nets = config
+            .output_joints
+            .iter()
+            .map(|_| Mlp::new_random(&widths, &mut rng))
+            .collect();
+        Self::new(config.clone(), nets, normalizer)
+    }
+
+    /// The model "online from scratch": the paper's f⁰(x; w⁰) = 0 (§III). Hidden layers are
+    /// random as in [`Bank::new_random`], the last layer of each net is zero, so the bank
+    /// predicts exactly `output_mean` (zero torque with an identity normaliser) while the
+    /// gradient reaches the last layer at once and the hidden layers from the second step on.
+    pub fn zero_output(
+        config: &BankConfig,
+        normalizer: Normalizer,
+        seed: u64,
+    ) -> Result<Self, NnError> {
+        let mut bank = Self::new_random(config, normalizer, seed)?;
+        bank.nets.iter_mut().for_each(Mlp::zero_output_layer);
+        Ok(bank)
+    }
+
+    fn widths_of(config: &BankConfig) -> Vec<usize> {
+        std::iter::once(config.inputs.len())
+            .chain(config.hidden.iter().copied())
+            .chain([1])
+            .collect()
+    }
+
+    /// Inputs, output joints and hidden widths.
+    pub fn config(&self) -> &BankConfig {
+        &self.config
+    }
+
+    /// The nets, net `k` predicting joint `config().output_joints[k]`.
+    pub fn nets(&self) -> &[Mlp] {
+        &self.nets
+    }
+
+    /// The nets, mutable (widths cannot change through this).
+    pub fn nets_mut(&mut self) -> &mut [Mlp] {
+        &mut self.nets
+    }
+
+    /// The input and output normalisation.
+    pub fn normalizer(&self) -> &Normalizer {
+        &self.normalizer
+    }
+
+    /// Replaces the normalisation (same sizes).
+    pub fn set_normalizer(&mut self, normalizer: Normalizer) -> Result<(), NnError> {
+        if normalizer.n_inputs() != self.n_inputs() || normalizer.n_outputs() != self.n_nets() {
+            return Err(NnError::SizeMismatch {
+                what: "normaliser",
+                expected: self.n_inputs(),
+                found: normalizer.n_inputs(),
+            });
+        }
+        self.normalizer = normalizer;
+        Ok(())
+    }
+
+    /// Number of input features.
+    pub fn n_inputs(&self) -> usize {
+        self.config.inputs.len()
+    }
+
+    /// Number of nets (= outputs).
+    pub fn n_nets(&self) -> usize {
+        self.nets.len()
+    }
+
+    /// Number of parameters of all nets (the size of an optimizer's state).
+    pub fn n_params(&self) -> usize {
+        self.nets.iter().map(Mlp::n_params).sum()
+    }
+
+    /// Predicts the torques `tau` (one per net, N·m) at the features `input` (physical units,
+    /// in `config().inputs` order). No allocation.
+    pub fn predict(
+        &self,
+        data: &mut BankData,
+        input: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), NnError> {
+        data.check(self, 1)?;
+        self.check_predict_sizes(input, tau)?;
+        let x = &mut data.input[..self.n_inputs()];
+        self.normalizer.normalize_input(input, x);
+        data.arch.dispatch(PredictPass {
+            bank: self,
+            nets: &mut data.nets,
+            x,
+            tau,
+        });
+        Ok(())
+    }
+
+    /// One optimizer step on the whole window as one minibatch, oldest sample first.
+    ///
+    /// The loss of net k is paper eq. (8) on standardised torque, averaged over the batch
+    /// like `torch.nn.MSELoss()`: `L_k = (1/B) Σ_b (f_k(x̃_b) − τ̃_bk)²`, so
+    /// `∂L_k/∂f_k(x̃_b) = (2/B)(f_k(x̃_b) − τ̃_bk)`. The nets share no parameter, so one step on
+    /// `Σ_k L_k` equals a separate step of each net on its own loss. The losses before the
+    /// step are left in [`BankData::losses`]. No allocation.
+    pub fn step(
+        &mut self,
+        data: &mut BankData,
+        window: &SampleWindow,
+        opt: &mut impl Optimizer,
+    ) -> Result<(), NnError> {
+        self.step_impl(data, window, opt, None)
+    }
+
+    /// [`Bank::predict`] at `input`, then [`Bank::step`] on `window`, as one pass: the
+    /// prediction uses the weights before the step (the paper's order, §III-C: predict with
+    /// the current model, then update it with the newest observation) and shares the read of
+    /// the weights with the window's forward pass. Same results as the two calls.
+    pub fn predict_then_step(
+        &mut self,
+        data: &mut BankData,
+        input: &[f64],
+        tau: &mut [f64],
+        window: &SampleWindow,
+        opt: &mut impl Optimizer,
+    ) -> Result<(), NnError> {
+        self.check_predict_sizes(input, tau)?;
+        self.step_impl(data, window, opt, Some((input, tau)))
+    }
+
+    fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
+        if input.len() != self.n_inputs() {
+            return Err(NnError::SizeMismatch {
+                what: "input",
+                expected: self.n_inputs(),
+                found: input.len(),
+            });
+        }
+        if tau.len() != self.n_nets() {
+            return Err(NnError::SizeMismatch {
+                what: "tau",
+                expected: self.n_nets(),
+                found: tau.len(),
+            });
+        }
+        Ok(())
+    }
+
+    fn step_impl(
+        &mut self,
+        data: &mut BankData,
+        window: &SampleWindow,
+        opt: &mut impl Optimizer,
+        predict: Option<(&[f64], &mut [f64])>,
+    ) -> Result<(), NnError> {
+        let batch = window.len();
+        if batch == 0 {
+            return Err(NnError::EmptyWindow);
+        }
+        data.check(self, batch)?;
+        if window.n_inputs() != self.n_inputs() || window.n_outputs() != self.n_nets() {
+            return Err(NnError::SizeMismatch {
+                what: "window features",
+                expected: self.n_inputs(),
+                found: window.n_inputs(),
+            });
+        }
+        let n_in = self.n_inputs();
+        // standardise the window into the batch buffers, the prediction's input after it
+        for (b, (x, t)) in window.iter().enumerate() {
+            self.normalizer
+                .normalize_input(x, &mut data.input[b * n_in..(b + 1) * n_in]);
+            for (k, &tau) in t.iter().enumerate() {
+                data.target[k * data.max_batch + b] = self.normalizer.normalize_output(k, tau);
+            }
+        }
+        let (predict_tau, forward_batch) = match predict {
+            Some((x, tau)) => {
+                self.normalizer
+                    .normalize_input(x, &mut data.input[batch * n_in..(batch + 1) * n_in]);
+                (Some(tau), batch + 1)
+            }
+            None => (None, batch),
+        };
+        opt.begin_step(self.n_params())?;
+        data.arch.dispatch(StepPass {
+            nets: &mut self.nets,
+            normalizer: &self.normalizer,
+            data: &mut data.nets,
+            input: &data.input[..forward_batch * n_in],
+            batch,
+            targets: &data.target,
+            max_batch: data.max_batch,
+            losses: &mut data.losses,
+            predict_tau,
+            opt,
+        });
+        Ok(())
+    }
+
+    /// One plain SGD step (`torch.optim.SGD(lr=lr)`) on the window; see [`Bank::step`].
+    pub fn sgd_step(
+        &mut self,
+        data: &mut BankData,
+        window: &SampleWindow,
+        lr: f64,
+    ) -> Result<(), NnError> {
+        self.step(data, window, &mut Sgd::plain(lr))
+    }
+}
+
+/// The forward passes of [`Bank::predict`], compiled for the SIMD level `pulp` dispatches to
+/// (everything below `with_simd` is `#[inline(always)]` so that it gets that level).
+struct PredictPass<'a> {
+    bank: &'a Bank,
+    nets: &'a mut [MlpData],
+    x: &'a [f32],
+    tau: &'a mut [f64],
+}
+
+impl pulp::WithSimd for PredictPass<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self { bank, nets, x, tau } = self;
+        for (k, (net, (net_data, t))) in bank
+            .nets
+            .iter()
+            .zip(nets.iter_mut().zip(tau.iter_mut()))
+            .enumerate()
+        {
+            net.forward_batch(simd, net_data, x, 1);
+            *t = bank
+                .normalizer
+                .denormalize_output(k, net.output(net_data, 1)[0]);
+        }
+    }
+}
+
+/// The forward, loss and fused backward passes of [`Bank::step`], compiled like [`PredictPass`].
+struct StepPass<'a, O> {
+    nets: &'a mut [Mlp],
+    normalizer: &'a Normalizer,
+    data: &'a mut [MlpData],
+    /// The window's standardised samples, `[batch, n_inputs]`, then the prediction's input
+    /// when `predict_tau` is set.
+    input: &'a [f32],
+    /// Samples in the window.
+    batch: usize,
+    /// Standardised targets, `[n_nets, max_batch]`.
+    targets: &'a [f32],
+    max_batch: usize,
+    losses: &'a mut [f32],
+    /// Where the prediction at the extra input goes, if any.
+    predict_tau: Option<&'a mut [f64]>,
+    opt: &'a mut O,
+}
+
+impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let Self {
+            nets,
+            normalizer,
+            data,
+            input,
+            batch,
+            targets,
+            max_batch,
+            losses,
+            mut predict_tau,
+            opt,
+        } = self;
+        // MSELoss(mean) backward: ∂L/∂y = (y − t) · (2 / numel), the factor rounded to f32
+        let scale = (2.0 / batch as f64) as f32;
+        let forward_batch = input.len() / net_inputs(nets);
+        let mut offset = 0;
+        for (k, ((net, net_data), loss)) in nets
+            .iter_mut()
+            .zip(data.iter_mut())
+            .zip(losses.iter_mut())
+            .enumerate()
+        {
+            net.forward_batch(simd, net_data, input, forward_batch);
+            if let Some(tau) = predict_tau.as_deref_mut() {
+                tau[k] =
+                    normalizer.denormalize_output(k, net.output(net_data, forward_batch)[batch]);
+            }
+            let t = &targets[k * max_batch..k * max_batch + batch];
+            let (y, delta) = net_data.output_and_delta(batch * net.n_outputs());
+            let mut sum_sq = 0.0f64;
+            for ((d, &yb), &tb) in delta.iter_mut().zip(y).zip(t) {
+                let e = yb - tb;
+                sum_sq += f64::from(e) * f64::from(e);
+                *d = e * scale;
+            }
+            *loss = (sum_sq / batch as f64) as f32;
+            net.backward_step(
+                simd,
+                net_data,
+                &input[..batch * net.n_inputs()],
+                batch,
+                opt,
+                offset,
+            );
+            offset += net.n_params();
+        }
+    }
+}
+
+/// The input width of the nets (all equal).
+fn net_inputs(nets: &[Mlp]) -> usize {
+    nets.first().map_or(1, Mlp::n_inputs).max(1)
+}
+
+/// The pre-allocated buffers of a [`Bank`] for windows of up to `max_batch` samples.
+#[derive(Debug, Clone)]
+pub struct BankData {
+    /// The SIMD level detected at construction (AVX2 where the CPU has it); the kernels'
+    /// lane order is fixed, so every level gives bitwise the same results.
+    arch: pulp::Arch,
+    max_batch: usize,
+    /// Standardised inputs, `[max_batch + 1, n_inputs]`.
+    input: Vec<f32>,
+    /// Standardised targets, net-major: `[n_nets, max_batch]`.
+    target: Vec<f32>,
+    nets: Vec<MlpData>,
+    losses: Vec<f32>,
+}
+
+impl BankData {
+    /// Buffers for `bank` and windows of up to `max_batch` samples (at least one).
+    pub fn new(bank: &Bank, max_batch: usize) -> Self {
+        let max_batch = max_batch.max(1);
+        Self {
+            arch: pulp::Arch::new(),
+            max_batch,
+            target: vec![0.0; max_batch * bank.n_nets()],
+            // one row more than the window for the prediction of `predict_then_step`
+            input: vec![0.0; (max_batch + 1) * bank.n_inputs()],
+            nets: bank
+                .nets
+                .iter()
+                .map(|net| MlpData::new(net, max_batch + 1))
+                .collect(),
+            losses: vec![0.0; bank.n_nets()],
+        }
+    }
+
+    /// The largest window these buffers take.
+    pub fn max_batch(&self) -> usize {
+        self.max_batch
+    }
+
+    /// The loss of each net (mean squared error of standardised torque) at the last step,
+    /// before its update.
+    pub fn losses(&self) -> &[f32] {
+        &self.losses
+    }
+
+    fn check(&self, bank: &Bank, batch: usize) -> Result<(), NnError> {
+        if self.nets.len() != bank.n_nets()
+            || self.input.len() != (self.max_batch + 1) * bank.n_inputs()
+        {
+            return Err(NnError::SizeMismatch {
+                what: "bank workspace nets",
+                expected: bank.n_nets(),
+                found: self.nets.len(),
+            });
+        }
+        if batch > self.max_batch {
+            return Err(NnError::SizeMismatch {
+                what: "window length",
+                expected: self.max_batch,
+                found: batch,
+            });
+        }
+        for (net, data) in bank.nets.iter().zip(&self.nets) {
+            data.check(net, &self.input[..(batch + 1) * bank.n_inputs()], batch + 1)?;
+        }
+        Ok(())
+    }
+}

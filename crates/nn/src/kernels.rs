@@ -1,0 +1,327 @@
+//! Dense f32 kernels shared by the layers: matrix–vector products, axpy, tanh, subnormal
+//! flush.
+//!
+//! The passes run inside `pulp::Arch::dispatch`, which compiles them for the best SIMD level
+//! the CPU has (AVX2 + FMA on current x86-64) and picks it at run time, so no target-cpu flag
+//! is needed. The dot products are written with explicit SIMD vectors (the auto-vectoriser
+//! does not keep several independent reduction chains); the element-wise loops are left to
+//! the auto-vectoriser. Reductions have a fixed order for a given SIMD level; levels differ
+//! in rounding only (FMA, lane count), far below the 1e-5 parity with PyTorch.
+
+use pulp::Simd;
+
+/// Rows of `W` processed together by [`matvec`]: each load of `x` serves four rows and the
+/// four accumulators are independent dependency chains.
+const ROW_BLOCK: usize = 4;
+
+/// Dot products of `R` rows with one vector `x`; every row has `x.len()` elements.
+#[inline(always)]
+fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [f32; R] {
+    let (x_head, x_tail) = S::as_simd_f32s(x);
+    let split = rows.map(|row| S::as_simd_f32s(row));
+    let mut acc = [simd.splat_f32s(0.0); R];
+    for (c, &xc) in x_head.iter().enumerate() {
+        for r in 0..R {
+            acc[r] = simd.mul_add_e_f32s(split[r].0[c], xc, acc[r]);
+        }
+    }
+    let mut out = [0.0f32; R];
+    for r in 0..R {
+        let mut tail = 0.0f32;
+        for (w, xv) in split[r].1.iter().zip(x_tail) {
+            tail += w * xv;
+        }
+        out[r] = simd.reduce_sum_f32s(acc[r]) + tail;
+    }
+    out
+}
+
+/// Affine map of one sample: `y = W x + b`, `W` row-major `[y.len(), x.len()]`.
+#[inline(always)]
+pub(crate) fn matvec<S: Simd>(simd: S, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
+    let n_in = x.len();
+    debug_assert_eq!(w.len(), n_in * y.len());
+    debug_assert_eq!(b.len(), y.len());
+    let mut w_blocks = w.chunks_exact(ROW_BLOCK * n_in);
+    let mut y_blocks = y.chunks_exact_mut(ROW_BLOCK);
+    let mut b_blocks = b.chunks_exact(ROW_BLOCK);
+    for ((wb, yb), bb) in (&mut w_blocks).zip(&mut y_blocks).zip(&mut b_blocks) {
+        let (r0, rest) = wb.split_at(n_in);
+        let (r1, rest) = rest.split_at(n_in);
+        let (r2, r3) = rest.split_at(n_in);
+        let d = dot_rows(simd, [r0, r1, r2, r3], x);
+        for k in 0..ROW_BLOCK {
+            yb[k] = bb[k] + d[k];
+        }
+    }
+    let w_rows = w_blocks.remainder().chunks_exact(n_in);
+    for ((row, yi), bi) in w_rows
+        .zip(y_blocks.into_remainder())
+        .zip(b_blocks.remainder())
+    {
+        let [d] = dot_rows(simd, [row], x);
+        *yi = bi + d;
+    }
+}
+
+/// `y += a x`.
+#[inline(always)]
+pub(crate) fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
+    debug_assert_eq!(x.len(), y.len());
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+/// `y += a0 r0 + a1 r1 + a2 r2 + a3 r3`: one pass over `y` for four rows of a matrix.
+#[inline(always)]
+pub(crate) fn axpy4(a: [f32; 4], rows: [&[f32]; 4], y: &mut [f32]) {
+    let [r0, r1, r2, r3] = rows;
+    let n = y.len();
+    let (r0, r1, r2, r3) = (&r0[..n], &r1[..n], &r2[..n], &r3[..n]);
+    for j in 0..n {
+        y[j] += a[0] * r0[j] + a[1] * r1[j] + a[2] * r2[j] + a[3] * r3[j];
+    }
+}
+
+/// One sample's backward step through four weight rows with plain SGD, in one pass:
+/// `y += Σ_r a_r row_r` with the rows before the step (∂L/∂x = Wᵀδ), then
+/// `row_r += (rate · a_r) x` (the step `W ← W − lr δ xᵀ`, `rate = −lr`).
+#[inline(always)]
+pub(crate) fn axpy4_sgd<S: Simd>(
+    simd: S,
+    a: [f32; 4],
+    rows: [&mut [f32]; 4],
+    y: &mut [f32],
+    x: &[f32],
+    rate: f32,
+) {
+    let c = a.map(|ar| rate * ar);
+    let (av, cv) = (a.map(|v| simd.splat_f32s(v)), c.map(|v| simd.splat_f32s(v)));
+    let [r0, r1, r2, r3] = rows;
+    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
+    let (x_head, x_tail) = S::as_simd_f32s(x);
+    let (h0, t0) = S::as_mut_simd_f32s(r0);
+    let (h1, t1) = S::as_mut_simd_f32s(r1);
+    let (h2, t2) = S::as_mut_simd_f32s(r2);
+    let (h3, t3) = S::as_mut_simd_f32s(r3);
+    let n = y_head.len();
+    let (h0, h1, h2, h3, x_head) = (
+        &mut h0[..n],
+        &mut h1[..n],
+        &mut h2[..n],
+        &mut h3[..n],
+        &x_head[..n],
+    );
+    for j in 0..n {
+        let (w0, w1, w2, w3, xj) = (h0[j], h1[j], h2[j], h3[j], x_head[j]);
+        let acc = simd.mul_add_e_f32s(av[0], w0, y_head[j]);
+        let acc = simd.mul_add_e_f32s(av[1], w1, acc);
+        let acc = simd.mul_add_e_f32s(av[2], w2, acc);
+        y_head[j] = simd.mul_add_e_f32s(av[3], w3, acc);
+        h0[j] = simd.mul_add_e_f32s(cv[0], xj, w0);
+        h1[j] = simd.mul_add_e_f32s(cv[1], xj, w1);
+        h2[j] = simd.mul_add_e_f32s(cv[2], xj, w2);
+        h3[j] = simd.mul_add_e_f32s(cv[3], xj, w3);
+    }
+    let tails = [t0, t1, t2, t3];
+    for (j, (yj, &xj)) in y_tail.iter_mut().zip(x_tail).enumerate() {
+        let w = [tails[0][j], tails[1][j], tails[2][j], tails[3][j]];
+        *yj += a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3];
+        for r in 0..4 {
+            tails[r][j] = w[r] + c[r] * xj;
+        }
+    }
+}
+
+/// Flushes a subnormal value to zero (keeps zero, normal values, infinities and NaN).
+///
+/// x86 computes on subnormal operands through slow microcode assists; state that decays
+/// geometrically (Adam moments, gradients of a saturated net) would otherwise slow an online
+/// loop several-fold. This mirrors `torch.set_flush_denormal(True)` for the values it is
+/// applied to.
+#[inline(always)]
+pub(crate) fn flush(x: f32) -> f32 {
+    if x.abs() < f32::MIN_POSITIVE { 0.0 } else { x }
+}
+
+/// Below this magnitude tanh uses its odd polynomial, above it the exponential form.
+const TANH_POLY_MAX: f32 = 0.625;
+/// tanh(x) rounds to ±1 in f32 well before this; clamping keeps exp(2|x|) finite.
+const TANH_CLAMP: f32 = 10.0;
+/// Coefficients c1..c6 of tanh(x)/x − 1 = Σ c_k t^k, t = x², on |x| ≤ 0.625: a
+/// least-squares fit on Chebyshev nodes (numpy), max error 0.74 ulp in f32.
+const TANH_POLY: [f32; 6] = [
+    -0.333_333_3,
+    0.133_332_06,
+    -0.053_946_704,
+    0.021_700_501,
+    -0.008_177_093,
+    0.002_142_803_7,
+];
+/// 1.5 · 2^23: adding it rounds an f32 of magnitude < 2^22 to the nearest integer,
+/// which then sits in the low mantissa bits.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+
+/// exp(y) for y in [0, 2·TANH_CLAMP], by Cody–Waite reduction y = k ln2 + r, |r| ≤ ln2/2,
+/// and the degree-7 Taylor polynomial of exp(r) (truncation error below 6e-9 relative).
+#[inline(always)]
+fn exp_reduced(y: f32) -> f32 {
+    const LN2_HI: f32 = 0.693_145_75;
+    const LN2_LO: f32 = 1.428_606_8e-6;
+    let shifted = y * std::f32::consts::LOG2_E + ROUND_MAGIC;
+    let k = shifted - ROUND_MAGIC;
+    let k_bits = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
+    let r = (y - k * LN2_HI) - k * LN2_LO;
+    let p = 1.0
+        + r * (1.0
+            + r * (0.5
+                + r * (1.0 / 6.0
+                    + r * (1.0 / 24.0
+                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
+    p * f32::from_bits(k_bits.wrapping_add(127) << 23)
+}
+
+/// tanh of one value, within about 1.5 ulp of the correctly rounded result.
+///
+/// |x| < 0.625: x + x·t·P(t) with t = x²; otherwise 1 − 2/(exp(2|x|) + 1) with the sign of
+/// x. Both branches are computed and one is selected so that a slice loop vectorises.
+#[inline(always)]
+pub(crate) fn tanh(x: f32) -> f32 {
+    let ax = x.abs();
+    let t = ax * ax;
+    let [c1, c2, c3, c4, c5, c6] = TANH_POLY;
+    let poly = ax + ax * (t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * (c5 + t * c6))))));
+    // NaN fails the comparison and stays NaN.
+    let clamped = if ax > TANH_CLAMP { TANH_CLAMP } else { ax };
+    let e = exp_reduced(2.0 * clamped);
+    let big = 1.0 - 2.0 / (e + 1.0);
+    let r = if ax < TANH_POLY_MAX { poly } else { big };
+    r.copysign(x)
+}
+
+/// Applies [`tanh`] to every element.
+#[inline(always)]
+pub(crate) fn tanh_in_place(v: &mut [f32]) {
+    for x in v.iter_mut() {
+        *x = tanh(*x);
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    /// Distance in units in the last place between an f32 and an f64 reference.
+    fn ulps(got: f32, reference: f64) -> f64 {
+        let r32 = reference as f32;
+        let spacing = f64::from(f32::from_bits(r32.abs().to_bits() + 1) - r32.abs());
+        (f64::from(got) - reference).abs() / spacing
+    }
+
+    #[test]
+    fn tanh_is_within_two_ulp_of_f64_tanh_on_a_dense_grid() {
+        let mut worst = 0.0f64;
+        let mut worst_x = 0.0f32;
+        for i in -200_000..=200_000 {
+            let x = i as f32 * 6.0e-5;
+            let e = ulps(tanh(x), f64::from(x).tanh());
+            if e > worst {
+                worst = e;
+                worst_x = x;
+            }
+        }
+        assert!(worst <= 2.0, "tanh off by {worst} ulp at x = {worst_x}");
+    }
+
+    #[test]
+    fn tanh_handles_tiny_huge_and_nan_inputs() {
+        for &x in &[1e-30f32, -3e-12, 9.5, 50.0, -1e30, f32::INFINITY] {
+            let e = ulps(tanh(x), f64::from(x).tanh());
+            assert!(e <= 2.0, "x = {x}: {e} ulp");
+        }
+        assert!(tanh(f32::NAN).is_nan());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f32).to_bits());
+    }
+
+    #[test]
+    fn matvec_matches_f64_reference_for_ragged_sizes() {
+        // 7 rows (one block of 4 and three leftover rows), 19 inputs (two chunks and a tail).
+        let (n_out, n_in) = (7, 19);
+        let w: Vec<f32> = (0..n_out * n_in)
+            .map(|k| ((k * 37 % 23) as f32 - 11.0) * 0.05)
+            .collect();
+        let b: Vec<f32> = (0..n_out).map(|k| k as f32 * 0.1 - 0.3).collect();
+        let x: Vec<f32> = (0..n_in)
+            .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
+            .collect();
+        let mut y = vec![0.0; n_out];
+        matvec(pulp::Scalar::new(), &w, &b, &x, &mut y);
+        let mut y_simd = vec![0.0; n_out];
+        pulp::Arch::new().dispatch(Matvec {
+            w: &w,
+            b: &b,
+            x: &x,
+            y: &mut y_simd,
+        });
+        for (a, s) in y.iter().zip(&y_simd) {
+            assert!((a - s).abs() < 1e-5, "{a} vs {s}");
+        }
+        for i in 0..n_out {
+            let reference: f64 = f64::from(b[i])
+                + (0..n_in)
+                    .map(|j| f64::from(w[i * n_in + j]) * f64::from(x[j]))
+                    .sum::<f64>();
+            assert!(
+                (f64::from(y[i]) - reference).abs() < 1e-5,
+                "row {i}: {} vs {reference}",
+                y[i]
+            );
+        }
+    }
+
+    struct Matvec<'a> {
+        w: &'a [f32],
+        b: &'a [f32],
+        x: &'a [f32],
+        y: &'a mut [f32],
+    }
+
+    impl pulp::WithSimd for Matvec<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) {
+            matvec(simd, self.w, self.b, self.x, self.y);
+        }
+    }
+
+    #[test]
+    fn axpy4_equals_four_axpys() {
+        let rows: Vec<Vec<f32>> = (0..4)
+            .map(|r| (0..11).map(|j| (r * 11 + j) as f32 * 0.5).collect())
+            .collect();
+        let a = [0.5f32, -1.0, 2.0, 0.25];
+        let mut y4 = vec![1.0f32; 11];
+        axpy4(a, [&rows[0], &rows[1], &rows[2], &rows[3]], &mut y4);
+        for j in 0..11 {
+            let reference: f64 = 1.0
+                + (0..4)
+                    .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
+                    .sum::<f64>();
+            assert!((f64::from(y4[j]) - reference).abs() < 1e-5);
+        }
+        let mut y1 = vec![1.0f32; 11];
+        axpy(2.0, &rows[1], &mut y1);
+        assert_eq!(y1[3], 1.0 + 2.0 * rows[1][3]);
+    }
+
+    #[test]
+    fn flush_zeroes_only_subnormals() {
+        assert_eq!(flush(f32::MIN_POSITIVE / 2.0), 0.0);
+        assert_eq!(flush(-f32::MIN_POSITIVE / 4.0), 0.0);
+        assert_eq!(flush(f32::MIN_POSITIVE), f32::MIN_POSITIVE);
+        assert_eq!(flush(-1.5), -1.5);
+        assert!(flush(f32::NAN).is_nan());
+    }
+}
