@@ -1,0 +1,186 @@
+//! numpy <-> Rust conversions, with the argument checks every binding shares: real dtype, shape,
+//! length and finiteness. A C-contiguous `float64` array is read without conversion; lists and
+//! integer or other float arrays are converted once by `numpy.asarray`.
+
+use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};
+use numpy::ndarray::{Array2, Array3};
+use numpy::{
+    PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods,
+};
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+
+use crate::error::input_error;
+
+static NUMPY_ASARRAY: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+
+/// `obj` as a `float64` numpy array of any shape; only real (integer or float) input is accepted.
+pub(crate) fn float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        return Ok(array.clone());
+    }
+    let py = obj.py();
+    let asarray = NUMPY_ASARRAY.import(py, "numpy", "asarray")?;
+    let array = asarray
+        .call1((obj,))
+        .map_err(|err| input_error(format!("{name}: cannot be read as an array ({err})")))?;
+    let untyped = array.cast::<PyUntypedArray>()?;
+    let dtype = untyped.dtype();
+    if !matches!(dtype.kind(), b'f' | b'i' | b'u') {
+        return Err(input_error(format!(
+            "{name}: expected real numbers, got an array of dtype {}",
+            dtype.str()?
+        )));
+    }
+    Ok(array
+        .call_method1("astype", ("float64",))?
+        .cast_into::<PyArrayDyn<f64>>()?)
+}
+
+fn shape_text(shape: &[usize]) -> String {
+    let dims: Vec<String> = shape.iter().map(usize::to_string).collect();
+    if dims.len() == 1 {
+        format!("({},)", dims[0])
+    } else {
+        format!("({})", dims.join(", "))
+    }
+}
+
+/// Copies `obj`, which must have exactly `shape`, into `out` (row-major), checking every element
+/// is finite.
+pub(crate) fn read_exact(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    shape: &[usize],
+    out: &mut [f64],
+) -> PyResult<()> {
+    debug_assert_eq!(shape.iter().product::<usize>(), out.len());
+    // Fast path: a 1-D contiguous float64 array, the common case in a control loop.
+    if shape.len() == 1
+        && let Ok(array) = obj.cast::<PyArray1<f64>>()
+    {
+        let view = array
+            .try_readonly()
+            .map_err(|err| input_error(format!("{name}: {err}")))?;
+        if let Ok(slice) = view.as_slice() {
+            if slice.len() != out.len() {
+                return Err(input_error(format!(
+                    "{name} has shape ({},), expected {}",
+                    slice.len(),
+                    shape_text(shape)
+                )));
+            }
+            out.copy_from_slice(slice);
+            return check_finite(name, out);
+        }
+    }
+    let array = float_array(obj, name)?;
+    if array.shape() != shape {
+        return Err(input_error(format!(
+            "{name} has shape {}, expected {}",
+            shape_text(array.shape()),
+            shape_text(shape)
+        )));
+    }
+    let view = array
+        .try_readonly()
+        .map_err(|err| input_error(format!("{name}: {err}")))?;
+    for (dst, src) in out.iter_mut().zip(view.as_array().iter()) {
+        *dst = *src;
+    }
+    check_finite(name, out)
+}
+
+/// A 1-D argument of any length, checked finite.
+pub(crate) fn read_vec(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    let array = float_array(obj, name)?;
+    if array.ndim() != 1 {
+        return Err(input_error(format!(
+            "{name} has shape {}, expected a 1-D array",
+            shape_text(array.shape())
+        )));
+    }
+    let mut out = vec![0.0; array.len()];
+    read_exact(array.as_any(), name, &[out.len()], &mut out)?;
+    Ok(out)
+}
+
+fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(index) => Err(input_error(format!(
+            "{name}[{index}] = {} is not finite",
+            values[index]
+        ))),
+    }
+}
+
+/// A 3-vector argument.
+pub(crate) fn read_vector3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vector3<f64>> {
+    let mut v = [0.0; 3];
+    read_exact(obj, name, &[3], &mut v)?;
+    Ok(Vector3::from(v))
+}
+
+/// A 3x3 matrix argument.
+pub(crate) fn read_matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    let mut m = [0.0; 9];
+    read_exact(obj, name, &[3, 3], &mut m)?;
+    Ok(Matrix3::from_row_slice(&m))
+}
+
+/// A `(n,)` array.
+pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v)
+}
+
+/// A `(rows, cols)` array from a column-major nalgebra matrix.
+pub(crate) fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(py, Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]))
+}
+
+/// A `(rows, cols)` array from a row-major buffer.
+pub(crate) fn rows<'py>(
+    py: Python<'py>,
+    nrows: usize,
+    ncols: usize,
+    data: Vec<f64>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let array = Array2::from_shape_vec((nrows, ncols), data)
+        .map_err(|err| crate::error::Error::new_err(format!("internal shape error: {err}")))?;
+    Ok(PyArray2::from_owned_array(py, array))
+}
+
+/// The 4x4 homogeneous matrix of a rigid transform.
+pub(crate) fn pose<'py>(py: Python<'py>, iso: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
+    let h = iso.to_homogeneous();
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(i, j)| h[(i, j)]))
+}
+
+/// A `(n, 4, 4)` stack of homogeneous matrices.
+pub(crate) fn poses<'py>(py: Python<'py>, isos: &[Isometry3<f64>]) -> Bound<'py, PyArray3<f64>> {
+    let hs: Vec<_> = isos.iter().map(Isometry3::to_homogeneous).collect();
+    PyArray3::from_owned_array(
+        py,
+        Array3::from_shape_fn((hs.len(), 4, 4), |(k, i, j)| hs[k][(i, j)]),
+    )
+}
+
+/// A `(3,)` array.
+pub(crate) fn vector3<'py>(py: Python<'py>, v: &Vector3<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}
+
+/// A `(3, 3)` array.
+pub(crate) fn matrix3<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f64>> {
+    PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]))
+}
+
+/// A `(n,)` array from an nalgebra vector.
+pub(crate) fn dvector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
+    PyArray1::from_slice(py, v.as_slice())
+}

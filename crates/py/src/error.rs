@@ -1,0 +1,143 @@
+//! The Python exception tree and the mapping from every Rust error of the workspace onto it.
+//!
+//! ```text
+//! Exception
+//!  └── idlearn.Error                  every failure idlearn reports
+//!       ├── InputError (+ ValueError) wrong shape, dtype, length, NaN/inf, out-of-range argument
+//!       ├── ModelError                URDF, model or payload problems
+//!       ├── SimError                  the Rapier plant
+//!       │    └── DivergenceError      non-finite or runaway state on a step
+//!       ├── ControllerError           trajectories and controllers
+//!       ├── WeightsError              network weights and their manifest
+//!       └── CaseError                 unknown, unreadable or invalid test case
+//! ```
+//! `InputError` also derives from `ValueError`, so `except ValueError` keeps working.
+
+use std::any::Any;
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+use pyo3::exceptions::PyException;
+use pyo3::prelude::*;
+use pyo3::sync::PyOnceLock;
+use pyo3::types::{PyDict, PyTuple, PyType};
+
+pyo3::create_exception!(
+    idlearn,
+    Error,
+    PyException,
+    "Base class of every error idlearn raises."
+);
+pyo3::create_exception!(
+    idlearn,
+    ModelError,
+    Error,
+    "The robot model: URDF, inertial parameters, payload."
+);
+pyo3::create_exception!(idlearn, SimError, Error, "The simulated plant.");
+pyo3::create_exception!(
+    idlearn,
+    DivergenceError,
+    SimError,
+    "The plant's state became non-finite or ran away on a step."
+);
+pyo3::create_exception!(
+    idlearn,
+    ControllerError,
+    Error,
+    "Trajectories and controllers."
+);
+pyo3::create_exception!(
+    idlearn,
+    WeightsError,
+    Error,
+    "Network weights or their manifest."
+);
+pyo3::create_exception!(
+    idlearn,
+    CaseError,
+    Error,
+    "An unknown, unreadable or invalid test case."
+);
+
+/// `InputError(Error, ValueError)`: two bases, which `create_exception!` cannot express, so the
+/// class is made by calling `type(name, bases, dict)` once.
+static INPUT_ERROR: PyOnceLock<Py<PyType>> = PyOnceLock::new();
+
+/// The `InputError` class, created on first use.
+pub(crate) fn input_error_type(py: Python<'_>) -> PyResult<&Bound<'_, PyType>> {
+    INPUT_ERROR
+        .get_or_try_init(py, || {
+            let bases = PyTuple::new(
+                py,
+                [
+                    py.get_type::<Error>(),
+                    py.get_type::<pyo3::exceptions::PyValueError>(),
+                ],
+            )?;
+            let dict = PyDict::new(py);
+            dict.set_item("__module__", "idlearn")?;
+            dict.set_item(
+                "__doc__",
+                "An argument has the wrong shape, dtype or length, is not finite, or is out of range.",
+            )?;
+            let class = py
+                .get_type::<PyType>()
+                .call1(("InputError", bases, dict))?
+                .cast_into::<PyType>()?;
+            Ok(class.unbind())
+        })
+        .map(|class| class.bind(py))
+}
+
+/// An `InputError` carrying `message`.
+pub(crate) fn input_error(message: impl Into<String>) -> PyErr {
+    let message = message.into();
+    Python::attach(|py| match input_error_type(py) {
+        Ok(class) => PyErr::from_type(class.clone(), message),
+        Err(err) => err,
+    })
+}
+
+/// Maps a dynamics error: size and finiteness problems are the caller's input, the rest the model's.
+pub(crate) fn dynamics(err: dynamics::DynamicsError) -> PyErr {
+    use dynamics::DynamicsError as E;
+    match err {
+        E::SizeMismatch { .. } | E::NonFinite { .. } => input_error(err.to_string()),
+        _ => ModelError::new_err(err.to_string()),
+    }
+}
+
+/// Runs Rust code that must not unwind into Python: a panic (a bug, never an input error) becomes
+/// an `idlearn.Error` naming it instead of pyo3's `PanicException`.
+pub(crate) fn guard<T>(f: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or_else(|payload| {
+        Err(Error::new_err(format!(
+            "internal error (a Rust panic, please report it): {}",
+            panic_message(payload.as_ref())
+        )))
+    })
+}
+
+fn panic_message(payload: &(dyn Any + Send)) -> &str {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s
+    } else {
+        "unknown panic payload"
+    }
+}
+
+/// Adds the exception classes to the native module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("Error", py.get_type::<Error>())?;
+    m.add("InputError", input_error_type(py)?)?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("SimError", py.get_type::<SimError>())?;
+    m.add("DivergenceError", py.get_type::<DivergenceError>())?;
+    m.add("ControllerError", py.get_type::<ControllerError>())?;
+    m.add("WeightsError", py.get_type::<WeightsError>())?;
+    m.add("CaseError", py.get_type::<CaseError>())?;
+    Ok(())
+}

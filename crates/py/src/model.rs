@@ -1,0 +1,390 @@
+//! `idlearn.Model`: the rigid-body model and its algorithms (one `dynamics::Data` workspace per
+//! Python object, so repeated calls do not allocate on the Rust side).
+
+use nalgebra::{Matrix3, Vector3};
+use numpy::{PyArray1, PyArray2, PyArray3};
+use pyo3::prelude::*;
+
+use crate::convert::{self, read_exact};
+use crate::error::{self, guard};
+
+/// The UR5 URDF shipped with the package, compiled in so an installed wheel needs no data files.
+pub(crate) const UR5_URDF: &str = include_str!("../../../assets/ur5/ur5.urdf");
+
+/// Rigid-body model of a serial arm built from a URDF, with Pinocchio-style algorithms.
+/// Spatial quantities are `[angular; linear]`; poses are 4x4 homogeneous matrices in the world
+/// (root link) frame.
+#[pyclass(module = "idlearn._native", name = "Model")]
+pub struct PyModel {
+    pub(crate) model: dynamics::Model,
+    data: dynamics::Data,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    x: Vec<f64>,
+}
+
+impl PyModel {
+    pub(crate) fn wrap(model: dynamics::Model) -> Self {
+        let nq = model.nq();
+        let data = dynamics::Data::new(&model);
+        Self {
+            model,
+            data,
+            q: vec![0.0; nq],
+            qd: vec![0.0; nq],
+            x: vec![0.0; nq],
+        }
+    }
+
+    /// Reads up to three joint-space arguments into the scratch buffers.
+    fn args(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        qd: Option<(&Bound<'_, PyAny>, &str)>,
+        x: Option<(&Bound<'_, PyAny>, &str)>,
+    ) -> PyResult<()> {
+        let nq = self.model.nq();
+        read_exact(q, "q", &[nq], &mut self.q)?;
+        if let Some((qd, name)) = qd {
+            read_exact(qd, name, &[nq], &mut self.qd)?;
+        }
+        if let Some((x, name)) = x {
+            read_exact(x, name, &[nq], &mut self.x)?;
+        }
+        Ok(())
+    }
+}
+
+#[pymethods]
+impl PyModel {
+    /// The UR5 shipped with idlearn (`assets/ur5/ur5.urdf`), tool frame `tool0`.
+    #[staticmethod]
+    fn ur5() -> PyResult<Self> {
+        guard(|| {
+            dynamics::Model::from_urdf_str(UR5_URDF, "tool0")
+                .map(Self::wrap)
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Builds a model from a URDF file; `tool` names the link used as the tool frame.
+    #[staticmethod]
+    #[pyo3(signature = (path, tool = "tool0"))]
+    fn from_urdf(path: std::path::PathBuf, tool: &str) -> PyResult<Self> {
+        guard(|| {
+            dynamics::Model::from_urdf_file(&path, tool)
+                .map(Self::wrap)
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Builds a model from URDF text.
+    #[staticmethod]
+    #[pyo3(signature = (xml, tool = "tool0"))]
+    fn from_urdf_string(xml: &str, tool: &str) -> PyResult<Self> {
+        guard(|| {
+            dynamics::Model::from_urdf_str(xml, tool)
+                .map(Self::wrap)
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Robot name from the URDF.
+    #[getter]
+    fn name(&self) -> &str {
+        self.model.name()
+    }
+
+    /// Number of joints (`nq == nv`: every joint is 1-DoF).
+    #[getter]
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+
+    /// Joint names in chain order.
+    #[getter]
+    fn joint_names(&self) -> Vec<String> {
+        self.model.joint_names().map(str::to_owned).collect()
+    }
+
+    /// Name of the tool frame.
+    #[getter]
+    fn tool(&self) -> &str {
+        &self.model.tool().name
+    }
+
+    /// `(nq,)` effort limits (N·m).
+    #[getter]
+    fn effort_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |b| b.limits.effort)
+    }
+
+    /// `(nq,)` velocity limits (rad/s).
+    #[getter]
+    fn velocity_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |b| b.limits.velocity)
+    }
+
+    /// `(nq, 2)` position limits `[lower, upper]` (rad).
+    #[getter]
+    fn position_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let data = self
+            .model
+            .bodies()
+            .iter()
+            .flat_map(|b| [b.limits.lower, b.limits.upper])
+            .collect();
+        convert::rows(py, self.model.nq(), 2, data)
+    }
+
+    /// `(nq,)` Coulomb friction from the URDF `<dynamics>` (N·m).
+    #[getter]
+    fn friction<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |b| b.friction)
+    }
+
+    /// `(nq,)` viscous damping from the URDF `<dynamics>` (N·m·s/rad).
+    #[getter]
+    fn damping<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        self.per_joint(py, |b| b.damping)
+    }
+
+    /// `(3,)` gravity acceleration in the world frame (m/s²).
+    #[getter]
+    fn get_world_gravity<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vector3(py, &self.model.gravity())
+    }
+
+    #[setter]
+    fn set_world_gravity(&mut self, g: &Bound<'_, PyAny>) -> PyResult<()> {
+        let g = convert::read_vector3(g, "gravity")?;
+        guard(|| self.model.set_gravity(g).map_err(error::dynamics))
+    }
+
+    /// The payload at the tool frame: `(mass, com_in_tool (3,), inertia_about_com (3, 3))`.
+    #[getter]
+    fn payload<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>) {
+        let p = self.model.payload();
+        (
+            p.mass,
+            convert::vector3(py, &p.com_in_tool),
+            convert::matrix3(py, &p.inertia_about_com),
+        )
+    }
+
+    /// Sets the payload held at the tool frame: `mass` (kg, 0 removes it), centre of mass in the
+    /// tool frame (m) and rotational inertia about that centre in tool axes (kg·m², default 0:
+    /// a point mass).
+    #[pyo3(signature = (mass, com = None, inertia = None))]
+    fn set_payload(
+        &mut self,
+        mass: f64,
+        com: Option<&Bound<'_, PyAny>>,
+        inertia: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        let payload = payload_from_args(mass, com, inertia)?;
+        guard(|| self.model.set_payload(payload).map_err(error::dynamics))
+    }
+
+    /// Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` by the recursive Newton-Euler
+    /// algorithm (Featherstone, RBDA 5.3). Returns `(nq,)`.
+    fn rnea<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.args(q, Some((qd, "qd")), Some((qdd, "qdd")))?;
+        guard(|| {
+            dynamics::rnea(&self.model, &mut self.data, &self.q, &self.qd, &self.x)
+                .map(|tau| convert::dvector(py, tau))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA 6.2).
+    /// Returns `(nq, nq)`, symmetric.
+    fn mass_matrix<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.args(q, None, None)?;
+        guard(|| {
+            dynamics::crba(&self.model, &mut self.data, &self.q)
+                .map(|m| convert::matrix(py, m))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Coriolis/centrifugal matrix `C(q, qd)` with `Mdot - 2C` skew-symmetric. Returns `(nq, nq)`.
+    fn coriolis<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.args(q, Some((qd, "qd")), None)?;
+        guard(|| {
+            dynamics::coriolis_matrix(&self.model, &mut self.data, &self.q, &self.qd)
+                .map(|c| convert::matrix(py, c))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Generalized gravity torque `g(q)`. Returns `(nq,)`.
+    fn gravity<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.args(q, None, None)?;
+        guard(|| {
+            dynamics::gravity(&self.model, &mut self.data, &self.q)
+                .map(|g| convert::dvector(py, g))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Nonlinear effects `C(q, qd) qd + g(q)`. Returns `(nq,)`.
+    fn nle<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.args(q, Some((qd, "qd")), None)?;
+        guard(|| {
+            dynamics::nonlinear_effects(&self.model, &mut self.data, &self.q, &self.qd)
+                .map(|h| convert::dvector(py, h))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Forward dynamics `qdd = M(q)⁻¹ (tau − C(q, qd) qd − g(q))`. Returns `(nq,)`.
+    fn forward_dynamics<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.args(q, Some((qd, "qd")), Some((tau, "tau")))?;
+        guard(|| {
+            dynamics::forward_dynamics(&self.model, &mut self.data, &self.q, &self.qd, &self.x)
+                .map(|qdd| convert::dvector(py, qdd))
+                .map_err(error::dynamics)
+        })
+    }
+
+    /// Same as `forward_dynamics` (Pinocchio's name).
+    fn aba<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        self.forward_dynamics(py, q, qd, tau)
+    }
+
+    /// World pose of the tool frame, a 4x4 homogeneous matrix.
+    fn fk<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.args(q, None, None)?;
+        guard(|| {
+            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q)
+                .map_err(error::dynamics)?;
+            Ok(convert::pose(py, &self.data.world_from_tool))
+        })
+    }
+
+    /// World poses of every moving body frame, `(nq, 4, 4)`.
+    fn body_poses<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
+        self.args(q, None, None)?;
+        guard(|| {
+            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q)
+                .map_err(error::dynamics)?;
+            Ok(convert::poses(py, &self.data.world_from_body))
+        })
+    }
+
+    /// Tool Jacobian in the world frame, `(6, nq)`, rows `[angular; linear]`, the linear part
+    /// being the velocity of the tool origin.
+    fn jacobian<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.args(q, None, None)?;
+        guard(|| {
+            dynamics::tool_jacobian(&self.model, &mut self.data, &self.q)
+                .map(|j| {
+                    let (r, c) = j.shape();
+                    let data = (0..r)
+                        .flat_map(|i| (0..c).map(move |k| j[(i, k)]))
+                        .collect();
+                    convert::rows(py, r, c, data)
+                })
+                .map_err(error::dynamics)?
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Model(name={:?}, nq={}, tool={:?})",
+            self.model.name(),
+            self.model.nq(),
+            self.model.tool().name
+        )
+    }
+}
+
+impl PyModel {
+    fn per_joint<'py>(
+        &self,
+        py: Python<'py>,
+        f: impl Fn(&dynamics::Body) -> f64,
+    ) -> Bound<'py, PyArray1<f64>> {
+        let values: Vec<f64> = self.model.bodies().iter().map(f).collect();
+        convert::vector(py, &values)
+    }
+}
+
+/// The payload the Python arguments describe (checked for shape and finiteness here, for
+/// physical validity by `dynamics`).
+pub(crate) fn payload_from_args(
+    mass: f64,
+    com: Option<&Bound<'_, PyAny>>,
+    inertia: Option<&Bound<'_, PyAny>>,
+) -> PyResult<dynamics::Payload> {
+    if !mass.is_finite() {
+        return Err(error::input_error(format!(
+            "payload mass = {mass} is not finite"
+        )));
+    }
+    let com_in_tool = com
+        .map(|c| convert::read_vector3(c, "com"))
+        .transpose()?
+        .unwrap_or_else(Vector3::zeros);
+    let inertia_about_com = inertia
+        .map(|i| convert::read_matrix3(i, "inertia"))
+        .transpose()?
+        .unwrap_or_else(Matrix3::zeros);
+    Ok(dynamics::Payload {
+        mass,
+        com_in_tool,
+        inertia_about_com,
+    })
+}

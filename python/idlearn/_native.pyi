@@ -1,0 +1,343 @@
+"""Type stubs of the native module built from crates/py (checked by ``mypy.stubtest``)."""
+
+from collections.abc import Sequence
+from os import PathLike
+from typing import Any, Final, TypedDict, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "CONTROLLERS",
+    "PAPER_DT",
+    "PAPER_STEPS",
+    "CaseError",
+    "Controller",
+    "ControllerError",
+    "DivergenceError",
+    "Error",
+    "InputError",
+    "Model",
+    "ModelError",
+    "Plant",
+    "Quintic",
+    "Run",
+    "SimError",
+    "State",
+    "WeightsError",
+    "bench",
+    "case",
+    "run_case",
+    "sample_trajectory",
+    "__version__",
+]
+
+__version__: Final[str]
+
+CONTROLLERS: Final[tuple[str, ...]]
+"""Controller names: backstepping, learned, and the ablations frozen, scratch, offset-only."""
+PAPER_DT: Final[float]
+"""The paper's control step, 5 s / 1540 steps."""
+PAPER_STEPS: Final[int]
+"""The paper's control steps per trajectory."""
+
+_F64 = npt.NDArray[np.float64]
+_ArrayLike = npt.ArrayLike
+_StrPath = str | PathLike[str]
+_CaseSpec = int | _StrPath
+
+class Error(Exception):
+    """Base class of every error idlearn raises."""
+
+class InputError(Error, ValueError):
+    """An argument has the wrong shape, dtype or length, is not finite, or is out of range."""
+
+class ModelError(Error):
+    """The robot model: URDF, inertial parameters, payload."""
+
+class SimError(Error):
+    """The simulated plant."""
+
+class DivergenceError(SimError):
+    """The plant's state became non-finite or ran away on a step."""
+
+class ControllerError(Error):
+    """Trajectories and controllers."""
+
+class WeightsError(Error):
+    """Network weights or their manifest."""
+
+class CaseError(Error):
+    """An unknown, unreadable or invalid test case."""
+
+@final
+class Model:
+    """Rigid-body model of a serial arm built from a URDF (spatial vectors [angular; linear])."""
+
+    @staticmethod
+    def ur5() -> Model: ...
+    @staticmethod
+    def from_urdf(path: _StrPath, tool: str = "tool0") -> Model: ...
+    @staticmethod
+    def from_urdf_string(xml: str, tool: str = "tool0") -> Model: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def tool(self) -> str: ...
+    @property
+    def effort_limits(self) -> _F64: ...
+    @property
+    def velocity_limits(self) -> _F64: ...
+    @property
+    def position_limits(self) -> _F64: ...
+    @property
+    def friction(self) -> _F64: ...
+    @property
+    def damping(self) -> _F64: ...
+    @property
+    def world_gravity(self) -> _F64: ...
+    @world_gravity.setter
+    def world_gravity(self, g: _ArrayLike) -> None: ...
+    @property
+    def payload(self) -> tuple[float, _F64, _F64]: ...
+    def set_payload(
+        self, mass: float, com: _ArrayLike | None = None, inertia: _ArrayLike | None = None
+    ) -> None: ...
+    def rnea(self, q: _ArrayLike, qd: _ArrayLike, qdd: _ArrayLike) -> _F64: ...
+    def mass_matrix(self, q: _ArrayLike) -> _F64: ...
+    def coriolis(self, q: _ArrayLike, qd: _ArrayLike) -> _F64: ...
+    def gravity(self, q: _ArrayLike) -> _F64: ...
+    def nle(self, q: _ArrayLike, qd: _ArrayLike) -> _F64: ...
+    def forward_dynamics(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64: ...
+    def aba(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _F64: ...
+    def fk(self, q: _ArrayLike) -> _F64: ...
+    def body_poses(self, q: _ArrayLike) -> _F64: ...
+    def jacobian(self, q: _ArrayLike) -> _F64: ...
+
+@final
+class State:
+    """A snapshot of the plant's state after a step or reset."""
+
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def qdd(self) -> _F64: ...
+    @property
+    def tau_applied(self) -> _F64: ...
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def tool_pose(self) -> _F64: ...
+    @property
+    def tool_position(self) -> _F64: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def step(self) -> int: ...
+
+@final
+class Plant:
+    """The simulated arm (Rapier multibody) driven by joint torques."""
+
+    def __new__(
+        cls,
+        model: Model,
+        dt: float | None = None,
+        substeps: int | None = None,
+        friction: _ArrayLike | None = None,
+        damping: _ArrayLike | None = None,
+        friction_iterations: int | None = None,
+        max_speed: float | None = None,
+    ) -> Plant: ...
+    @property
+    def nq(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+    @property
+    def state(self) -> State: ...
+    @property
+    def body_poses(self) -> _F64: ...
+    def reset(self, q: _ArrayLike, qd: _ArrayLike | None = None) -> State: ...
+    def step(self, tau: _ArrayLike) -> State: ...
+    @property
+    def payload(self) -> tuple[float, _F64, _F64]: ...
+    def set_payload(
+        self, mass: float, com: _ArrayLike | None = None, inertia: _ArrayLike | None = None
+    ) -> None: ...
+    @property
+    def friction(self) -> _F64: ...
+    @friction.setter
+    def friction(self, friction: _ArrayLike) -> None: ...
+    @property
+    def damping(self) -> _F64: ...
+    @damping.setter
+    def damping(self, damping: _ArrayLike) -> None: ...
+    def _time_steps(self, tau: _ArrayLike, n: int) -> float: ...
+
+@final
+class Quintic:
+    """A joint-space quintic with zero velocity and acceleration at both ends."""
+
+    def __new__(
+        cls, start: _ArrayLike, target: _ArrayLike, duration: float = ..., steps: int = ...
+    ) -> Quintic: ...
+    @property
+    def start(self) -> _F64: ...
+    @property
+    def target(self) -> _F64: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def nq(self) -> int: ...
+    def sample(self, t: float) -> tuple[_F64, _F64, _F64]: ...
+    def samples(self) -> tuple[_F64, _F64, _F64, _F64]: ...
+
+class _Telemetry(TypedDict):
+    qdd_reference: _F64
+    offset: _F64 | None
+    prediction: _F64 | None
+
+@final
+class Controller:
+    """A joint-torque controller: backstepping, learned, or an ablation."""
+
+    def __new__(
+        cls,
+        kind: str,
+        case: _CaseSpec | None = None,
+        seed: int = 0,
+        trajectory: int = 0,
+        *,
+        weights: _StrPath | None = None,
+    ) -> Controller: ...
+    @staticmethod
+    def backstepping(model: Model, kp: float = 10.0, kd: float = 10.0) -> Controller: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def nq(self) -> int: ...
+    def torque(
+        self,
+        q: _ArrayLike,
+        qd: _ArrayLike,
+        q_desired: _ArrayLike,
+        qd_desired: _ArrayLike,
+        qdd_desired: _ArrayLike,
+    ) -> _F64: ...
+    def observe(self, qdd: _ArrayLike, tau_applied: _ArrayLike) -> None: ...
+    def telemetry(self) -> _Telemetry: ...
+
+@final
+class Run:
+    """One closed-loop run: metrics and per-step arrays (row k: after control step k)."""
+
+    @property
+    def case(self) -> str: ...
+    @property
+    def case_id(self) -> int: ...
+    @property
+    def controller(self) -> str: ...
+    @property
+    def seed(self) -> int: ...
+    @property
+    def trajectory(self) -> int: ...
+    @property
+    def joint_names(self) -> list[str]: ...
+    @property
+    def rms_tool_error(self) -> float: ...
+    @property
+    def final_tool_error(self) -> float: ...
+    @property
+    def max_tool_error(self) -> float: ...
+    @property
+    def rms_joint_error(self) -> float: ...
+    @property
+    def saturated_steps(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def payload_events(self) -> list[tuple[int, float]]: ...
+    @property
+    def start(self) -> _F64: ...
+    @property
+    def target(self) -> _F64: ...
+    @property
+    def time(self) -> _F64: ...
+    @property
+    def q(self) -> _F64: ...
+    @property
+    def qd(self) -> _F64: ...
+    @property
+    def qdd(self) -> _F64: ...
+    @property
+    def q_desired(self) -> _F64: ...
+    @property
+    def qd_desired(self) -> _F64: ...
+    @property
+    def qdd_desired(self) -> _F64: ...
+    @property
+    def qdd_reference(self) -> _F64: ...
+    @property
+    def tau_command(self) -> _F64: ...
+    @property
+    def tau_applied(self) -> _F64: ...
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]: ...
+    @property
+    def offset(self) -> _F64: ...
+    @property
+    def prediction(self) -> _F64: ...
+    @property
+    def p_desired(self) -> _F64: ...
+    @property
+    def p_actual(self) -> _F64: ...
+
+class _PayloadSpec(TypedDict):
+    mass: float
+    com_in_tool: _F64
+    inertia_diagonal: _F64
+
+class _CaseInfo(TypedDict):
+    name: str
+    description: str
+    id: int
+    payload: _PayloadSpec
+    controller_knows_payload: bool
+    controller_payload_mass: float
+    friction: _F64
+    damping: _F64
+    events: list[tuple[int, _PayloadSpec]]
+
+def run_case(
+    case: _CaseSpec,
+    controller: str,
+    seed: int = 0,
+    trajectory: int = 0,
+    *,
+    weights: _StrPath | None = None,
+) -> Run: ...
+def sample_trajectory(seed: int = 0, case: _CaseSpec | None = None, trajectory: int = 0) -> Quintic: ...
+def case(spec: _CaseSpec | None = None) -> _CaseInfo: ...
+def bench(
+    cases: Sequence[_CaseSpec] | None = None,
+    controllers: Sequence[str] | None = None,
+    trajectories: int = 50,
+    seed: int = 0,
+    threads: int = 0,
+    *,
+    weights: _StrPath | None = None,
+) -> dict[str, list[dict[str, Any]]]: ...

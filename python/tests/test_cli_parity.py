@@ -1,0 +1,61 @@
+"""`run_case` and `bench` give bit-for-bit the runs of the `idlearn` binary (`run`, `bench`).
+
+Skipped when the release binary has not been built (`cargo build --release -p idlearn-cli`).
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import idlearn
+
+ROOT = Path(__file__).resolve().parents[2]
+BINARY = ROOT / "target" / "release" / "idlearn"
+
+pytestmark = pytest.mark.skipif(not BINARY.is_file(), reason="target/release/idlearn not built")
+
+
+def cli(*args: str) -> str:
+    done = subprocess.run([str(BINARY), *args], capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr
+    return done.stdout
+
+
+def test_bench_rows_equal_run_case(tmp_path: Path) -> None:
+    cli("bench", "--cases", "2,5", "--controllers", "backstepping,offset-only", "--trajectories", "2", "--seed", "3", "--out", str(tmp_path))
+    rows = json.loads((tmp_path / "runs.json").read_text())
+    assert len(rows) == 8
+    py_bench = idlearn.bench(cases=[2, 5], controllers=["backstepping", "offset-only"], trajectories=2, seed=3)
+    by_key = {(r["case"], r["controller"], r["trajectory"]): r for r in py_bench["runs"]}
+    for row in rows:
+        run = idlearn.run_case(row["case"], row["controller"], seed=row["seed"], trajectory=row["trajectory"])
+        for metric in ("rms_tool_error", "final_tool_error", "max_tool_error", "rms_joint_error"):
+            assert getattr(run, metric) == row[metric], metric
+            assert by_key[(row["case"], row["controller"], row["trajectory"])][metric] == row[metric]
+        assert run.saturated_steps == row["saturated_steps"]
+        np.testing.assert_array_equal(run.start, row["start"])
+        np.testing.assert_array_equal(run.target, row["target"])
+
+
+def test_run_log_equals_run_case_arrays(tmp_path: Path) -> None:
+    reader = pytest.importorskip("mcap.reader")
+    log = tmp_path / "run.mcap"
+    cli("run", "--case", "5", "--controller", "backstepping", "--seed", "7", "--trajectory", "2", "--mcap", str(log))
+    run = idlearn.run_case(5, "backstepping", seed=7, trajectory=2)
+    q, tau, p_actual = [], [], []
+    with log.open("rb") as f:
+        for _, channel, message in reader.make_reader(f).iter_messages(topics=["/joint_states", "/tool/position"]):
+            msg = json.loads(message.data)
+            if channel.topic == "/joint_states":
+                q.append(msg["position"])
+                tau.append(msg["effort"])
+            else:
+                p_actual.append([msg["actual"][k] for k in "xyz"])
+    np.testing.assert_array_equal(np.array(q), run.q)
+    np.testing.assert_array_equal(np.array(tau), run.tau_applied)
+    np.testing.assert_array_equal(np.array(p_actual), run.p_actual)

@@ -1,0 +1,39 @@
+"""The shipped type stubs agree with the native module, and the package type-checks."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import idlearn
+
+PACKAGE = Path(idlearn.__file__).parent
+
+pytest.importorskip("mypy")
+
+
+def test_stubs_and_marker_are_shipped() -> None:
+    assert (PACKAGE / "_native.pyi").is_file()
+    assert (PACKAGE / "py.typed").is_file()
+
+
+def test_stubtest_finds_no_difference() -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy.stubtest", "idlearn._native"],
+        capture_output=True, text=True, timeout=300, check=False,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_package_passes_mypy_strict(request: pytest.FixtureRequest) -> None:
+    files = [str(PACKAGE / f) for f in ("__init__.py", "_native.pyi", "env.py", "plots.py")]
+    cache = request.config.cache.mkdir("mypy") if request.config.cache else None
+    cache_args = ["--cache-dir", str(cache)] if cache else ["--no-incremental"]
+    done = subprocess.run(
+        [sys.executable, "-m", "mypy", "--strict", *cache_args, *files],
+        capture_output=True, text=True, timeout=300, check=False,
+    )
+    assert done.returncode == 0, done.stdout + done.stderr
