@@ -76,6 +76,7 @@ fn results_are_byte_identical_with_one_and_two_threads() {
         .map(|r| (r[0].to_owned(), r[2].to_owned(), r[3].to_owned()))
         .collect();
     assert_eq!(got, expected);
+    assert!(rows.iter().all(|r| r[5] == "ok"), "no run diverged");
 
     // summary statistics recomputed from runs.csv (sample std, n - 1) and the improvement
     let summary: Value =
@@ -90,7 +91,7 @@ fn results_are_byte_identical_with_one_and_two_threads() {
             let values: Vec<f64> = rows
                 .iter()
                 .filter(|r| r[0] == name && r[2] == controller)
-                .map(|r| r[5].parse().unwrap())
+                .map(|r| r[6].parse().unwrap())
                 .collect();
             let n = values.len() as f64;
             let mean = values.iter().sum::<f64>() / n;

@@ -6,10 +6,11 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::Context;
 use clap::Args;
-use idlearn_cli::harness::{ControllerKind, Harness};
+use idlearn_cli::harness::{ControllerKind, Harness, HarnessError};
 use idlearn_cli::mcap_log::{self, RunStatus};
 use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
+use sim::SimError;
 
 use super::table::{self, Report, RunRow};
 use super::{Assets, Interrupt, NamedCase, output, parse_controller};
@@ -52,10 +53,10 @@ pub struct BenchArgs {
     #[arg(long, default_value = "results", value_name = "DIR")]
     out: PathBuf,
     /// Also write a full MCAP log of every run to this folder, as
-    /// `<case>-<controller>-<trajectory>.mcap` (500 files of ~2 MB for the default benchmark).
+    /// `<case>-<controller>-<trajectory>.mcap` (500 files of about 1.5 MB for the default benchmark).
     #[arg(long, value_name = "DIR")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers [default: <assets>/weights/ur5_table1.safetensors].
+    /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
 }
@@ -156,6 +157,15 @@ pub fn bench(assets: &Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow
             .map(|c| table::case_report(&c.case.name, &c.case.description, &kinds, &rows))
             .collect(),
     };
+    for r in rows.iter().filter(|r| r.status != "ok") {
+        eprintln!(
+            "warning: {} {} trajectory {} diverged: {}",
+            r.case,
+            r.controller,
+            r.trajectory,
+            r.error.as_deref().unwrap_or("")
+        );
+    }
     write_results(&args.out, &rows, &report)?;
     print!("{}", table::render_text(&report));
     println!("results written to {}", args.out.display());
@@ -179,23 +189,36 @@ fn run_task(
     interrupt: &Interrupt,
 ) -> anyhow::Result<RunRow> {
     let name = &case.case.name;
-    let record = harness
-        .run_trajectory(
-            &case.case,
-            case.id,
-            task.kind,
-            seed,
-            task.trajectory,
-            logs.is_some(),
-        )
-        .with_context(|| {
-            format!(
+    let record = match harness.run_trajectory(
+        &case.case,
+        case.id,
+        task.kind,
+        seed,
+        task.trajectory,
+        logs.is_some(),
+    ) {
+        Ok(record) => record,
+        // a controller that loses the arm is a result of the benchmark, not a failure of it
+        Err(e @ HarnessError::Sim(SimError::Diverged { .. } | SimError::NonFinite { .. })) => {
+            let message = e.to_string();
+            return Ok(RunRow::diverged(
+                name,
+                case.id,
+                task.kind,
+                task.trajectory,
+                seed,
+                message,
+            ));
+        }
+        Err(e) => {
+            return Err(anyhow::Error::new(e).context(format!(
                 "case `{name}` ({}), controller {}, trajectory {}",
                 case.path.display(),
                 task.kind,
                 task.trajectory
-            )
-        })?;
+            )));
+        }
+    };
     if let Some(ctx) = logs {
         let path = ctx
             .dir
@@ -276,7 +299,7 @@ impl Progress {
             Some(bar) => bar.inc(1),
             None => {
                 let every = (self.total / 20).max(1);
-                if done % every == 0 || done == self.total {
+                if done.is_multiple_of(every) || done == self.total {
                     eprintln!("bench: {done}/{} runs", self.total);
                 }
             }

@@ -36,8 +36,8 @@ pub struct Cli {
 /// Options every command takes.
 #[derive(Debug, Args)]
 struct Common {
-    /// Folder with `ur5/ur5.urdf`, `cases/*.toml` and `weights/` [default: the repository's
-    /// `assets/`, found from where idlearn was built].
+    /// Folder with `ur5/ur5.urdf`, `cases/*.toml` and `weights/` (default: the repository's
+    /// `assets/`, found from where idlearn was built).
     #[arg(long, global = true, value_name = "DIR")]
     assets: Option<PathBuf>,
 }

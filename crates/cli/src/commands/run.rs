@@ -37,7 +37,7 @@ pub struct RunArgs {
     /// Write the full MCAP log of the run to this file.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers [default: <assets>/weights/ur5_table1.safetensors].
+    /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
 }

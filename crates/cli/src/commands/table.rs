@@ -25,6 +25,13 @@ pub struct RunRow {
     pub trajectory: u64,
     /// Master seed.
     pub seed: u64,
+    /// `ok`, or `diverged` when the plant's state blew up (or the controller's torque became
+    /// non-finite) before the end; the metrics of a diverged run are NaN (`null` in JSON) and
+    /// it is left out of the statistics, which count it separately.
+    pub status: &'static str,
+    /// What happened, for a diverged run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
     /// RMS over time of the tool position error (m): the Table III quantity.
     pub rms_tool_error: f64,
     /// Tool position error at the last step (m).
@@ -52,6 +59,8 @@ impl RunRow {
             controller: record.controller.name(),
             trajectory: record.trajectory,
             seed: record.seed,
+            status: "ok",
+            error: None,
             rms_tool_error: record.metrics.rms_tool_error,
             final_tool_error: record.metrics.final_tool_error,
             max_tool_error: record.metrics.max_tool_error,
@@ -61,23 +70,55 @@ impl RunRow {
             target: record.target.clone(),
         }
     }
+
+    /// The row of a run that diverged: `message` says where.
+    pub fn diverged(
+        case: &str,
+        case_id: u64,
+        kind: ControllerKind,
+        trajectory: u64,
+        seed: u64,
+        message: String,
+    ) -> RunRow {
+        RunRow {
+            case: case.to_owned(),
+            case_id,
+            controller: kind.name(),
+            trajectory,
+            seed,
+            status: "diverged",
+            error: Some(message),
+            rms_tool_error: f64::NAN,
+            final_tool_error: f64::NAN,
+            max_tool_error: f64::NAN,
+            rms_joint_error: f64::NAN,
+            saturated_steps: 0,
+            start: Vec::new(),
+            target: Vec::new(),
+        }
+    }
+
+    fn ok(&self) -> bool {
+        self.status == "ok"
+    }
 }
 
 /// `runs.csv`: one line per run, in benchmark order.
 pub fn runs_csv(rows: &[RunRow]) -> String {
     let mut out = String::from(
-        "case,case_id,controller,trajectory,seed,rms_tool_error_m,final_tool_error_m,max_tool_error_m,rms_joint_error_rad,saturated_steps\n",
+        "case,case_id,controller,trajectory,seed,status,rms_tool_error_m,final_tool_error_m,max_tool_error_m,rms_joint_error_rad,saturated_steps\n",
     );
     for r in rows {
         // writing to a String cannot fail
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{}",
             r.case,
             r.case_id,
             r.controller,
             r.trajectory,
             r.seed,
+            r.status,
             r.rms_tool_error,
             r.final_tool_error,
             r.max_tool_error,
@@ -154,8 +195,10 @@ pub fn paper_row(case_name: &str) -> Option<PaperRow> {
 pub struct ControllerReport {
     /// Controller name.
     pub controller: &'static str,
-    /// Runs completed.
+    /// Runs completed, diverged ones included.
     pub runs: usize,
+    /// Runs that diverged (left out of the statistics).
+    pub diverged: usize,
     /// The Table III statistic: RMS tool position error (m) over the trajectories.
     pub rms_tool_error: Option<Summary>,
     /// Final tool position error (m).
@@ -213,15 +256,17 @@ pub fn case_report(
     rows: &[RunRow],
 ) -> CaseReport {
     let stats = |kind: ControllerKind| {
-        let mine: Vec<&RunRow> = rows
+        let all: Vec<&RunRow> = rows
             .iter()
             .filter(|r| r.case == case && r.controller == kind.name())
             .collect();
+        let mine: Vec<&RunRow> = all.iter().copied().filter(|r| r.ok()).collect();
         let of =
             |f: fn(&RunRow) -> f64| Summary::of(&mine.iter().map(|r| f(r)).collect::<Vec<_>>());
         ControllerReport {
             controller: kind.name(),
-            runs: mine.len(),
+            runs: all.len(),
+            diverged: all.len() - mine.len(),
             rms_tool_error: of(|r| r.rms_tool_error),
             final_tool_error: of(|r| r.final_tool_error),
             rms_joint_error: of(|r| r.rms_joint_error),
@@ -251,11 +296,15 @@ pub fn case_report(
     }
 }
 
-fn mean_std(s: Option<Summary>) -> String {
-    s.map_or_else(
+fn mean_std(c: &ControllerReport) -> String {
+    let mut cell = c.rms_tool_error.map_or_else(
         || "-".to_owned(),
         |s| format!("{:.3e} ± {:.2e}", s.mean, s.std),
-    )
+    );
+    if c.diverged > 0 {
+        let _ = write!(cell, " ({} diverged)", c.diverged);
+    }
+    cell
 }
 
 fn variance(s: Option<Summary>) -> String {
@@ -295,7 +344,7 @@ fn cells(report: &Report) -> (Vec<String>, Vec<Vec<String>>) {
         .map(|case| {
             let mut row = vec![case.case.clone()];
             for c in &case.controllers {
-                row.push(mean_std(c.rms_tool_error));
+                row.push(mean_std(c));
                 row.push(variance(c.rms_tool_error));
             }
             for c in case

@@ -172,3 +172,79 @@ impl UrdfTree {
         Err(unknown())
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    /// A planar two-link arm (revolute joints about z, links along x) with a fixed tool link.
+    const PLANAR: &str = r#"<robot name="planar">
+  <link name="base"/><link name="upper"/><link name="fore"/><link name="tip"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <origin xyz="0 0 0.1" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <joint name="j2" type="continuous"><parent link="upper"/><child link="fore"/>
+    <origin xyz="0.5 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/></joint>
+  <joint name="tool" type="fixed"><parent link="fore"/><child link="tip"/>
+    <origin xyz="0.3 0 0" rpy="0 0 0"/></joint>
+</robot>"#;
+
+    #[test]
+    fn planar_arm_matches_the_closed_form() {
+        // the joint vector lists j2 before j1, so the tree must map names, not URDF order
+        let tree = UrdfTree::from_urdf_str(PLANAR, &["j2", "j1"]).unwrap();
+        assert_eq!(tree.root_link(), "base");
+        assert_eq!(tree.robot_name(), "planar");
+        assert_eq!(tree.len(), 3);
+        let (q1, q2) = (0.7_f64, -1.9_f64);
+        let tip = tree.root_from_link("tip", &[q2, q1]).unwrap();
+        let expected_x = 0.5 * q1.cos() + 0.3 * (q1 + q2).cos();
+        let expected_y = 0.5 * q1.sin() + 0.3 * (q1 + q2).sin();
+        let p = tip.translation.vector;
+        assert!(
+            (p.x - expected_x).abs() < 1e-15
+                && (p.y - expected_y).abs() < 1e-15
+                && (p.z - 0.1).abs() < 1e-15
+        );
+        let (_, yaw) = tip
+            .rotation
+            .axis_angle()
+            .map(|(a, angle)| (a, angle * a.z.signum()))
+            .unwrap();
+        assert!((yaw - (q1 + q2)).abs() < 1e-12, "{yaw}");
+    }
+
+    #[test]
+    fn rpy_origin_follows_the_urdf_convention() {
+        // URDF: R = Rz(yaw) Ry(pitch) Rx(roll); a child at x = 1 of a joint with rpy (0, 0, pi/2)
+        // and a fixed child offset lands on +y
+        let urdf = r#"<robot name="r"><link name="a"/><link name="b"/><link name="c"/>
+          <joint name="f" type="fixed"><parent link="a"/><child link="b"/><origin xyz="0 0 0" rpy="0 0 1.5707963267948966"/></joint>
+          <joint name="g" type="fixed"><parent link="b"/><child link="c"/><origin xyz="1 0 0" rpy="0 0 0"/></joint>
+        </robot>"#;
+        let tree = UrdfTree::from_urdf_str(urdf, &[]).unwrap();
+        let p = tree.root_from_link("c", &[]).unwrap().translation.vector;
+        assert!(
+            (p - nalgebra::Vector3::new(0.0, 1.0, 0.0)).norm() < 1e-15,
+            "{p}"
+        );
+    }
+
+    #[test]
+    fn bad_inputs_are_refused() {
+        assert!(
+            matches!(UrdfTree::from_urdf_str(PLANAR, &["j1"]), Err(LogError::Urdf(m)) if m.contains("j2"))
+        );
+        let tree = UrdfTree::from_urdf_str(PLANAR, &["j1", "j2"]).unwrap();
+        assert!(matches!(
+            tree.root_from_link("tip", &[0.0]),
+            Err(LogError::SizeMismatch { .. })
+        ));
+        assert!(matches!(
+            tree.root_from_link("elbow", &[0.0, 0.0]),
+            Err(LogError::Urdf(_))
+        ));
+        assert!(UrdfTree::from_urdf_str("<robot", &[]).is_err());
+    }
+}

@@ -564,7 +564,7 @@ impl RunLogger {
         let previous = self.last_step.map_or(f64::NEG_INFINITY, |(_, t)| t);
         let ns = (time * 1e9).round();
         // u64 holds 584 years of nanoseconds; the bound keeps the cast exact
-        let valid = time.is_finite() && ns >= 0.0 && ns < 1.8e19;
+        let valid = time.is_finite() && (0.0..1.8e19).contains(&ns);
         let log_time = ns as u64;
         if !valid || self.last_step.is_some_and(|(last, _)| log_time <= last) {
             return Err(LogError::NonMonotonicTime { time, previous });
@@ -707,4 +707,135 @@ pub fn write_run_log(
     }
     logger.finish(RunStatus::Complete)?;
     Ok(RunStatus::Complete)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    const PLANAR: &str = r#"<robot name="planar">
+  <link name="base"/><link name="upper"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
+    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+</robot>"#;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("idlearn-mcap-log-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir.join("log.mcap")
+    }
+
+    fn logger(path: &Path) -> RunLogger {
+        let robot = Robot {
+            urdf: PLANAR,
+            joint_names: &["j1"],
+            effort_limits: &[10.0],
+        };
+        RunLogger::create(path, &RunMetadata::default(), robot).unwrap()
+    }
+
+    fn step(k: usize, time: f64, tau_commanded: &[f64]) -> Step<'_> {
+        Step {
+            step: k,
+            time,
+            q: &[0.1],
+            qd: &[0.0],
+            qdd: &[0.0],
+            tau: &[0.5],
+            tau_commanded,
+            target: None,
+            tool_desired: [1.0, 2.0, 3.0],
+            tool_actual: [1.0, 2.0, 3.0],
+            offset: None,
+            prediction: None,
+            payload_mass: 0.0,
+        }
+    }
+
+    fn end_status(path: &Path) -> BTreeMap<String, String> {
+        let bytes = std::fs::read(path).unwrap();
+        let summary = mcap::Summary::read(&bytes)
+            .unwrap()
+            .expect("finished file has a summary");
+        let index = summary
+            .metadata_indexes
+            .iter()
+            .find(|i| i.name == RUN_END_METADATA)
+            .unwrap();
+        mcap::read::metadata(&bytes, index).unwrap().metadata
+    }
+
+    #[test]
+    fn the_part_file_is_renamed_only_when_finished() {
+        let path = scratch("rename");
+        let mut log = logger(&path);
+        log.log_step(&step(0, 0.01, &[0.5])).unwrap();
+        assert!(part_path(&path).exists() && !path.exists());
+        assert_eq!(log.finish(RunStatus::Complete).unwrap(), path);
+        assert!(path.exists() && !part_path(&path).exists());
+        assert_eq!(end_status(&path)["status"], "complete");
+    }
+
+    #[test]
+    fn a_dropped_logger_still_leaves_a_finished_file_marked_failed() {
+        let path = scratch("drop");
+        {
+            let mut log = logger(&path);
+            log.log_step(&step(0, 0.01, &[0.5])).unwrap();
+            log.log_step(&step(1, 0.02, &[0.5])).unwrap();
+        }
+        let end = end_status(&path);
+        assert_eq!(end["status"], "failed");
+        assert_eq!(end["steps_logged"], "2");
+    }
+
+    #[test]
+    fn time_must_increase_and_sizes_must_match() {
+        let path = scratch("checks");
+        let mut log = logger(&path);
+        log.log_step(&step(0, 0.01, &[0.5])).unwrap();
+        assert!(matches!(
+            log.log_step(&step(1, 0.01, &[0.5])),
+            Err(LogError::NonMonotonicTime { .. })
+        ));
+        assert!(matches!(
+            log.log_step(&step(1, f64::NAN, &[0.5])),
+            Err(LogError::NonMonotonicTime { .. })
+        ));
+        assert!(matches!(
+            log.log_step(&step(1, 0.02, &[0.5, 0.5])),
+            Err(LogError::SizeMismatch {
+                what: "tau_commanded",
+                expected: 1,
+                got: 2
+            })
+        ));
+        assert_eq!(log.steps_logged(), 1);
+        log.finish(RunStatus::Interrupted).unwrap();
+        assert_eq!(end_status(&path)["status"], "interrupted");
+    }
+
+    #[test]
+    fn saturation_flags_compare_the_command_with_the_limit() {
+        let path = scratch("saturation");
+        let mut log = logger(&path);
+        log.log_step(&step(0, 0.01, &[9.0])).unwrap();
+        log.log_step(&step(1, 0.02, &[-12.0])).unwrap();
+        log.finish(RunStatus::Complete).unwrap();
+        let bytes = std::fs::read(&path).unwrap();
+        let flags: Vec<bool> = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .map(Result::unwrap)
+            .filter(|m| m.channel.topic == topics::SATURATION)
+            .map(|m| {
+                serde_json::from_slice::<serde_json::Value>(&m.data).unwrap()["any_saturated"]
+                    .as_bool()
+                    .unwrap()
+            })
+            .collect();
+        assert_eq!(flags, [false, true]);
+    }
 }
