@@ -347,8 +347,9 @@ impl Plant {
     ///
     /// # Errors
     /// [`SimError::SizeMismatch`] / [`SimError::NonFinite`] for a bad `tau` (nothing is stepped);
-    /// [`SimError::Diverged`] if the new state is non-finite or a speed exceeds `max_speed` (the
-    /// plant then needs a reset: further steps give [`SimError::ResetRequired`]).
+    /// [`SimError::Diverged`] if the new state is non-finite or a speed exceeds `max_speed`;
+    /// [`Plant::state`] then shows the offending state, and further steps give
+    /// [`SimError::ResetRequired`] until a [`Plant::reset`].
     pub fn step(&mut self, tau: &[f64]) -> Result<&State, SimError> {
         if let Some(step) = self.diverged_at {
             return Err(SimError::ResetRequired { step });
