@@ -168,3 +168,32 @@ def test_case_parameters_round_trip() -> None:
     np.testing.assert_array_equal(info["damping"], toml["damping"])
     assert info["payload"]["mass"] == toml["payload"]["mass"]
     assert [e["payload"]["mass"] for e in toml["events"]] == [p["mass"] for _, p in info["events"]]
+
+
+@pytest.mark.parametrize("call", ["run_case", "bench"])
+def test_long_runs_release_the_gil(call: str) -> None:
+    # While a thread is inside a native call that holds the GIL, no other thread runs Python
+    # code; so main-thread samples strictly inside the worker's call prove the GIL was released.
+    import threading
+    import time
+
+    span: list[float] = []
+
+    def work() -> None:
+        span.append(time.perf_counter())
+        if call == "run_case":
+            idlearn.run_case(2, "backstepping", seed=0, trajectory=0)
+        else:
+            idlearn.bench(cases=[2], controllers=["backstepping"], trajectories=3, threads=1)
+        span.append(time.perf_counter())
+
+    samples = []
+    worker = threading.Thread(target=work)
+    worker.start()
+    while worker.is_alive():
+        samples.append(time.perf_counter())
+    worker.join()
+    start, end = span
+    margin = 0.1 * (end - start)
+    inside = [t for t in samples if start + margin < t < end - margin]
+    assert len(inside) > 100, (len(inside), end - start)
