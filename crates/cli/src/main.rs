@@ -16,14 +16,14 @@ fn main() -> ExitCode {
     let interrupt = match commands::Interrupt::install() {
         Ok(i) => i,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", report(&e));
             return ExitCode::FAILURE;
         }
     };
     let result = commands::dispatch(cli, &interrupt);
     if let Some(code) = interrupt.exit_code() {
         if let Err(e) = &result {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", report(e));
         }
         eprintln!("interrupted");
         return ExitCode::from(code);
@@ -31,8 +31,27 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", report(&e));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The error and its causes on one line, `outer: inner: ...`. A cause whose text the previous
+/// message already contains (error enums that print their source in their own message) is not
+/// repeated.
+fn report(error: &anyhow::Error) -> String {
+    let mut out = String::new();
+    let mut previous = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if !previous.contains(&text) {
+            if !out.is_empty() {
+                out.push_str(": ");
+            }
+            out.push_str(&text);
+        }
+        previous = text;
+    }
+    out
 }
