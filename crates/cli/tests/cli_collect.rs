@@ -1,0 +1,52 @@
+//! `idlearn collect`: the dataset file equals the library's collection for the same options,
+//! whatever the thread count, and reads back with the trainer's layout. (Tensors and metadata are
+//! compared, not bytes: the safetensors crate writes the metadata map in hash order.)
+
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod cli_support;
+
+use cli_support::{run, scratch_dir};
+use controllers::Case;
+use idlearn_cli::harness::{self, CollectOptions, Dataset, Harness, RunOptions};
+
+#[test]
+fn collect_writes_the_library_dataset_whatever_the_threads() {
+    let dir = scratch_dir("cli_collect");
+    let (one, two) = (dir.join("one.safetensors"), dir.join("sub/two.safetensors"));
+    for (path, threads) in [(&one, "1"), (&two, "2")] {
+        let o = run(&[
+            "collect",
+            "--trajectories",
+            "3",
+            "--seed",
+            "5",
+            "--threads",
+            threads,
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(String::from_utf8_lossy(&o.stdout).contains("4620 samples"));
+    }
+    assert_eq!(
+        Dataset::read(&one).unwrap(),
+        Dataset::read(&two).unwrap(),
+        "thread count changed the dataset"
+    );
+
+    let model = harness::load_model(harness::default_urdf_path()).unwrap();
+    let h = Harness::new(model, RunOptions::default()).unwrap();
+    let expected = h
+        .collect(&CollectOptions {
+            seed: 5,
+            trajectories: 3,
+            case: Case::from_file(harness::assets_dir().join("cases/case1.toml")).unwrap(),
+        })
+        .unwrap();
+    let got = Dataset::read(&one).unwrap();
+    assert_eq!(got.len(), 3 * 1540);
+    assert_eq!(got, expected);
+    assert_eq!(got.metadata["seed"], "5");
+    assert!(!dir.join("one.safetensors.tmp").exists());
+}
