@@ -1,0 +1,130 @@
+"""The offline training loop: normalisation, seeded shuffle and split, Adam, manifest."""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+import torch
+
+from .dataset import load_dataset, sha256_file
+from .model import Bank, BankLayout, StackedBank, save_bank
+
+#: Standard deviations below this are replaced by 1 (a constant feature, e.g. an unused qdd).
+MIN_STD = 1e-12
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Hyperparameters; the defaults are the paper's Table I (Adam 1e-3, 200 epochs)."""
+
+    epochs: int = 200
+    batch_size: int = 256
+    lr: float = 1e-3
+    seed: int = 0
+    val_fraction: float = 0.1
+    hidden: tuple[int, ...] = (200, 200, 200)
+    n_nets: int = 5
+    threads: int | None = None
+    #: Adam's fused CPU kernel (same algorithm as the default single-tensor one, faster).
+    fused_adam: bool = True
+
+
+def _std(values: np.ndarray[Any, np.dtype[np.float64]]) -> np.ndarray[Any, np.dtype[np.float64]]:
+    std = values.std(axis=0)
+    return np.where(std < MIN_STD, 1.0, std)
+
+
+def train(
+    dataset_path: Path,
+    weights_path: Path,
+    manifest_path: Path | None = None,
+    config: TrainConfig = TrainConfig(),
+    log: TextIO = sys.stderr,
+) -> dict[str, Any]:
+    """Trains a bank on ``dataset_path``, writes the weights and the JSON manifest and returns
+    the manifest. Deterministic for a given seed, thread count and machine."""
+    start = time.perf_counter()
+    manifest_path = manifest_path or weights_path.with_suffix(".json")
+    if config.threads is not None:
+        torch.set_num_threads(config.threads)
+    torch.set_flush_denormal(True)
+    torch.use_deterministic_algorithms(True)
+
+    data = load_dataset(dataset_path)
+    layout = BankLayout.table_i(config.hidden, config.n_nets)
+    x = layout.features(data)
+    y = layout.targets(data)
+    n = len(data)
+    rng = np.random.default_rng(config.seed)
+    order = rng.permutation(n)
+    n_val = int(round(config.val_fraction * n))
+    val_idx, train_idx = order[:n_val], order[n_val:]
+    if len(train_idx) == 0:
+        raise ValueError("no training samples left after the validation split")
+
+    torch.manual_seed(config.seed)
+    bank = Bank(layout)
+    bank.set_normalization(x[train_idx].mean(axis=0), _std(x[train_idx]), y[train_idx].mean(axis=0), _std(y[train_idx]))
+    x_train = bank.normalize_input(torch.from_numpy(x[train_idx]))
+    y_train = bank.normalize_output(torch.from_numpy(y[train_idx])).T.unsqueeze(2).contiguous()
+    x_val = bank.normalize_input(torch.from_numpy(x[val_idx]))
+    y_val = bank.normalize_output(torch.from_numpy(y[val_idx])).T.unsqueeze(2).contiguous()
+
+    model = StackedBank(bank)
+    optimizer = torch.optim.Adam(model.parameters(), lr=config.lr, fused=config.fused_adam)
+    generator = torch.Generator().manual_seed(config.seed)
+    n_train = len(train_idx)
+    history: dict[str, list[Any]] = {"train_loss": [], "val_loss": [], "train_loss_per_net": [],
+                                     "val_loss_per_net": [], "epoch_time_s": []}
+    for epoch in range(1, config.epochs + 1):
+        epoch_start = time.perf_counter()
+        permutation = torch.randperm(n_train, generator=generator)
+        sums = torch.zeros(config.n_nets, dtype=torch.float64)
+        for start_index in range(0, n_train, config.batch_size):
+            batch = permutation[start_index:start_index + config.batch_size]
+            # per-net MSELoss (mean over the batch), summed over the independent nets
+            per_net = ((model(x_train[batch]) - y_train[:, batch]) ** 2).mean(dim=(1, 2))
+            optimizer.zero_grad(set_to_none=True)
+            per_net.sum().backward()
+            optimizer.step()
+            sums += per_net.detach().to(torch.float64) * len(batch)
+        train_per_net = (sums / n_train).tolist()
+        with torch.no_grad():
+            val_per_net = ((model(x_val) - y_val) ** 2).mean(dim=(1, 2)).tolist() if n_val else []
+        elapsed = time.perf_counter() - epoch_start
+        history["train_loss"].append(float(np.mean(train_per_net)))
+        history["val_loss"].append(float(np.mean(val_per_net)) if n_val else None)
+        history["train_loss_per_net"].append(train_per_net)
+        history["val_loss_per_net"].append(val_per_net)
+        history["epoch_time_s"].append(elapsed)
+        val_text = f"{history['val_loss'][-1]:.4e}" if n_val else "-"
+        print(f"epoch {epoch}/{config.epochs}  train {history['train_loss'][-1]:.4e}  val {val_text}  "
+              f"({elapsed:.2f} s)", file=log, flush=True)
+
+    model.copy_to(bank)
+    dataset_sha = sha256_file(dataset_path)
+    provenance = {"trainer": "idlearn.training", "dataset_sha256": dataset_sha, "seed": str(config.seed),
+                  "torch_version": torch.__version__}
+    save_bank(bank, weights_path, provenance)
+    manifest: dict[str, Any] = {
+        "dataset": {"path": str(dataset_path), "sha256": dataset_sha, "n_samples": n, "metadata": data.metadata},
+        "weights": {"path": str(weights_path), "sha256": sha256_file(weights_path)},
+        "hyperparameters": {**asdict(config), "optimizer": "Adam", "loss": "MSE of standardised torque (eq. 8)"},
+        "layout": {"inputs": list(layout.inputs), "output_joints": list(layout.output_joints),
+                   "widths": list(layout.widths), "activation": "tanh"},
+        "seed": config.seed,
+        "torch_version": torch.__version__,
+        "threads": torch.get_num_threads(),
+        "n_train": n_train,
+        "n_val": n_val,
+        **history,
+        "wall_time_s": time.perf_counter() - start,
+    }
+    manifest_path.write_text(json.dumps(manifest, indent=2) + "\n")
+    return manifest

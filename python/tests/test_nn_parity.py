@@ -1,0 +1,190 @@
+"""The Rust MLP crate (`idlearn-nn`) against PyTorch: forward, SGD and Adam steps, weights
+round trip, and the trainer that writes the weights.
+
+The Rust side is reached through `cargo run -p idlearn-nn --example nn_parity` (built once per
+session); torch is the reference and is needed only here.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+safetensors_numpy = pytest.importorskip("safetensors.numpy")
+
+from idlearn.training import Bank, StackedBank, TrainConfig, load_bank, sha256_file, train  # noqa: E402
+from idlearn.training.synthetic import generate  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+PARITY = ROOT / "target" / "release" / "examples" / "nn_parity"
+#: Relative tolerance of the parity checks (the issue's 1e-5).
+RTOL = 1e-5
+
+
+@pytest.fixture(scope="session")
+def parity_bin() -> Path:
+    done = subprocess.run(
+        ["cargo", "build", "-q", "-p", "idlearn-nn", "--example", "nn_parity", "--release"],
+        cwd=ROOT, capture_output=True, text=True, timeout=900, check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return PARITY
+
+
+def rust(parity_bin: Path, *args: object) -> None:
+    done = subprocess.run([str(parity_bin), *map(str, args)], capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+
+
+@pytest.fixture(scope="session")
+def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A small bank (5 nets, 17 -> 32 -> 32 -> 1) trained for a few epochs on synthetic data."""
+    directory = tmp_path_factory.mktemp("trained")
+    dataset = directory / "data.safetensors"
+    generate(4000, seed=1).save(dataset)
+    weights = directory / "bank.safetensors"
+    config = TrainConfig(epochs=3, batch_size=128, seed=2, hidden=(32, 32), threads=1)
+    train(dataset, weights, config=config, log=open("/dev/null", "w"))
+    return weights
+
+
+def random_inputs(bank: Bank, n: int, seed: int) -> np.ndarray:
+    """Inputs spread like the training data (its mean and std), a few beyond it."""
+    rng = np.random.default_rng(seed)
+    mean = bank.get_buffer("input_mean").numpy()
+    std = bank.get_buffer("input_std").numpy()
+    return mean + std * rng.normal(scale=1.5, size=(n, len(mean)))
+
+
+def max_rel(a: np.ndarray, b: np.ndarray, floor: float) -> float:
+    return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), floor)))
+
+
+def test_rust_forward_equals_torch_forward(parity_bin: Path, trained: Path, tmp_path: Path) -> None:
+    bank, _ = load_bank(trained)
+    x = random_inputs(bank, 500, seed=3)
+    safetensors_numpy.save_file({"input": x}, str(tmp_path / "x.safetensors"))
+    rust(parity_bin, "forward", trained, tmp_path / "x.safetensors", tmp_path / "tau.safetensors")
+    tau_rust = safetensors_numpy.load_file(str(tmp_path / "tau.safetensors"))["tau"]
+    with torch.no_grad():
+        tau_torch = bank.predict(torch.from_numpy(x)).numpy()
+    # relative to the torque, floored at the torque's scale (output_std) near zero crossings
+    floor = float(bank.get_buffer("output_std").min())
+    assert max_rel(tau_rust, tau_torch, floor) < RTOL
+
+
+def window(bank: Bank, batch: int, seed: int, path: Path) -> tuple[np.ndarray, np.ndarray]:
+    x = random_inputs(bank, batch, seed)
+    rng = np.random.default_rng(seed + 1)
+    mean = bank.get_buffer("output_mean").numpy()
+    std = bank.get_buffer("output_std").numpy()
+    target = mean + std * rng.normal(size=(batch, len(mean)))
+    safetensors_numpy.save_file({"input": x, "target": target}, str(path))
+    return x, target
+
+
+def torch_steps(bank: Bank, x: np.ndarray, target: np.ndarray, optimizer: str, lr: float, steps: int) -> None:
+    """`steps` steps of torch.optim.SGD/Adam on the window, loss = sum over nets of MSELoss."""
+    params = list(bank.parameters())
+    opt = torch.optim.SGD(params, lr=lr) if optimizer == "sgd" else torch.optim.Adam(params, lr=lr)
+    x_norm = bank.normalize_input(torch.from_numpy(x))
+    t_norm = bank.normalize_output(torch.from_numpy(target))
+    mse = torch.nn.MSELoss()
+    for _ in range(steps):
+        opt.zero_grad()
+        y = bank(x_norm)
+        loss = sum(mse(y[:, k], t_norm[:, k]) for k in range(y.shape[1]))
+        loss.backward()
+        opt.step()
+
+
+@pytest.mark.parametrize(
+    ("optimizer", "lr", "batch", "steps"),
+    [("sgd", 0.05, 1, 1), ("sgd", 0.05, 32, 1), ("adam", 1e-3, 1, 1), ("adam", 1e-3, 8, 1), ("adam", 1e-3, 8, 4)],
+)
+def test_optimizer_steps_equal_torch(
+    parity_bin: Path, trained: Path, tmp_path: Path, optimizer: str, lr: float, batch: int, steps: int
+) -> None:
+    before, _ = load_bank(trained)
+    reference, _ = load_bank(trained)
+    x, target = window(reference, batch, seed=batch + steps, path=tmp_path / "window.safetensors")
+    rust(parity_bin, "step", trained, tmp_path / "window.safetensors", optimizer, lr, steps, tmp_path / "new.safetensors")
+    after_rust, _ = load_bank(tmp_path / "new.safetensors")
+    torch_steps(reference, x, target, optimizer, lr, steps)
+    old = before.state_dict()
+    expected = reference.state_dict()
+    for name, value in after_rust.state_dict().items():
+        got, want, start = value.numpy(), expected[name].numpy(), old[name].numpy()
+        scale = float(np.max(np.abs(want)))
+        # the new weights, relative to the tensor's magnitude
+        assert float(np.max(np.abs(got - want))) <= RTOL * scale, name
+        # the step itself: it moves the weights far beyond that tolerance, and Rust's step
+        # equals torch's to a small fraction of its size
+        step_torch, step_rust = want - start, got - start
+        step_size = float(np.max(np.abs(step_torch)))
+        if name.endswith("weight") or name.endswith("bias"):
+            assert step_size > 100 * RTOL * scale, name
+            assert float(np.max(np.abs(step_rust - step_torch))) <= 1e-3 * step_size, name
+
+
+def test_rust_save_torch_load_round_trip(parity_bin: Path, trained: Path, tmp_path: Path) -> None:
+    rust(parity_bin, "resave", trained, tmp_path / "resaved.safetensors")
+    original, provenance = load_bank(trained)
+    resaved, resaved_provenance = load_bank(tmp_path / "resaved.safetensors")
+    assert resaved_provenance == provenance
+    for name, value in original.state_dict().items():
+        assert torch.equal(resaved.state_dict()[name], value), name
+
+
+def test_stacked_adam_steps_equal_separate_nets(trained: Path) -> None:
+    separate, _ = load_bank(trained)
+    stacked_source, _ = load_bank(trained)
+    stacked = StackedBank(stacked_source)
+    x, target = random_inputs(separate, 64, seed=9), np.random.default_rng(9).normal(size=(64, 5))
+    x_norm = separate.normalize_input(torch.from_numpy(x))
+    t_norm = separate.normalize_output(torch.from_numpy(target))
+    opt_separate = torch.optim.Adam(separate.parameters(), lr=1e-3)
+    opt_stacked = torch.optim.Adam(stacked.parameters(), lr=1e-3, fused=True)
+    for _ in range(3):
+        opt_separate.zero_grad()
+        y = separate(x_norm)
+        sum(torch.nn.functional.mse_loss(y[:, k], t_norm[:, k]) for k in range(5)).backward()
+        opt_separate.step()
+        opt_stacked.zero_grad()
+        ((stacked(x_norm) - t_norm.T.unsqueeze(2)) ** 2).mean(dim=(1, 2)).sum().backward()
+        opt_stacked.step()
+    stacked.copy_to(stacked_source)
+    for name, value in separate.state_dict().items():
+        assert torch.allclose(stacked_source.state_dict()[name], value, rtol=0, atol=2e-6), name
+
+
+def test_trainer_is_deterministic_and_its_manifest_describes_the_run(tmp_path: Path) -> None:
+    dataset = tmp_path / "data.safetensors"
+    generate(2000, seed=4).save(dataset)
+    config = TrainConfig(epochs=4, batch_size=64, seed=5, hidden=(16, 16), threads=1)
+    sink = open("/dev/null", "w")
+    first = train(dataset, tmp_path / "a.safetensors", config=config, log=sink)
+    second = train(dataset, tmp_path / "b.safetensors", config=config, log=sink)
+    assert first["weights"]["sha256"] == second["weights"]["sha256"]
+    assert first["weights"]["sha256"] == sha256_file(tmp_path / "a.safetensors")
+    manifest = json.loads((tmp_path / "a.json").read_text())
+    assert manifest["dataset"]["sha256"] == sha256_file(dataset)
+    assert manifest["dataset"]["metadata"]["generator"] == "idlearn.training.synthetic"
+    assert manifest["torch_version"] == torch.__version__
+    assert manifest["n_train"] + manifest["n_val"] == 2000
+    assert len(manifest["train_loss"]) == len(manifest["val_loss"]) == 4
+    assert manifest["train_loss"][-1] < manifest["train_loss"][0]
+    assert manifest["val_loss"][-1] < manifest["val_loss"][0]
+    bank, provenance = load_bank(tmp_path / "a.safetensors")
+    assert provenance["dataset_sha256"] == manifest["dataset"]["sha256"]
+    # the normalisation is that of the training split: standardised training targets
+    std = bank.get_buffer("output_std").numpy()
+    assert np.all(std > 0)
+    other = train(dataset, tmp_path / "c.safetensors", config=TrainConfig(epochs=4, batch_size=64, seed=6,
+                                                                           hidden=(16, 16), threads=1), log=sink)
+    assert other["weights"]["sha256"] != first["weights"]["sha256"]
