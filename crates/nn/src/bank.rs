@@ -399,8 +399,8 @@ fn net_inputs(nets: &[Mlp]) -> usize {
 /// The pre-allocated buffers of a [`Bank`] for windows of up to `max_batch` samples.
 #[derive(Debug, Clone)]
 pub struct BankData {
-    /// The SIMD level detected at construction (AVX2 where the CPU has it); the kernels'
-    /// lane order is fixed, so every level gives bitwise the same results.
+    /// The SIMD level detected at construction (AVX2 + FMA where the CPU has it); levels
+    /// differ only in rounding (lane count, fused multiply-add).
     arch: pulp::Arch,
     max_batch: usize,
     /// Standardised inputs, `[max_batch + 1, n_inputs]`.

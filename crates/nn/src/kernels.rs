@@ -10,7 +10,7 @@
 
 use pulp::Simd;
 
-/// Rows of `W` processed together by [`matvec`]: each load of `x` serves four rows and the
+/// Rows of `W` processed together by [`affine`]: each load of `x` serves four rows and the
 /// four accumulators are independent dependency chains.
 const ROW_BLOCK: usize = 4;
 
@@ -36,31 +36,40 @@ fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [
     out
 }
 
-/// Affine map of one sample: `y = W x + b`, `W` row-major `[y.len(), x.len()]`.
+/// Affine map of a batch: `y_b = W x_b + b` for the `x.len() / n_in` samples stored row
+/// after row in `x` and `y`; `W` is row-major `[n_out, n_in]`. Each block of four rows of `W`
+/// is read from memory once and reused, from L1, for every sample.
 #[inline(always)]
-pub(crate) fn matvec<S: Simd>(simd: S, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
-    let n_in = x.len();
-    debug_assert_eq!(w.len(), n_in * y.len());
-    debug_assert_eq!(b.len(), y.len());
+pub(crate) fn affine<S: Simd>(
+    simd: S,
+    w: &[f32],
+    b: &[f32],
+    n_in: usize,
+    x: &[f32],
+    y: &mut [f32],
+) {
+    let n_out = b.len();
+    debug_assert_eq!(w.len(), n_in * n_out);
+    debug_assert_eq!(x.len() / n_in, y.len() / n_out);
     let mut w_blocks = w.chunks_exact(ROW_BLOCK * n_in);
-    let mut y_blocks = y.chunks_exact_mut(ROW_BLOCK);
-    let mut b_blocks = b.chunks_exact(ROW_BLOCK);
-    for ((wb, yb), bb) in (&mut w_blocks).zip(&mut y_blocks).zip(&mut b_blocks) {
+    let mut i = 0;
+    for wb in &mut w_blocks {
         let (r0, rest) = wb.split_at(n_in);
         let (r1, rest) = rest.split_at(n_in);
         let (r2, r3) = rest.split_at(n_in);
-        let d = dot_rows(simd, [r0, r1, r2, r3], x);
-        for k in 0..ROW_BLOCK {
-            yb[k] = bb[k] + d[k];
+        for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
+            let d = dot_rows(simd, [r0, r1, r2, r3], xb);
+            for k in 0..ROW_BLOCK {
+                yb[i + k] = b[i + k] + d[k];
+            }
         }
+        i += ROW_BLOCK;
     }
-    let w_rows = w_blocks.remainder().chunks_exact(n_in);
-    for ((row, yi), bi) in w_rows
-        .zip(y_blocks.into_remainder())
-        .zip(b_blocks.remainder())
-    {
-        let [d] = dot_rows(simd, [row], x);
-        *yi = bi + d;
+    for (r, row) in w_blocks.remainder().chunks_exact(n_in).enumerate() {
+        for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
+            let [d] = dot_rows(simd, [row], xb);
+            yb[i + r] = b[i + r] + d;
+        }
     }
 }
 
@@ -246,7 +255,7 @@ mod tests {
     }
 
     #[test]
-    fn matvec_matches_f64_reference_for_ragged_sizes() {
+    fn affine_matches_f64_reference_for_ragged_sizes() {
         // 7 rows (one block of 4 and three leftover rows), 19 inputs (two chunks and a tail).
         let (n_out, n_in) = (7, 19);
         let w: Vec<f32> = (0..n_out * n_in)
@@ -257,7 +266,7 @@ mod tests {
             .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
             .collect();
         let mut y = vec![0.0; n_out];
-        matvec(pulp::Scalar::new(), &w, &b, &x, &mut y);
+        affine(pulp::Scalar::new(), &w, &b, n_in, &x, &mut y);
         let mut y_simd = vec![0.0; n_out];
         pulp::Arch::new().dispatch(Matvec {
             w: &w,
@@ -292,7 +301,7 @@ mod tests {
         type Output = ();
         #[inline(always)]
         fn with_simd<S: Simd>(self, simd: S) {
-            matvec(simd, self.w, self.b, self.x, self.y);
+            affine(simd, self.w, self.b, self.x.len(), self.x, self.y);
         }
     }
 

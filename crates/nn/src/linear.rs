@@ -137,7 +137,14 @@ impl Linear {
                 found: y.len(),
             });
         }
-        kernels::matvec(pulp::Scalar::new(), &self.weight, &self.bias, x, y);
+        kernels::affine(
+            pulp::Scalar::new(),
+            &self.weight,
+            &self.bias,
+            self.in_features,
+            x,
+            y,
+        );
         Ok(())
     }
 
@@ -145,13 +152,14 @@ impl Linear {
     #[inline(always)]
     pub(crate) fn forward_batch<S: Simd>(&self, simd: S, x: &[f32], y: &mut [f32], batch: usize) {
         let (n_in, n_out) = (self.in_features, self.out_features);
-        for (xb, yb) in x
-            .chunks_exact(n_in)
-            .zip(y.chunks_exact_mut(n_out))
-            .take(batch)
-        {
-            kernels::matvec(simd, &self.weight, &self.bias, xb, yb);
-        }
+        kernels::affine(
+            simd,
+            &self.weight,
+            &self.bias,
+            n_in,
+            &x[..batch * n_in],
+            &mut y[..batch * n_out],
+        );
     }
 }
 

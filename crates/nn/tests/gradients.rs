@@ -178,9 +178,16 @@ fn backward_matches_central_finite_differences_of_the_f64_reference() {
 
 #[test]
 fn fused_sgd_and_adam_steps_equal_the_update_rules_applied_to_the_recorded_gradient() {
-    let w = window(&small_bank(1), 4, 8);
+    // one sample takes the fused rank-one paths, four the minibatch paths
+    for window_len in [1, 4] {
+        fused_steps_equal_update_rules(window_len);
+    }
+}
+
+fn fused_steps_equal_update_rules(window_len: usize) {
+    let w = window(&small_bank(1), window_len, 8);
     let base = small_bank(7);
-    let mut data = BankData::new(&base, 4);
+    let mut data = BankData::new(&base, window_len);
     let mut grads = Gradients::new(base.n_params());
     base.clone().step(&mut data, &w, &mut grads).unwrap();
     let g = grads.as_slice();
