@@ -3,30 +3,48 @@
 //! Each control step:
 //! 1. reference acceleration `qdd_ref = qdd_d + (Kp + Kd)·ė + (Kd·Kp + 1)·e`, exactly the
 //!    bracket of backstepping's eq. 14 with the same gains ([`BacksteppingGains`]). Tracking
-//!    accelerations alone lets position errors drift (any integrator error accumulates twice),
-//!    so the paper's "feedback term on accelerations" gets this outer position/velocity loop; it
-//!    is a reference for the acceleration, not a torque: there is no PID torque term;
-//! 2. torque `tau = f(q, qd, qdd_ref; W) + w` (eq. 13), `f` the network bank (one net per
-//!    predicted joint; joints without a net, joint 6 in the paper's Table I bank, get `w` only);
+//!    accelerations alone lets position errors drift, so the paper's "feedback term on
+//!    accelerations" gets this outer position/velocity loop. It is a reference for the
+//!    acceleration, not a torque: there is no PID torque term;
+//! 2. torque `tau = f(q, qd, qdd_d; W) + w` (eq. 13), `f` the network bank (one net per
+//!    predicted joint; joints without a net, joint 6 in the paper's Table I bank, get `w` only).
+//!    The net reads the *desired* acceleration by default ([`NetInput::Desired`], eq. 13 as
+//!    written), not `qdd_ref` ([`NetInput::Reference`]), see below;
 //! 3. after the plant step, with the measured acceleration `qdd_a` (finite difference of `qd`):
 //!    the offset `w ← w + η ⊙ (qdd_ref − qdd_a)` (eq. 12, the gradient step of eq. 11 on the
-//!    inertia-weighted acceleration error of eq. 10), and the sample `(q, qd, qdd_a) → tau_applied`
-//!    enters a sliding window that drops its oldest sample (§III-C), and `W` takes
-//!    [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque error over a minibatch of
-//!    the newest sample plus [`LearnedConfig::draws`] samples drawn (seeded) from the window.
+//!    inertia-weighted acceleration error of eq. 10), so the outer loop acts through `w`; the
+//!    sample `(q, qd, qdd_a) → tau_applied` enters a sliding window that drops its oldest sample
+//!    (§III-C), and `W` takes [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque
+//!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
+//!    (seeded) from the window.
+//!
+//! # Why the net reads `qdd_d`
+//! In the paper's training data the arm tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`:
+//! the samples lie on one curve per trajectory and never vary the acceleration independently of
+//! the state. The offline model fits them well (validation loss 4e-5 on standardised torques)
+//! but its slope `∂f/∂qdd`, the learned inertia, is not identified: measured on the shipped
+//! model it is up to 50 times the true wrist inertia and of the wrong sign on wrist 1. Evaluated
+//! at `qdd_ref`, the outer-loop terms pass through that slope, and the loop chatters at the
+//! torque limits (measured: saturation on most steps of case 1). Evaluated at `qdd_d`, the net
+//! stays where its data are, and the outer loop enters through the offset update instead.
 //!
 //! # The offset rate `η`
 //! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units. If `f` were exact
 //! the next step's acceleration error would respond to `w` through `M⁻¹`, so with
-//! `η_i = c · M̂_ii` the error of joint `i` shrinks by about `(1 − c)` per step: stable for
-//! `0 < c < 2`, with a time constant of `dt / c`. `M̂_ii` is the nominal model's mass-matrix
-//! diagonal at one fixed reference pose ([`LearnedConfig::offset_reference_q`]), evaluated once
-//! when the controller is built: at run time the controller uses no analytic model.
+//! `η_i = c · M̂_ii` the error contracts by `I − c·M⁻¹·diag(M̂)` per step: stable while `c` times
+//! the largest eigenvalue of `M⁻¹·diag(M̂)` stays below 2. On sampled UR5 poses that eigenvalue
+//! reaches about 4.5 (the wrist joints are strongly coupled), so `c < 0.45`; `c = 0.5` was
+//! measured to chatter, and the default `c = 0.3` keeps a margin. `M̂_ii` is the nominal model's
+//! mass-matrix diagonal at one fixed reference pose ([`LearnedConfig::offset_reference_q`]),
+//! evaluated once when the controller is built: at run time the controller uses no analytic
+//! model.
 //!
 //! # Defaults and their cost
-//! One SGD step per control step on the newest sample plus one draw from a 200-sample window
-//! (0.65 s of motion), learning rate 5e-3 on standardised torques, `c = 0.1`. The criterion
-//! bench `learned_step` measures one such control step (predict + offset + update).
+//! One SGD step per control step on the newest sample only (`draws = 0`; drawing one more sample
+//! from the 200-sample window did not lower the error and costs a second sample per step),
+//! learning rate 3e-5 on standardised torques (1e-4 did not improve further; with the net at
+//! `qdd_ref`, rates above 1e-5 destabilised), `c = 0.3`. The criterion bench `learned_step`
+//! measures one such control step (predict + offset + update).
 
 use dynamics::{Data, Model};
 use nn::{Bank, BankData, Normalizer, SampleWindow};
@@ -46,24 +64,36 @@ pub enum OnlineMode {
     Frozen,
 }
 
+/// The acceleration the network is evaluated at in eq. 13.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NetInput {
+    /// `f(q, qd, qdd_ref)`: the reference acceleration with the outer loop.
+    Reference,
+    /// `f(q, qd, qdd_d)`: the desired acceleration, as eq. 13 writes it; feedback then acts
+    /// only through the offset update, which still compares `qdd_ref` with `qdd_a`.
+    Desired,
+}
+
 /// Parameters of the learned controller, with the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnedConfig {
     /// Outer-loop gains of the reference acceleration; the backstepping gains.
     pub gains: BacksteppingGains,
-    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.1.
+    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.3.
     pub offset_rate: f64,
     /// Reference pose of the nominal mass-matrix diagonal that scales `η` (rad); default
     /// `[0, −π/2, π/2, −π/2, π/2, 0]` (upper arm up, forearm horizontal, away from singularities).
     pub offset_reference_q: Vec<f64>,
     /// Samples kept in the sliding window; default 200.
     pub window: usize,
-    /// Samples drawn uniformly from the window, besides the newest, per SGD minibatch; default 1.
+    /// Samples drawn uniformly from the window, besides the newest, per SGD minibatch; default 0.
     pub draws: usize,
     /// SGD steps per control step; default 1.
     pub sgd_steps: usize,
-    /// SGD learning rate on the standardised torque loss; default 5e-3.
+    /// SGD learning rate on the standardised torque loss; default 3e-5.
     pub learning_rate: f64,
+    /// The acceleration the network is evaluated at; default [`NetInput::Desired`].
+    pub net_input: NetInput,
     /// Seed of the window draws.
     pub seed: u64,
 }
@@ -73,12 +103,13 @@ impl Default for LearnedConfig {
         use std::f64::consts::FRAC_PI_2;
         LearnedConfig {
             gains: BacksteppingGains::default(),
-            offset_rate: 0.1,
+            offset_rate: 0.3,
             offset_reference_q: vec![0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0],
             window: 200,
-            draws: 1,
+            draws: 0,
             sgd_steps: 1,
-            learning_rate: 5e-3,
+            learning_rate: 3e-5,
+            net_input: NetInput::Desired,
             seed: 0,
         }
     }
@@ -336,7 +367,13 @@ impl Controller for LearnedController {
             .gains
             .reference_acceleration(q, qd, reference, &mut self.qdd_ref);
         match self.learner.as_mut() {
-            Some(learner) => learner.predict(q, qd, &self.qdd_ref, &mut self.prediction)?,
+            Some(learner) => {
+                let qdd = match self.config.net_input {
+                    NetInput::Reference => &self.qdd_ref,
+                    NetInput::Desired => reference.qdd,
+                };
+                learner.predict(q, qd, qdd, &mut self.prediction)?
+            }
             None => self.prediction.fill(0.0),
         }
         // paper eq. 13: tau = f(q, qd, qdd_ref) + w

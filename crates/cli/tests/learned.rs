@@ -1,0 +1,164 @@
+//! The learned controller with the shipped Table I model (`assets/weights/`): the model's
+//! recorded validation loss on fresh data, tracking on case 1, the benefit of online learning,
+//! and determinism.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use controllers::{Case, Summary};
+use idlearn_cli::harness::{self, CollectOptions, ControllerKind, Harness, RunOptions};
+
+fn shipped() -> Harness {
+    let h = Harness::from_assets(RunOptions::default()).unwrap();
+    assert!(
+        h.bank().is_some(),
+        "assets/weights/ur5_table1.safetensors is missing"
+    );
+    h
+}
+
+/// Mean over the nets of the mean squared standardised torque error, per trajectory, as the
+/// trainer defines its validation loss (`idlearn.training.train`: per-net MSE of
+/// `(tau − output_mean) / output_std`, averaged over nets).
+fn loss_per_trajectory(h: &Harness, seed: u64, trajectories: usize) -> Vec<f64> {
+    let bank = h.bank().unwrap();
+    let data = h
+        .collect(&CollectOptions {
+            seed,
+            trajectories,
+            ..CollectOptions::paper(seed).unwrap()
+        })
+        .unwrap();
+    let steps = h.options().steps;
+    let mut work = nn::BankData::new(bank, 1);
+    let (mut x, mut f) = (vec![0.0; bank.n_inputs()], vec![0.0; bank.n_nets()]);
+    let std = bank.normalizer().output_std();
+    (0..trajectories)
+        .map(|t| {
+            let mut sum = 0.0;
+            for i in t * steps..(t + 1) * steps {
+                let row = |v: &[f64]| v[i * 6..(i + 1) * 6].to_vec();
+                bank.config()
+                    .assemble_input(&row(&data.q), &row(&data.qd), &row(&data.qdd), &mut x)
+                    .unwrap();
+                bank.predict(&mut work, &x, &mut f).unwrap();
+                for (k, &j) in bank.config().output_joints.iter().enumerate() {
+                    let e = (f[k] - data.tau[i * 6 + j]) / std[k];
+                    sum += e * e;
+                }
+            }
+            sum / (steps * bank.n_nets()) as f64
+        })
+        .collect()
+}
+
+#[test]
+fn shipped_weights_reach_their_recorded_validation_loss() {
+    // The trainer's validation split is 10 % of the rows of the training trajectories. Here the
+    // same trajectories are generated afresh (collection trajectory i depends only on the seed
+    // and i, so the first 16 of the 65 are regenerated exactly) and the loss is evaluated in Rust
+    // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
+    // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
+    // 1e-3 keeps moving: validation 2.4e-5 to 4.5e-5, training 3.1e-5 to 4.9e-5).
+    let h = shipped();
+    let manifest: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(harness::assets_dir().join("weights/ur5_table1.json")).unwrap(),
+    )
+    .unwrap();
+    let recorded = manifest["val_loss"]
+        .as_array()
+        .unwrap()
+        .last()
+        .unwrap()
+        .as_f64()
+        .unwrap();
+    let seed: u64 = manifest["dataset"]["metadata"]["seed"]
+        .as_str()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let s = Summary::of(&loss_per_trajectory(&h, seed, 16)).unwrap();
+    println!(
+        "regenerated training trajectories: loss {:.3e} (recorded validation {recorded:.3e})",
+        s.mean
+    );
+    assert!(
+        s.mean < 2.0 * recorded && s.mean > 0.5 * recorded,
+        "loss {:e} vs {recorded:e}",
+        s.mean
+    );
+
+    // Trajectories the model never saw: the model fits its 65 training curves but does not
+    // generalise across trajectories (measured: about 0.2, four orders of magnitude above).
+    let fresh = Summary::of(&loss_per_trajectory(&h, seed + 1000, 4)).unwrap();
+    println!(
+        "fresh trajectories: loss {:.3e} ± {:.1e}",
+        fresh.mean, fresh.std
+    );
+    assert!(fresh.mean > recorded);
+}
+
+#[test]
+fn learned_controller_tracks_case_1() {
+    let h = shipped();
+    let case = Case::paper(1).unwrap();
+    for i in 0..2 {
+        let r = h
+            .run_trajectory(&case, 1, ControllerKind::Learned, 1, i, false)
+            .unwrap();
+        // measured 5.4e-4 and 3.5e-4 m RMS, 2.1e-4 and 3.3e-4 m final
+        assert!(
+            r.metrics.rms_tool_error < 1.5e-3,
+            "trajectory {i}: {:e}",
+            r.metrics.rms_tool_error
+        );
+        assert!(
+            r.metrics.final_tool_error < 1e-3,
+            "trajectory {i}: {:e}",
+            r.metrics.final_tool_error
+        );
+    }
+}
+
+#[test]
+fn online_learning_beats_the_frozen_model_on_case_2() {
+    // same trajectories, same offset: the only difference is the SGD update of the nets
+    // (measured: 2.90e-3 vs 3.03e-3 m and 3.69e-3 vs 3.95e-3 m)
+    let h = shipped();
+    let case = Case::paper(2).unwrap();
+    let (mut online, mut frozen) = (Vec::new(), Vec::new());
+    for i in 0..2 {
+        online.push(
+            h.run_trajectory(&case, 2, ControllerKind::Learned, 1, i, false)
+                .unwrap()
+                .metrics
+                .rms_tool_error,
+        );
+        frozen.push(
+            h.run_trajectory(&case, 2, ControllerKind::Frozen, 1, i, false)
+                .unwrap()
+                .metrics
+                .rms_tool_error,
+        );
+    }
+    println!("case 2 online {online:?} frozen {frozen:?}");
+    for (o, f) in online.iter().zip(&frozen) {
+        assert!(o < f, "online {o:e} vs frozen {f:e}");
+    }
+}
+
+#[test]
+fn learned_runs_are_reproducible() {
+    let h = shipped();
+    let case = Case::paper(5).unwrap();
+    let a = h
+        .run_trajectory(&case, 5, ControllerKind::Learned, 21, 0, true)
+        .unwrap();
+    let b = h
+        .run_trajectory(&case, 5, ControllerKind::Learned, 21, 0, true)
+        .unwrap();
+    assert_eq!(a, b);
+    // another seed draws another trajectory and other window samples
+    let c = h
+        .run_trajectory(&case, 5, ControllerKind::Learned, 22, 0, false)
+        .unwrap();
+    assert_ne!(a.metrics, c.metrics);
+}
