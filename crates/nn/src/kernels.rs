@@ -10,25 +10,33 @@
 
 use pulp::Simd;
 
-/// Rows of `W` processed together by [`affine`]: each load of `x` serves four rows and the
-/// four accumulators are independent dependency chains.
-const ROW_BLOCK: usize = 4;
-
-/// Dot products of `R` rows with one vector `x`; every row has `x.len()` elements.
+/// Dot products of `R` rows with one vector `x`; every row has `x.len()` elements. The `R`
+/// accumulators are independent dependency chains and each load of `x` serves `R` rows.
+///
+/// Plain loops instead of array `map`: a closure that is not inlined would lose the SIMD
+/// target features of the caller.
 #[inline(always)]
 fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [f32; R] {
     let (x_head, x_tail) = S::as_simd_f32s(x);
-    let split = rows.map(|row| S::as_simd_f32s(row));
+    let n = x_head.len();
+    // equal lengths let the compiler drop the bounds checks of the inner loop
+    let mut heads: [&[S::f32s]; R] = [&[]; R];
+    let mut tails: [&[f32]; R] = [&[]; R];
+    for r in 0..R {
+        let (head, tail) = S::as_simd_f32s(rows[r]);
+        heads[r] = &head[..n];
+        tails[r] = tail;
+    }
     let mut acc = [simd.splat_f32s(0.0); R];
-    for (c, &xc) in x_head.iter().enumerate() {
+    for (j, &xj) in x_head.iter().enumerate() {
         for r in 0..R {
-            acc[r] = simd.mul_add_e_f32s(split[r].0[c], xc, acc[r]);
+            acc[r] = simd.mul_add_e_f32s(heads[r][j], xj, acc[r]);
         }
     }
     let mut out = [0.0f32; R];
     for r in 0..R {
         let mut tail = 0.0f32;
-        for (w, xv) in split[r].1.iter().zip(x_tail) {
+        for (w, xv) in tails[r].iter().zip(x_tail) {
             tail += w * xv;
         }
         out[r] = simd.reduce_sum_f32s(acc[r]) + tail;
@@ -37,8 +45,9 @@ fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [
 }
 
 /// Affine map of a batch: `y_b = W x_b + b` for the `x.len() / n_in` samples stored row
-/// after row in `x` and `y`; `W` is row-major `[n_out, n_in]`. Each block of four rows of `W`
-/// is read from memory once and reused, from L1, for every sample.
+/// after row in `x` and `y`; `W` is row-major `[n_out, n_in]`. One sample goes through
+/// blocks of eight rows (eight independent dependency chains); a batch through blocks of four
+/// rows, each block read from memory once and reused, from L1, for every sample.
 #[inline(always)]
 pub(crate) fn affine<S: Simd>(
     simd: S,
@@ -48,22 +57,60 @@ pub(crate) fn affine<S: Simd>(
     x: &[f32],
     y: &mut [f32],
 ) {
+    debug_assert_eq!(w.len(), n_in * b.len());
+    debug_assert_eq!(x.len() / n_in, y.len() / b.len());
+    if x.len() == n_in {
+        affine_one::<S, 8>(simd, w, b, x, y);
+    } else {
+        affine_batch::<S, 4>(simd, w, b, n_in, x, y);
+    }
+}
+
+/// [`affine`] of one sample in blocks of `R` rows, leftover rows one at a time.
+#[inline(always)]
+fn affine_one<S: Simd, const R: usize>(simd: S, w: &[f32], b: &[f32], x: &[f32], y: &mut [f32]) {
+    let n_in = x.len();
+    let mut w_blocks = w.chunks_exact(R * n_in);
+    let mut y_blocks = y.chunks_exact_mut(R);
+    let mut b_blocks = b.chunks_exact(R);
+    for ((wb, yb), bb) in (&mut w_blocks).zip(&mut y_blocks).zip(&mut b_blocks) {
+        let d = dot_rows(simd, block_rows::<R>(wb, n_in), x);
+        for ((yr, br), dr) in yb.iter_mut().zip(bb).zip(d) {
+            *yr = br + dr;
+        }
+    }
+    let rows = w_blocks.remainder().chunks_exact(n_in);
+    for ((row, yr), br) in rows
+        .zip(y_blocks.into_remainder())
+        .zip(b_blocks.remainder())
+    {
+        let [d] = dot_rows(simd, [row], x);
+        *yr = br + d;
+    }
+}
+
+/// [`affine`] of a batch in blocks of `R` rows, leftover rows one at a time.
+#[inline(always)]
+fn affine_batch<S: Simd, const R: usize>(
+    simd: S,
+    w: &[f32],
+    b: &[f32],
+    n_in: usize,
+    x: &[f32],
+    y: &mut [f32],
+) {
     let n_out = b.len();
-    debug_assert_eq!(w.len(), n_in * n_out);
-    debug_assert_eq!(x.len() / n_in, y.len() / n_out);
-    let mut w_blocks = w.chunks_exact(ROW_BLOCK * n_in);
+    let mut w_blocks = w.chunks_exact(R * n_in);
     let mut i = 0;
     for wb in &mut w_blocks {
-        let (r0, rest) = wb.split_at(n_in);
-        let (r1, rest) = rest.split_at(n_in);
-        let (r2, r3) = rest.split_at(n_in);
+        let rows = block_rows::<R>(wb, n_in);
         for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
-            let d = dot_rows(simd, [r0, r1, r2, r3], xb);
-            for k in 0..ROW_BLOCK {
-                yb[i + k] = b[i + k] + d[k];
+            let d = dot_rows(simd, rows, xb);
+            for ((yr, br), dr) in yb[i..i + R].iter_mut().zip(&b[i..i + R]).zip(d) {
+                *yr = br + dr;
             }
         }
-        i += ROW_BLOCK;
+        i += R;
     }
     for (r, row) in w_blocks.remainder().chunks_exact(n_in).enumerate() {
         for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
@@ -71,6 +118,16 @@ pub(crate) fn affine<S: Simd>(
             yb[i + r] = b[i + r] + d;
         }
     }
+}
+
+/// The `R` rows of a block of `R · n_in` weights.
+#[inline(always)]
+fn block_rows<const R: usize>(block: &[f32], n_in: usize) -> [&[f32]; R] {
+    let mut rows: [&[f32]; R] = [&[]; R];
+    for (r, row) in rows.iter_mut().zip(block.chunks_exact(n_in)) {
+        *r = row;
+    }
+    rows
 }
 
 /// `y += a x`.
@@ -256,43 +313,50 @@ mod tests {
 
     #[test]
     fn affine_matches_f64_reference_for_ragged_sizes() {
-        // 7 rows (one block of 4 and three leftover rows), 19 inputs (two chunks and a tail).
-        let (n_out, n_in) = (7, 19);
+        // 19 rows: two blocks of 8 and three leftover rows for one sample, four blocks of 4
+        // and three leftover rows for a batch; 19 inputs: two SIMD chunks and a tail.
+        let (n_out, n_in) = (19, 19);
         let w: Vec<f32> = (0..n_out * n_in)
             .map(|k| ((k * 37 % 23) as f32 - 11.0) * 0.05)
             .collect();
         let b: Vec<f32> = (0..n_out).map(|k| k as f32 * 0.1 - 0.3).collect();
-        let x: Vec<f32> = (0..n_in)
-            .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
-            .collect();
-        let mut y = vec![0.0; n_out];
-        affine(pulp::Scalar::new(), &w, &b, n_in, &x, &mut y);
-        let mut y_simd = vec![0.0; n_out];
-        pulp::Arch::new().dispatch(Matvec {
-            w: &w,
-            b: &b,
-            x: &x,
-            y: &mut y_simd,
-        });
-        for (a, s) in y.iter().zip(&y_simd) {
-            assert!((a - s).abs() < 1e-5, "{a} vs {s}");
-        }
-        for i in 0..n_out {
-            let reference: f64 = f64::from(b[i])
-                + (0..n_in)
-                    .map(|j| f64::from(w[i * n_in + j]) * f64::from(x[j]))
-                    .sum::<f64>();
-            assert!(
-                (f64::from(y[i]) - reference).abs() < 1e-5,
-                "row {i}: {} vs {reference}",
-                y[i]
-            );
+        for batch in [1, 3] {
+            let x: Vec<f32> = (0..batch * n_in)
+                .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
+                .collect();
+            let mut y = vec![0.0; batch * n_out];
+            affine(pulp::Scalar::new(), &w, &b, n_in, &x, &mut y);
+            let mut y_simd = vec![0.0; batch * n_out];
+            pulp::Arch::new().dispatch(Matvec {
+                w: &w,
+                b: &b,
+                n_in,
+                x: &x,
+                y: &mut y_simd,
+            });
+            for (a, s) in y.iter().zip(&y_simd) {
+                assert!((a - s).abs() < 1e-5, "{a} vs {s}");
+            }
+            for s in 0..batch {
+                for i in 0..n_out {
+                    let reference: f64 = f64::from(b[i])
+                        + (0..n_in)
+                            .map(|j| f64::from(w[i * n_in + j]) * f64::from(x[s * n_in + j]))
+                            .sum::<f64>();
+                    let got = f64::from(y[s * n_out + i]);
+                    assert!(
+                        (got - reference).abs() < 1e-5,
+                        "sample {s}, row {i}: {got} vs {reference}"
+                    );
+                }
+            }
         }
     }
 
     struct Matvec<'a> {
         w: &'a [f32],
         b: &'a [f32],
+        n_in: usize,
         x: &'a [f32],
         y: &'a mut [f32],
     }
@@ -301,7 +365,7 @@ mod tests {
         type Output = ();
         #[inline(always)]
         fn with_simd<S: Simd>(self, simd: S) {
-            affine(simd, self.w, self.b, self.x.len(), self.x, self.y);
+            affine(simd, self.w, self.b, self.n_in, self.x, self.y);
         }
     }
 
