@@ -162,8 +162,15 @@ pub(crate) fn axpy4_sgd<S: Simd>(
     x: &[f32],
     rate: f32,
 ) {
-    let c = a.map(|ar| rate * ar);
-    let (av, cv) = (a.map(|v| simd.splat_f32s(v)), c.map(|v| simd.splat_f32s(v)));
+    // loops, not array `map`, for the reason given at `dot_rows`
+    let mut c = [0.0f32; 4];
+    let mut av = [simd.splat_f32s(0.0); 4];
+    let mut cv = av;
+    for r in 0..4 {
+        c[r] = rate * a[r];
+        av[r] = simd.splat_f32s(a[r]);
+        cv[r] = simd.splat_f32s(c[r]);
+    }
     let [r0, r1, r2, r3] = rows;
     let (y_head, y_tail) = S::as_mut_simd_f32s(y);
     let (x_head, x_tail) = S::as_simd_f32s(x);
