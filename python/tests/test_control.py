@@ -197,3 +197,14 @@ def test_long_runs_release_the_gil(call: str) -> None:
     margin = 0.1 * (end - start)
     inside = [t for t in samples if start + margin < t < end - margin]
     assert len(inside) > 100, (len(inside), end - start)
+
+
+def test_compiled_in_weights_are_the_shipped_file() -> None:
+    """The default bank (compiled into the extension so an installed wheel needs no checkout)
+    must be the model in assets/weights: the same run, bit for bit, as with that file."""
+    shipped = Path(__file__).resolve().parents[2] / "assets" / "weights" / "ur5_table1.safetensors"
+    default = idlearn.run_case(2, "learned", seed=3, trajectory=1)
+    from_file = idlearn.run_case(2, "learned", seed=3, trajectory=1, weights=shipped)
+    np.testing.assert_array_equal(default.tau_applied, from_file.tau_applied)
+    np.testing.assert_array_equal(default.p_actual, from_file.p_actual)
+    assert default.rms_tool_error == from_file.rms_tool_error

@@ -92,8 +92,12 @@ fn case_file(path: &Path) -> PyResult<Case> {
     guard(|| Case::from_file(path).map_err(controller_err))
 }
 
+/// The shipped Table I model (`assets/weights/ur5_table1.safetensors`), compiled in beside the
+/// UR5 URDF so an installed wheel runs the learned controllers without the repository.
+const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../../assets/weights/ur5_table1.safetensors");
+
 /// The harness on the compiled-in UR5, with the network bank from `weights` (default: the
-/// repository's shipped weights) when `needs_bank`.
+/// compiled-in shipped weights) when `needs_bank`.
 pub(crate) fn build(
     needs_bank: bool,
     weights: Option<&Path>,
@@ -106,14 +110,18 @@ pub(crate) fn build(
         if !needs_bank {
             return Ok(harness);
         }
-        let path = weights.map_or_else(harness::default_weights_path, Path::to_owned);
+        let Some(path) = weights else {
+            let bank = nn::Bank::from_safetensors(SHIPPED_WEIGHTS)
+                .map_err(|err| WeightsError::new_err(format!("shipped weights: {err}")))?;
+            return Ok(harness.with_bank(bank));
+        };
         if !path.is_file() {
             return Err(WeightsError::new_err(format!(
                 "no network weights at {} (pass weights=PATH to a safetensors bank)",
                 path.display()
             )));
         }
-        harness.with_bank_file(&path).map_err(harness_error)
+        harness.with_bank_file(path).map_err(harness_error)
     })
 }
 
