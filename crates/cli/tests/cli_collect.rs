@@ -42,6 +42,7 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             seed: 5,
             trajectories: 3,
             case: Case::from_file(harness::assets_dir().join("cases/case1.toml")).unwrap(),
+            dither: 0.0,
         })
         .unwrap();
     let got = Dataset::read(&one).unwrap();

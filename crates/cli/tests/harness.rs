@@ -151,14 +151,16 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
     assert_eq!(back, a);
     assert_eq!(back.metadata["samples"], "3080");
 
-    // Each row is one step: the torque applied from (q, qd) produced the measured qdd, so the
-    // nominal inverse dynamics (case 1: the plant's own model) reproduce the torque up to the
-    // finite-difference error of qdd (first order in dt). Misaligned columns (q after the step,
-    // say) would break this by orders of magnitude.
+    assert_rows_are_inverse_dynamics(&h, &options.case, &a);
+}
+
+/// Each row is one step: the torque applied from (q, qd) produced the measured qdd, so the
+/// nominal inverse dynamics (case 1: the plant's own model) reproduce the torque up to the
+/// finite-difference error of qdd (first order in dt). Misaligned columns (q after the step,
+/// say) would break this by orders of magnitude.
+fn assert_rows_are_inverse_dynamics(h: &Harness, case: &Case, a: &Dataset) {
     let mut model = h.model().clone();
-    model
-        .set_payload(options.case.payload.to_payload())
-        .unwrap();
+    model.set_payload(case.payload.to_payload()).unwrap();
     let mut data = dynamics::Data::new(&model);
     let (mut worst, mut scale) = (0.0f64, 0.0f64);
     for i in 0..a.len() {
@@ -174,4 +176,36 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
         worst < 1e-3 * scale,
         "worst residual {worst:e} N·m, largest torque {scale:e} N·m"
     );
+}
+
+#[test]
+fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
+    let h = harness();
+    let plain = CollectOptions {
+        trajectories: 2,
+        ..CollectOptions::paper(6).unwrap()
+    };
+    let sigma = 2.0;
+    let dithered = CollectOptions {
+        dither: sigma,
+        ..plain.clone()
+    };
+    let (a, b) = (h.collect(&plain).unwrap(), h.collect(&dithered).unwrap());
+    assert_eq!(b, h.collect(&dithered).unwrap(), "the dither is seeded");
+    assert_eq!(b.metadata["dither"], "2");
+    assert_rows_are_inverse_dynamics(&h, &dithered.case, &b);
+    // the acceleration now varies around the plain run's by at least the order of sigma
+    // (measured 8.2 rad/s² RMS: M⁻¹·diag(M̂) amplifies the wrists' share) ...
+    let rms = |x: &[f64], y: &[f64]| {
+        (x.iter().zip(y).map(|(u, v)| (u - v).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
+    };
+    let qdd_spread = rms(&a.qdd, &b.qdd);
+    assert!(qdd_spread > 0.3 * sigma, "qdd spread {qdd_spread:e}");
+    // ... while the feedback keeps the arm near the same quintics (measured 3.7e-2 rad at most)
+    let worst_q =
+        a.q.iter()
+            .zip(&b.q)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+    assert!(worst_q < 0.1, "largest joint deviation {worst_q:e} rad");
 }

@@ -14,6 +14,8 @@ pub enum Stream {
     OnlineLearning = 2,
     /// Trajectories of the data-collection runs.
     Collection = 3,
+    /// The data collection's acceleration dither.
+    Dither = 4,
 }
 
 /// Mixes `seed` with `stream` and `indices` (e.g. case number, trajectory index) into one seed,

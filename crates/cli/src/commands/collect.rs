@@ -31,6 +31,10 @@ pub struct CollectArgs {
     /// collects under case 1's (0.2 kg known, no friction or damping).
     #[arg(long, default_value = "1", value_name = "CASE")]
     case: String,
+    /// Standard deviation of a seeded acceleration dither added to the commanded torque
+    /// (rad/s², scaled by the nominal inertia of each joint); 0 is the paper's collection.
+    #[arg(long, default_value_t = 0.0, value_name = "RAD_PER_S2")]
+    dither: f64,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
@@ -47,6 +51,7 @@ pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> an
         seed: args.seed,
         trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,
         case: case.case.clone(),
+        dither: args.dither,
     };
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)

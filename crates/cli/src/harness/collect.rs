@@ -1,8 +1,16 @@
 //! The paper's data collection (§IV-B): the nominal analytic model drives the arm along random
 //! quintics and every step's `(q, qd, qdd_a) → tau_applied` is recorded.
+//!
+//! Optionally (not in the paper) an acceleration dither: tracking the quintics closely, the arm's
+//! acceleration never varies independently of its state, so the torque's slope in `qdd` (the
+//! inertia) is not identified by the data. A seeded white perturbation `M̂_ii · σ · n_i` of the
+//! commanded torque, `n ~ N(0, 1)` per joint and step, makes it vary; the backstepping feedback
+//! keeps the arm on the quintic.
 
 use controllers::seed::{self, Stream};
-use controllers::{Backstepping, Case};
+use controllers::{Backstepping, Case, Controller, ControllerError, Reference, Telemetry};
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
 use super::run::Harness;
@@ -19,6 +27,9 @@ pub struct CollectOptions {
     /// Operating conditions; the paper's nominal ones (case 1: 0.2 kg known, no friction or
     /// damping) by default.
     pub case: Case,
+    /// Standard deviation `σ` of the acceleration dither (rad/s²); 0, the paper's collection,
+    /// by default.
+    pub dither: f64,
 }
 
 impl CollectOptions {
@@ -28,6 +39,7 @@ impl CollectOptions {
             seed,
             trajectories: 65,
             case: Case::paper(1)?,
+            dither: 0.0,
         })
     }
 }
@@ -48,7 +60,12 @@ impl Harness {
                     self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
                 let mut nominal = self.model().clone();
                 nominal.set_payload(options.case.controller_payload())?;
-                let mut controller = Backstepping::new(nominal, self.options().gains)?;
+                let inertia = inertia_diagonal(&nominal, trajectory.start())?;
+                let mut controller = Dithered {
+                    inner: Backstepping::new(nominal, self.options().gains)?,
+                    scale: inertia.iter().map(|m| m * options.dither).collect(),
+                    rng: seed::rng(options.seed, Stream::Dither, &[i]),
+                };
                 let mut chunk = Dataset::with_capacity(nq, steps);
                 self.simulate(&options.case, &trajectory, &mut controller, |v| {
                     chunk.push(
@@ -72,6 +89,7 @@ impl Harness {
             ("format", "idlearn-dataset/1".to_owned()),
             ("generator", format!("idlearn-cli {}", env!("CARGO_PKG_VERSION"))),
             ("seed", options.seed.to_string()),
+            ("dither", options.dither.to_string()),
             ("trajectories", options.trajectories.to_string()),
             ("steps_per_trajectory", steps.to_string()),
             ("samples", dataset.len().to_string()),
@@ -88,4 +106,56 @@ impl Harness {
         }
         Ok(dataset)
     }
+}
+
+/// The nominal mass-matrix diagonal `M̂_ii` at `q` (kg·m²), the dither's torque scale.
+fn inertia_diagonal(model: &dynamics::Model, q: &[f64]) -> Result<Vec<f64>, HarnessError> {
+    let mut data = dynamics::Data::new(model);
+    let m = dynamics::crba(model, &mut data, q)?;
+    Ok(m.diagonal().iter().copied().collect())
+}
+
+/// Backstepping plus the seeded torque dither `scale_i · n_i`, `n ~ N(0, 1)` (see the module docs).
+struct Dithered {
+    inner: Backstepping,
+    scale: Vec<f64>,
+    rng: ChaCha8Rng,
+}
+
+impl Controller for Dithered {
+    fn nq(&self) -> usize {
+        self.inner.nq()
+    }
+
+    fn torque(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        reference: &Reference<'_>,
+        tau: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        self.inner.torque(q, qd, reference, tau)?;
+        if self.scale.iter().any(|&s| s != 0.0) {
+            for (t, s) in tau.iter_mut().zip(&self.scale) {
+                *t += s * standard_normal(&mut self.rng);
+            }
+        }
+        Ok(())
+    }
+
+    fn observe(&mut self, qdd: &[f64], tau_applied: &[f64]) -> Result<(), ControllerError> {
+        self.inner.observe(qdd, tau_applied)
+    }
+
+    fn telemetry(&self) -> Telemetry<'_> {
+        self.inner.telemetry()
+    }
+}
+
+/// One standard normal draw by the Box–Muller transform (Box & Muller, 1958).
+fn standard_normal(rng: &mut ChaCha8Rng) -> f64 {
+    // 1 − u lies in (0, 1], so the logarithm is finite
+    let u1 = 1.0 - rng.random::<f64>();
+    let u2 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (std::f64::consts::TAU * u2).cos()
 }
