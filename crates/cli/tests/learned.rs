@@ -18,12 +18,13 @@ fn shipped() -> Harness {
 /// Mean over the nets of the mean squared standardised torque error, per trajectory, as the
 /// trainer defines its validation loss (`idlearn.training.train`: per-net MSE of
 /// `(tau − output_mean) / output_std`, averaged over nets).
-fn loss_per_trajectory(h: &Harness, seed: u64, trajectories: usize) -> Vec<f64> {
+fn loss_per_trajectory(h: &Harness, seed: u64, dither: f64, trajectories: usize) -> Vec<f64> {
     let bank = h.bank().unwrap();
     let data = h
         .collect(&CollectOptions {
             seed,
             trajectories,
+            dither,
             ..CollectOptions::paper(seed).unwrap()
         })
         .unwrap();
@@ -57,7 +58,7 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
     // and i, so the first 16 of the 65 are regenerated exactly) and the loss is evaluated in Rust
     // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
     // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
-    // 1e-3 keeps moving: validation 2.4e-5 to 4.5e-5, training 3.1e-5 to 4.9e-5).
+    // 1e-3 keeps moving: validation 3.3e-4 to 5.2e-4, training 2.4e-4 to 4.0e-4).
     let h = shipped();
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(harness::assets_dir().join("weights/ur5_table1.json")).unwrap(),
@@ -70,12 +71,10 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
         .unwrap()
         .as_f64()
         .unwrap();
-    let seed: u64 = manifest["dataset"]["metadata"]["seed"]
-        .as_str()
-        .unwrap()
-        .parse()
-        .unwrap();
-    let s = Summary::of(&loss_per_trajectory(&h, seed, 16)).unwrap();
+    let metadata = &manifest["dataset"]["metadata"];
+    let seed: u64 = metadata["seed"].as_str().unwrap().parse().unwrap();
+    let dither: f64 = metadata["dither"].as_str().unwrap_or("0").parse().unwrap();
+    let s = Summary::of(&loss_per_trajectory(&h, seed, dither, 16)).unwrap();
     println!(
         "regenerated training trajectories: loss {:.3e} (recorded validation {recorded:.3e})",
         s.mean
@@ -87,8 +86,9 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
     );
 
     // Trajectories the model never saw: the model fits its 65 training curves but does not
-    // generalise across trajectories (measured: about 0.2, four orders of magnitude above).
-    let fresh = Summary::of(&loss_per_trajectory(&h, seed + 1000, 4)).unwrap();
+    // generalise well across trajectories (measured: 0.10 ± 0.02, with the collection's
+    // acceleration dither; about 0.2 without it).
+    let fresh = Summary::of(&loss_per_trajectory(&h, seed + 1000, dither, 4)).unwrap();
     println!(
         "fresh trajectories: loss {:.3e} ± {:.1e}",
         fresh.mean, fresh.std
@@ -104,7 +104,7 @@ fn learned_controller_tracks_case_1() {
         let r = h
             .run_trajectory(&case, 1, ControllerKind::Learned, 1, i, false)
             .unwrap();
-        // measured 5.4e-4 and 3.5e-4 m RMS, 2.1e-4 and 3.3e-4 m final
+        // measured 4.1e-4 and 1.5e-4 m RMS, 4.1e-4 and 2.7e-5 m final
         assert!(
             r.metrics.rms_tool_error < 1.5e-3,
             "trajectory {i}: {:e}",
@@ -121,7 +121,7 @@ fn learned_controller_tracks_case_1() {
 #[test]
 fn online_learning_beats_the_frozen_model_on_case_2() {
     // same trajectories, same offset: the only difference is the SGD update of the nets
-    // (measured: 2.90e-3 vs 3.03e-3 m and 3.69e-3 vs 3.95e-3 m)
+    // (measured: 2.28e-3 vs 2.62e-3 m and 2.70e-3 vs 3.45e-3 m)
     let h = shipped();
     let case = Case::paper(2).unwrap();
     let (mut online, mut frozen) = (Vec::new(), Vec::new());

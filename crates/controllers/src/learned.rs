@@ -21,12 +21,14 @@
 //! # Why the net reads `qdd_d`
 //! In the paper's training data the arm tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`:
 //! the samples lie on one curve per trajectory and never vary the acceleration independently of
-//! the state. The offline model fits them well (validation loss 4e-5 on standardised torques)
-//! but its slope `∂f/∂qdd`, the learned inertia, is not identified: measured on the shipped
-//! model it is up to 50 times the true wrist inertia and of the wrong sign on wrist 1. Evaluated
-//! at `qdd_ref`, the outer-loop terms pass through that slope, and the loop chatters at the
+//! the state. A model trained on them fits them well (validation loss 4e-5 on standardised
+//! torques) but its slope `∂f/∂qdd`, the learned inertia, is not identified: measured on such a
+//! model it was up to 50 times the true wrist inertia and of the wrong sign on wrist 1. Evaluated
+//! at `qdd_ref`, the outer-loop terms pass through that slope, and the loop chattered at the
 //! torque limits (measured: saturation on most steps of case 1). Evaluated at `qdd_d`, the net
-//! stays where its data are, and the outer loop enters through the offset update instead.
+//! stays where its data are, and the outer loop enters through the offset update instead. (The
+//! shipped model is trained on a collection with an acceleration dither, which varies `qdd_a`
+//! around the quintic: see `assets/weights/README.md`.)
 //!
 //! # The offset rate `η`
 //! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units. If `f` were exact
