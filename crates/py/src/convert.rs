@@ -180,6 +180,18 @@ pub(crate) fn matrix3<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyAr
     PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]))
 }
 
+/// A payload as Python sees it: `(mass, com_in_tool (3,), inertia_about_com (3, 3))`.
+pub(crate) type PayloadTuple<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
+
+/// `dynamics::Payload` → [`PayloadTuple`].
+pub(crate) fn payload<'py>(py: Python<'py>, p: &dynamics::Payload) -> PayloadTuple<'py> {
+    (
+        p.mass,
+        vector3(py, &p.com_in_tool),
+        matrix3(py, &p.inertia_about_com),
+    )
+}
+
 /// A `(n,)` array from an nalgebra vector.
 pub(crate) fn dvector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v.as_slice())

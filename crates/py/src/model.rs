@@ -163,16 +163,8 @@ impl PyModel {
 
     /// The payload at the tool frame: `(mass, com_in_tool (3,), inertia_about_com (3, 3))`.
     #[getter]
-    fn payload<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>) {
-        let p = self.model.payload();
-        (
-            p.mass,
-            convert::vector3(py, &p.com_in_tool),
-            convert::matrix3(py, &p.inertia_about_com),
-        )
+    fn payload<'py>(&self, py: Python<'py>) -> convert::PayloadTuple<'py> {
+        convert::payload(py, self.model.payload())
     }
 
     /// Sets the payload held at the tool frame: `mass` (kg, 0 removes it), centre of mass in the
