@@ -2,7 +2,7 @@
 //! length and finiteness. A C-contiguous `float64` array is read without conversion; lists and
 //! integer or other float arrays are converted once by `numpy.asarray`.
 
-use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Vector3};
+use nalgebra::{DVector, Dim, Isometry3, Matrix, Matrix3, RawStorage, Vector3};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{
     PyArray1, PyArray2, PyArray3, PyArrayDescrMethods, PyArrayDyn, PyArrayMethods, PyUntypedArray,
@@ -138,8 +138,12 @@ pub(crate) fn vector<'py>(py: Python<'py>, v: &[f64]) -> Bound<'py, PyArray1<f64
     PyArray1::from_slice(py, v)
 }
 
-/// A `(rows, cols)` array from a column-major nalgebra matrix.
-pub(crate) fn matrix<'py>(py: Python<'py>, m: &DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+/// A `(rows, cols)` array from a column-major nalgebra matrix of any size (`M(q)`, a Jacobian,
+/// an inertia, a homogeneous pose).
+pub(crate) fn matrix<'py, R: Dim, C: Dim, S: RawStorage<f64, R, C>>(
+    py: Python<'py>,
+    m: &Matrix<f64, R, C, S>,
+) -> Bound<'py, PyArray2<f64>> {
     PyArray2::from_owned_array(py, Array2::from_shape_fn(m.shape(), |(i, j)| m[(i, j)]))
 }
 
@@ -157,8 +161,7 @@ pub(crate) fn rows<'py>(
 
 /// The 4x4 homogeneous matrix of a rigid transform.
 pub(crate) fn pose<'py>(py: Python<'py>, iso: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
-    let h = iso.to_homogeneous();
-    PyArray2::from_owned_array(py, Array2::from_shape_fn((4, 4), |(i, j)| h[(i, j)]))
+    matrix(py, &iso.to_homogeneous())
 }
 
 /// A `(n, 4, 4)` stack of homogeneous matrices.
@@ -175,11 +178,6 @@ pub(crate) fn vector3<'py>(py: Python<'py>, v: &Vector3<f64>) -> Bound<'py, PyAr
     PyArray1::from_slice(py, v.as_slice())
 }
 
-/// A `(3, 3)` array.
-pub(crate) fn matrix3<'py>(py: Python<'py>, m: &Matrix3<f64>) -> Bound<'py, PyArray2<f64>> {
-    PyArray2::from_owned_array(py, Array2::from_shape_fn((3, 3), |(i, j)| m[(i, j)]))
-}
-
 /// A payload as Python sees it: `(mass, com_in_tool (3,), inertia_about_com (3, 3))`.
 pub(crate) type PayloadTuple<'py> = (f64, Bound<'py, PyArray1<f64>>, Bound<'py, PyArray2<f64>>);
 
@@ -188,7 +186,7 @@ pub(crate) fn payload<'py>(py: Python<'py>, p: &dynamics::Payload) -> PayloadTup
     (
         p.mass,
         vector3(py, &p.com_in_tool),
-        matrix3(py, &p.inertia_about_com),
+        matrix(py, &p.inertia_about_com),
     )
 }
 

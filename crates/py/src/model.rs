@@ -36,13 +36,23 @@ impl PyModel {
         }
     }
 
-    /// Reads up to three joint-space arguments into the scratch buffers.
-    fn args(
+    /// Every algorithm binding: reads `q` and the optional named joint-space arguments `qd` and
+    /// `x` (`qdd` or `tau`) into the scratch buffers, then runs `algorithm` on the model, its
+    /// workspace and those buffers (an unused one is passed unread), mapping its error.
+    /// `algorithm` converts its result to Python while the workspace it borrows is alive.
+    fn eval<R>(
         &mut self,
         q: &Bound<'_, PyAny>,
         qd: Option<(&Bound<'_, PyAny>, &str)>,
         x: Option<(&Bound<'_, PyAny>, &str)>,
-    ) -> PyResult<()> {
+        algorithm: impl FnOnce(
+            &dynamics::Model,
+            &mut dynamics::Data,
+            &[f64],
+            &[f64],
+            &[f64],
+        ) -> Result<R, dynamics::DynamicsError>,
+    ) -> PyResult<R> {
         let nq = self.model.nq();
         read_exact(q, "q", &[nq], &mut self.q)?;
         if let Some((qd, name)) = qd {
@@ -51,7 +61,10 @@ impl PyModel {
         if let Some((x, name)) = x {
             read_exact(x, name, &[nq], &mut self.x)?;
         }
-        Ok(())
+        guard(|| {
+            algorithm(&self.model, &mut self.data, &self.q, &self.qd, &self.x)
+                .map_err(error::dynamics)
+        })
     }
 }
 
@@ -190,12 +203,14 @@ impl PyModel {
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.args(q, Some((qd, "qd")), Some((qdd, "qdd")))?;
-        guard(|| {
-            dynamics::rnea(&self.model, &mut self.data, &self.q, &self.qd, &self.x)
-                .map(|tau| convert::dvector(py, tau))
-                .map_err(error::dynamics)
-        })
+        self.eval(
+            q,
+            Some((qd, "qd")),
+            Some((qdd, "qdd")),
+            |m, d, q, qd, qdd| {
+                dynamics::rnea(m, d, q, qd, qdd).map(|tau| convert::dvector(py, tau))
+            },
+        )
     }
 
     /// Joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA 6.2).
@@ -205,11 +220,8 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.args(q, None, None)?;
-        guard(|| {
-            dynamics::crba(&self.model, &mut self.data, &self.q)
-                .map(|m| convert::matrix(py, m))
-                .map_err(error::dynamics)
+        self.eval(q, None, None, |m, d, q, _, _| {
+            dynamics::crba(m, d, q).map(|mass| convert::matrix(py, mass))
         })
     }
 
@@ -220,11 +232,8 @@ impl PyModel {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.args(q, Some((qd, "qd")), None)?;
-        guard(|| {
-            dynamics::coriolis_matrix(&self.model, &mut self.data, &self.q, &self.qd)
-                .map(|c| convert::matrix(py, c))
-                .map_err(error::dynamics)
+        self.eval(q, Some((qd, "qd")), None, |m, d, q, qd, _| {
+            dynamics::coriolis_matrix(m, d, q, qd).map(|c| convert::matrix(py, c))
         })
     }
 
@@ -234,11 +243,8 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.args(q, None, None)?;
-        guard(|| {
-            dynamics::gravity(&self.model, &mut self.data, &self.q)
-                .map(|g| convert::dvector(py, g))
-                .map_err(error::dynamics)
+        self.eval(q, None, None, |m, d, q, _, _| {
+            dynamics::gravity(m, d, q).map(|g| convert::dvector(py, g))
         })
     }
 
@@ -249,11 +255,8 @@ impl PyModel {
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.args(q, Some((qd, "qd")), None)?;
-        guard(|| {
-            dynamics::nonlinear_effects(&self.model, &mut self.data, &self.q, &self.qd)
-                .map(|h| convert::dvector(py, h))
-                .map_err(error::dynamics)
+        self.eval(q, Some((qd, "qd")), None, |m, d, q, qd, _| {
+            dynamics::nonlinear_effects(m, d, q, qd).map(|h| convert::dvector(py, h))
         })
     }
 
@@ -265,12 +268,14 @@ impl PyModel {
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.args(q, Some((qd, "qd")), Some((tau, "tau")))?;
-        guard(|| {
-            dynamics::forward_dynamics(&self.model, &mut self.data, &self.q, &self.qd, &self.x)
-                .map(|qdd| convert::dvector(py, qdd))
-                .map_err(error::dynamics)
-        })
+        self.eval(
+            q,
+            Some((qd, "qd")),
+            Some((tau, "tau")),
+            |m, d, q, qd, tau| {
+                dynamics::forward_dynamics(m, d, q, qd, tau).map(|qdd| convert::dvector(py, qdd))
+            },
+        )
     }
 
     /// Same as `forward_dynamics` (Pinocchio's name).
@@ -290,11 +295,8 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.args(q, None, None)?;
-        guard(|| {
-            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q)
-                .map_err(error::dynamics)?;
-            Ok(convert::pose(py, &self.data.world_from_tool))
+        self.eval(q, None, None, |m, d, q, _, _| {
+            dynamics::forward_kinematics(m, d, q).map(|()| convert::pose(py, &d.world_from_tool))
         })
     }
 
@@ -304,11 +306,8 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        self.args(q, None, None)?;
-        guard(|| {
-            dynamics::forward_kinematics(&self.model, &mut self.data, &self.q)
-                .map_err(error::dynamics)?;
-            Ok(convert::poses(py, &self.data.world_from_body))
+        self.eval(q, None, None, |m, d, q, _, _| {
+            dynamics::forward_kinematics(m, d, q).map(|()| convert::poses(py, &d.world_from_body))
         })
     }
 
@@ -319,17 +318,8 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.args(q, None, None)?;
-        guard(|| {
-            dynamics::tool_jacobian(&self.model, &mut self.data, &self.q)
-                .map(|j| {
-                    let (r, c) = j.shape();
-                    let data = (0..r)
-                        .flat_map(|i| (0..c).map(move |k| j[(i, k)]))
-                        .collect();
-                    convert::rows(py, r, c, data)
-                })
-                .map_err(error::dynamics)?
+        self.eval(q, None, None, |m, d, q, _, _| {
+            dynamics::tool_jacobian(m, d, q).map(|j| convert::matrix(py, j))
         })
     }
 
