@@ -44,6 +44,32 @@ pub trait Optimizer {
     }
 }
 
+/// [`Optimizer::update`] and [`Optimizer::update_outer`] for an optimizer whose step is one loop
+/// over the `(parameter, gradient)` elements of a row, its inherent
+/// `apply(offset, params, grads: impl Iterator<Item = f32>)`: both entry points feed that loop,
+/// the outer-product one without forming the gradient row. (A macro because the two methods
+/// must stand in each `impl Optimizer` block.)
+macro_rules! elementwise_updates {
+    () => {
+        #[inline(always)]
+        fn update(&mut self, offset: usize, params: &mut [f32], grads: &[f32]) {
+            self.apply(offset, params, grads.iter().copied());
+        }
+
+        #[inline(always)]
+        fn update_outer(
+            &mut self,
+            offset: usize,
+            params: &mut [f32],
+            scale: f32,
+            x: &[f32],
+            _: &mut [f32],
+        ) {
+            self.apply(offset, params, x.iter().map(|&xv| scale * xv));
+        }
+    };
+}
+
 /// `torch.optim.SGD` hyperparameters (dampening 0, no Nesterov).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SgdConfig {
@@ -113,22 +139,7 @@ impl Optimizer for Sgd {
         Ok(())
     }
 
-    #[inline(always)]
-    fn update(&mut self, offset: usize, params: &mut [f32], grads: &[f32]) {
-        self.apply(offset, params, grads.iter().copied());
-    }
-
-    #[inline(always)]
-    fn update_outer(
-        &mut self,
-        offset: usize,
-        params: &mut [f32],
-        scale: f32,
-        x: &[f32],
-        _: &mut [f32],
-    ) {
-        self.apply(offset, params, x.iter().map(|&xv| scale * xv));
-    }
+    elementwise_updates!();
 
     fn plain_rate(&self) -> Option<f32> {
         (self.momentum == 0.0 && self.weight_decay == 0.0).then_some(self.neg_lr)
@@ -289,22 +300,7 @@ impl Optimizer for Adam {
         Ok(())
     }
 
-    #[inline(always)]
-    fn update(&mut self, offset: usize, params: &mut [f32], grads: &[f32]) {
-        self.apply(offset, params, grads.iter().copied());
-    }
-
-    #[inline(always)]
-    fn update_outer(
-        &mut self,
-        offset: usize,
-        params: &mut [f32],
-        scale: f32,
-        x: &[f32],
-        _: &mut [f32],
-    ) {
-        self.apply(offset, params, x.iter().map(|&xv| scale * xv));
-    }
+    elementwise_updates!();
 }
 
 impl Adam {
