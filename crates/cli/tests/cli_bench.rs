@@ -7,13 +7,13 @@ mod cli_support;
 
 use std::path::Path;
 
-use cli_support::{run, scratch_dir};
+use cli_support::{run_ok, scratch_dir};
 use serde_json::Value;
 
 const FILES: [&str; 4] = ["runs.csv", "runs.json", "summary.json", "table3.md"];
 
 fn bench(out: &Path, threads: &str) {
-    let output = run(&[
+    let output = run_ok(&[
         "bench",
         "--cases",
         "1,5",
@@ -28,11 +28,6 @@ fn bench(out: &Path, threads: &str) {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        output.status.success(),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("Table III"), "{stdout}");
 }

@@ -6,7 +6,7 @@
 
 mod cli_support;
 
-use cli_support::{run, scratch_dir};
+use cli_support::{run_ok, scratch_dir};
 use controllers::Case;
 use idlearn_cli::harness::{self, CollectOptions, Dataset, Harness, RunOptions};
 
@@ -15,7 +15,7 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
     let dir = scratch_dir("cli_collect");
     let (one, two) = (dir.join("one.safetensors"), dir.join("sub/two.safetensors"));
     for (path, threads) in [(&one, "1"), (&two, "2")] {
-        let o = run(&[
+        let o = run_ok(&[
             "collect",
             "--trajectories",
             "3",
@@ -26,7 +26,6 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             "--out",
             path.to_str().unwrap(),
         ]);
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         assert!(String::from_utf8_lossy(&o.stdout).contains("4620 samples"));
     }
     assert_eq!(

@@ -5,16 +5,12 @@
 
 mod cli_support;
 
-use cli_support::{run, scratch_dir};
-
-fn stderr(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use cli_support::{assert_exit_code, run, scratch_dir, stderr};
 
 #[test]
 fn unknown_controller_is_a_usage_error_naming_it() {
     let o = run(&["run", "--case", "1", "--controller", "pid"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit_code(&o, 2);
     assert!(stderr(&o).contains("pid"), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("backstepping"),
@@ -23,7 +19,7 @@ fn unknown_controller_is_a_usage_error_naming_it() {
     );
 
     let o = run(&["bench", "--controllers", "backstepping,magic"]);
-    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert_exit_code(&o, 2);
     assert!(stderr(&o).contains("magic"), "{}", stderr(&o));
 }
 
@@ -38,7 +34,7 @@ fn unknown_case_is_a_runtime_error_naming_it() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_exit_code(&o, 1);
     assert!(stderr(&o).contains("case9"), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("case1, case2"),
@@ -48,7 +44,7 @@ fn unknown_case_is_a_runtime_error_naming_it() {
     assert!(!out.exists(), "nothing written for a bad case");
 
     let o = run(&["run", "--case", "7", "--controller", "backstepping"]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_exit_code(&o, 1);
     assert!(stderr(&o).contains("case7.toml"), "{}", stderr(&o));
 }
 
@@ -64,7 +60,7 @@ fn malformed_case_file_error_names_the_file() {
         "--controller",
         "backstepping",
     ]);
-    assert_eq!(o.status.code(), Some(1));
+    assert_exit_code(&o, 1);
     assert!(stderr(&o).contains("broken.toml"), "{}", stderr(&o));
 }
 
@@ -86,7 +82,7 @@ fn unwritable_out_fails_cleanly_without_partial_files() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_exit_code(&o, 1);
     assert!(stderr(&o).contains("not-a-folder"), "{}", stderr(&o));
     assert!(
         o.stdout.is_empty(),
@@ -113,7 +109,7 @@ fn unwritable_out_fails_cleanly_without_partial_files() {
         "--mcap",
         mcap.to_str().unwrap(),
     ]);
-    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert_exit_code(&o, 1);
     let left = std::fs::read_dir(&dir).unwrap().count();
     assert_eq!(left, 1);
 }

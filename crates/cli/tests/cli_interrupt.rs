@@ -10,7 +10,7 @@ use std::path::Path;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use cli_support::{idlearn, read_mcap, scratch_dir};
+use cli_support::{assert_exit_code, idlearn, read_mcap, scratch_dir};
 use serde_json::Value;
 
 fn start_bench(out: &Path, mcap: Option<&Path>) -> Child {
@@ -97,13 +97,7 @@ fn sigint_leaves_finished_logs_and_the_results_so_far() {
         std::thread::sleep(Duration::from_millis(20));
     }
     signal(&child, "INT");
-    let output = child.wait_with_output().unwrap();
-    assert_eq!(
-        output.status.code(),
-        Some(130),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_exit_code(&child.wait_with_output().unwrap(), 130);
 
     let completed = check_results(&out);
     let mut names: Vec<String> = std::fs::read_dir(&logs)
@@ -153,12 +147,6 @@ fn sigterm_exits_143_with_the_results_so_far() {
         "bench ended before the signal"
     );
     signal(&child, "TERM");
-    let output = child.wait_with_output().unwrap();
-    assert_eq!(
-        output.status.code(),
-        Some(143),
-        "{}",
-        String::from_utf8_lossy(&output.stderr)
-    );
+    assert_exit_code(&child.wait_with_output().unwrap(), 143);
     check_results(&out);
 }

@@ -7,8 +7,9 @@
 mod cli_support;
 
 use std::collections::BTreeMap;
+use std::process::Output;
 
-use cli_support::{McapLog, read_mcap, run, scratch_dir};
+use cli_support::{McapLog, read_mcap, run_ok, scratch_dir};
 use controllers::Case;
 use idlearn_cli::harness::{self, ControllerKind, Harness, RunOptions, RunRecord};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
@@ -35,6 +36,28 @@ fn library_run(case_number: u64, kind: ControllerKind, seed: u64, trajectory: u6
         .unwrap();
     h.run_trajectory(&case, case_number, kind, seed, trajectory, true)
         .unwrap()
+}
+
+/// `idlearn run --case <case> --controller <controller> [extra...] --mcap <file>` in a fresh
+/// folder `dir_name`: checks it succeeded and renamed its `.part` file once finished, and returns
+/// its output and the log read back.
+fn cli_run_logged(
+    dir_name: &str,
+    case: &str,
+    controller: &str,
+    extra: &[&str],
+) -> (Output, McapLog) {
+    let dir = scratch_dir(dir_name);
+    let path = dir.join("run.mcap");
+    let mut args = vec!["run", "--case", case, "--controller", controller];
+    args.extend_from_slice(extra);
+    args.extend(["--mcap", path.to_str().unwrap()]);
+    let output = run_ok(&args);
+    assert!(
+        !dir.join("run.mcap.part").exists(),
+        "the .part file is renamed once finished"
+    );
+    (output, read_mcap(&path))
 }
 
 fn f64s(v: &Value) -> Vec<f64> {
@@ -258,32 +281,13 @@ fn check_common(log: &McapLog, record: &RunRecord, controller: &str) {
 
 #[test]
 fn learned_run_log_reads_back_with_every_channel() {
-    let dir = scratch_dir("cli_mcap_learned");
-    let path = dir.join("case5.mcap");
-    let out = run(&[
-        "run",
-        "--case",
+    let (_, log) = cli_run_logged(
+        "cli_mcap_learned",
         "5",
-        "--controller",
         "learned",
-        "--seed",
-        "3",
-        "--trajectory",
-        "1",
-        "--mcap",
-        path.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(
-        !dir.join("case5.mcap.part").exists(),
-        "the .part file is renamed once finished"
+        &["--seed", "3", "--trajectory", "1"],
     );
     let record = library_run(5, ControllerKind::Learned, 3, 1);
-    let log = read_mcap(&path);
     check_common(&log, &record, "learned");
 
     let signals = record.log.as_ref().unwrap();
@@ -328,26 +332,10 @@ fn learned_run_log_reads_back_with_every_channel() {
 
 #[test]
 fn backstepping_log_has_no_learner_channels() {
-    let dir = scratch_dir("cli_mcap_backstepping");
-    let path = dir.join("bs.mcap");
-    let out = run(&[
-        "run",
-        "--case",
-        "2",
-        "--controller",
-        "backstepping",
-        "--mcap",
-        path.to_str().unwrap(),
-    ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (out, log) = cli_run_logged("cli_mcap_backstepping", "2", "backstepping", &[]);
     let line = String::from_utf8_lossy(&out.stdout);
     assert!(line.contains("RMS tool error"), "{line}");
     let record = library_run(2, ControllerKind::Backstepping, 0, 0);
-    let log = read_mcap(&path);
     check_common(&log, &record, "backstepping");
     assert!(!log.topics.contains_key("/controller/offset"));
     assert!(!log.topics.contains_key("/controller/prediction"));

@@ -17,6 +17,26 @@ pub fn run(args: &[&str]) -> Output {
     idlearn().args(args).output().expect("spawning idlearn")
 }
 
+/// Runs `idlearn args...`, asserts it succeeded (showing its stderr otherwise) and returns its
+/// output.
+#[track_caller]
+pub fn run_ok(args: &[&str]) -> Output {
+    let output = run(args);
+    assert_exit_code(&output, 0);
+    output
+}
+
+/// A finished process's standard error, as text.
+pub fn stderr(output: &Output) -> String {
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// Asserts the process exited with `code`, showing its stderr otherwise.
+#[track_caller]
+pub fn assert_exit_code(output: &Output, code: i32) {
+    assert_eq!(output.status.code(), Some(code), "{}", stderr(output));
+}
+
 /// A fresh, empty folder for one test.
 pub fn scratch_dir(name: &str) -> PathBuf {
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(name);
