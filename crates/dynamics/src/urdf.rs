@@ -5,8 +5,7 @@
 //!   by the dynamics;
 //! - `revolute` and `continuous` joints become [`JointKind::Revolute`], `prismatic` joints
 //!   [`JointKind::Prismatic`]; `floating`, `planar`, `spherical` and `mimic` joints are rejected
-//!   ([`DynamicsError::UnsupportedJoint`]); a type string URDF does not define is a schema error
-//!   ([`DynamicsError::MalformedUrdf`]);
+//!   ([`DynamicsError::UnsupportedJoint`]), and so is a type string URDF does not define;
 //! - a link attached by a `fixed` joint is merged into its nearest moving ancestor: its inertia is
 //!   added (parallel-axis theorem) and the placements of fixed joints are folded into the next
 //!   moving joint's `parent_from_joint`;
@@ -31,8 +30,12 @@ use crate::model::{
 
 /// Parses `xml` and builds the model; see the module docs for the rules.
 pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
-    let robot = urdf_rs::read_from_string(xml).map_err(|e| DynamicsError::MalformedUrdf {
-        message: e.to_string(),
+    let robot = urdf_rs::read_from_string(xml).map_err(|e| match unknown_joint_type(xml) {
+        // the parser's message for an unknown type names the type but not the joint
+        Some((joint, kind)) => DynamicsError::UnsupportedJoint { joint, kind },
+        None => DynamicsError::MalformedUrdf {
+            message: e.to_string(),
+        },
     })?;
 
     let mut link_index = HashMap::new();
@@ -241,6 +244,49 @@ fn moving_body(
     })
 }
 
+/// The first `<joint name=".." type="..">` whose type the URDF specification does not define, as
+/// `(name, type)`; only called once the parser has failed, to name the joint in the error.
+fn unknown_joint_type(xml: &str) -> Option<(String, String)> {
+    const URDF_TYPES: [&str; 7] = [
+        "revolute",
+        "continuous",
+        "prismatic",
+        "fixed",
+        "floating",
+        "planar",
+        "spherical",
+    ];
+    xml.split("<joint")
+        .skip(1)
+        .filter(|rest| rest.starts_with(char::is_whitespace))
+        .filter_map(|rest| {
+            let tag = &rest[..rest.find('>')?];
+            Some((attribute(tag, "name")?, attribute(tag, "type")?))
+        })
+        .find(|(_, kind)| !URDF_TYPES.contains(&kind.as_str()))
+}
+
+/// The value of attribute `key` in the text of a start tag (`key="v"` or `key='v'`).
+fn attribute(tag: &str, key: &str) -> Option<String> {
+    let mut rest = tag;
+    while let Some(at) = rest.find(key) {
+        let before = rest[..at].chars().next_back();
+        let after = rest[at + key.len()..].trim_start();
+        rest = &rest[at + key.len()..];
+        if !before.is_some_and(char::is_whitespace) {
+            continue;
+        }
+        let Some(value) = after.strip_prefix('=') else {
+            continue;
+        };
+        let value = value.trim_start();
+        let quote = value.chars().next().filter(|c| *c == '"' || *c == '\'')?;
+        let value = &value[1..];
+        return Some(value[..value.find(quote)?].to_owned());
+    }
+    None
+}
+
 /// URDF `<origin xyz rpy>`: `Trans(xyz) · Rz(yaw) Ry(pitch) Rx(roll)`.
 fn pose(what: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, DynamicsError> {
     check_finite(
@@ -281,4 +327,22 @@ fn inertia(link: &urdf_rs::Link) -> Result<RigidInertia, DynamicsError> {
         com: com_frame.translation.vector,
         inertia_about_com: rot.matrix() * in_com_frame * rot.matrix().transpose(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unknown_joint_type_is_found_in_either_quote_style() {
+        let xml = r#"<robot name="r"><joint name="a" type="fixed"/>
+            <joint  type = 'hinge' name='elbow' ><parent link="x"/></joint></robot>"#;
+        assert_eq!(
+            unknown_joint_type(xml),
+            Some(("elbow".to_owned(), "hinge".to_owned()))
+        );
+        // `<jointed` is not a joint tag, and `subtype` is not `type`
+        let xml = r#"<jointed name="j" type="hinge"/><joint name="k" subtype="x" type="fixed"/>"#;
+        assert_eq!(unknown_joint_type(xml), None);
+    }
 }

@@ -58,9 +58,10 @@ fn unreadable_file_and_malformed_xml() {
         build("<robot name='x'><link name='a'>"),
         Err(DynamicsError::MalformedUrdf { .. })
     ));
+    // a type URDF does not define fails the parser, and the error still names the joint
     assert!(matches!(
         edit(r#"type="fixed""#, r#"type="weird""#),
-        Err(DynamicsError::MalformedUrdf { .. })
+        Err(DynamicsError::UnsupportedJoint { joint, kind }) if joint == "j_tool" && kind == "weird"
     ));
 }
 
