@@ -16,7 +16,9 @@
 //!    sample `(q, qd, qdd_a) → tau_applied` enters a sliding window that drops its oldest sample
 //!    (§III-C), and `W` takes [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque
 //!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
-//!    (seeded) from the window.
+//!    (seeded) from the window. The last of these steps is taken in the next control step's
+//!    prediction pass, which reads the weights once for both: the prediction then uses the
+//!    weights before that step, one control step later than the paper's order.
 //!
 //! # Why the net reads `qdd_d`
 //! In the paper's training data the arm tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`:
@@ -49,7 +51,7 @@
 //! measures one such control step (predict + offset + update).
 
 use dynamics::{Data, Model};
-use nn::{Bank, BankData, Normalizer, SampleWindow};
+use nn::{Bank, BankData, Normalizer, SampleWindow, Sgd};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -156,7 +158,10 @@ struct Learner {
     target: Vec<f64>,
     output: Vec<f64>,
     window: SampleWindow,
+    /// The minibatch of the newest sample (and its draws from the window).
     batch: SampleWindow,
+    /// Whether `batch` waits for its last SGD step, taken with the next prediction.
+    step_pending: bool,
 }
 
 /// Paper eqs. 7–13: network prediction plus offset, learning online; see the module docs.
@@ -232,6 +237,13 @@ impl LearnedController {
         LearnedController::new(Some(bank), nominal, OnlineMode::Online, config)
     }
 
+    /// Checks that `bank` fits a model of `nq` joints (it reads and predicts only joints the model
+    /// has, each predicted by one net), as [`LearnedController::new`] does; lets a caller reject
+    /// a weights file when it is loaded rather than when the first controller is built.
+    pub fn check_bank(bank: &Bank, nq: usize) -> Result<(), ControllerError> {
+        net_of_joint(bank, nq).map(|_| ())
+    }
+
     /// `η` per joint (N·m per rad/s²).
     pub fn eta(&self) -> &[f64] {
         &self.eta
@@ -253,25 +265,32 @@ impl LearnedController {
     }
 }
 
-impl Learner {
-    fn new(bank: Bank, nq: usize, config: &LearnedConfig) -> Result<Learner, ControllerError> {
-        let bank_config = bank.config();
-        if bank_config.n_joints() > nq {
+/// Which net predicts each of the `nq` joints, checking that the bank reads and predicts only
+/// joints of the model and predicts each joint at most once.
+fn net_of_joint(bank: &Bank, nq: usize) -> Result<Vec<Option<usize>>, ControllerError> {
+    let bank_config = bank.config();
+    if bank_config.n_joints() > nq {
+        return Err(ControllerError::BankMismatch {
+            reason: format!(
+                "the bank refers to joint {} of a {nq}-joint model",
+                bank_config.n_joints() - 1
+            ),
+        });
+    }
+    let mut net_of_joint = vec![None; nq];
+    for (k, &j) in bank_config.output_joints.iter().enumerate() {
+        if net_of_joint[j].replace(k).is_some() {
             return Err(ControllerError::BankMismatch {
-                reason: format!(
-                    "the bank refers to joint {} of a {nq}-joint model",
-                    bank_config.n_joints() - 1
-                ),
+                reason: format!("two nets predict joint {j}"),
             });
         }
-        let mut net_of_joint = vec![None; nq];
-        for (k, &j) in bank_config.output_joints.iter().enumerate() {
-            if net_of_joint[j].replace(k).is_some() {
-                return Err(ControllerError::BankMismatch {
-                    reason: format!("two nets predict joint {j}"),
-                });
-            }
-        }
+    }
+    Ok(net_of_joint)
+}
+
+impl Learner {
+    fn new(bank: Bank, nq: usize, config: &LearnedConfig) -> Result<Learner, ControllerError> {
+        let net_of_joint = net_of_joint(&bank, nq)?;
         let (n_in, n_out) = (bank.n_inputs(), bank.n_nets());
         let batch = 1 + config.draws;
         Ok(Learner {
@@ -282,30 +301,48 @@ impl Learner {
             output: vec![0.0; n_out],
             window: SampleWindow::new(n_in, n_out, config.window),
             batch: SampleWindow::new(n_in, n_out, batch),
+            step_pending: false,
             bank,
         })
     }
 
-    /// `f(q, qd, qdd)` into `prediction` (zero where no net predicts the joint).
+    /// `f(q, qd, qdd)` into `prediction` (zero where no net predicts the joint); then the SGD
+    /// step [`Learner::learn`] deferred, in the same pass over the weights.
     fn predict(
         &mut self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
         prediction: &mut [f64],
+        learning_rate: f64,
     ) -> Result<(), ControllerError> {
         self.bank
             .config()
             .assemble_input(q, qd, qdd, &mut self.input)?;
-        self.bank
-            .predict(&mut self.data, &self.input, &mut self.output)?;
+        if std::mem::replace(&mut self.step_pending, false) {
+            self.bank.predict_then_step(
+                &mut self.data,
+                &self.input,
+                &mut self.output,
+                &self.batch,
+                &mut Sgd::plain(learning_rate),
+            )?;
+        } else {
+            self.bank
+                .predict(&mut self.data, &self.input, &mut self.output)?;
+        }
         for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
             *p = net.map_or(0.0, |k| self.output[k]);
         }
         Ok(())
     }
 
-    /// Adds the sample `(q, qd, qdd_a) → tau_applied` to the window and takes the SGD steps.
+    /// Adds the sample `(q, qd, qdd_a) → tau_applied` to the window and takes the SGD steps,
+    /// the last of them deferred to the next [`Learner::predict`]: that pass reads the weights
+    /// once for both the prediction and the step's forward pass, instead of twice. The
+    /// prediction so uses the weights before the newest sample's last step, one control step
+    /// (3.2 ms) later than the paper's order; at the default learning rate one step changes the
+    /// prediction by a fraction of the error it corrects.
     fn learn(
         &mut self,
         q: &[f64],
@@ -327,10 +364,11 @@ impl Learner {
                 self.batch.push(x, y)?;
             }
         }
-        for _ in 0..config.sgd_steps {
+        for _ in 1..config.sgd_steps {
             self.bank
                 .sgd_step(&mut self.data, &self.batch, config.learning_rate)?;
         }
+        self.step_pending = config.sgd_steps > 0;
         Ok(())
     }
 }
@@ -374,7 +412,13 @@ impl Controller for LearnedController {
                     NetInput::Reference => &self.qdd_ref,
                     NetInput::Desired => reference.qdd,
                 };
-                learner.predict(q, qd, qdd, &mut self.prediction)?
+                learner.predict(
+                    q,
+                    qd,
+                    qdd,
+                    &mut self.prediction,
+                    self.config.learning_rate,
+                )?
             }
             None => self.prediction.fill(0.0),
         }

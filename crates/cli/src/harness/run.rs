@@ -285,9 +285,10 @@ impl Harness {
         self
     }
 
-    /// Adds the network bank stored in a safetensors file.
+    /// Adds the network bank stored in a safetensors file, checking that it fits the model.
     pub fn with_bank_file(self, path: impl AsRef<Path>) -> Result<Harness, HarnessError> {
         let bank = nn::Bank::load(path.as_ref())?;
+        LearnedController::check_bank(&bank, self.model.nq())?;
         Ok(self.with_bank(bank))
     }
 
