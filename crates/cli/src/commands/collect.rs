@@ -44,9 +44,7 @@ pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> an
     let case = assets.case(&args.case)?;
     let (model, _) = assets.model()?;
     let (harness, _) = assets.harness(model, &[ControllerKind::Backstepping], None)?;
-    if let Some(parent) = args.out.parent().filter(|p| !p.as_os_str().is_empty()) {
-        output::prepare_dir(parent)?;
-    }
+    output::prepare_file(&args.out)?;
     let options = CollectOptions {
         seed: args.seed,
         trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,

@@ -18,6 +18,18 @@ pub fn prepare_dir(dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Checks, before any long computation starts, that a file can be written at `path`: its folder
+/// is created and writable, and `path` itself is not a folder.
+pub fn prepare_file(path: &Path) -> anyhow::Result<()> {
+    if path.is_dir() {
+        anyhow::bail!("output file {} is a folder", path.display());
+    }
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(parent) => prepare_dir(parent),
+        None => prepare_dir(Path::new(".")),
+    }
+}
+
 /// Writes `bytes` to `path` atomically: `<path>.tmp` first, flushed and synced, then renamed.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let tmp = tmp_path(path);

@@ -47,13 +47,8 @@ pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Re
     let (model, urdf) = assets.model()?;
     let (harness, weights_sha256) =
         assets.harness(model, &[args.controller], args.weights.as_deref())?;
-    if let Some(parent) = args
-        .mcap
-        .as_deref()
-        .and_then(std::path::Path::parent)
-        .filter(|p| !p.as_os_str().is_empty())
-    {
-        super::output::prepare_dir(parent)?;
+    if let Some(path) = &args.mcap {
+        super::output::prepare_file(path)?;
     }
     let name = &case.case.name;
     let record = harness

@@ -609,11 +609,15 @@ impl RunLogger {
             source,
         })?;
         drop(out);
-        std::fs::rename(&part_path, &self.final_path).map_err(|source| LogError::Io {
-            action: "rename to final name",
-            path: part_path,
-            source,
-        })?;
+        if let Err(source) = std::fs::rename(&part_path, &self.final_path) {
+            // a `.part` left behind must mean the process was killed, so an error removes it
+            let _ = std::fs::remove_file(&part_path);
+            return Err(LogError::Io {
+                action: "rename to final name",
+                path: part_path,
+                source,
+            });
+        }
         Ok(self.final_path.clone())
     }
 }
