@@ -13,52 +13,8 @@ spatial vectors are ``[angular; linear]``; poses are 4x4 homogeneous matrices in
 
 from __future__ import annotations
 
-from ._native import (
-    CONTROLLERS,
-    PAPER_DT,
-    PAPER_STEPS,
-    CaseError,
-    Controller,
-    ControllerError,
-    DivergenceError,
-    Error,
-    InputError,
-    Model,
-    ModelError,
-    Plant,
-    Quintic,
-    Run,
-    SimError,
-    State,
-    WeightsError,
-    __version__,
-    bench,
-    case,
-    run_case,
-    sample_trajectory,
-)
+from . import _native
+from ._native import *  # noqa: F403  (every public name of the package is the native module's)
 
-__all__ = [
-    "CONTROLLERS",
-    "PAPER_DT",
-    "PAPER_STEPS",
-    "CaseError",
-    "Controller",
-    "ControllerError",
-    "DivergenceError",
-    "Error",
-    "InputError",
-    "Model",
-    "ModelError",
-    "Plant",
-    "Quintic",
-    "Run",
-    "SimError",
-    "State",
-    "WeightsError",
-    "__version__",
-    "bench",
-    "case",
-    "run_case",
-    "sample_trajectory",
-]
+__all__: list[str] = []
+__all__ += _native.__all__
