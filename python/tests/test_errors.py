@@ -12,11 +12,6 @@ import idlearn
 Q = np.array([0.1, -1.2, 1.0, -0.5, 1.4, 0.3])
 
 
-@pytest.fixture(scope="module")
-def model() -> idlearn.Model:
-    return idlearn.Model.ur5()
-
-
 def test_exception_tree() -> None:
     assert issubclass(idlearn.InputError, idlearn.Error)
     assert issubclass(idlearn.InputError, ValueError)

@@ -21,11 +21,6 @@ TOL = 1e-10
 
 
 @pytest.fixture(scope="module")
-def model() -> idlearn.Model:
-    return idlearn.Model.ur5()
-
-
-@pytest.fixture(scope="module")
 def reference() -> tuple[pin.Model, pin.Data, int]:
     m = pin.buildModelFromUrdf(str(URDF))
     return m, m.createData(), m.getFrameId("tool0")

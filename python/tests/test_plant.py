@@ -11,11 +11,6 @@ Q = np.array([0.1, -1.2, 1.0, -0.5, 1.4, 0.3])
 ZERO = np.zeros(6)
 
 
-@pytest.fixture(scope="module")
-def model() -> idlearn.Model:
-    return idlearn.Model.ur5()
-
-
 def ideal_plant(model: idlearn.Model, substeps: int = 1) -> idlearn.Plant:
     return idlearn.Plant(model, substeps=substeps, friction=ZERO, damping=ZERO)
 
