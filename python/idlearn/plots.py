@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import cast
 
@@ -56,6 +56,26 @@ def running_rms(error: _F64) -> _F64:
 def end_point_distance(run: _native.Run) -> _F64:
     """Distance from the tool to the trajectory's end point ``FK(q_target)`` at every step (m)."""
     return np.asarray(np.linalg.norm(run.p_actual - run.p_desired[-1], axis=1), dtype=np.float64)
+
+
+def _per_run(
+    ax: Axes,
+    runs: Sequence[_native.Run],
+    signal: Callable[[_native.Run], _F64],
+    ylabel: str,
+    title: str,
+    *,
+    log: bool,
+    lw: float,
+) -> None:
+    """One curve of ``signal(run)`` over time per run, coloured and labelled by controller."""
+    plot = ax.semilogy if log else ax.plot
+    for i, run in enumerate(runs):
+        plot(run.time, signal(run), color=_colour(run.controller, i), lw=lw, label=run.controller)
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.legend(fontsize="small")
 
 
 def _trajectory_3d(ax: Axes3D, runs: Sequence[_native.Run]) -> None:
@@ -134,12 +154,7 @@ def error_figure(runs: Sequence[_native.Run]) -> Figure:
     ax0.set_ylabel("tool position error (m)")
     ax0.set_title("tracking error")
     ax0.legend(fontsize="small")
-    for i, run in enumerate(runs):
-        ax1.semilogy(run.time, end_point_distance(run), color=_colour(run.controller, i), lw=1.2, label=run.controller)
-    ax1.set_xlabel("time (s)")
-    ax1.set_ylabel("distance to end point (m)")
-    ax1.set_title("error to the trajectory end point")
-    ax1.legend(fontsize="small")
+    _per_run(ax1, runs, end_point_distance, "distance to end point (m)", "error to the trajectory end point", log=True, lw=1.2)
     fig.suptitle(_title(runs))
     return fig
 
@@ -149,14 +164,7 @@ def figure2(runs: Sequence[_native.Run], effort: _F64 | None = None) -> Figure:
     fig = plt.figure(figsize=(5 * (3 + len(runs)) * 0.8, 4.5), layout="constrained")
     n = 3 + len(runs)
     _trajectory_3d(cast(Axes3D, fig.add_subplot(1, n, 1, projection="3d")), runs)
-    ax = fig.add_subplot(1, n, 2)
-    err = ax
-    for i, run in enumerate(runs):
-        err.plot(run.time, tool_error(run), color=_colour(run.controller, i), lw=1.0, label=run.controller)
-    err.set_xlabel("time (s)")
-    err.set_ylabel("‖p_d − p‖ (m)")
-    err.set_title("trajectory comparison")
-    err.legend(fontsize="small")
+    _per_run(fig.add_subplot(1, n, 2), runs, tool_error, "‖p_d − p‖ (m)", "trajectory comparison", log=False, lw=1.0)
     for i, run in enumerate(runs):
         _torques(fig.add_subplot(1, n, 3 + i), run, effort)
     _errors(fig.add_subplot(1, n, n), runs)
