@@ -121,7 +121,9 @@ pub(crate) fn build(
                 path.display()
             )));
         }
-        harness.with_bank_file(path).map_err(harness_error)
+        harness
+            .with_bank_file(path)
+            .map_err(|err| WeightsError::new_err(format!("weights {}: {err}", path.display())))
     })
 }
 
