@@ -287,6 +287,16 @@ def test_bad_array_or_argument(row: Bad, ctx: Ctx) -> None:
     expect_rejection(row, ctx)
 
 
+def test_a_rejected_payload_leaves_the_model_unchanged() -> None:
+    m = idlearn.Model.ur5()
+    m.set_payload(0.5, [0, 0, 0.1])
+    for mass, com in ((-1.0, [0.0, 0.0, 0.0]), (float("nan"), [0.0, 0.0, 0.0]), (1.0, [0.0, np.inf, 0.0])):
+        with pytest.raises(idlearn.Error):
+            m.set_payload(mass, com)
+    assert m.payload[0] == 0.5
+    np.testing.assert_array_equal(m.payload[1], [0, 0, 0.1])
+
+
 def test_torques_far_past_the_limits_are_clamped_and_reported(model: idlearn.Model) -> None:
     # an unbounded speed: full torque on the light wrist passes any bound within one step
     plant = idlearn.Plant(model, max_speed=float("inf"))
