@@ -412,13 +412,7 @@ impl Controller for LearnedController {
                     NetInput::Reference => &self.qdd_ref,
                     NetInput::Desired => reference.qdd,
                 };
-                learner.predict(
-                    q,
-                    qd,
-                    qdd,
-                    &mut self.prediction,
-                    self.config.learning_rate,
-                )?
+                learner.predict(q, qd, qdd, &mut self.prediction, self.config.learning_rate)?
             }
             None => self.prediction.fill(0.0),
         }

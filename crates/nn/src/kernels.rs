@@ -89,7 +89,9 @@ fn affine_one<S: Simd, const R: usize>(simd: S, w: &[f32], b: &[f32], x: &[f32],
     }
 }
 
-/// [`affine`] of a batch in blocks of `R` rows, leftover rows one at a time.
+/// [`affine`] of a batch in blocks of `R` rows, leftover rows one at a time. Samples go
+/// through a block two at a time: each load of a weight row then serves two samples, and the
+/// `2R` accumulators are enough independent chains to keep both FMA units busy.
 #[inline(always)]
 fn affine_batch<S: Simd, const R: usize>(
     simd: S,
@@ -104,9 +106,24 @@ fn affine_batch<S: Simd, const R: usize>(
     let mut i = 0;
     for wb in &mut w_blocks {
         let rows = block_rows::<R>(wb, n_in);
-        for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
-            let d = dot_rows(simd, rows, xb);
-            for ((yr, br), dr) in yb[i..i + R].iter_mut().zip(&b[i..i + R]).zip(d) {
+        let bias = &b[i..i + R];
+        let mut x_pairs = x.chunks_exact(2 * n_in);
+        let mut y_pairs = y.chunks_exact_mut(2 * n_out);
+        for (xp, yp) in (&mut x_pairs).zip(&mut y_pairs) {
+            let (x0, x1) = xp.split_at(n_in);
+            let [d0, d1] = dot_rows_pair(simd, rows, [x0, x1]);
+            let (y0, y1) = yp.split_at_mut(n_out);
+            for (yb, d) in [(y0, d0), (y1, d1)] {
+                for ((yr, br), dr) in yb[i..i + R].iter_mut().zip(bias).zip(d) {
+                    *yr = br + dr;
+                }
+            }
+        }
+        let x_last = x_pairs.remainder();
+        let y_last = y_pairs.into_remainder();
+        if !x_last.is_empty() {
+            let d = dot_rows(simd, rows, x_last);
+            for ((yr, br), dr) in y_last[i..i + R].iter_mut().zip(bias).zip(d) {
                 *yr = br + dr;
             }
         }
@@ -118,6 +135,47 @@ fn affine_batch<S: Simd, const R: usize>(
             yb[i + r] = b[i + r] + d;
         }
     }
+}
+
+/// [`dot_rows`] of the same `R` rows with two vectors at once.
+#[inline(always)]
+fn dot_rows_pair<S: Simd, const R: usize>(
+    simd: S,
+    rows: [&[f32]; R],
+    x: [&[f32]; 2],
+) -> [[f32; R]; 2] {
+    let (x0_head, x0_tail) = S::as_simd_f32s(x[0]);
+    let (x1_head, x1_tail) = S::as_simd_f32s(x[1]);
+    let n = x0_head.len();
+    let x1_head = &x1_head[..n];
+    let mut heads: [&[S::f32s]; R] = [&[]; R];
+    let mut tails: [&[f32]; R] = [&[]; R];
+    for r in 0..R {
+        let (head, tail) = S::as_simd_f32s(rows[r]);
+        heads[r] = &head[..n];
+        tails[r] = tail;
+    }
+    let mut acc0 = [simd.splat_f32s(0.0); R];
+    let mut acc1 = acc0;
+    for j in 0..n {
+        let (x0j, x1j) = (x0_head[j], x1_head[j]);
+        for r in 0..R {
+            let wj = heads[r][j];
+            acc0[r] = simd.mul_add_e_f32s(wj, x0j, acc0[r]);
+            acc1[r] = simd.mul_add_e_f32s(wj, x1j, acc1[r]);
+        }
+    }
+    let mut out = [[0.0f32; R]; 2];
+    for r in 0..R {
+        let (mut tail0, mut tail1) = (0.0f32, 0.0f32);
+        for ((w, a), b) in tails[r].iter().zip(x0_tail).zip(x1_tail) {
+            tail0 += w * a;
+            tail1 += w * b;
+        }
+        out[0][r] = simd.reduce_sum_f32s(acc0[r]) + tail0;
+        out[1][r] = simd.reduce_sum_f32s(acc1[r]) + tail1;
+    }
+    out
 }
 
 /// The `R` rows of a block of `R · n_in` weights.
@@ -321,13 +379,14 @@ mod tests {
     #[test]
     fn affine_matches_f64_reference_for_ragged_sizes() {
         // 19 rows: two blocks of 8 and three leftover rows for one sample, four blocks of 4
-        // and three leftover rows for a batch; 19 inputs: two SIMD chunks and a tail.
+        // and three leftover rows for a batch, whose samples go in pairs and one alone;
+        // 19 inputs: two SIMD chunks and a tail.
         let (n_out, n_in) = (19, 19);
         let w: Vec<f32> = (0..n_out * n_in)
             .map(|k| ((k * 37 % 23) as f32 - 11.0) * 0.05)
             .collect();
         let b: Vec<f32> = (0..n_out).map(|k| k as f32 * 0.1 - 0.3).collect();
-        for batch in [1, 3] {
+        for batch in [1, 2, 3] {
             let x: Vec<f32> = (0..batch * n_in)
                 .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
                 .collect();
