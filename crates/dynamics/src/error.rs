@@ -20,6 +20,16 @@ pub enum DynamicsError {
         /// The parser's message.
         message: String,
     },
+    /// XML elements nest deeper than [`crate::Model::from_urdf_str`] accepts: URDF itself
+    /// needs five levels, and the XML layer under urdf-rs recurses once per level, so an
+    /// unbounded depth would overflow the stack.
+    #[error("URDF element `<{element}>` is nested more than {limit} levels deep")]
+    NestingTooDeep {
+        /// The first element past the limit.
+        element: String,
+        /// The deepest nesting accepted.
+        limit: usize,
+    },
     /// Two links or two joints share a name.
     #[error("duplicate {what} name `{name}`")]
     DuplicateName {

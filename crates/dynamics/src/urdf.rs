@@ -17,7 +17,9 @@
 //!   joints in the file, so `q` follows the file for a serial chain;
 //! - a joint axis is normalised (a zero axis is an error); a `continuous` joint has infinite
 //!   position limits, and infinite effort and velocity limits unless `<limit>` gives them;
-//!   a missing `<dynamics>` means zero friction and damping.
+//!   a missing `<dynamics>` means zero friction and damping;
+//! - XML elements nested more than 64 levels deep are rejected
+//!   ([`DynamicsError::NestingTooDeep`]) before urdf-rs, which recurses once per level, sees them.
 
 use std::collections::HashMap;
 
@@ -28,8 +30,13 @@ use crate::model::{
     Body, Frame, JointKind, JointLimits, Model, RigidInertia, check_finite, check_inertia,
 };
 
+/// Deepest XML element nesting accepted. URDF needs five levels (robot, link, visual,
+/// geometry, mesh); extensions such as `<gazebo>` or `<transmission>` blocks add a few.
+const MAX_NESTING: usize = 64;
+
 /// Parses `xml` and builds the model; see the module docs for the rules.
 pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
+    check_nesting(xml)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| match unknown_joint_type(xml) {
         // the parser's message for an unknown type names the type but not the joint
         Some((joint, kind)) => DynamicsError::UnsupportedJoint { joint, kind },
@@ -107,58 +114,62 @@ pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError>
     let mut placement: Vec<Option<(Option<usize>, Isometry3<f64>)>> = vec![None; robot.links.len()];
     placement[root] = Some((None, Isometry3::identity()));
     let mut bodies: Vec<Body> = Vec::new();
-    let mut stack = vec![root];
-    while let Some(link) = stack.pop() {
-        let Some((body, body_from_link)) = placement[link] else {
-            continue;
-        };
-        // Push in reverse so that the first child in the file is numbered first.
-        for &j in children[link].iter().rev() {
-            let joint = &robot.joints[j];
-            let child = link_index[joint.child.link.as_str()];
-            let what = format!("joint `{}` origin", joint.name);
-            let body_from_joint = body_from_link * pose(&what, &joint.origin)?;
-            let kind = match joint.joint_type {
-                urdf_rs::JointType::Fixed => None,
-                urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
-                    Some(JointKind::Revolute)
-                }
-                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
-                ref other => {
-                    return Err(DynamicsError::UnsupportedJoint {
-                        joint: joint.name.clone(),
-                        kind: format!("{other:?}").to_lowercase(),
-                    });
-                }
-            };
-            if joint.mimic.is_some() {
+    // Depth first from the root, numbering a body when its joint is visited: the stack holds
+    // (joint, its parent link's body, body_from_parent_link), siblings pushed in reverse so that
+    // the first in the file is visited, and numbered, first.
+    let below = |link: usize, body: Option<usize>, body_from_link: Isometry3<f64>| {
+        children[link]
+            .iter()
+            .rev()
+            .map(move |&j| (j, body, body_from_link))
+    };
+    let mut stack: Vec<_> = below(root, None, Isometry3::identity()).collect();
+    while let Some((j, body, body_from_link)) = stack.pop() {
+        let joint = &robot.joints[j];
+        let child = link_index[joint.child.link.as_str()];
+        let what = format!("joint `{}` origin", joint.name);
+        let body_from_joint = body_from_link * pose(&what, &joint.origin)?;
+        let kind = match joint.joint_type {
+            urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
+                Some(JointKind::Revolute)
+            }
+            urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+            ref other => {
                 return Err(DynamicsError::UnsupportedJoint {
                     joint: joint.name.clone(),
-                    kind: "mimic".into(),
+                    kind: format!("{other:?}").to_lowercase(),
                 });
             }
-            let link_inertia = inertia(&robot.links[child])?;
-            match kind {
-                None => {
-                    placement[child] = Some((body, body_from_joint));
-                    if let Some(b) = body {
-                        let own = &mut bodies[b].inertia;
-                        *own = own.combined(&link_inertia, &body_from_joint);
-                    }
-                }
-                Some(kind) => {
-                    placement[child] = Some((Some(bodies.len()), Isometry3::identity()));
-                    bodies.push(moving_body(
-                        joint,
-                        kind,
-                        body,
-                        body_from_joint,
-                        link_inertia,
-                    )?);
-                }
-            }
-            stack.push(child);
+        };
+        if joint.mimic.is_some() {
+            return Err(DynamicsError::UnsupportedJoint {
+                joint: joint.name.clone(),
+                kind: "mimic".into(),
+            });
         }
+        let link_inertia = inertia(&robot.links[child])?;
+        let child_placement = match kind {
+            None => {
+                if let Some(b) = body {
+                    let own = &mut bodies[b].inertia;
+                    *own = own.combined(&link_inertia, &body_from_joint);
+                }
+                (body, body_from_joint)
+            }
+            Some(kind) => {
+                bodies.push(moving_body(
+                    joint,
+                    kind,
+                    body,
+                    body_from_joint,
+                    link_inertia,
+                )?);
+                (Some(bodies.len() - 1), Isometry3::identity())
+            }
+        };
+        placement[child] = Some(child_placement);
+        stack.extend(below(child, child_placement.0, child_placement.1));
     }
 
     if let Some(l) = placement.iter().position(Option::is_none) {
@@ -194,6 +205,34 @@ pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError>
         }
     };
     Model::new(robot.name.clone(), bodies, tool)
+}
+
+/// Rejects XML nested deeper than [`MAX_NESTING`]. urdf-rs 0.10 parses the text into a RustyXML
+/// tree and converts it with a function that recurses once per level, so a deeply nested
+/// document overflows the stack (an abort, not an error). RustyXML's streaming parser builds
+/// no tree, and its start and end events are exactly the levels of the tree urdf-rs would
+/// build; at the first syntax error urdf-rs stops too, so that error is left for it to report.
+fn check_nesting(text: &str) -> Result<(), DynamicsError> {
+    let mut parser = xml::Parser::new();
+    parser.feed_str(text);
+    let mut depth = 0usize;
+    for event in parser {
+        match event {
+            Ok(xml::Event::ElementStart(tag)) => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Err(DynamicsError::NestingTooDeep {
+                        element: tag.name,
+                        limit: MAX_NESTING,
+                    });
+                }
+            }
+            Ok(xml::Event::ElementEnd(_)) => depth = depth.saturating_sub(1),
+            Ok(_) => {}
+            Err(_) => break,
+        }
+    }
+    Ok(())
 }
 
 fn moving_body(
