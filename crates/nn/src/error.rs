@@ -84,6 +84,20 @@ pub enum NnError {
         /// The value found there.
         value: f64,
     },
+    /// Weights so large that the forward pass can overflow for standardised inputs in
+    /// `[-1, 1]`: a layer's sum `Σ_j |W_ij| + |b_i|` past half f32's range, or a net's largest
+    /// output times `output_std` past f64's.
+    #[error(
+        "tensor `{tensor}` lets the forward pass overflow: entry {index} reaches up to {bound:e}"
+    )]
+    Overflow {
+        /// The weight tensor of the layer (or `output_std` for the torque).
+        tensor: String,
+        /// The row of that layer (or the net, for `output_std`).
+        index: usize,
+        /// The bound reached, `Σ_j |W_ij| + |b_i|` (or the torque bound).
+        bound: f64,
+    },
     /// The safetensors metadata map lacks a key or holds an unusable value.
     #[error("metadata `{key}`: {message}")]
     Metadata {

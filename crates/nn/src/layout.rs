@@ -111,13 +111,14 @@ impl BankConfig {
         Ok(())
     }
 
-    /// The largest joint index any input or output refers to, plus one.
+    /// The largest joint index any input or output refers to, plus one (saturating: a weights
+    /// file may name joint `usize::MAX`, which no joint-state slice can reach).
     pub fn n_joints(&self) -> usize {
         let inputs = self.inputs.iter().map(|f| f.joint);
         inputs
             .chain(self.output_joints.iter().copied())
             .max()
-            .map_or(0, |j| j + 1)
+            .map_or(0, |j| j.saturating_add(1))
     }
 
     /// Fills `out` (`inputs.len()`) with the features of the joint state `(q, qd, qdd)`.

@@ -159,6 +159,7 @@ impl Bank {
             file.f64_tensor("output_mean", n_nets)?,
             file.f64_tensor("output_std", n_nets)?,
         )?;
+        check_range(&nets, &normalizer)?;
         let hidden = nets.first().map(|n: &Mlp| n.widths()).unwrap_or_default();
         let hidden = hidden
             .get(1..hidden.len().saturating_sub(1))
@@ -257,6 +258,48 @@ impl Bank {
         self.provenance.insert(key.to_string(), value.to_string());
         Ok(())
     }
+}
+
+/// Rejects weights whose forward pass overflows for standardised inputs in `[-1, 1]` (within
+/// one standard deviation of the mean, the bulk of the training data). Every layer then reads
+/// values in `[-1, 1]` (the later ones tanh outputs), so its row `i` stays within
+/// `r_i = Σ_j |W_ij| + |b_i|`, the net's output `y` within its last layer's `r`, and the torque
+/// `y · std + mean` within `r · std + |mean|`. The bounds must hold with a factor of two to
+/// spare for the rounding of the f32 sums; otherwise f32 (for the torque, f64) overflows to
+/// infinity and the next sum's `inf - inf` to NaN.
+fn check_range(nets: &[Mlp], normalizer: &Normalizer) -> Result<(), NnError> {
+    const SPARE: f64 = 2.0;
+    for (k, net) in nets.iter().enumerate() {
+        let mut output_bound = 0.0;
+        for (l, layer) in net.layers().iter().enumerate() {
+            let rows = layer.weight().chunks_exact(layer.in_features());
+            for (i, (row, b)) in rows.zip(layer.bias()).enumerate() {
+                let r = row
+                    .iter()
+                    .chain([b])
+                    .map(|w| f64::from(w.abs()))
+                    .sum::<f64>();
+                if SPARE * r > f64::from(f32::MAX) {
+                    return Err(NnError::Overflow {
+                        tensor: format!("net{k}.layers.{}.weight", 2 * l),
+                        index: i,
+                        bound: r,
+                    });
+                }
+                output_bound = r;
+            }
+        }
+        let (std, mean) = (normalizer.output_std()[k], normalizer.output_mean()[k]);
+        let torque_bound = SPARE * output_bound * std + mean.abs();
+        if !torque_bound.is_finite() {
+            return Err(NnError::Overflow {
+                tensor: "output_std".into(),
+                index: k,
+                bound: torque_bound,
+            });
+        }
+    }
+    Ok(())
 }
 
 fn expect_value(key: &str, found: &str, expected: &str) -> Result<(), NnError> {
