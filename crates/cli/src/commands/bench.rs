@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use sim::SimError;
 
 use super::table::{self, Report, RunRow};
+use super::tuning::TuningArgs;
 use super::{Assets, Interrupt, NamedCase, output, parse_controller};
 
 /// Run the Table III benchmark: every case × trajectory × controller, printed as a table beside
@@ -59,6 +60,8 @@ pub struct BenchArgs {
     /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
+    #[command(flatten)]
+    tuning: TuningArgs,
 }
 
 /// One run to do: indices into the case and controller lists, and the trajectory.
@@ -79,7 +82,12 @@ pub fn bench(assets: &Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow
     );
     let kinds = dedup(args.controllers.clone(), |k| *k);
     let (model, urdf) = assets.model()?;
-    let (harness, weights_sha256) = assets.harness(model, &kinds, args.weights.as_deref())?;
+    let (harness, weights_sha256) = assets.harness(
+        model,
+        &kinds,
+        args.weights.as_deref(),
+        args.tuning.run_options(),
+    )?;
     // fail on an unusable output folder before hours of work, not after
     output::prepare_dir(&args.out)?;
     if let Some(dir) = &args.mcap {
@@ -151,6 +159,7 @@ pub fn bench(assets: &Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow
         trajectories: args.trajectories,
         idlearn_version: env!("CARGO_PKG_VERSION"),
         weights_sha256,
+        parameters: args.tuning.clone(),
         statistic: "per trajectory: RMS over time of |p_desired - p_actual| at the tool (m); per case: mean, sample std and variance (n - 1)",
         cases: cases
             .iter()

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use idlearn_cli::harness::{CollectOptions, ControllerKind};
+use idlearn_cli::harness::{CollectOptions, ControllerKind, RunOptions};
 
 use super::{Assets, Interrupt, output};
 
@@ -43,7 +43,12 @@ pub struct CollectArgs {
 pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&args.case)?;
     let (model, _) = assets.model()?;
-    let (harness, _) = assets.harness(model, &[ControllerKind::Backstepping], None)?;
+    let (harness, _) = assets.harness(
+        model,
+        &[ControllerKind::Backstepping],
+        None,
+        RunOptions::default(),
+    )?;
     output::prepare_file(&args.out)?;
     let options = CollectOptions {
         seed: args.seed,

@@ -7,6 +7,7 @@ mod interrupt;
 mod output;
 mod run;
 mod table;
+mod tuning;
 
 use std::path::{Path, PathBuf};
 
@@ -158,9 +159,9 @@ impl Assets {
         model: dynamics::Model,
         kinds: &[ControllerKind],
         weights: Option<&Path>,
+        options: RunOptions,
     ) -> anyhow::Result<(Harness, Option<String>)> {
-        let harness =
-            Harness::new(model, RunOptions::default()).context("setting up the closed loop")?;
+        let harness = Harness::new(model, options).context("setting up the closed loop")?;
         if !kinds.iter().any(|k| k.needs_bank()) {
             return Ok((harness, None));
         }

@@ -7,6 +7,7 @@ use clap::Args;
 use idlearn_cli::harness::{ControllerKind, Harness, RunRecord};
 use idlearn_cli::mcap_log::{self, RunMetadata, RunStatus};
 
+use super::tuning::TuningArgs;
 use super::{Assets, Interrupt, NamedCase, parse_controller};
 
 /// Run one trajectory of one case under one controller and print its metrics on one line.
@@ -40,13 +41,19 @@ pub struct RunArgs {
     /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
+    #[command(flatten)]
+    tuning: TuningArgs,
 }
 
 pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&args.case)?;
     let (model, urdf) = assets.model()?;
-    let (harness, weights_sha256) =
-        assets.harness(model, &[args.controller], args.weights.as_deref())?;
+    let (harness, weights_sha256) = assets.harness(
+        model,
+        &[args.controller],
+        args.weights.as_deref(),
+        args.tuning.run_options(),
+    )?;
     if let Some(path) = &args.mcap {
         super::output::prepare_file(path)?;
     }
@@ -117,6 +124,7 @@ pub(super) fn run_metadata(
     weights_sha256: Option<&str>,
 ) -> RunMetadata {
     let options = harness.options();
+    let learned = &options.learned;
     let extra = [
         ("case_description", case.case.description.clone()),
         ("case_file", case.path.display().to_string()),
@@ -131,6 +139,17 @@ pub(super) fn run_metadata(
         (
             "rms_tool_error_m",
             record.metrics.rms_tool_error.to_string(),
+        ),
+        ("kp", options.gains.kp.to_string()),
+        ("kd", options.gains.kd.to_string()),
+        ("offset_rate", learned.offset_rate.to_string()),
+        ("learning_rate", learned.learning_rate.to_string()),
+        ("window", learned.window.to_string()),
+        ("draws", learned.draws.to_string()),
+        ("sgd_steps", learned.sgd_steps.to_string()),
+        (
+            "net_input",
+            format!("{:?}", learned.net_input).to_lowercase(),
         ),
     ]
     .into_iter()

@@ -10,6 +10,8 @@ use std::fmt::Write as _;
 
 use controllers::{Summary, improvement_percent};
 use idlearn_cli::harness::{ControllerKind, RunRecord};
+
+use super::tuning::TuningArgs;
 use serde::Serialize;
 
 /// One row of `runs.csv` / `runs.json`: one trajectory under one controller.
@@ -242,6 +244,8 @@ pub struct Report {
     pub idlearn_version: &'static str,
     /// SHA-256 of the weights the learned controllers started from.
     pub weights_sha256: Option<String>,
+    /// The controller parameters of the runs.
+    pub parameters: TuningArgs,
     /// What the statistics are.
     pub statistic: &'static str,
     /// One entry per case, in `--cases` order.

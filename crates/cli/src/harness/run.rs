@@ -261,6 +261,7 @@ impl Harness {
         WorkspaceCheck::new(&model, options.margins.clone())?;
         Quintic::new(&[0.0], &[0.0], options.duration, options.steps)?;
         options.gains.validate()?;
+        options.learned.validate(model.nq())?;
         Ok(Harness {
             model,
             bank: None,
