@@ -104,14 +104,15 @@ fn learned_controller_tracks_case_1() {
         let r = h
             .run_trajectory(&case, 1, ControllerKind::Learned, 1, i, false)
             .unwrap();
-        // measured 4.1e-4 and 1.5e-4 m RMS, 4.1e-4 and 2.7e-5 m final
+        // measured 5.4e-5 and 3.2e-5 m RMS, 1.3e-5 and 8.8e-6 m final; the bound is the
+        // paper's Table III figure for its learned controller in case 1 (0.0004 m)
         assert!(
-            r.metrics.rms_tool_error < 1.5e-3,
+            r.metrics.rms_tool_error < 4e-4,
             "trajectory {i}: {:e}",
             r.metrics.rms_tool_error
         );
         assert!(
-            r.metrics.final_tool_error < 1e-3,
+            r.metrics.final_tool_error < 1e-4,
             "trajectory {i}: {:e}",
             r.metrics.final_tool_error
         );
@@ -121,7 +122,7 @@ fn learned_controller_tracks_case_1() {
 #[test]
 fn online_learning_beats_the_frozen_model_on_case_2() {
     // same trajectories, same offset: the only difference is the SGD update of the nets
-    // (measured: 2.28e-3 vs 2.62e-3 m and 2.70e-3 vs 3.45e-3 m)
+    // (measured: 5.7e-4 vs 4.9e-3 m and 8.2e-4 vs 7.3e-3 m)
     let h = shipped();
     let case = Case::paper(2).unwrap();
     let (mut online, mut frozen) = (Vec::new(), Vec::new());
@@ -141,7 +142,7 @@ fn online_learning_beats_the_frozen_model_on_case_2() {
     }
     println!("case 2 online {online:?} frozen {frozen:?}");
     for (o, f) in online.iter().zip(&frozen) {
-        assert!(o < f, "online {o:e} vs frozen {f:e}");
+        assert!(3.0 * o < f, "online {o:e} vs frozen {f:e}");
     }
 }
 

@@ -6,10 +6,10 @@
 //!    accelerations alone lets position errors drift, so the paper's "feedback term on
 //!    accelerations" gets this outer position/velocity loop. It is a reference for the
 //!    acceleration, not a torque: there is no PID torque term;
-//! 2. torque `tau = f(q, qd, qdd_d; W) + w` (eq. 13), `f` the network bank (one net per
-//!    predicted joint; joints without a net, joint 6 in the paper's Table I bank, get `w` only).
-//!    The net reads the *desired* acceleration by default ([`NetInput::Desired`], eq. 13 as
-//!    written), not `qdd_ref` ([`NetInput::Reference`]), see below;
+//! 2. torque `tau = f(q, qd, qdd_ref; W) + w` (eq. 13, the net evaluated at the reference
+//!    acceleration), `f` the network bank (one net per predicted joint; joints without a net,
+//!    joint 6 in the paper's Table I bank, get `w` only).
+//!    [`NetInput::Desired`] evaluates it at `qdd_d` instead (eq. 13 as printed), see below;
 //! 3. after the plant step, with the measured acceleration `qdd_a` (finite difference of `qd`):
 //!    the offset `w ← w + η ⊙ (qdd_ref − qdd_a)` (eq. 12, the gradient step of eq. 11 on the
 //!    inertia-weighted acceleration error of eq. 10), so the outer loop acts through `w`; the
@@ -20,35 +20,42 @@
 //!    prediction pass, which reads the weights once for both: the prediction then uses the
 //!    weights before that step, one control step later than the paper's order.
 //!
-//! # Why the net reads `qdd_d`
-//! In the paper's training data the arm tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`:
-//! the samples lie on one curve per trajectory and never vary the acceleration independently of
-//! the state. A model trained on them fits them well (validation loss 4e-5 on standardised
-//! torques) but its slope `∂f/∂qdd`, the learned inertia, is not identified: measured on such a
-//! model it was up to 50 times the true wrist inertia and of the wrong sign on wrist 1. Evaluated
-//! at `qdd_ref`, the outer-loop terms pass through that slope, and the loop chattered at the
-//! torque limits (measured: saturation on most steps of case 1). Evaluated at `qdd_d`, the net
-//! stays where its data are, and the outer loop enters through the offset update instead. (The
-//! shipped model is trained on a collection with an acceleration dither, which varies `qdd_a`
-//! around the quintic: see `assets/weights/README.md`.)
+//! # Which acceleration the net reads
+//! At `qdd_ref` the outer-loop terms act through the net's slope `∂f/∂qdd`, its learned
+//! inertia, as well as through `w`. That slope is identified only if the training data vary the
+//! acceleration independently of the state. In the paper's collection they do not: the arm
+//! tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`. A model trained on it fits well
+//! (validation loss 4e-5 on standardised torques), but its slope was measured up to 50 times the
+//! true wrist inertia and of the wrong sign on wrist 1, and at `qdd_ref` the loop chattered at
+//! the torque limits (saturation on most steps of case 1). For such a model use
+//! [`NetInput::Desired`]: the net then stays where its data are and the outer loop enters
+//! through the offset alone. The shipped model is trained on a collection with an acceleration
+//! dither (`assets/weights/README.md`), whose slope is identified; with it `qdd_ref` tracks
+//! better, see the defaults below.
 //!
 //! # The offset rate `η`
 //! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units. If `f` were exact
 //! the next step's acceleration error would respond to `w` through `M⁻¹`, so with
 //! `η_i = c · M̂_ii` the error contracts by `I − c·M⁻¹·diag(M̂)` per step: stable while `c` times
 //! the largest eigenvalue of `M⁻¹·diag(M̂)` stays below 2. On sampled UR5 poses that eigenvalue
-//! reaches about 4.5 (the wrist joints are strongly coupled), so `c < 0.45`; `c = 0.5` was
-//! measured to chatter, and the default `c = 0.3` keeps a margin. `M̂_ii` is the nominal model's
+//! reaches about 4.5 on sampled UR5 poses, but more at some poses of the benchmark's
+//! trajectories (shoulder and elbow strongly coupled): at `c = 0.3`, 13 of 100 runs chattered at
+//! the torque limits, at `c = 0.2` 3 of 250, at the default `c = 0.15` none of 250.
+//! `M̂_ii` is the nominal model's
 //! mass-matrix diagonal at one fixed reference pose ([`LearnedConfig::offset_reference_q`]),
 //! evaluated once when the controller is built: at run time the controller uses no analytic
 //! model.
 //!
 //! # Defaults and their cost
-//! One SGD step per control step on the newest sample only (`draws = 0`; drawing one more sample
-//! from the 200-sample window did not lower the error and costs a second sample per step),
-//! learning rate 3e-5 on standardised torques (1e-4 did not improve further; with the net at
-//! `qdd_ref`, rates above 1e-5 destabilised), `c = 0.3`. The criterion bench `learned_step`
-//! measures one such control step (predict + offset + update).
+//! Chosen on the trajectories of seed 1 (50 per case), not on seed 0's that the benchmark
+//! reports. One SGD step per control step on the newest sample only (`draws = 0`; one more
+//! sample drawn from the 200-sample window raised the error 2.7-fold), learning rate 2e-3 on
+//! standardised torques (errors fell steadily from 3e-5 to 4e-3; at 6e-3, 45 of 100 runs
+//! diverged, at 1e-2 all, so 2e-3 keeps a factor 3), `c = 0.15`, the net at `qdd_ref`. Against
+//! rate 3e-5, `c = 0.3` and the net at `qdd_d`, these defaults lower the mean RMS tool errors of
+//! cases 1–5 on seed 1 from 0.64, 2.3, 1.1, 1.6, 2.3 mm to 0.062, 0.56, 0.16, 0.35, 0.62 mm,
+//! and the runs that saturate from 36 of 250 to none. The criterion bench
+//! `learned_step` measures one control step (predict + offset + update).
 
 use dynamics::{Data, Model};
 use nn::{Bank, BankData, Normalizer, SampleWindow, Sgd};
@@ -83,7 +90,7 @@ pub enum NetInput {
 pub struct LearnedConfig {
     /// Outer-loop gains of the reference acceleration; the backstepping gains.
     pub gains: BacksteppingGains,
-    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.3.
+    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.15.
     pub offset_rate: f64,
     /// Reference pose of the nominal mass-matrix diagonal that scales `η` (rad); default
     /// `[0, −π/2, π/2, −π/2, π/2, 0]` (upper arm up, forearm horizontal, away from singularities).
@@ -94,9 +101,9 @@ pub struct LearnedConfig {
     pub draws: usize,
     /// SGD steps per control step; default 1.
     pub sgd_steps: usize,
-    /// SGD learning rate on the standardised torque loss; default 3e-5.
+    /// SGD learning rate on the standardised torque loss; default 2e-3.
     pub learning_rate: f64,
-    /// The acceleration the network is evaluated at; default [`NetInput::Desired`].
+    /// The acceleration the network is evaluated at; default [`NetInput::Reference`].
     pub net_input: NetInput,
     /// Seed of the window draws.
     pub seed: u64,
@@ -107,20 +114,21 @@ impl Default for LearnedConfig {
         use std::f64::consts::FRAC_PI_2;
         LearnedConfig {
             gains: BacksteppingGains::default(),
-            offset_rate: 0.3,
+            offset_rate: 0.15,
             offset_reference_q: vec![0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0],
             window: 200,
             draws: 0,
             sgd_steps: 1,
-            learning_rate: 3e-5,
-            net_input: NetInput::Desired,
+            learning_rate: 2e-3,
+            net_input: NetInput::Reference,
             seed: 0,
         }
     }
 }
 
 impl LearnedConfig {
-    fn validate(&self, nq: usize) -> Result<(), ControllerError> {
+    /// Checks every parameter for a model of `nq` joints, as [`LearnedController::new`] does.
+    pub fn validate(&self, nq: usize) -> Result<(), ControllerError> {
         self.gains.validate()?;
         if !(self.offset_rate.is_finite() && self.offset_rate >= 0.0 && self.offset_rate < 2.0) {
             return Err(ControllerError::InvalidParameter {
