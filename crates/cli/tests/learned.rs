@@ -142,7 +142,7 @@ fn online_learning_beats_the_frozen_model_on_case_2() {
     }
     println!("case 2 online {online:?} frozen {frozen:?}");
     for (o, f) in online.iter().zip(&frozen) {
-        assert!(3.0 * o < f, "online {o:e} vs frozen {f:e}");
+        assert!(3.0 * o < *f, "online {o:e} vs frozen {f:e}");
     }
 }
 
