@@ -10,16 +10,27 @@
 
 use pulp::Simd;
 
-/// Dot products of `R` rows with one vector `x`; every row has `x.len()` elements. The `R`
-/// accumulators are independent dependency chains and each load of `x` serves `R` rows.
+/// Dot products of `R` rows with each of `B` vectors `x[b]`; every row and vector has
+/// `x[0].len()` elements. The `R · B` accumulators are independent dependency chains, each load
+/// of a row serves `B` vectors and each load of a vector `R` rows.
 ///
 /// Plain loops instead of array `map`: a closure that is not inlined would lose the SIMD
 /// target features of the caller.
 #[inline(always)]
-fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [f32; R] {
-    let (x_head, x_tail) = S::as_simd_f32s(x);
-    let n = x_head.len();
+fn dot_rows<S: Simd, const R: usize, const B: usize>(
+    simd: S,
+    rows: [&[f32]; R],
+    x: [&[f32]; B],
+) -> [[f32; R]; B] {
+    let n = S::as_simd_f32s(x[0]).0.len();
     // equal lengths let the compiler drop the bounds checks of the inner loop
+    let mut x_heads: [&[S::f32s]; B] = [&[]; B];
+    let mut x_tails: [&[f32]; B] = [&[]; B];
+    for b in 0..B {
+        let (head, tail) = S::as_simd_f32s(x[b]);
+        x_heads[b] = &head[..n];
+        x_tails[b] = tail;
+    }
     let mut heads: [&[S::f32s]; R] = [&[]; R];
     let mut tails: [&[f32]; R] = [&[]; R];
     for r in 0..R {
@@ -27,19 +38,24 @@ fn dot_rows<S: Simd, const R: usize>(simd: S, rows: [&[f32]; R], x: &[f32]) -> [
         heads[r] = &head[..n];
         tails[r] = tail;
     }
-    let mut acc = [simd.splat_f32s(0.0); R];
-    for (j, &xj) in x_head.iter().enumerate() {
+    let mut acc = [[simd.splat_f32s(0.0); R]; B];
+    for j in 0..n {
         for r in 0..R {
-            acc[r] = simd.mul_add_e_f32s(heads[r][j], xj, acc[r]);
+            let w = heads[r][j];
+            for b in 0..B {
+                acc[b][r] = simd.mul_add_e_f32s(w, x_heads[b][j], acc[b][r]);
+            }
         }
     }
-    let mut out = [0.0f32; R];
-    for r in 0..R {
-        let mut tail = 0.0f32;
-        for (w, xv) in tails[r].iter().zip(x_tail) {
-            tail += w * xv;
+    let mut out = [[0.0f32; R]; B];
+    for b in 0..B {
+        for r in 0..R {
+            let mut tail = 0.0f32;
+            for (w, xv) in tails[r].iter().zip(x_tails[b]) {
+                tail += w * xv;
+            }
+            out[b][r] = simd.reduce_sum_f32s(acc[b][r]) + tail;
         }
-        out[r] = simd.reduce_sum_f32s(acc[r]) + tail;
     }
     out
 }
@@ -74,7 +90,7 @@ fn affine_one<S: Simd, const R: usize>(simd: S, w: &[f32], b: &[f32], x: &[f32],
     let mut y_blocks = y.chunks_exact_mut(R);
     let mut b_blocks = b.chunks_exact(R);
     for ((wb, yb), bb) in (&mut w_blocks).zip(&mut y_blocks).zip(&mut b_blocks) {
-        let d = dot_rows(simd, block_rows::<R>(wb, n_in), x);
+        let [d] = dot_rows(simd, block_rows::<R>(wb, n_in), [x]);
         for ((yr, br), dr) in yb.iter_mut().zip(bb).zip(d) {
             *yr = br + dr;
         }
@@ -84,7 +100,7 @@ fn affine_one<S: Simd, const R: usize>(simd: S, w: &[f32], b: &[f32], x: &[f32],
         .zip(y_blocks.into_remainder())
         .zip(b_blocks.remainder())
     {
-        let [d] = dot_rows(simd, [row], x);
+        let [[d]] = dot_rows(simd, [row], [x]);
         *yr = br + d;
     }
 }
@@ -111,7 +127,7 @@ fn affine_batch<S: Simd, const R: usize>(
         let mut y_pairs = y.chunks_exact_mut(2 * n_out);
         for (xp, yp) in (&mut x_pairs).zip(&mut y_pairs) {
             let (x0, x1) = xp.split_at(n_in);
-            let [d0, d1] = dot_rows_pair(simd, rows, [x0, x1]);
+            let [d0, d1] = dot_rows(simd, rows, [x0, x1]);
             let (y0, y1) = yp.split_at_mut(n_out);
             for (yb, d) in [(y0, d0), (y1, d1)] {
                 for ((yr, br), dr) in yb[i..i + R].iter_mut().zip(bias).zip(d) {
@@ -122,7 +138,7 @@ fn affine_batch<S: Simd, const R: usize>(
         let x_last = x_pairs.remainder();
         let y_last = y_pairs.into_remainder();
         if !x_last.is_empty() {
-            let d = dot_rows(simd, rows, x_last);
+            let [d] = dot_rows(simd, rows, [x_last]);
             for ((yr, br), dr) in y_last[i..i + R].iter_mut().zip(bias).zip(d) {
                 *yr = br + dr;
             }
@@ -131,51 +147,10 @@ fn affine_batch<S: Simd, const R: usize>(
     }
     for (r, row) in w_blocks.remainder().chunks_exact(n_in).enumerate() {
         for (xb, yb) in x.chunks_exact(n_in).zip(y.chunks_exact_mut(n_out)) {
-            let [d] = dot_rows(simd, [row], xb);
+            let [[d]] = dot_rows(simd, [row], [xb]);
             yb[i + r] = b[i + r] + d;
         }
     }
-}
-
-/// [`dot_rows`] of the same `R` rows with two vectors at once.
-#[inline(always)]
-fn dot_rows_pair<S: Simd, const R: usize>(
-    simd: S,
-    rows: [&[f32]; R],
-    x: [&[f32]; 2],
-) -> [[f32; R]; 2] {
-    let (x0_head, x0_tail) = S::as_simd_f32s(x[0]);
-    let (x1_head, x1_tail) = S::as_simd_f32s(x[1]);
-    let n = x0_head.len();
-    let x1_head = &x1_head[..n];
-    let mut heads: [&[S::f32s]; R] = [&[]; R];
-    let mut tails: [&[f32]; R] = [&[]; R];
-    for r in 0..R {
-        let (head, tail) = S::as_simd_f32s(rows[r]);
-        heads[r] = &head[..n];
-        tails[r] = tail;
-    }
-    let mut acc0 = [simd.splat_f32s(0.0); R];
-    let mut acc1 = acc0;
-    for j in 0..n {
-        let (x0j, x1j) = (x0_head[j], x1_head[j]);
-        for r in 0..R {
-            let wj = heads[r][j];
-            acc0[r] = simd.mul_add_e_f32s(wj, x0j, acc0[r]);
-            acc1[r] = simd.mul_add_e_f32s(wj, x1j, acc1[r]);
-        }
-    }
-    let mut out = [[0.0f32; R]; 2];
-    for r in 0..R {
-        let (mut tail0, mut tail1) = (0.0f32, 0.0f32);
-        for ((w, a), b) in tails[r].iter().zip(x0_tail).zip(x1_tail) {
-            tail0 += w * a;
-            tail1 += w * b;
-        }
-        out[0][r] = simd.reduce_sum_f32s(acc0[r]) + tail0;
-        out[1][r] = simd.reduce_sum_f32s(acc1[r]) + tail1;
-    }
-    out
 }
 
 /// The `R` rows of a block of `R · n_in` weights.
