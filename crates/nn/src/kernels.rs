@@ -47,14 +47,23 @@ fn dot_rows<S: Simd, const R: usize, const B: usize>(
             }
         }
     }
+    // the leftover elements as one masked vector (a scalar loop costs a lane per element)
+    if !x_tails[0].is_empty() {
+        let mut x_tail = [simd.splat_f32s(0.0); B];
+        for b in 0..B {
+            x_tail[b] = simd.partial_load_f32s(x_tails[b]);
+        }
+        for r in 0..R {
+            let w = simd.partial_load_f32s(tails[r]);
+            for b in 0..B {
+                acc[b][r] = simd.mul_add_e_f32s(w, x_tail[b], acc[b][r]);
+            }
+        }
+    }
     let mut out = [[0.0f32; R]; B];
     for b in 0..B {
         for r in 0..R {
-            let mut tail = 0.0f32;
-            for (w, xv) in tails[r].iter().zip(x_tails[b]) {
-                tail += w * xv;
-            }
-            out[b][r] = simd.reduce_sum_f32s(acc[b][r]) + tail;
+            out[b][r] = simd.reduce_sum_f32s(acc[b][r]);
         }
     }
     out
@@ -196,13 +205,11 @@ pub(crate) fn axpy4_sgd<S: Simd>(
     rate: f32,
 ) {
     // loops, not array `map`, for the reason given at `dot_rows`
-    let mut c = [0.0f32; 4];
     let mut av = [simd.splat_f32s(0.0); 4];
     let mut cv = av;
     for r in 0..4 {
-        c[r] = rate * a[r];
         av[r] = simd.splat_f32s(a[r]);
-        cv[r] = simd.splat_f32s(c[r]);
+        cv[r] = simd.splat_f32s(rate * a[r]);
     }
     let [r0, r1, r2, r3] = rows;
     let (y_head, y_tail) = S::as_mut_simd_f32s(y);
@@ -230,13 +237,16 @@ pub(crate) fn axpy4_sgd<S: Simd>(
         h2[j] = simd.mul_add_e_f32s(cv[2], xj, w2);
         h3[j] = simd.mul_add_e_f32s(cv[3], xj, w3);
     }
-    let tails = [t0, t1, t2, t3];
-    for (j, (yj, &xj)) in y_tail.iter_mut().zip(x_tail).enumerate() {
-        let w = [tails[0][j], tails[1][j], tails[2][j], tails[3][j]];
-        *yj += a[0] * w[0] + a[1] * w[1] + a[2] * w[2] + a[3] * w[3];
-        for r in 0..4 {
-            tails[r][j] = w[r] + c[r] * xj;
+    // the leftover elements as one masked vector, in the same order of operations
+    if !y_tail.is_empty() {
+        let xj = simd.partial_load_f32s(x_tail);
+        let mut acc = simd.partial_load_f32s(y_tail);
+        for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
+            let w = simd.partial_load_f32s(tail);
+            acc = simd.mul_add_e_f32s(av[r], w, acc);
+            simd.partial_store_f32s(tail, simd.mul_add_e_f32s(cv[r], xj, w));
         }
+        simd.partial_store_f32s(y_tail, acc);
     }
 }
 
