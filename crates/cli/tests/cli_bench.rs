@@ -1,5 +1,5 @@
-//! `idlearn bench`: results are byte-identical whatever the thread count, and the summary's
-//! statistics agree with the per-run rows they are computed from.
+//! `idlearn bench`: results are byte-identical whatever the thread count and from run to run,
+//! and the summary's statistics agree with the per-run rows they are computed from.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -33,16 +33,19 @@ fn bench(out: &Path, threads: &str) {
 }
 
 #[test]
-fn results_are_byte_identical_with_one_and_two_threads() {
+fn results_are_byte_identical_with_one_and_two_threads_and_on_a_repeated_run() {
     let dir = scratch_dir("cli_bench_threads");
-    let (one, two) = (dir.join("one"), dir.join("two"));
+    let (one, two, again) = (dir.join("one"), dir.join("two"), dir.join("again"));
     bench(&one, "1");
     bench(&two, "2");
+    bench(&again, "2");
     for f in FILES {
         let a = std::fs::read(one.join(f)).unwrap();
         let b = std::fs::read(two.join(f)).unwrap();
+        let c = std::fs::read(again.join(f)).unwrap();
         assert!(!a.is_empty(), "{f} is empty");
         assert!(a == b, "{f} differs between --threads 1 and --threads 2");
+        assert!(b == c, "{f} differs between two runs at --threads 2");
     }
     // no temporary files left behind
     let names: Vec<String> = std::fs::read_dir(&one)
