@@ -2,7 +2,7 @@
 
 from collections.abc import Sequence
 from os import PathLike
-from typing import Any, Final, TypedDict, final
+from typing import Any, Final, Literal, TypedDict, Unpack, final
 
 import numpy as np
 import numpy.typing as npt
@@ -27,6 +27,7 @@ __all__ = [
     "WeightsError",
     "bench",
     "case",
+    "default_parameters",
     "run_case",
     "sample_trajectory",
     "__version__",
@@ -45,6 +46,32 @@ _F64 = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 _StrPath = str | PathLike[str]
 _CaseSpec = int | _StrPath
+_NetInput = Literal["desired", "reference"]
+
+class _Parameters(TypedDict):
+    """The controller parameters, as ``summary.json`` of ``idlearn bench`` records them."""
+
+    kp: float
+    kd: float
+    offset_rate: float
+    learning_rate: float
+    window: int
+    draws: int
+    sgd_steps: int
+    net_input: _NetInput
+
+class _Tuning(TypedDict, total=False):
+    """The keyword-only controller parameters of ``run_case``, ``bench`` and ``Controller``; one
+    left out or ``None`` is its default, ``default_parameters()[name]``."""
+
+    kp: float | None
+    kd: float | None
+    offset_rate: float | None
+    learning_rate: float | None
+    window: int | None
+    draws: int | None
+    sgd_steps: int | None
+    net_input: _NetInput | None
 
 class Error(Exception):
     """Base class of every error idlearn raises."""
@@ -223,9 +250,10 @@ class Controller:
         trajectory: int = 0,
         *,
         weights: _StrPath | None = None,
+        **tuning: Unpack[_Tuning],
     ) -> Controller: ...
     @staticmethod
-    def backstepping(model: Model, kp: float = 10.0, kd: float = 10.0) -> Controller: ...
+    def backstepping(model: Model, kp: float | None = None, kd: float | None = None) -> Controller: ...
     @property
     def name(self) -> str: ...
     @property
@@ -322,6 +350,12 @@ class _CaseInfo(TypedDict):
     damping: _F64
     events: list[tuple[int, _PayloadSpec]]
 
+class _BenchResult(TypedDict):
+    runs: list[dict[str, Any]]
+    summary: list[dict[str, Any]]
+    parameters: _Parameters
+
+def default_parameters() -> _Parameters: ...
 def run_case(
     case: _CaseSpec,
     controller: str,
@@ -329,6 +363,7 @@ def run_case(
     trajectory: int = 0,
     *,
     weights: _StrPath | None = None,
+    **tuning: Unpack[_Tuning],
 ) -> Run: ...
 def sample_trajectory(seed: int = 0, case: _CaseSpec | None = None, trajectory: int = 0) -> Quintic: ...
 def case(spec: _CaseSpec | None = None) -> _CaseInfo: ...
@@ -340,4 +375,5 @@ def bench(
     threads: int = 0,
     *,
     weights: _StrPath | None = None,
-) -> dict[str, list[dict[str, Any]]]: ...
+    **tuning: Unpack[_Tuning],
+) -> _BenchResult: ...

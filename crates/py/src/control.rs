@@ -201,22 +201,29 @@ impl PyController {
 
 #[pymethods]
 impl PyController {
-    /// The controller `run_case(case, kind, seed, trajectory)` uses: `kind` is one of
+    /// The controller `run_case(case, kind, seed, trajectory, **tuning)` uses: `kind` is one of
     /// `CONTROLLERS`; its nominal model carries the payload the case lets it know, and its
     /// random stream derives from `(seed, case, trajectory)`. `weights` is the safetensors
-    /// network bank of the learned kinds (default: the shipped Table I model).
+    /// network bank of the learned kinds (default: the shipped Table I model). The keyword-only
+    /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`, `draws`,
+    /// `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever the kind.
     #[new]
-    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None))]
+    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, **tuning))]
     fn new(
         kind: &str,
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
         weights: Option<std::path::PathBuf>,
+        tuning: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
         let case = crate::harness::resolve_case(case)?;
-        let harness = crate::harness::build(kind.needs_bank(), weights.as_deref(), None)?;
+        let harness = crate::harness::build(
+            kind.needs_bank(),
+            weights.as_deref(),
+            crate::tuning::run_options(tuning)?,
+        )?;
         let controller = guard(|| {
             harness
                 .controller(&case.case, kind, case.id, seed, trajectory)
@@ -225,11 +232,16 @@ impl PyController {
         Ok(Self::wrap(controller, kind.name().to_owned()))
     }
 
-    /// Backstepping (paper eq. 14) on an arbitrary nominal `model` with gains `kp`, `kd` (s⁻¹).
+    /// Backstepping (paper eq. 14) on an arbitrary nominal `model` with gains `kp`, `kd` (s⁻¹);
+    /// `None` is the default gain, `default_parameters()["kp"]` and `["kd"]`.
     #[staticmethod]
-    #[pyo3(signature = (model, kp = 10.0, kd = 10.0))]
-    fn backstepping(model: PyRef<'_, PyModel>, kp: f64, kd: f64) -> PyResult<Self> {
-        let gains = controllers::BacksteppingGains { kp, kd };
+    #[pyo3(signature = (model, kp = None, kd = None))]
+    fn backstepping(model: PyRef<'_, PyModel>, kp: Option<f64>, kd: Option<f64>) -> PyResult<Self> {
+        let default = controllers::BacksteppingGains::default();
+        let gains = controllers::BacksteppingGains {
+            kp: kp.unwrap_or(default.kp),
+            kd: kd.unwrap_or(default.kd),
+        };
         let controller = guard(|| {
             controllers::Backstepping::new(model.model.clone(), gains).map_err(controller_err)
         })?;

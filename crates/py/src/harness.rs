@@ -15,6 +15,7 @@ use crate::convert;
 use crate::error::{self, CaseError, WeightsError, guard, input_error};
 use crate::model::UR5_URDF;
 use crate::plant::sim;
+use crate::tuning;
 
 /// Maps a harness error onto the exception tree.
 pub(crate) fn harness_error(err: HarnessError) -> PyErr {
@@ -96,17 +97,17 @@ fn case_file(path: &Path) -> PyResult<Case> {
 /// UR5 URDF so an installed wheel runs the learned controllers without the repository.
 const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../../assets/weights/ur5_table1.safetensors");
 
-/// The harness on the compiled-in UR5, with the network bank from `weights` (default: the
-/// compiled-in shipped weights) when `needs_bank`.
+/// The harness on the compiled-in UR5 with `options` (checked here), with the network bank from
+/// `weights` (default: the compiled-in shipped weights) when `needs_bank`.
 pub(crate) fn build(
     needs_bank: bool,
     weights: Option<&Path>,
-    options: Option<RunOptions>,
+    options: RunOptions,
 ) -> PyResult<Harness> {
     guard(|| {
         let model = dynamics::Model::from_urdf_str(UR5_URDF, harness::TOOL_FRAME)
             .map_err(error::dynamics)?;
-        let harness = Harness::new(model, options.unwrap_or_default()).map_err(harness_error)?;
+        let harness = Harness::new(model, options).map_err(harness_error)?;
         if !needs_bank {
             return Ok(harness);
         }
@@ -268,9 +269,12 @@ impl PyRun {
 
 /// Runs trajectory `trajectory` of `case` under `controller` with master seed `seed`, exactly as
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does, and returns every
-/// per-step signal. The GIL is released while it runs.
+/// per-step signal. The keyword-only controller parameters (`kp`, `kd`, `offset_rate`,
+/// `learning_rate`, `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run`
+/// (`--kp`, ...); each left out or `None` is its default, `default_parameters()`. The GIL is
+/// released while it runs.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None))]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, **tuning))]
 pub(crate) fn run_case(
     py: Python<'_>,
     case: &Bound<'_, PyAny>,
@@ -278,10 +282,15 @@ pub(crate) fn run_case(
     seed: u64,
     trajectory: u64,
     weights: Option<PathBuf>,
+    tuning: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
     let case = resolve_case(Some(case))?;
-    let harness = build(kind.needs_bank(), weights.as_deref(), None)?;
+    let harness = build(
+        kind.needs_bank(),
+        weights.as_deref(),
+        tuning::run_options(tuning)?,
+    )?;
     let record = py.detach(|| {
         guard(|| {
             harness
@@ -303,7 +312,7 @@ pub(crate) fn sample_trajectory(
     trajectory: u64,
 ) -> PyResult<PyQuintic> {
     let case = resolve_case(case)?;
-    let harness = build(false, None, None)?;
+    let harness = build(false, None, RunOptions::default())?;
     py.detach(|| {
         guard(|| {
             harness
@@ -349,13 +358,19 @@ pub(crate) fn case<'py>(
 }
 
 /// The Table III benchmark: every case x controller x trajectory (in parallel on `threads`
-/// workers, 0 = one per core, GIL released), as `idlearn bench` runs it. Returns
-/// `{"runs": [row, ...], "summary": [entry, ...]}`: one row per run (case, controller,
-/// trajectory, seed, the four metrics, saturated_steps) and one summary entry per case and
-/// controller (n, mean, std, variance, min, max of the RMS tool error, and the paper's
-/// improvement over backstepping when it ran too).
+/// workers, 0 = one per core, GIL released), as `idlearn bench` runs it. The keyword-only
+/// controller parameters are those of `run_case` (and of `idlearn bench`). Returns
+/// `{"runs": [row, ...], "summary": [entry, ...], "parameters": {...}}`: one row per run
+/// (case, controller, trajectory, seed, the four metrics, saturated_steps), one summary entry
+/// per case and controller (n, mean, std, variance, min, max of the RMS tool error, and the
+/// paper's improvement over backstepping when it ran too), and the controller parameters the
+/// runs used, as `summary.json` records them.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = 50, seed = 0, threads = 0, *, weights = None))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = 50, seed = 0, threads = 0, *, weights = None, **tuning))]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the arguments of the Python function `bench`"
+)]
 pub(crate) fn bench<'py>(
     py: Python<'py>,
     cases: Option<Vec<Bound<'py, PyAny>>>,
@@ -364,7 +379,9 @@ pub(crate) fn bench<'py>(
     seed: u64,
     threads: usize,
     weights: Option<PathBuf>,
+    tuning: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let options = tuning::run_options(tuning)?;
     let cases: Vec<NamedCase> = match cases {
         None => (1..=5)
             .map(|n| paper_case(n).map(NamedCase::new))
@@ -389,7 +406,7 @@ pub(crate) fn bench<'py>(
     let harness = build(
         kinds.iter().any(|k| k.needs_bank()),
         weights.as_deref(),
-        None,
+        options,
     )?;
     let tasks: Vec<(usize, ControllerKind, u64)> = (0..cases.len())
         .flat_map(|c| {
@@ -466,5 +483,6 @@ pub(crate) fn bench<'py>(
     let out = PyDict::new(py);
     out.set_item("runs", runs)?;
     out.set_item("summary", summary)?;
+    out.set_item("parameters", tuning::parameters(py, harness.options())?)?;
     Ok(out)
 }

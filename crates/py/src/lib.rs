@@ -9,6 +9,7 @@ mod error;
 mod harness;
 mod model;
 mod plant;
+mod tuning;
 
 use pyo3::prelude::*;
 
@@ -26,6 +27,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(harness::bench, m)?)?;
     m.add_function(wrap_pyfunction!(harness::sample_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(harness::case, m)?)?;
+    m.add_function(wrap_pyfunction!(tuning::default_parameters, m)?)?;
     m.add(
         "CONTROLLERS",
         pyo3::types::PyTuple::new(m.py(), harness::controller_names())?,
