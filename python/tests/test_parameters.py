@@ -1,0 +1,172 @@
+"""The controller parameters (`kp`, ..., `net_input`) of `run_case`, `bench` and `Controller`,
+checked against identities of the controllers (online SGD at rate 0 is the frozen ablation; the
+net reads the same acceleration at both inputs while the error is zero; paper eq. 14's bracket),
+against the `idlearn` binary given the same options, and for their range checks.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import idlearn
+
+ROOT = Path(__file__).resolve().parents[2]
+BINARY = ROOT / "target" / "release" / "idlearn"
+
+SIGNALS = ("q", "qd", "tau_command", "tau_applied", "offset", "prediction", "qdd_reference")
+
+# every parameter away from its default, kp != kd so that a swap shows
+TUNED: dict[str, Any] = {
+    "kp": 4.0,
+    "kd": 6.0,
+    "offset_rate": 0.1,
+    "learning_rate": 1e-3,
+    "window": 50,
+    "draws": 2,
+    "sgd_steps": 2,
+    "net_input": "desired",
+}
+
+
+def test_defaults_are_the_rust_defaults_and_a_fresh_dict() -> None:
+    defaults = idlearn.default_parameters()
+    assert set(defaults) == set(TUNED)
+    assert all(dict(defaults)[k] != v for k, v in TUNED.items())  # TUNED changes every one
+    defaults["kp"] = -1.0
+    assert idlearn.default_parameters()["kp"] != -1.0
+
+
+def test_zero_learning_rate_is_the_frozen_ablation() -> None:
+    # the online step p <- p - 0 * g leaves every weight as it is, so only the kind name differs
+    frozen = idlearn.run_case(2, "frozen", seed=1, trajectory=3)
+    still = idlearn.run_case(2, "learned", seed=1, trajectory=3, learning_rate=0.0)
+    for name in SIGNALS:
+        np.testing.assert_array_equal(getattr(still, name), getattr(frozen, name), err_msg=name)
+    assert still.rms_tool_error == frozen.rms_tool_error
+    learning = idlearn.run_case(2, "learned", seed=1, trajectory=3)
+    assert not np.array_equal(learning.prediction, frozen.prediction)
+
+
+def test_gains_change_backstepping() -> None:
+    default = idlearn.run_case(1, "backstepping")
+    soft = idlearn.run_case(1, "backstepping", kp=4.0, kd=6.0)
+    swapped = idlearn.run_case(1, "backstepping", kp=6.0, kd=4.0)
+    assert soft.rms_tool_error != default.rms_tool_error
+    assert soft.rms_tool_error != swapped.rms_tool_error
+    explicit = idlearn.run_case(1, "backstepping", kp=idlearn.default_parameters()["kp"], kd=None)
+    np.testing.assert_array_equal(explicit.q, default.q)
+
+
+def eq14_reference(kp: float, kd: float, q: np.ndarray, qd: np.ndarray, q_d: np.ndarray, qd_d: np.ndarray, qdd_d: np.ndarray) -> np.ndarray:
+    """The bracket of paper eq. 14, with alpha = qd_d + Kp e."""
+    e, e_dot = q_d - q, qd_d - qd
+    qdd_ref: np.ndarray = qdd_d + kp * e_dot + kd * (qd_d + kp * e - qd) + e
+    return qdd_ref
+
+
+@pytest.mark.parametrize("kind", ["backstepping", "learned", "offset-only"])
+def test_controller_gains_enter_eq14(kind: str) -> None:
+    controller = idlearn.Controller(kind, case=1, kp=4.0, kd=6.0)
+    rng = np.random.default_rng(11)
+    q, qd = rng.uniform(-2, 2, 6), rng.uniform(-1, 1, 6)
+    q_d, qd_d, qdd_d = rng.uniform(-2, 2, 6), rng.uniform(-1, 1, 6), rng.uniform(-3, 3, 6)
+    controller.torque(q, qd, q_d, qd_d, qdd_d)
+    expected = eq14_reference(4.0, 6.0, q, qd, q_d, qd_d, qdd_d)
+    np.testing.assert_allclose(controller.telemetry()["qdd_reference"], expected, rtol=1e-12, atol=1e-12)
+
+
+def test_net_input_desired_differs_only_through_the_feedback() -> None:
+    reference = idlearn.run_case(1, "learned")
+    desired = idlearn.run_case(1, "learned", net_input="desired")
+    # the run starts at rest on the trajectory: e = e_dot = 0, so qdd_ref = qdd_d on step 0
+    np.testing.assert_array_equal(desired.prediction[0], reference.prediction[0])
+    np.testing.assert_array_equal(desired.qdd_reference[0], reference.qdd_reference[0])
+    assert not np.array_equal(desired.prediction, reference.prediction)
+    assert desired.rms_tool_error != reference.rms_tool_error
+
+
+def test_learned_controller_takes_the_learning_rate() -> None:
+    """Driven by hand with the same inputs, the learned controller at rate 0 commands what the
+    frozen one does; at the default rate its first SGD step, taken with the second command's
+    prediction (which still reads the weights before it), shows from the third command on."""
+    controllers = {
+        "frozen": idlearn.Controller("frozen", case=1),
+        "rate 0": idlearn.Controller("learned", case=1, learning_rate=0.0),
+        "default": idlearn.Controller("learned", case=1),
+    }
+    rng = np.random.default_rng(2)
+    torques: dict[str, list[np.ndarray]] = {name: [] for name in controllers}
+    for _ in range(4):
+        q, qd = rng.uniform(-1, 1, 6), rng.uniform(-0.5, 0.5, 6)
+        q_d, qd_d, qdd_d = q + rng.normal(0, 0.01, 6), qd, rng.uniform(-1, 1, 6)
+        qdd, tau = rng.uniform(-1, 1, 6), rng.uniform(-20, 20, 6)
+        for name, c in controllers.items():
+            torques[name].append(c.torque(q, qd, q_d, qd_d, qdd_d))
+            c.observe(qdd, tau)
+    np.testing.assert_array_equal(torques["rate 0"], torques["frozen"])
+    np.testing.assert_array_equal(torques["default"][:2], torques["frozen"][:2])
+    assert not np.array_equal(torques["default"][2], torques["frozen"][2])
+
+
+BAD: list[tuple[str, Any]] = [
+    ("kp", float("nan")),
+    ("kd", -1.0),
+    ("kp", "ten"),
+    ("offset_rate", 2.0),
+    ("offset_rate", float("inf")),
+    ("learning_rate", -1e-3),
+    ("learning_rate", float("nan")),
+    ("window", 0),
+    ("window", -5),
+    ("draws", 1.5),
+    ("sgd_steps", -1),
+    ("net_input", "acceleration"),
+    ("net_input", 1),
+]
+
+
+@pytest.mark.parametrize(("name", "value"), BAD, ids=[f"{n}={v!r}" for n, v in BAD])
+@pytest.mark.parametrize("call", ["run_case", "bench", "Controller"])
+def test_invalid_parameters_raise_input_error_naming_them(call: str, name: str, value: Any) -> None:
+    kwargs = {name: value}
+    with pytest.raises(idlearn.InputError, match=name) as info:
+        if call == "run_case":
+            idlearn.run_case(1, "learned", **kwargs)
+        elif call == "bench":
+            idlearn.bench(cases=[1], controllers=["backstepping"], trajectories=1, **kwargs)
+        else:
+            idlearn.Controller("backstepping", **kwargs)
+    assert isinstance(info.value, ValueError)
+
+
+def test_unknown_keyword_is_a_type_error() -> None:
+    with pytest.raises(TypeError, match="kpp"):
+        idlearn.run_case(1, "backstepping", kpp=1.0)  # type: ignore[call-arg]
+
+
+@pytest.mark.skipif(not BINARY.is_file(), reason="target/release/idlearn not built")
+def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
+    options = [f"--{k.replace('_', '-')}={v}" for k, v in TUNED.items()]
+    done = subprocess.run(
+        [str(BINARY), "bench", "--cases", "1", "--controllers", "backstepping,learned", "--trajectories", "1", "--seed", "2", "--out", str(tmp_path), *options],
+        capture_output=True, text=True, timeout=600, check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    rows = json.loads((tmp_path / "runs.json").read_text())
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    result = idlearn.bench(cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2, **TUNED)
+    assert result["parameters"] == summary["parameters"] == TUNED
+    by_controller = {r["controller"]: r for r in result["runs"]}
+    for row in rows:
+        for metric in ("rms_tool_error", "final_tool_error", "max_tool_error", "rms_joint_error"):
+            assert by_controller[row["controller"]][metric] == row[metric], (row["controller"], metric)
+    default = idlearn.bench(cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2)
+    assert default["parameters"] == idlearn.default_parameters()
+    for tuned, plain in zip(result["runs"], default["runs"], strict=True):
+        assert tuned["rms_tool_error"] != plain["rms_tool_error"]
