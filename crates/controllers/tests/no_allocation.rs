@@ -1,0 +1,91 @@
+//! A control step allocates nothing once the controller is built: backstepping and the learned
+//! controller (prediction, offset update, online SGD), each checked by a global allocator that
+//! counts every allocation made inside `assert_no_alloc`.
+
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use assert_no_alloc::{AllocDisabler, assert_no_alloc, reset_violation_count, violation_count};
+use idlearn_controllers::{
+    Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController, NetInput,
+    OnlineMode, Reference,
+};
+use nn::{Bank, BankConfig, Normalizer};
+
+#[global_allocator]
+static ALLOCATOR: AllocDisabler = AllocDisabler;
+
+fn model() -> dynamics::Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
+    dynamics::Model::from_urdf_file(path, "tool0").unwrap()
+}
+
+/// Allocations counted while `steps` control steps of `controller` run, after two warm-up steps
+/// (the first step may size nothing, but the deferred SGD step starts on the second).
+fn allocations_in_steps(controller: &mut dyn Controller, steps: usize) -> u32 {
+    let mut tau = [0.0; 6];
+    let mut step = |k: usize, tau: &mut [f64; 6]| {
+        let s = k as f64 * 1e-3;
+        let q = [s, -1.2 + s, 1.4, -0.7, 1.1 - s, 0.3];
+        let qd = [0.1, -0.2, 0.3, 0.1, -0.1, 0.2];
+        let reference = Reference {
+            q: &[s + 1e-3, -1.2 + s, 1.4, -0.7, 1.1 - s, 0.3],
+            qd: &qd,
+            qdd: &[0.5, -0.3, 0.2, 0.1, 0.0, -0.1],
+        };
+        controller.torque(&q, &qd, &reference, tau).unwrap();
+        controller
+            .observe(&[0.4, -0.3, 0.2, 0.1, 0.0, -0.1], tau)
+            .unwrap();
+    };
+    for k in 0..2 {
+        step(k, &mut tau);
+    }
+    reset_violation_count();
+    assert_no_alloc(|| {
+        for k in 2..2 + steps {
+            step(k, &mut tau);
+        }
+    });
+    violation_count()
+}
+
+fn learned(mode: OnlineMode, net_input: NetInput, draws: usize) -> LearnedController {
+    let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
+    let config = LearnedConfig {
+        net_input,
+        draws,
+        window: 8,
+        ..LearnedConfig::default()
+    };
+    LearnedController::new(Some(bank), &model(), mode, config).unwrap()
+}
+
+#[test]
+fn the_counter_sees_an_allocation_in_the_checked_region() {
+    reset_violation_count();
+    assert_no_alloc(|| drop(std::hint::black_box(vec![0u8; 16])));
+    assert!(violation_count() >= 1);
+}
+
+#[test]
+fn backstepping_steps_do_not_allocate() {
+    let mut c = Backstepping::new(model(), BacksteppingGains::default()).unwrap();
+    assert_eq!(allocations_in_steps(&mut c, 50), 0);
+}
+
+#[test]
+fn learned_steps_do_not_allocate() {
+    // past the window's length, so the window drops samples while it is checked
+    for (mode, input, draws) in [
+        (OnlineMode::Online, NetInput::Reference, 0),
+        (OnlineMode::Online, NetInput::Desired, 2),
+        (OnlineMode::Frozen, NetInput::Reference, 0),
+    ] {
+        let mut c = learned(mode, input, draws);
+        assert_eq!(
+            allocations_in_steps(&mut c, 20),
+            0,
+            "{mode:?}, net at {input:?}, {draws} draws"
+        );
+    }
+}
