@@ -5,7 +5,8 @@
      Inertias: each link is a solid cylinder of the published mass about the published
      centre of mass (radius, length and axis per link in the generator's CYLINDERS
      table: shoulder r 0.06 l 0.135, upper arm r 0.05 l 0.425, forearm r 0.04 l 0.392,
-     wrists 1-2 r 0.04 l 0.12, wrist 3 r 0.04 l 0.035). -->
+     wrists 1-2 r 0.04 l 0.12, wrist 3 r 0.04 l 0.035); the same cylinders are the
+     links' visual geometry, so a URDF viewer draws the arm. -->
 <robot name="ur5">
   <link name="world"/>
   <joint name="world_joint" type="fixed">
@@ -19,6 +20,10 @@
       <mass value="4.0"/>
       <inertia ixx="0.004433333333333333" ixy="0" ixz="0" iyy="0.004433333333333333" iyz="0" izz="0.0072"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.025" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.05"/></geometry>
+    </visual>
   </link>
   <joint name="shoulder_pan_joint" type="revolute">
     <parent link="base_link"/>
@@ -34,6 +39,10 @@
       <mass value="3.7"/>
       <inertia ixx="0.008949375" ixy="0" ixz="0" iyy="0.00666" iyz="0" izz="0.008949375"/>
     </inertial>
+    <visual>
+      <origin xyz="0 -0.00193 0.063549" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.135"/></geometry>
+    </visual>
   </link>
   <joint name="shoulder_lift_joint" type="revolute">
     <parent link="shoulder_link"/>
@@ -49,6 +58,10 @@
       <mass value="8.393"/>
       <inertia ixx="0.010491250000000002" ixy="0" ixz="0" iyy="0.13157776041666666" iyz="0" izz="0.13157776041666666"/>
     </inertial>
+    <visual>
+      <origin xyz="-0.2125 0 0.11336" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.05" length="0.425"/></geometry>
+    </visual>
   </link>
   <joint name="elbow_joint" type="revolute">
     <parent link="upper_arm_link"/>
@@ -64,6 +77,10 @@
       <mass value="2.33"/>
       <inertia ixx="0.0018640000000000002" ixy="0" ixz="0" iyy="0.03076842666666667" iyz="0" izz="0.03076842666666667"/>
     </inertial>
+    <visual>
+      <origin xyz="-0.24225 0 0.0265" rpy="0 1.5707963267948966 0"/>
+      <geometry><cylinder radius="0.04" length="0.392"/></geometry>
+    </visual>
   </link>
   <joint name="wrist_1_joint" type="revolute">
     <parent link="forearm_link"/>
@@ -79,6 +96,10 @@
       <mass value="1.219"/>
       <inertia ixx="0.0019504" ixy="0" ixz="0" iyy="0.0009752000000000001" iyz="0" izz="0.0019504"/>
     </inertial>
+    <visual>
+      <origin xyz="0 -0.01634 0.10735" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.12"/></geometry>
+    </visual>
   </link>
   <joint name="wrist_2_joint" type="revolute">
     <parent link="wrist_1_link"/>
@@ -94,6 +115,10 @@
       <mass value="1.219"/>
       <inertia ixx="0.0019504" ixy="0" ixz="0" iyy="0.0009752000000000001" iyz="0" izz="0.0019504"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0.01634 0.09285" rpy="1.5707963267948966 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.12"/></geometry>
+    </visual>
   </link>
   <joint name="wrist_3_joint" type="revolute">
     <parent link="wrist_2_link"/>
@@ -109,6 +134,10 @@
       <mass value="0.1879"/>
       <inertia ixx="9.434145833333333e-05" ixy="0" ixz="0" iyy="9.434145833333333e-05" iyz="0" izz="0.00015032"/>
     </inertial>
+    <visual>
+      <origin xyz="0 0 0.081141" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.035"/></geometry>
+    </visual>
   </link>
   <joint name="wrist_3_link-tool0_fixed_joint" type="fixed">
     <parent link="wrist_3_link"/>

@@ -7,6 +7,8 @@ swapped.
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -47,6 +49,15 @@ def test_ur5_is_the_urdf_in_assets(model: idlearn.Model) -> None:
         "wrist_2_joint",
         "wrist_3_joint",
     ]
+
+
+def test_urdf_in_assets_is_what_its_generator_writes() -> None:
+    # the file says "do not edit by hand": an edit shows up here
+    generator = URDF.parents[2] / "python" / "tools" / "gen_ur5_urdf.py"
+    out = subprocess.run(
+        [sys.executable, str(generator)], check=True, capture_output=True, text=True
+    )
+    assert out.stdout == URDF.read_text()
 
 
 def test_joint_order_and_limits_match_pinocchio(model: idlearn.Model, reference) -> None:

@@ -78,6 +78,15 @@ def inertial(m: float, com: tuple[float, float, float], moments: dict[str, float
             f'    </inertial>\n')
 
 
+def visual(com: tuple[float, float, float], r: float, length: float, axis: str) -> str:
+    """The inertia's cylinder as the link's visual geometry (URDF cylinders lie along z)."""
+    xyz = " ".join(fmt(v) for v in com)
+    rpy = {"x": f"0 {fmt(math.pi / 2)} 0", "y": f"{fmt(math.pi / 2)} 0 0", "z": "0 0 0"}[axis]
+    return (f'    <visual>\n      <origin xyz="{xyz}" rpy="{rpy}"/>\n'
+            f'      <geometry><cylinder radius="{fmt(r)}" length="{fmt(length)}"/></geometry>\n'
+            f'    </visual>')
+
+
 def origin(i: int) -> str:
     """Origin of joint i+1 (0-based i): Tz(d_i) Tx(a_i) Rx(alpha_i)."""
     a, d, alpha, _, _ = DH[i]
@@ -92,7 +101,8 @@ def main() -> None:
            "     Inertias: each link is a solid cylinder of the published mass about the published",
            "     centre of mass (radius, length and axis per link in the generator's CYLINDERS",
            "     table: shoulder r 0.06 l 0.135, upper arm r 0.05 l 0.425, forearm r 0.04 l 0.392,",
-           "     wrists 1-2 r 0.04 l 0.12, wrist 3 r 0.04 l 0.035). -->",
+           "     wrists 1-2 r 0.04 l 0.12, wrist 3 r 0.04 l 0.035); the same cylinders are the",
+           "     links' visual geometry, so a URDF viewer draws the arm. -->",
            '<robot name="ur5">',
            '  <link name="world"/>',
            '  <joint name="world_joint" type="fixed">',
@@ -103,6 +113,7 @@ def main() -> None:
            '  <link name="base_link">']
     bm, br, bl = BASE
     out.append(inertial(bm, (0.0, 0.0, bl / 2), cylinder(bm, br, bl, "z")).rstrip("\n"))
+    out.append(visual((0.0, 0.0, bl / 2), br, bl, "z"))
     out.append("  </link>")
     parent = "base_link"
     for i, (link, joint) in enumerate(zip(LINKS, JOINTS)):
@@ -120,6 +131,7 @@ def main() -> None:
         r, length, axis = CYLINDERS[i]
         m = DH[i][3]
         out.append(inertial(m, com_in_link(i), cylinder(m, r, length, axis)).rstrip("\n"))
+        out.append(visual(com_in_link(i), r, length, axis))
         out.append("  </link>")
         parent = link
     out += ['  <joint name="wrist_3_link-tool0_fixed_joint" type="fixed">',
