@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use crate::error::check_finite;
 use crate::optim::{Optimizer, Sgd};
 use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow};
 
@@ -223,7 +224,7 @@ impl Bank {
                 found: tau.len(),
             });
         }
-        Ok(())
+        check_finite("input", input)
     }
 
     fn step_impl(

@@ -125,4 +125,27 @@ pub enum NnError {
     /// An update was asked for on a window that holds no sample.
     #[error("the sample window is empty")]
     EmptyWindow,
+    /// A value passed to the API is NaN or infinite; in a window sample it would poison every
+    /// weight at the next step.
+    #[error("{what}[{index}] is not finite: {value}")]
+    NonFinite {
+        /// Which argument.
+        what: &'static str,
+        /// Index of the first such value.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+}
+
+/// [`NnError::NonFinite`] for the first value of `values` that is NaN or infinite.
+pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), NnError> {
+    match values.iter().position(|v| !v.is_finite()) {
+        Some(index) => Err(NnError::NonFinite {
+            what,
+            index,
+            value: values[index],
+        }),
+        None => Ok(()),
+    }
 }

@@ -2,6 +2,7 @@
 //! window and the oldest one drops out).
 
 use crate::NnError;
+use crate::error::check_finite;
 
 /// A ring buffer of the last `capacity` samples `(x, τ)` in physical units: input features
 /// (`n_inputs`) and one target torque per net (`n_outputs`). Pushing into a full window drops
@@ -49,6 +50,8 @@ impl SampleWindow {
                 found: target.len(),
             });
         }
+        check_finite("window input", input)?;
+        check_finite("window target", target)?;
         let slot = (self.start + self.len) % self.capacity;
         if self.len == self.capacity {
             self.start = (self.start + 1) % self.capacity;
@@ -107,6 +110,25 @@ impl SampleWindow {
 #[allow(clippy::unwrap_used, clippy::expect_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_non_finite_sample_is_refused_and_the_window_keeps_its_samples() {
+        let mut w = SampleWindow::new(2, 1, 3);
+        w.push(&[1.0, 2.0], &[3.0]).unwrap();
+        let bad: [(&[f64], &[f64], &str); 3] = [
+            (&[f64::NAN, 0.0], &[0.0], "window input[0]"),
+            (&[0.0, 0.0], &[f64::INFINITY], "window target[0]"),
+            (&[0.0, f64::NEG_INFINITY], &[0.0], "window input[1]"),
+        ];
+        for (input, target, named) in bad {
+            let e = w.push(input, target).unwrap_err();
+            assert!(matches!(e, NnError::NonFinite { .. }), "{e:?}");
+            assert!(e.to_string().contains(named), "{e}");
+        }
+        let samples: Vec<(Vec<f64>, Vec<f64>)> =
+            w.iter().map(|(x, t)| (x.to_vec(), t.to_vec())).collect();
+        assert_eq!(samples, vec![(vec![1.0, 2.0], vec![3.0])]);
+    }
 
     #[test]
     fn full_window_drops_the_oldest_sample() {

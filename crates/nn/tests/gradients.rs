@@ -306,6 +306,25 @@ fn step_checks_window_and_workspace_sizes() {
             .is_err()
     );
     assert!(bank.predict(&mut data, &[0.0; 3], &mut tau).is_err());
+    // a NaN or infinite input is named, by predict and by the fused predict-then-step alike
+    let before = bank.clone();
+    let nan = [0.0, f64::NAN, 0.0, 0.0];
+    let e = bank.predict(&mut data, &nan, &mut tau).unwrap_err();
+    assert!(e.to_string().contains("input[1] is not finite"), "{e}");
+    let e = bank
+        .predict_then_step(
+            &mut data,
+            &[0.0, 0.0, 0.0, f64::INFINITY],
+            &mut tau,
+            &window(&bank, 1, 2),
+            &mut Sgd::plain(0.1),
+        )
+        .unwrap_err();
+    assert!(e.to_string().contains("input[3] is not finite"), "{e}");
+    assert_eq!(
+        bank, before,
+        "a refused step leaves the weights as they were"
+    );
 }
 
 #[test]
