@@ -17,6 +17,7 @@ pub(crate) fn controller_err(err: controllers::ControllerError) -> PyErr {
     use controllers::ControllerError as E;
     match err {
         E::Dynamics(inner) => error::dynamics(inner),
+        E::Nn(nn::NnError::NonFinite { .. }) => input_error(err.to_string()),
         E::Nn(_) | E::BankMismatch { .. } => error::WeightsError::new_err(err.to_string()),
         E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => {
             input_error(err.to_string())
