@@ -2,7 +2,7 @@
 
 use dynamics::{Data, Model};
 
-use crate::controller::{Controller, Reference, Telemetry, check_inputs};
+use crate::controller::{Controller, Reference, Telemetry, check_torque_args};
 use crate::error::ControllerError;
 
 /// Scalar gains of the backstepping law, the same for every joint and every case.
@@ -112,23 +112,7 @@ impl Controller for Backstepping {
         reference: &Reference<'_>,
         tau: &mut [f64],
     ) -> Result<(), ControllerError> {
-        check_inputs(
-            self.nq(),
-            &[
-                ("q", q),
-                ("qd", qd),
-                ("q_d", reference.q),
-                ("qd_d", reference.qd),
-                ("qdd_d", reference.qdd),
-            ],
-        )?;
-        if tau.len() != self.nq() {
-            return Err(ControllerError::SizeMismatch {
-                what: "tau",
-                expected: self.nq(),
-                got: tau.len(),
-            });
-        }
+        check_torque_args(self.nq(), q, qd, reference, tau)?;
         self.gains
             .reference_acceleration(q, qd, reference, &mut self.qdd_ref);
         let out = dynamics::rnea(&self.model, &mut self.data, q, qd, &self.qdd_ref)?;

@@ -55,6 +55,35 @@ pub trait Controller: Send {
     fn telemetry(&self) -> Telemetry<'_>;
 }
 
+/// Checks the arguments of [`Controller::torque`]: the state and the reference have length `nq`
+/// and finite entries, and `tau` has length `nq`.
+pub(crate) fn check_torque_args(
+    nq: usize,
+    q: &[f64],
+    qd: &[f64],
+    reference: &Reference<'_>,
+    tau: &[f64],
+) -> Result<(), ControllerError> {
+    check_inputs(
+        nq,
+        &[
+            ("q", q),
+            ("qd", qd),
+            ("q_d", reference.q),
+            ("qd_d", reference.qd),
+            ("qdd_d", reference.qdd),
+        ],
+    )?;
+    if tau.len() != nq {
+        return Err(ControllerError::SizeMismatch {
+            what: "tau",
+            expected: nq,
+            got: tau.len(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that every slice in `args` has length `nq` and finite entries.
 pub(crate) fn check_inputs(
     nq: usize,

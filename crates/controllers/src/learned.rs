@@ -63,7 +63,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::backstepping::BacksteppingGains;
-use crate::controller::{Controller, Reference, Telemetry, check_inputs};
+use crate::controller::{Controller, Reference, Telemetry, check_inputs, check_torque_args};
 use crate::error::ControllerError;
 
 /// Whether the network learns online.
@@ -393,24 +393,7 @@ impl Controller for LearnedController {
         reference: &Reference<'_>,
         tau: &mut [f64],
     ) -> Result<(), ControllerError> {
-        let nq = self.nq();
-        check_inputs(
-            nq,
-            &[
-                ("q", q),
-                ("qd", qd),
-                ("q_d", reference.q),
-                ("qd_d", reference.qd),
-                ("qdd_d", reference.qdd),
-            ],
-        )?;
-        if tau.len() != nq {
-            return Err(ControllerError::SizeMismatch {
-                what: "tau",
-                expected: nq,
-                got: tau.len(),
-            });
-        }
+        check_torque_args(self.nq(), q, qd, reference, tau)?;
         self.config
             .gains
             .reference_acceleration(q, qd, reference, &mut self.qdd_ref);
