@@ -85,6 +85,29 @@ pub enum NetInput {
     Desired,
 }
 
+impl NetInput {
+    /// The lower-case name the command line, the Python bindings and the results files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            NetInput::Reference => "reference",
+            NetInput::Desired => "desired",
+        }
+    }
+
+    /// The variant called `name` (see [`NetInput::name`]).
+    pub fn from_name(name: &str) -> Option<NetInput> {
+        [NetInput::Reference, NetInput::Desired]
+            .into_iter()
+            .find(|input| input.name() == name)
+    }
+}
+
+impl std::fmt::Display for NetInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Parameters of the learned controller, with the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnedConfig {

@@ -71,7 +71,7 @@ pub(crate) fn parameters<'py>(
     dict.set_item("window", learned.window)?;
     dict.set_item("draws", learned.draws)?;
     dict.set_item("sgd_steps", learned.sgd_steps)?;
-    dict.set_item("net_input", net_input_name(learned.net_input))?;
+    dict.set_item("net_input", learned.net_input.name())?;
     Ok(dict)
 }
 
@@ -100,22 +100,19 @@ fn count(value: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
 }
 
 fn net_input(value: &Bound<'_, PyAny>) -> PyResult<NetInput> {
-    match value.extract::<String>().as_deref() {
-        Ok("desired") => Ok(NetInput::Desired),
-        Ok("reference") => Ok(NetInput::Reference),
-        _ => Err(input_error(format!(
+    match value
+        .extract::<String>()
+        .ok()
+        .as_deref()
+        .and_then(NetInput::from_name)
+    {
+        Some(input) => Ok(input),
+        None => Err(input_error(format!(
             "net_input must be \"desired\" or \"reference\", not {}",
             value
                 .repr()
                 .map_or_else(|_| type_name(value), |r| r.to_string())
         ))),
-    }
-}
-
-fn net_input_name(input: NetInput) -> &'static str {
-    match input {
-        NetInput::Desired => "desired",
-        NetInput::Reference => "reference",
     }
 }
 

@@ -147,10 +147,7 @@ pub(super) fn run_metadata(
         ("window", learned.window.to_string()),
         ("draws", learned.draws.to_string()),
         ("sgd_steps", learned.sgd_steps.to_string()),
-        (
-            "net_input",
-            format!("{:?}", learned.net_input).to_lowercase(),
-        ),
+        ("net_input", learned.net_input.name().to_owned()),
     ]
     .into_iter()
     .map(|(k, v)| (k.to_owned(), v))

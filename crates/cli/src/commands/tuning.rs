@@ -1,6 +1,6 @@
 //! The controller parameters `bench` and `run` take on the command line.
 
-use clap::{Args, ValueEnum};
+use clap::Args;
 use controllers::{BacksteppingGains, LearnedConfig, NetInput};
 use idlearn_cli::harness::RunOptions;
 use serde::Serialize;
@@ -32,27 +32,18 @@ pub struct TuningArgs {
     sgd_steps: usize,
     /// The acceleration the network reads: `desired` (`qdd_d`, eq. 13 as written) or
     /// `reference` (`qdd_ref`, with the outer loop).
-    #[arg(long, value_enum, default_value_t = NetInputArg::from(LearnedConfig::default().net_input))]
-    net_input: NetInputArg,
+    #[arg(long, default_value_t = LearnedConfig::default().net_input, value_parser = parse_net_input, value_name = "INPUT")]
+    #[serde(serialize_with = "serialize_net_input")]
+    net_input: NetInput,
 }
 
-/// [`NetInput`] on the command line.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NetInputArg {
-    /// The desired acceleration `qdd_d`.
-    Desired,
-    /// The reference acceleration `qdd_ref`.
-    Reference,
+fn parse_net_input(name: &str) -> Result<NetInput, String> {
+    NetInput::from_name(name)
+        .ok_or_else(|| format!("`{name}` is neither `desired` nor `reference`"))
 }
 
-impl From<NetInput> for NetInputArg {
-    fn from(input: NetInput) -> NetInputArg {
-        match input {
-            NetInput::Desired => NetInputArg::Desired,
-            NetInput::Reference => NetInputArg::Reference,
-        }
-    }
+fn serialize_net_input<S: serde::Serializer>(input: &NetInput, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(input.name())
 }
 
 impl TuningArgs {
@@ -71,10 +62,7 @@ impl TuningArgs {
                 window: self.window,
                 draws: self.draws,
                 sgd_steps: self.sgd_steps,
-                net_input: match self.net_input {
-                    NetInputArg::Desired => NetInput::Desired,
-                    NetInputArg::Reference => NetInput::Reference,
-                },
+                net_input: self.net_input,
                 ..LearnedConfig::default()
             },
             ..RunOptions::default()
