@@ -100,9 +100,7 @@ fn affine_one<S: Simd, const R: usize>(simd: S, w: &[f32], b: &[f32], x: &[f32],
     let mut b_blocks = b.chunks_exact(R);
     for ((wb, yb), bb) in (&mut w_blocks).zip(&mut y_blocks).zip(&mut b_blocks) {
         let [d] = dot_rows(simd, block_rows::<R>(wb, n_in), [x]);
-        for ((yr, br), dr) in yb.iter_mut().zip(bb).zip(d) {
-            *yr = br + dr;
-        }
+        add_bias(yb, bb, &d);
     }
     let rows = w_blocks.remainder().chunks_exact(n_in);
     for ((row, yr), br) in rows
@@ -139,18 +137,14 @@ fn affine_batch<S: Simd, const R: usize>(
             let [d0, d1] = dot_rows(simd, rows, [x0, x1]);
             let (y0, y1) = yp.split_at_mut(n_out);
             for (yb, d) in [(y0, d0), (y1, d1)] {
-                for ((yr, br), dr) in yb[i..i + R].iter_mut().zip(bias).zip(d) {
-                    *yr = br + dr;
-                }
+                add_bias(&mut yb[i..i + R], bias, &d);
             }
         }
         let x_last = x_pairs.remainder();
         let y_last = y_pairs.into_remainder();
         if !x_last.is_empty() {
             let [d] = dot_rows(simd, rows, [x_last]);
-            for ((yr, br), dr) in y_last[i..i + R].iter_mut().zip(bias).zip(d) {
-                *yr = br + dr;
-            }
+            add_bias(&mut y_last[i..i + R], bias, &d);
         }
         i += R;
     }
@@ -159,6 +153,14 @@ fn affine_batch<S: Simd, const R: usize>(
             let [[d]] = dot_rows(simd, [row], [xb]);
             yb[i + r] = b[i + r] + d;
         }
+    }
+}
+
+/// `y = b + d`, element by element.
+#[inline(always)]
+fn add_bias(y: &mut [f32], b: &[f32], d: &[f32]) {
+    for ((yr, br), dr) in y.iter_mut().zip(b).zip(d) {
+        *yr = br + dr;
     }
 }
 
