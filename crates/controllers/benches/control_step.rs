@@ -25,12 +25,14 @@ fn model() -> dynamics::Model {
     model
 }
 
-/// Seeded states and references around a typical pose; cycled through by the benches.
-fn inputs() -> Vec<[[f64; 6]; 6]> {
+/// Seeded states, references, measured accelerations and applied torques, cycled through by
+/// the benches. The applied torque is drawn, not the command fed back: with the command as
+/// target, online learning on these unrelated states chases its own offset and diverges.
+fn inputs() -> Vec<[[f64; 6]; 7]> {
     let mut rng = ChaCha8Rng::seed_from_u64(17);
     (0..64)
         .map(|_| {
-            let mut s = [[0.0; 6]; 6];
+            let mut s = [[0.0; 6]; 7];
             for row in s.iter_mut() {
                 for v in row.iter_mut() {
                     *v = rng.random_range(-1.0..1.0);
@@ -41,14 +43,14 @@ fn inputs() -> Vec<[[f64; 6]; 6]> {
         .collect()
 }
 
-fn step(c: &mut dyn Controller, s: &[[f64; 6]; 6], tau: &mut [f64; 6]) {
+fn step(c: &mut dyn Controller, s: &[[f64; 6]; 7], tau: &mut [f64; 6]) {
     let reference = Reference {
         q: &s[2],
         qd: &s[3],
         qdd: &s[4],
     };
     c.torque(&s[0], &s[1], &reference, tau).unwrap();
-    c.observe(&s[5], tau).unwrap();
+    c.observe(&s[5], &s[6]).unwrap();
 }
 
 fn control_step(c: &mut Criterion) {
