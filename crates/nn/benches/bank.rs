@@ -7,7 +7,9 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use idlearn_nn::{Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, SampleWindow, Sgd};
+use idlearn_nn::{
+    Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, ParallelBank, SampleWindow, Sgd,
+};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -72,6 +74,23 @@ fn predict_then_sgd(c: &mut Criterion) {
     }
 }
 
+/// The bank spread over two threads ([`ParallelBank`]): the caller's and one worker.
+fn parallel(c: &mut Criterion) {
+    let (bank, _, window, x) = setup(1);
+    let mut parallel = ParallelBank::new(bank, 1, 2).unwrap();
+    let mut tau = [0.0; 5];
+    c.bench_function("parallel2_predict", |b| {
+        b.iter(|| parallel.predict(black_box(&x), &mut tau).unwrap());
+    });
+    c.bench_function("parallel2_predict_then_step_sgd_window1", |b| {
+        b.iter(|| {
+            parallel
+                .predict_then_sgd_step(black_box(&x), &mut tau, &window, 1e-3)
+                .unwrap()
+        });
+    });
+}
+
 fn predict_and_adam(c: &mut Criterion) {
     let (mut bank, mut data, window, x) = setup(1);
     let mut adam = Adam::new(AdamConfig::default(), bank.n_params());
@@ -102,6 +121,7 @@ criterion_group!(
     predict,
     predict_and_sgd,
     predict_then_sgd,
+    parallel,
     predict_and_adam,
     adam_after_long_run
 );

@@ -136,6 +136,15 @@ pub enum NnError {
         /// The value.
         value: f64,
     },
+    /// A worker thread of a [`crate::ParallelBank`] could not be started or has stopped (it
+    /// panicked); the bank's nets on that thread are lost.
+    #[error("network worker thread {worker}: {reason}")]
+    WorkerFailed {
+        /// Which worker (1 is the first thread besides the caller's).
+        worker: usize,
+        /// What happened.
+        reason: String,
+    },
 }
 
 /// [`NnError::NonFinite`] for the first value of `values` that is NaN or infinite.

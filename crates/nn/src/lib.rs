@@ -32,6 +32,7 @@ mod linear;
 mod mlp;
 mod normalize;
 pub mod optim;
+mod parallel;
 mod weights;
 mod window;
 
@@ -42,5 +43,6 @@ pub use linear::Linear;
 pub use mlp::{Mlp, MlpData};
 pub use normalize::Normalizer;
 pub use optim::{Adam, AdamConfig, Gradients, Optimizer, Sgd, SgdConfig};
+pub use parallel::{ParallelBank, SPIN_BEFORE_PARK};
 pub use weights::{METADATA_FORMAT, METADATA_VERSION};
 pub use window::SampleWindow;

@@ -89,6 +89,16 @@ impl Normalizer {
         &self.output_std
     }
 
+    /// The same input standardisation with only the outputs `range` (a bank's subset of nets).
+    pub(crate) fn select_outputs(&self, range: std::ops::Range<usize>) -> Normalizer {
+        Normalizer {
+            input_mean: self.input_mean.clone(),
+            input_std: self.input_std.clone(),
+            output_mean: self.output_mean[range.clone()].to_vec(),
+            output_std: self.output_std[range].to_vec(),
+        }
+    }
+
     /// `x̃_i = (x_i − mean_i) / std_i` rounded to f32; sizes are checked by the caller.
     #[inline]
     pub(crate) fn normalize_input(&self, x: &[f64], out: &mut [f32]) {

@@ -1,0 +1,501 @@
+//! A [`Bank`] whose nets are spread over the calling thread and dedicated worker threads, for
+//! one arm's control loop on a multi-core machine.
+//!
+//! A control step reads every weight of the bank at least twice (the forward pass, then the
+//! backward pass that updates the weights), so one core's cache bandwidth bounds it. The nets
+//! share no parameter (paper §IV-C), so groups of nets can run on separate cores, each group's
+//! weights staying in that core's L2 cache. Each net goes through exactly the code of
+//! [`Bank`] on exactly the same input, so the results are bitwise those of the serial bank
+//! whatever the thread count.
+//!
+//! A worker waits for its next job by spinning for [`SPIN_BEFORE_PARK`], then parks: waking a
+//! parked thread costs tens of microseconds, a large part of a control step, so between steps
+//! that come faster than that the worker keeps its core busy. Use more than one thread only
+//! where the cores are free: when several arms run in parallel, give each a serial bank.
+
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use crate::error::check_finite;
+use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow, Sgd};
+
+/// How long an idle worker spins before it parks.
+pub const SPIN_BEFORE_PARK: Duration = Duration::from_millis(2);
+
+/// The nets of a [`Bank`] in contiguous groups, the first on the calling thread, each other on
+/// its own worker thread; predictions and plain-SGD steps as [`Bank`]'s, bitwise equal.
+pub struct ParallelBank {
+    config: BankConfig,
+    normalizer: Normalizer,
+    provenance: BTreeMap<String, String>,
+    /// The calling thread's group.
+    local: Group,
+    workers: Vec<Worker>,
+    /// The nets of each group, the local group first.
+    ranges: Vec<Range<usize>>,
+    max_batch: usize,
+    losses: Vec<f32>,
+}
+
+/// One group of nets, as a bank of its own, with its buffers.
+struct Group {
+    bank: Bank,
+    data: BankData,
+    /// The minibatch of the current job, with this group's targets only.
+    window: SampleWindow,
+    /// The prediction of this group's nets.
+    tau: Vec<f64>,
+}
+
+/// What a group does in one call.
+#[derive(Debug, Clone, Copy)]
+enum Job {
+    Predict,
+    Step { lr: f64 },
+    PredictThenStep { lr: f64 },
+}
+
+/// A worker thread and what it shares with the caller.
+struct Worker {
+    /// 1 for the first worker (the caller's thread is 0).
+    index: usize,
+    shared: Arc<Shared>,
+    handle: Option<JoinHandle<()>>,
+}
+
+/// The state a worker and the caller share. Calls alternate (the caller hands a job over,
+/// then waits for it), so the mutex is never contended; the counters carry the hand-over.
+struct Shared {
+    task: Mutex<Task>,
+    /// Jobs handed over so far.
+    requested: AtomicU64,
+    /// Jobs finished so far.
+    completed: AtomicU64,
+    /// Whether the worker is parked (or about to park), so that the caller must unpark it.
+    sleeping: AtomicBool,
+    stop: AtomicBool,
+}
+
+/// A worker's group and its current job.
+struct Task {
+    group: Group,
+    job: Job,
+    input: Vec<f64>,
+    result: Result<(), NnError>,
+}
+
+impl ParallelBank {
+    /// Spreads `bank`'s nets over `threads` threads (at least one, at most one per net: the
+    /// caller's and `threads − 1` workers), for windows of up to `max_batch` samples. The
+    /// first groups get one net more where the nets do not divide evenly.
+    pub fn new(bank: Bank, max_batch: usize, threads: usize) -> Result<ParallelBank, NnError> {
+        let max_batch = max_batch.max(1);
+        let n_nets = bank.n_nets();
+        let threads = threads.clamp(1, n_nets);
+        let mut ranges = Vec::with_capacity(threads);
+        let mut start = 0;
+        for t in 0..threads {
+            let len = n_nets / threads + usize::from(t < n_nets % threads);
+            ranges.push(start..start + len);
+            start += len;
+        }
+        let mut groups = ranges
+            .iter()
+            .map(|range| Group::new(&bank, range.clone(), max_batch))
+            .collect::<Result<Vec<_>, _>>()?
+            .into_iter();
+        let local = groups.next().ok_or_else(|| NnError::InvalidConfig {
+            message: "a bank needs at least one net".into(),
+        })?;
+        let workers = groups
+            .enumerate()
+            .map(|(i, group)| Worker::spawn(i + 1, group, bank.n_inputs()))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(ParallelBank {
+            config: bank.config().clone(),
+            normalizer: bank.normalizer().clone(),
+            provenance: bank.provenance.clone(),
+            local,
+            workers,
+            ranges,
+            max_batch,
+            losses: vec![0.0; n_nets],
+        })
+    }
+
+    /// The threads the nets run on, the caller's included.
+    pub fn threads(&self) -> usize {
+        self.ranges.len()
+    }
+
+    /// Inputs, output joints and hidden widths of the whole bank.
+    pub fn config(&self) -> &BankConfig {
+        &self.config
+    }
+
+    /// Number of input features.
+    pub fn n_inputs(&self) -> usize {
+        self.config.inputs.len()
+    }
+
+    /// Number of nets (= outputs).
+    pub fn n_nets(&self) -> usize {
+        self.config.output_joints.len()
+    }
+
+    /// The largest window a step takes.
+    pub fn max_batch(&self) -> usize {
+        self.max_batch
+    }
+
+    /// The loss of each net at the last step, before its update (see [`BankData::losses`]).
+    pub fn losses(&self) -> &[f32] {
+        &self.losses
+    }
+
+    /// [`Bank::predict`]. No allocation.
+    pub fn predict(&mut self, input: &[f64], tau: &mut [f64]) -> Result<(), NnError> {
+        self.check_predict(input, tau)?;
+        self.run(Job::Predict, input, None, Some(tau))
+    }
+
+    /// [`Bank::sgd_step`]. No allocation.
+    pub fn sgd_step(&mut self, window: &SampleWindow, lr: f64) -> Result<(), NnError> {
+        self.check_window(window)?;
+        self.run(Job::Step { lr }, &[], Some(window), None)
+    }
+
+    /// [`Bank::predict_then_step`] with plain SGD at rate `lr`. No allocation.
+    pub fn predict_then_sgd_step(
+        &mut self,
+        input: &[f64],
+        tau: &mut [f64],
+        window: &SampleWindow,
+        lr: f64,
+    ) -> Result<(), NnError> {
+        self.check_predict(input, tau)?;
+        self.check_window(window)?;
+        self.run(Job::PredictThenStep { lr }, input, Some(window), Some(tau))
+    }
+
+    /// The whole bank, with the current weights.
+    pub fn to_bank(&self) -> Result<Bank, NnError> {
+        let mut nets: Vec<Mlp> = self.local.bank.nets().to_vec();
+        for worker in &self.workers {
+            nets.extend_from_slice(worker.lock()?.group.bank.nets());
+        }
+        let mut bank = Bank::new(self.config.clone(), nets, self.normalizer.clone())?;
+        bank.provenance = self.provenance.clone();
+        Ok(bank)
+    }
+
+    /// Checks the arguments once for every group, so that a bad call changes no group.
+    fn check_predict(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
+        check_len("input", self.n_inputs(), input.len())?;
+        check_len("tau", self.n_nets(), tau.len())?;
+        check_finite("input", input)
+    }
+
+    fn check_window(&self, window: &SampleWindow) -> Result<(), NnError> {
+        if window.is_empty() {
+            return Err(NnError::EmptyWindow);
+        }
+        if window.len() > self.max_batch {
+            return Err(NnError::SizeMismatch {
+                what: "window length",
+                expected: self.max_batch,
+                found: window.len(),
+            });
+        }
+        check_len("window features", self.n_inputs(), window.n_inputs())?;
+        check_len("window targets", self.n_nets(), window.n_outputs())
+    }
+
+    /// Hands `job` to every worker, runs the local group, then waits for every worker it
+    /// started (also after an error, so that no worker is still busy at the next call) and
+    /// gathers the predictions and losses.
+    fn run(
+        &mut self,
+        job: Job,
+        input: &[f64],
+        window: Option<&SampleWindow>,
+        mut tau: Option<&mut [f64]>,
+    ) -> Result<(), NnError> {
+        let mut result = Ok(());
+        let mut started = 0;
+        for (worker, range) in self.workers.iter().zip(&self.ranges[1..]) {
+            result = worker.hand_over(job, input, window, range);
+            if result.is_err() {
+                break;
+            }
+            started += 1;
+        }
+        if result.is_ok() {
+            let range = &self.ranges[0];
+            result = window
+                .map_or(Ok(()), |window| self.local.load(window, range))
+                .and_then(|()| self.local.run(job, input));
+            if result.is_ok() {
+                self.local
+                    .gather(job, range, &mut self.losses, tau.as_deref_mut());
+            }
+        }
+        for (worker, range) in self.workers.iter().zip(&self.ranges[1..]).take(started) {
+            let collected = worker.collect(job, range, &mut self.losses, tau.as_deref_mut());
+            if result.is_ok() {
+                result = collected;
+            }
+        }
+        result
+    }
+}
+
+fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), NnError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(NnError::SizeMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
+impl Job {
+    fn steps(self) -> bool {
+        matches!(self, Job::Step { .. } | Job::PredictThenStep { .. })
+    }
+}
+
+impl Group {
+    fn new(bank: &Bank, range: Range<usize>, max_batch: usize) -> Result<Group, NnError> {
+        let config = bank.config();
+        let part_config = BankConfig {
+            inputs: config.inputs.clone(),
+            output_joints: config.output_joints[range.clone()].to_vec(),
+            hidden: config.hidden.clone(),
+        };
+        let part = Bank::new(
+            part_config,
+            bank.nets()[range.clone()].to_vec(),
+            bank.normalizer().select_outputs(range),
+        )?;
+        Ok(Group {
+            data: BankData::new(&part, max_batch),
+            window: SampleWindow::new(part.n_inputs(), part.n_nets(), max_batch),
+            tau: vec![0.0; part.n_nets()],
+            bank: part,
+        })
+    }
+
+    /// Copies `window`, with the targets of this group's nets `range`, into the group's
+    /// minibatch.
+    fn load(&mut self, window: &SampleWindow, range: &Range<usize>) -> Result<(), NnError> {
+        self.window.clear();
+        for (x, t) in window.iter() {
+            self.window.push(x, &t[range.clone()])?;
+        }
+        Ok(())
+    }
+
+    fn run(&mut self, job: Job, input: &[f64]) -> Result<(), NnError> {
+        let Group {
+            bank,
+            data,
+            window,
+            tau,
+        } = self;
+        match job {
+            Job::Predict => bank.predict(data, input, tau),
+            Job::Step { lr } => bank.sgd_step(data, window, lr),
+            Job::PredictThenStep { lr } => {
+                bank.predict_then_step(data, input, tau, window, &mut Sgd::plain(lr))
+            }
+        }
+    }
+
+    /// Copies this group's losses (after a step) and prediction into the whole bank's, at
+    /// the group's nets `range`.
+    fn gather(&self, job: Job, range: &Range<usize>, losses: &mut [f32], tau: Option<&mut [f64]>) {
+        if job.steps() {
+            losses[range.clone()].copy_from_slice(self.data.losses());
+        }
+        if let Some(tau) = tau {
+            tau[range.clone()].copy_from_slice(&self.tau);
+        }
+    }
+}
+
+impl Worker {
+    fn spawn(index: usize, group: Group, n_inputs: usize) -> Result<Worker, NnError> {
+        let shared = Arc::new(Shared {
+            task: Mutex::new(Task {
+                group,
+                job: Job::Predict,
+                input: Vec::with_capacity(n_inputs),
+                result: Ok(()),
+            }),
+            requested: AtomicU64::new(0),
+            completed: AtomicU64::new(0),
+            sleeping: AtomicBool::new(false),
+            stop: AtomicBool::new(false),
+        });
+        let handle = std::thread::Builder::new()
+            .name(format!("idlearn-nn-{index}"))
+            .spawn({
+                let shared = Arc::clone(&shared);
+                move || shared.serve()
+            })
+            .map_err(|e| NnError::WorkerFailed {
+                worker: index,
+                reason: format!("cannot start it: {e}"),
+            })?;
+        Ok(Worker {
+            index,
+            shared,
+            handle: Some(handle),
+        })
+    }
+
+    fn lock(&self) -> Result<MutexGuard<'_, Task>, NnError> {
+        self.shared.task.lock().map_err(|_| self.stopped())
+    }
+
+    fn stopped(&self) -> NnError {
+        NnError::WorkerFailed {
+            worker: self.index,
+            reason: "it stopped (it panicked)".into(),
+        }
+    }
+
+    /// Gives the worker `job` and wakes it.
+    fn hand_over(
+        &self,
+        job: Job,
+        input: &[f64],
+        window: Option<&SampleWindow>,
+        range: &Range<usize>,
+    ) -> Result<(), NnError> {
+        let mut task = self.lock()?;
+        if let Some(window) = window {
+            task.group.load(window, range)?;
+        }
+        task.job = job;
+        task.input.clear();
+        task.input.extend_from_slice(input);
+        drop(task);
+        // SeqCst pairs with the worker's `sleeping` store and re-check (`Shared::next_job`)
+        self.shared.requested.fetch_add(1, Ordering::SeqCst);
+        if self.shared.sleeping.load(Ordering::SeqCst)
+            && let Some(handle) = &self.handle
+        {
+            handle.thread().unpark();
+        }
+        Ok(())
+    }
+
+    /// Waits for the job handed over last, then copies its results into the whole bank's.
+    fn collect(
+        &self,
+        job: Job,
+        range: &Range<usize>,
+        losses: &mut [f32],
+        tau: Option<&mut [f64]>,
+    ) -> Result<(), NnError> {
+        let requested = self.shared.requested.load(Ordering::Relaxed);
+        let mut spins = 0u32;
+        while self.shared.completed.load(Ordering::Acquire) != requested {
+            if spins < SPINS_BEFORE_YIELD {
+                std::hint::spin_loop();
+                spins += 1;
+            } else if self.handle.as_ref().is_none_or(JoinHandle::is_finished) {
+                return Err(self.stopped());
+            } else {
+                std::thread::yield_now();
+            }
+        }
+        let mut task = self.lock()?;
+        std::mem::replace(&mut task.result, Ok(()))?;
+        task.group.gather(job, range, losses, tau);
+        Ok(())
+    }
+}
+
+/// Spins of the caller waiting for a worker before it yields its core (about 0.2 ms).
+const SPINS_BEFORE_YIELD: u32 = 4096;
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.shared.stop.store(true, Ordering::SeqCst);
+        if let Some(handle) = self.handle.take() {
+            handle.thread().unpark();
+            // a worker that panicked has reported it through `collect` already
+            let _ = handle.join();
+        }
+    }
+}
+
+impl Shared {
+    /// The worker's loop: runs each job handed over until the bank is dropped.
+    fn serve(&self) {
+        let mut done = 0;
+        while let Some(next) = self.next_job(done) {
+            if let Ok(mut task) = self.task.lock() {
+                let Task {
+                    group,
+                    job,
+                    input,
+                    result,
+                } = &mut *task;
+                *result = group.run(*job, input);
+            }
+            done = next;
+            self.completed.store(done, Ordering::Release);
+        }
+    }
+
+    /// Waits until a job after the `done` first ones is handed over (its number) or the bank
+    /// is dropped (`None`): spins for [`SPIN_BEFORE_PARK`], then parks.
+    fn next_job(&self, done: u64) -> Option<u64> {
+        let mut spinning_since = Instant::now();
+        loop {
+            if self.stop.load(Ordering::Acquire) {
+                return None;
+            }
+            let requested = self.requested.load(Ordering::Acquire);
+            if requested != done {
+                return Some(requested);
+            }
+            for _ in 0..64 {
+                std::hint::spin_loop();
+            }
+            if spinning_since.elapsed() > SPIN_BEFORE_PARK {
+                // announce the nap, then look again: a job handed over in between is either
+                // seen here or sees `sleeping` and unparks (all SeqCst)
+                self.sleeping.store(true, Ordering::SeqCst);
+                if self.requested.load(Ordering::SeqCst) == done
+                    && !self.stop.load(Ordering::SeqCst)
+                {
+                    std::thread::park();
+                }
+                self.sleeping.store(false, Ordering::SeqCst);
+                spinning_since = Instant::now();
+            }
+        }
+    }
+}
+
+impl std::fmt::Debug for ParallelBank {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ParallelBank")
+            .field("config", &self.config)
+            .field("ranges", &self.ranges)
+            .field("max_batch", &self.max_batch)
+            .finish_non_exhaustive()
+    }
+}
