@@ -250,6 +250,7 @@ class Controller:
         trajectory: int = 0,
         *,
         weights: _StrPath | None = None,
+        net_threads: int | None = None,
         **tuning: Unpack[_Tuning],
     ) -> Controller: ...
     @staticmethod
@@ -363,6 +364,7 @@ def run_case(
     trajectory: int = 0,
     *,
     weights: _StrPath | None = None,
+    net_threads: int | None = None,
     **tuning: Unpack[_Tuning],
 ) -> Run: ...
 def sample_trajectory(seed: int = 0, case: _CaseSpec | None = None, trajectory: int = 0) -> Quintic: ...

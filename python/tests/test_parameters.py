@@ -145,6 +145,41 @@ def test_invalid_parameters_raise_input_error_naming_them(call: str, name: str, 
     assert isinstance(info.value, ValueError)
 
 
+def test_net_threads_change_no_number() -> None:
+    # case 5 picks up and releases the payload; the nets then run on two and on three threads
+    serial = idlearn.run_case(5, "learned", seed=1, trajectory=2, draws=2)
+    for threads in (2, 3):
+        parallel = idlearn.run_case(5, "learned", seed=1, trajectory=2, draws=2, net_threads=threads)
+        for name in SIGNALS:
+            np.testing.assert_array_equal(getattr(parallel, name), getattr(serial, name), err_msg=name)
+    stepped = {}
+    for threads in (1, 2):
+        c = idlearn.Controller("learned", case=1, net_threads=threads)
+        q, qd = np.zeros(6), np.zeros(6)
+        stepped[threads] = []
+        for k in range(4):
+            tau = c.torque(q, qd, q + 1e-3 * k, qd, np.full(6, 0.1))
+            stepped[threads].append(tau)
+            c.observe(np.full(6, 0.05), tau)
+    np.testing.assert_array_equal(stepped[1], stepped[2])
+
+
+@pytest.mark.parametrize("value", [0, -1, 1.5, "two"])
+@pytest.mark.parametrize("call", ["run_case", "Controller"])
+def test_invalid_net_threads_raise_input_error(call: str, value: Any) -> None:
+    with pytest.raises(idlearn.InputError, match="net_threads"):
+        if call == "run_case":
+            idlearn.run_case(1, "learned", net_threads=value)
+        else:
+            idlearn.Controller("learned", net_threads=value)
+
+
+def test_bench_takes_no_net_threads() -> None:
+    # its trajectories already run on every core
+    with pytest.raises(TypeError, match="net_threads"):
+        idlearn.bench(cases=[1], trajectories=1, net_threads=2)  # type: ignore[call-arg]
+
+
 def test_unknown_keyword_is_a_type_error() -> None:
     with pytest.raises(TypeError, match="kpp"):
         idlearn.run_case(1, "backstepping", kpp=1.0)  # type: ignore[call-arg]

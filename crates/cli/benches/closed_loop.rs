@@ -1,4 +1,5 @@
-//! One whole 1540-step case-1 trajectory per controller, plant included.
+//! One whole 1540-step case-1 trajectory per controller, plant included; the learned one also
+//! with its nets on two threads (`--net-threads 2`).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -19,6 +20,25 @@ fn whole_case(c: &mut Criterion) {
                 black_box(
                     harness
                         .run_trajectory(&case, 1, kind, 11, 0, false)
+                        .unwrap(),
+                )
+            })
+        });
+    }
+    let two_threads = RunOptions {
+        learned: controllers::LearnedConfig {
+            net_threads: 2,
+            ..RunOptions::default().learned
+        },
+        ..RunOptions::default()
+    };
+    let harness = Harness::from_assets(two_threads).unwrap();
+    if harness.bank().is_some() {
+        group.bench_function("learned_net_threads2", |b| {
+            b.iter(|| {
+                black_box(
+                    harness
+                        .run_trajectory(&case, 1, ControllerKind::Learned, 11, 0, false)
                         .unwrap(),
                 )
             })

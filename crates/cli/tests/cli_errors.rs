@@ -24,6 +24,26 @@ fn unknown_controller_is_a_usage_error_naming_it() {
 }
 
 #[test]
+fn zero_net_threads_is_a_usage_error_naming_the_option() {
+    for value in ["0", "two"] {
+        let o = run(&[
+            "run",
+            "--case",
+            "1",
+            "--controller",
+            "learned",
+            "--net-threads",
+            value,
+        ]);
+        assert_exit_code(&o, 2);
+        assert!(stderr(&o).contains("--net-threads"), "{}", stderr(&o));
+    }
+    // bench runs its trajectories on every core already
+    let o = run(&["bench", "--net-threads", "2"]);
+    assert_exit_code(&o, 2);
+}
+
+#[test]
 fn every_command_has_help() {
     for cmd in [
         vec!["--help"],

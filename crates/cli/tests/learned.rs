@@ -163,3 +163,30 @@ fn learned_runs_are_reproducible() {
         .unwrap();
     assert_ne!(a.metrics, c.metrics);
 }
+
+#[test]
+fn net_threads_change_no_number() {
+    // case 5 (payload picked and released) with window draws: every kind of online step
+    let options = |net_threads| RunOptions {
+        learned: controllers::LearnedConfig {
+            draws: 3,
+            net_threads,
+            ..RunOptions::default().learned
+        },
+        ..RunOptions::default()
+    };
+    let case = Case::paper(5).unwrap();
+    let run = |net_threads, kind| {
+        Harness::from_assets(options(net_threads))
+            .unwrap()
+            .run_trajectory(&case, 5, kind, 23, 1, true)
+            .unwrap()
+    };
+    for (kind, threads) in [(ControllerKind::Learned, 2), (ControllerKind::Scratch, 3)] {
+        assert_eq!(
+            run(threads, kind),
+            run(1, kind),
+            "{kind} on {threads} threads"
+        );
+    }
+}

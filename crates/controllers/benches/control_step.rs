@@ -1,5 +1,6 @@
 //! One control step of each controller, without the plant: backstepping (eq. 14) and the
-//! learned controller (predict + offset + online update, eqs. 8, 12, 13) with a Table I bank.
+//! learned controller (predict + offset + online update, eqs. 8, 12, 13) with a Table I bank,
+//! its nets on the bench's thread alone and on two threads.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -69,13 +70,20 @@ fn control_step(c: &mut Criterion) {
 
     // weights do not change the cost; the default online update does
     let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
-    for (name, mode) in [
-        ("learned_step", OnlineMode::Online),
-        ("learned_step_frozen", OnlineMode::Frozen),
+    let two_threads = LearnedConfig {
+        net_threads: 2,
+        ..LearnedConfig::default()
+    };
+    for (name, mode, config) in [
+        ("learned_step", OnlineMode::Online, LearnedConfig::default()),
+        ("learned_step_net_threads2", OnlineMode::Online, two_threads),
+        (
+            "learned_step_frozen",
+            OnlineMode::Frozen,
+            LearnedConfig::default(),
+        ),
     ] {
-        let mut learned =
-            LearnedController::new(Some(bank.clone()), &model, mode, LearnedConfig::default())
-                .unwrap();
+        let mut learned = LearnedController::new(Some(bank.clone()), &model, mode, config).unwrap();
         c.bench_function(name, |b| {
             b.iter(|| {
                 i = (i + 1) % states.len();

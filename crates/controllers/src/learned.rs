@@ -58,7 +58,7 @@
 //! `learned_step` measures one control step (predict + offset + update).
 
 use dynamics::{Data, Model};
-use nn::{Bank, BankData, Normalizer, SampleWindow, Sgd};
+use nn::{Bank, Normalizer, ParallelBank, SampleWindow};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -130,6 +130,11 @@ pub struct LearnedConfig {
     pub net_input: NetInput,
     /// Seed of the window draws.
     pub seed: u64,
+    /// Threads the network bank runs on, the control loop's own included; default 1. The nets
+    /// are independent, so more threads change no number ([`ParallelBank`]), but each extra
+    /// thread keeps a core busy while it waits for the next step: use them for one arm's
+    /// real-time loop on free cores, not when arms already run in parallel.
+    pub net_threads: usize,
 }
 
 impl Default for LearnedConfig {
@@ -145,6 +150,7 @@ impl Default for LearnedConfig {
             learning_rate: 2e-3,
             net_input: NetInput::Reference,
             seed: 0,
+            net_threads: 1,
         }
     }
 }
@@ -167,6 +173,13 @@ impl LearnedConfig {
                 reason: "finite and >= 0",
             });
         }
+        if self.net_threads == 0 {
+            return Err(ControllerError::InvalidParameter {
+                what: "net_threads",
+                value: 0.0,
+                reason: "at least 1 thread",
+            });
+        }
         if self.window == 0 {
             return Err(ControllerError::InvalidParameter {
                 what: "window",
@@ -178,11 +191,11 @@ impl LearnedConfig {
     }
 }
 
-/// The network part: the bank, its workspaces and the online-learning state.
-#[derive(Debug, Clone)]
+/// The network part: the bank on its threads, with its workspaces, and the online-learning
+/// state.
+#[derive(Debug)]
 struct Learner {
-    bank: Bank,
-    data: BankData,
+    bank: ParallelBank,
     /// For each joint, the net predicting it.
     net_of_joint: Vec<Option<usize>>,
     input: Vec<f64>,
@@ -196,7 +209,7 @@ struct Learner {
 }
 
 /// Paper eqs. 7–13: network prediction plus offset, learning online; see the module docs.
-#[derive(Debug, Clone)]
+#[derive(Debug)]
 pub struct LearnedController {
     config: LearnedConfig,
     mode: OnlineMode,
@@ -285,9 +298,14 @@ impl LearnedController {
         &self.offset
     }
 
-    /// The current network bank, if any.
-    pub fn bank(&self) -> Option<&Bank> {
-        self.learner.as_ref().map(|l| &l.bank)
+    /// A copy of the network bank with its current weights, if the controller has one.
+    pub fn bank(&self) -> Result<Option<Bank>, ControllerError> {
+        let bank = self
+            .learner
+            .as_ref()
+            .map(|l| l.bank.to_bank())
+            .transpose()?;
+        Ok(bank)
     }
 
     /// The configuration.
@@ -325,7 +343,7 @@ impl Learner {
         let (n_in, n_out) = (bank.n_inputs(), bank.n_nets());
         let batch = 1 + config.draws;
         Ok(Learner {
-            data: BankData::new(&bank, batch),
+            bank: ParallelBank::new(bank, batch, config.net_threads)?,
             net_of_joint,
             input: vec![0.0; n_in],
             target: vec![0.0; n_out],
@@ -333,7 +351,6 @@ impl Learner {
             window: SampleWindow::new(n_in, n_out, config.window),
             batch: SampleWindow::new(n_in, n_out, batch),
             step_pending: false,
-            bank,
         })
     }
 
@@ -351,16 +368,14 @@ impl Learner {
             .config()
             .assemble_input(q, qd, qdd, &mut self.input)?;
         if std::mem::replace(&mut self.step_pending, false) {
-            self.bank.predict_then_step(
-                &mut self.data,
+            self.bank.predict_then_sgd_step(
                 &self.input,
                 &mut self.output,
                 &self.batch,
-                &mut Sgd::plain(learning_rate),
+                learning_rate,
             )?;
         } else {
-            self.bank
-                .predict(&mut self.data, &self.input, &mut self.output)?;
+            self.bank.predict(&self.input, &mut self.output)?;
         }
         for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
             *p = net.map_or(0.0, |k| self.output[k]);
@@ -396,8 +411,7 @@ impl Learner {
             }
         }
         for _ in 1..config.sgd_steps {
-            self.bank
-                .sgd_step(&mut self.data, &self.batch, config.learning_rate)?;
+            self.bank.sgd_step(&self.batch, config.learning_rate)?;
         }
         self.step_pending = config.sgd_steps > 0;
         Ok(())

@@ -49,12 +49,18 @@ fn allocations_in_steps(controller: &mut dyn Controller, steps: usize) -> u32 {
     violation_count()
 }
 
-fn learned(mode: OnlineMode, net_input: NetInput, draws: usize) -> LearnedController {
+fn learned(
+    mode: OnlineMode,
+    net_input: NetInput,
+    draws: usize,
+    net_threads: usize,
+) -> LearnedController {
     let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
     let config = LearnedConfig {
         net_input,
         draws,
         window: 8,
+        net_threads,
         ..LearnedConfig::default()
     };
     LearnedController::new(Some(bank), &model(), mode, config).unwrap()
@@ -75,17 +81,20 @@ fn backstepping_steps_do_not_allocate() {
 
 #[test]
 fn learned_steps_do_not_allocate() {
-    // past the window's length, so the window drops samples while it is checked
-    for (mode, input, draws) in [
-        (OnlineMode::Online, NetInput::Reference, 0),
-        (OnlineMode::Online, NetInput::Desired, 2),
-        (OnlineMode::Frozen, NetInput::Reference, 0),
+    // past the window's length, so the window drops samples while it is checked; with two
+    // threads this checks the caller's side (hand-over, its own nets, gathering), the counter
+    // being per thread, while the worker runs the same bank code as one thread does
+    for (mode, input, draws, threads) in [
+        (OnlineMode::Online, NetInput::Reference, 0, 1),
+        (OnlineMode::Online, NetInput::Desired, 2, 1),
+        (OnlineMode::Frozen, NetInput::Reference, 0, 1),
+        (OnlineMode::Online, NetInput::Reference, 2, 2),
     ] {
-        let mut c = learned(mode, input, draws);
+        let mut c = learned(mode, input, draws, threads);
         assert_eq!(
             allocations_in_steps(&mut c, 20),
             0,
-            "{mode:?}, net at {input:?}, {draws} draws"
+            "{mode:?}, net at {input:?}, {draws} draws, {threads} threads"
         );
     }
 }

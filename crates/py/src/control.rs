@@ -12,12 +12,13 @@ use crate::error::{self, ControllerError, guard, input_error};
 use crate::model::PyModel;
 
 /// Maps a controllers error: bad arguments are the caller's, cases and weights have their own
-/// classes.
+/// classes, a network thread that stopped is the controller's.
 pub(crate) fn controller_err(err: controllers::ControllerError) -> PyErr {
     use controllers::ControllerError as E;
     match err {
         E::Dynamics(inner) => error::dynamics(inner),
         E::Nn(nn::NnError::NonFinite { .. }) => input_error(err.to_string()),
+        E::Nn(nn::NnError::WorkerFailed { .. }) => ControllerError::new_err(err.to_string()),
         E::Nn(_) | E::BankMismatch { .. } => error::WeightsError::new_err(err.to_string()),
         E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => {
             input_error(err.to_string())
@@ -208,14 +209,17 @@ impl PyController {
     /// network bank of the learned kinds (default: the shipped Table I model). The keyword-only
     /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`, `draws`,
     /// `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever the kind.
+    /// `net_threads` is the number of threads the network bank of a learned kind runs on (see
+    /// `run_case`).
     #[new]
-    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, **tuning))]
+    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, **tuning))]
     fn new(
         kind: &str,
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
         weights: Option<std::path::PathBuf>,
+        net_threads: Option<&Bound<'_, PyAny>>,
         tuning: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
@@ -223,7 +227,7 @@ impl PyController {
         let harness = crate::harness::build(
             kind.needs_bank(),
             weights.as_deref(),
-            crate::tuning::run_options(tuning)?,
+            crate::tuning::run_options_on(tuning, net_threads)?,
         )?;
         let controller = guard(|| {
             harness

@@ -271,10 +271,13 @@ impl PyRun {
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does, and returns every
 /// per-step signal. The keyword-only controller parameters (`kp`, `kd`, `offset_rate`,
 /// `learning_rate`, `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run`
-/// (`--kp`, ...); each left out or `None` is its default, `default_parameters()`. The GIL is
-/// released while it runs.
+/// (`--kp`, ...); each left out or `None` is its default, `default_parameters()`.
+/// `net_threads` (`--net-threads`) spreads a learned controller's nets over that many threads,
+/// this one included: the same numbers, faster on free cores, each extra thread spinning while
+/// it waits for the next step. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, **tuning))]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, **tuning))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn run_case(
     py: Python<'_>,
     case: &Bound<'_, PyAny>,
@@ -282,6 +285,7 @@ pub(crate) fn run_case(
     seed: u64,
     trajectory: u64,
     weights: Option<PathBuf>,
+    net_threads: Option<&Bound<'_, PyAny>>,
     tuning: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
@@ -289,7 +293,7 @@ pub(crate) fn run_case(
     let harness = build(
         kind.needs_bank(),
         weights.as_deref(),
-        tuning::run_options(tuning)?,
+        tuning::run_options_on(tuning, net_threads)?,
     )?;
     let record = py.detach(|| {
         guard(|| {

@@ -56,6 +56,20 @@ pub(crate) fn run_options(tuning: Option<&Bound<'_, PyDict>>) -> PyResult<RunOpt
     Ok(options)
 }
 
+/// [`run_options`] with the learned controller's nets on `net_threads` threads (default 1), a
+/// keyword of `run_case` and `Controller` beside the parameters: it changes no number, so
+/// `bench`, whose trajectories already fill the cores, neither takes nor records it.
+pub(crate) fn run_options_on(
+    tuning: Option<&Bound<'_, PyDict>>,
+    net_threads: Option<&Bound<'_, PyAny>>,
+) -> PyResult<RunOptions> {
+    let mut options = run_options(tuning)?;
+    if let Some(value) = net_threads.filter(|v| !v.is_none()) {
+        options.learned.net_threads = count(value, "net_threads")?;
+    }
+    Ok(options)
+}
+
 /// The parameters of `options` under the keyword names, the values `idlearn bench` records in
 /// `summary.json` as `parameters`.
 pub(crate) fn parameters<'py>(

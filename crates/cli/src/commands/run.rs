@@ -4,7 +4,8 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use idlearn_cli::harness::{ControllerKind, Harness, RunRecord};
+use controllers::LearnedConfig;
+use idlearn_cli::harness::{ControllerKind, Harness, RunOptions, RunRecord};
 use idlearn_cli::mcap_log::{self, RunMetadata, RunStatus};
 
 use super::tuning::TuningArgs;
@@ -41,6 +42,10 @@ pub struct RunArgs {
     /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
+    /// Threads the learned controller's nets run on, this one included. The nets are
+    /// independent, so the numbers do not change; each extra thread keeps a core busy.
+    #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
+    net_threads: usize,
     #[command(flatten)]
     tuning: TuningArgs,
 }
@@ -48,11 +53,18 @@ pub struct RunArgs {
 pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&args.case)?;
     let (model, urdf) = assets.model()?;
+    let options = args.tuning.run_options();
     let (harness, weights_sha256) = assets.harness(
         model,
         &[args.controller],
         args.weights.as_deref(),
-        args.tuning.run_options(),
+        RunOptions {
+            learned: LearnedConfig {
+                net_threads: args.net_threads,
+                ..options.learned
+            },
+            ..options
+        },
     )?;
     if let Some(path) = &args.mcap {
         super::output::prepare_file(path)?;
