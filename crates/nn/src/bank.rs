@@ -10,6 +10,9 @@ use crate::error::check_finite;
 use crate::optim::{Optimizer, Sgd};
 use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow};
 
+/// Metadata entries of a weights file other than the format keys.
+pub(crate) type Provenance = BTreeMap<String, String>;
+
 /// Independent MLPs, one per predicted joint, all reading the same standardised input;
 /// net `k` outputs the standardised torque of joint `config.output_joints[k]`.
 ///
@@ -22,7 +25,7 @@ pub struct Bank {
     nets: Vec<Mlp>,
     normalizer: Normalizer,
     /// Metadata entries other than the format keys (dataset hash, seed), saved with the weights.
-    pub(crate) provenance: BTreeMap<String, String>,
+    pub(crate) provenance: Provenance,
 }
 
 impl Bank {
@@ -106,6 +109,11 @@ impl Bank {
             .chain(config.hidden.iter().copied())
             .chain([1])
             .collect()
+    }
+
+    /// Its configuration, nets (moved, not copied), normaliser and provenance.
+    pub(crate) fn into_parts(self) -> (BankConfig, Vec<Mlp>, Normalizer, Provenance) {
+        (self.config, self.nets, self.normalizer, self.provenance)
     }
 
     /// Inputs, output joints and hidden widths.

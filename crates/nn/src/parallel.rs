@@ -13,13 +13,13 @@
 //! that come faster than that the worker keeps its core busy. Use more than one thread only
 //! where the cores are free: when several arms run in parallel, give each a serial bank.
 
-use std::collections::BTreeMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
+use crate::bank::Provenance;
 use crate::error::check_finite;
 use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow, Sgd};
 
@@ -31,7 +31,7 @@ pub const SPIN_BEFORE_PARK: Duration = Duration::from_millis(2);
 pub struct ParallelBank {
     config: BankConfig,
     normalizer: Normalizer,
-    provenance: BTreeMap<String, String>,
+    provenance: Provenance,
     /// The calling thread's group.
     local: Group,
     workers: Vec<Worker>,
@@ -94,7 +94,9 @@ impl ParallelBank {
     /// first groups get one net more where the nets do not divide evenly.
     pub fn new(bank: Bank, max_batch: usize, threads: usize) -> Result<ParallelBank, NnError> {
         let max_batch = max_batch.max(1);
-        let n_nets = bank.n_nets();
+        let n_inputs = bank.n_inputs();
+        let (config, nets, normalizer, provenance) = bank.into_parts();
+        let n_nets = nets.len();
         let threads = threads.clamp(1, n_nets);
         let mut ranges = Vec::with_capacity(threads);
         let mut start = 0;
@@ -103,9 +105,13 @@ impl ParallelBank {
             ranges.push(start..start + len);
             start += len;
         }
+        let mut nets = nets.into_iter();
         let mut groups = ranges
             .iter()
-            .map(|range| Group::new(&bank, range.clone(), max_batch))
+            .map(|range| {
+                let group_nets = nets.by_ref().take(range.len()).collect();
+                Group::new(&config, group_nets, &normalizer, range.clone(), max_batch)
+            })
             .collect::<Result<Vec<_>, _>>()?
             .into_iter();
         let local = groups.next().ok_or_else(|| NnError::InvalidConfig {
@@ -113,12 +119,12 @@ impl ParallelBank {
         })?;
         let workers = groups
             .enumerate()
-            .map(|(i, group)| Worker::spawn(i + 1, group, bank.n_inputs()))
+            .map(|(i, group)| Worker::spawn(i + 1, group, n_inputs))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(ParallelBank {
-            config: bank.config().clone(),
-            normalizer: bank.normalizer().clone(),
-            provenance: bank.provenance.clone(),
+            config,
+            normalizer,
+            provenance,
             local,
             workers,
             ranges,
@@ -273,18 +279,20 @@ impl Job {
 }
 
 impl Group {
-    fn new(bank: &Bank, range: Range<usize>, max_batch: usize) -> Result<Group, NnError> {
-        let config = bank.config();
+    /// The group of the nets `range` of a bank of `config` and `normalizer`.
+    fn new(
+        config: &BankConfig,
+        nets: Vec<Mlp>,
+        normalizer: &Normalizer,
+        range: Range<usize>,
+        max_batch: usize,
+    ) -> Result<Group, NnError> {
         let part_config = BankConfig {
             inputs: config.inputs.clone(),
             output_joints: config.output_joints[range.clone()].to_vec(),
             hidden: config.hidden.clone(),
         };
-        let part = Bank::new(
-            part_config,
-            bank.nets()[range.clone()].to_vec(),
-            bank.normalizer().select_outputs(range),
-        )?;
+        let part = Bank::new(part_config, nets, normalizer.select_outputs(range))?;
         Ok(Group {
             data: BankData::new(&part, max_batch),
             window: SampleWindow::new(part.n_inputs(), part.n_nets(), max_batch),
