@@ -56,6 +56,15 @@
 //! cases 1–5 on seed 1 from 0.64, 2.3, 1.1, 1.6, 2.3 mm to 0.062, 0.56, 0.16, 0.35, 0.62 mm,
 //! and the runs that saturate from 36 of 250 to none. The criterion bench
 //! `learned_step` measures one control step (predict + offset + update).
+//!
+//! # Threads
+//! A control step is bound by the bandwidth of one core's cache to the bank's weights, which
+//! it reads twice and writes once. [`LearnedConfig::net_threads`] spreads the nets over more
+//! threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's cache; the
+//! nets are independent and each runs the same code on the same input, so every number is
+//! bitwise the same. The benchmark runs its trajectories in parallel already and keeps one
+//! thread per controller; more threads are for one arm's loop on free cores
+//! (`idlearn run --net-threads 2`, bench `learned_step_net_threads2`).
 
 use dynamics::{Data, Model};
 use nn::{Bank, Normalizer, ParallelBank, SampleWindow};

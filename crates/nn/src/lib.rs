@@ -5,7 +5,8 @@
 //! 17 → 200 → 200 → 200 → 1 with tanh, trained offline by `python -m idlearn.training` and
 //! updated online on a [`SampleWindow`] of recent samples. Model and data are split: a
 //! [`Bank`] holds parameters only, a [`BankData`] holds every buffer a pass needs, so that
-//! prediction and update do not allocate.
+//! prediction and update do not allocate. A [`ParallelBank`] runs the nets of a bank on
+//! several threads with bitwise the same results.
 //!
 //! ```
 //! use idlearn_nn::{Bank, BankConfig, BankData, Normalizer, SampleWindow};
