@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::error::check_finite;
+use crate::error::{check_finite, check_len};
 use crate::optim::{Optimizer, Sgd};
 use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow};
 
@@ -218,21 +218,7 @@ impl Bank {
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
-        if input.len() != self.n_inputs() {
-            return Err(NnError::SizeMismatch {
-                what: "input",
-                expected: self.n_inputs(),
-                found: input.len(),
-            });
-        }
-        if tau.len() != self.n_nets() {
-            return Err(NnError::SizeMismatch {
-                what: "tau",
-                expected: self.n_nets(),
-                found: tau.len(),
-            });
-        }
-        check_finite("input", input)
+        check_predict_args(self.n_inputs(), self.n_nets(), input, tau)
     }
 
     fn step_impl(
@@ -296,6 +282,18 @@ impl Bank {
     ) -> Result<(), NnError> {
         self.step(data, window, &mut Sgd::plain(lr))
     }
+}
+
+/// Checks a prediction's `input` (`n_inputs`, finite) and `tau` (`n_nets`).
+pub(crate) fn check_predict_args(
+    n_inputs: usize,
+    n_nets: usize,
+    input: &[f64],
+    tau: &[f64],
+) -> Result<(), NnError> {
+    check_len("input", n_inputs, input.len())?;
+    check_len("tau", n_nets, tau.len())?;
+    check_finite("input", input)
 }
 
 /// The forward passes of [`Bank::predict`], compiled for the SIMD level `pulp` dispatches to

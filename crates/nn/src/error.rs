@@ -147,6 +147,19 @@ pub enum NnError {
     },
 }
 
+/// [`NnError::SizeMismatch`] unless `found == expected`.
+pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), NnError> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(NnError::SizeMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}
+
 /// [`NnError::NonFinite`] for the first value of `values` that is NaN or infinite.
 pub(crate) fn check_finite(what: &'static str, values: &[f64]) -> Result<(), NnError> {
     match values.iter().position(|v| !v.is_finite()) {

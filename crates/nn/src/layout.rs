@@ -4,6 +4,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use crate::NnError;
+use crate::error::check_len;
 
 /// A joint-space signal.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -203,18 +204,6 @@ impl BankConfig {
                     })
             })
             .collect()
-    }
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), NnError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(NnError::SizeMismatch {
-            what,
-            expected,
-            found,
-        })
     }
 }
 

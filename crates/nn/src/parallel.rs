@@ -19,8 +19,8 @@ use std::sync::{Arc, Mutex, MutexGuard};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
-use crate::bank::Provenance;
-use crate::error::check_finite;
+use crate::bank::{Provenance, check_predict_args};
+use crate::error::check_len;
 use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow, Sgd};
 
 /// How long an idle worker spins before it parks.
@@ -201,9 +201,7 @@ impl ParallelBank {
 
     /// Checks the arguments once for every group, so that a bad call changes no group.
     fn check_predict(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
-        check_len("input", self.n_inputs(), input.len())?;
-        check_len("tau", self.n_nets(), tau.len())?;
-        check_finite("input", input)
+        check_predict_args(self.n_inputs(), self.n_nets(), input, tau)
     }
 
     fn check_window(&self, window: &SampleWindow) -> Result<(), NnError> {
@@ -257,18 +255,6 @@ impl ParallelBank {
             }
         }
         result
-    }
-}
-
-fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), NnError> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(NnError::SizeMismatch {
-            what,
-            expected,
-            found,
-        })
     }
 }
 
