@@ -196,9 +196,11 @@ pub(crate) fn axpy4(a: [f32; 4], rows: [&[f32]; 4], y: &mut [f32]) {
 
 /// One sample's backward step through four weight rows with plain SGD, in one pass:
 /// `y += Σ_r a_r row_r` with the rows before the step (∂L/∂x = Wᵀδ), then
-/// `row_r += (rate · a_r) x` (the step `W ← W − lr δ xᵀ`, `rate = −lr`).
+/// `row_r += (rate · a_r) x` (the step `W ← W − lr δ xᵀ`, `rate = −lr`). Without `PROPAGATE`
+/// only the step is taken and `y` is not touched (the first layer: its input needs no
+/// gradient).
 #[inline(always)]
-pub(crate) fn axpy4_sgd<S: Simd>(
+pub(crate) fn axpy4_sgd<S: Simd, const PROPAGATE: bool>(
     simd: S,
     a: [f32; 4],
     rows: [&mut [f32]; 4],
@@ -214,41 +216,42 @@ pub(crate) fn axpy4_sgd<S: Simd>(
         cv[r] = simd.splat_f32s(rate * a[r]);
     }
     let [r0, r1, r2, r3] = rows;
-    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
     let (x_head, x_tail) = S::as_simd_f32s(x);
     let (h0, t0) = S::as_mut_simd_f32s(r0);
     let (h1, t1) = S::as_mut_simd_f32s(r1);
     let (h2, t2) = S::as_mut_simd_f32s(r2);
     let (h3, t3) = S::as_mut_simd_f32s(r3);
-    let n = y_head.len();
-    let (h0, h1, h2, h3, x_head) = (
-        &mut h0[..n],
-        &mut h1[..n],
-        &mut h2[..n],
-        &mut h3[..n],
-        &x_head[..n],
-    );
+    let n = x_head.len();
+    let (h0, h1, h2, h3) = (&mut h0[..n], &mut h1[..n], &mut h2[..n], &mut h3[..n]);
+    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
+    let y_head = if PROPAGATE { &mut y_head[..n] } else { y_head };
     for j in 0..n {
         let (w0, w1, w2, w3, xj) = (h0[j], h1[j], h2[j], h3[j], x_head[j]);
-        let acc = simd.mul_add_e_f32s(av[0], w0, y_head[j]);
-        let acc = simd.mul_add_e_f32s(av[1], w1, acc);
-        let acc = simd.mul_add_e_f32s(av[2], w2, acc);
-        y_head[j] = simd.mul_add_e_f32s(av[3], w3, acc);
+        if PROPAGATE {
+            let acc = simd.mul_add_e_f32s(av[0], w0, y_head[j]);
+            let acc = simd.mul_add_e_f32s(av[1], w1, acc);
+            let acc = simd.mul_add_e_f32s(av[2], w2, acc);
+            y_head[j] = simd.mul_add_e_f32s(av[3], w3, acc);
+        }
         h0[j] = simd.mul_add_e_f32s(cv[0], xj, w0);
         h1[j] = simd.mul_add_e_f32s(cv[1], xj, w1);
         h2[j] = simd.mul_add_e_f32s(cv[2], xj, w2);
         h3[j] = simd.mul_add_e_f32s(cv[3], xj, w3);
     }
     // the leftover elements as one masked vector, in the same order of operations
-    if !y_tail.is_empty() {
+    if !x_tail.is_empty() {
         let xj = simd.partial_load_f32s(x_tail);
-        let mut acc = simd.partial_load_f32s(y_tail);
+        let mut acc = simd.partial_load_f32s(if PROPAGATE { &*y_tail } else { &[] });
         for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
             let w = simd.partial_load_f32s(tail);
-            acc = simd.mul_add_e_f32s(av[r], w, acc);
+            if PROPAGATE {
+                acc = simd.mul_add_e_f32s(av[r], w, acc);
+            }
             simd.partial_store_f32s(tail, simd.mul_add_e_f32s(cv[r], xj, w));
         }
-        simd.partial_store_f32s(y_tail, acc);
+        if PROPAGATE {
+            simd.partial_store_f32s(y_tail, acc);
+        }
     }
 }
 

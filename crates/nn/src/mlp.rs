@@ -186,25 +186,25 @@ impl Mlp {
             let (weight, bias) = layer.params_mut();
             let row_grad = &mut row_grad[..n_in];
             // weight rows in blocks of four: ∂L/∂x from the old rows, then the rows' step
-            let fused_rate = opt.plain_rate().filter(|_| batch == 1 && propagate);
+            let fused_rate = opt.plain_rate().filter(|_| batch == 1);
             let mut i = 0;
             while i < n_out {
                 let rows = (n_out - i).min(4);
                 if let (Some(rate), 4) = (fused_rate, rows) {
-                    // one sample, plain SGD: propagation and step in one pass over the rows
+                    // one sample, plain SGD: propagation (past the first layer) and step in one
+                    // pass over the rows
                     let w = &mut weight[i * n_in..(i + 4) * n_in];
                     let (r0, rest) = w.split_at_mut(n_in);
                     let (r1, rest) = rest.split_at_mut(n_in);
                     let (r2, r3) = rest.split_at_mut(n_in);
-                    let d = &delta_l[i..i + 4];
-                    kernels::axpy4_sgd(
-                        simd,
-                        [d[0], d[1], d[2], d[3]],
-                        [r0, r1, r2, r3],
-                        &mut grad_input[..n_in],
-                        x,
-                        rate,
-                    );
+                    let d = [delta_l[i], delta_l[i + 1], delta_l[i + 2], delta_l[i + 3]];
+                    let rows = [r0, r1, r2, r3];
+                    if propagate {
+                        let gx = &mut grad_input[..n_in];
+                        kernels::axpy4_sgd::<S, true>(simd, d, rows, gx, x, rate);
+                    } else {
+                        kernels::axpy4_sgd::<S, false>(simd, d, rows, &mut [], x, rate);
+                    }
                     i += 4;
                     continue;
                 }
