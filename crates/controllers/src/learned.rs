@@ -58,8 +58,8 @@
 //! `learned_step` measures one control step (predict + offset + update).
 //!
 //! # Threads
-//! A control step is bound by the bandwidth of one core's cache to the bank's weights, which
-//! it reads twice and writes once. [`LearnedConfig::net_threads`] spreads the nets over more
+//! A control step is bound by one core's cache bandwidth and multiply-add units: it reads the
+//! bank's weights twice and writes them once. [`LearnedConfig::net_threads`] spreads the nets over more
 //! threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's cache; the
 //! nets are independent and each runs the same code on the same input, so every number is
 //! bitwise the same. The benchmark runs its trajectories in parallel already and keeps one

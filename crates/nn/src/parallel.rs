@@ -1,8 +1,9 @@
 //! A [`Bank`] whose nets are spread over the calling thread and dedicated worker threads, for
 //! one arm's control loop on a multi-core machine.
 //!
-//! A control step reads every weight of the bank at least twice (the forward pass, then the
-//! backward pass that updates the weights), so one core's cache bandwidth bounds it. The nets
+//! A control step reads every weight of the bank twice and writes it once (the forward pass,
+//! then the backward pass that updates the weights), four multiply-adds per weight, so one
+//! core's cache bandwidth and FMA units bound it. The nets
 //! share no parameter (paper §IV-C), so groups of nets can run on separate cores, each group's
 //! weights staying in that core's L2 cache. Each net goes through exactly the code of
 //! [`Bank`] on exactly the same input, so the results are bitwise those of the serial bank
