@@ -18,5 +18,10 @@ fn workers_start_with_the_bank_and_end_with_it() {
     let parallel = ParallelBank::new(bank, 1, 3).unwrap();
     assert_eq!(threads(), before + 2);
     drop(parallel);
+    // the join returns when a worker has exited, a moment before the kernel drops its entry
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(2);
+    while threads() != before && std::time::Instant::now() < deadline {
+        std::thread::sleep(std::time::Duration::from_millis(1));
+    }
     assert_eq!(threads(), before);
 }
