@@ -25,6 +25,7 @@
 //! # Ok::<(), idlearn_nn::NnError>(())
 //! ```
 
+mod aligned;
 mod bank;
 mod error;
 mod kernels;

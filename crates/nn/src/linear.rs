@@ -4,6 +4,7 @@ use pulp::Simd;
 use rand::Rng;
 
 use crate::NnError;
+use crate::aligned::AlignedVec;
 use crate::kernels;
 
 /// A dense affine layer, `y = W x + b`, in PyTorch's `nn.Linear` layout.
@@ -14,7 +15,8 @@ use crate::kernels;
 pub struct Linear {
     in_features: usize,
     out_features: usize,
-    weight: Vec<f32>,
+    /// On a cache line, so that row accesses do not straddle lines ([`AlignedVec`]).
+    weight: AlignedVec,
     bias: Vec<f32>,
 }
 
@@ -50,7 +52,7 @@ impl Linear {
         Ok(Self {
             in_features,
             out_features,
-            weight,
+            weight: AlignedVec::from_slice(&weight),
             bias,
         })
     }
@@ -64,7 +66,7 @@ impl Linear {
                 .map(|_| rng.random_range(-bound..bound))
                 .collect::<Vec<f32>>()
         };
-        let weight = draw(in_features * out_features);
+        let weight = AlignedVec::from_slice(&draw(in_features * out_features));
         let bias = draw(out_features);
         Self {
             in_features,

@@ -4,6 +4,7 @@
 use pulp::Simd;
 use rand::Rng;
 
+use crate::aligned::AlignedVec;
 use crate::kernels::{self, flush};
 use crate::optim::Optimizer;
 use crate::{Linear, NnError};
@@ -285,12 +286,13 @@ pub struct MlpData {
     max_batch: usize,
     /// `[in, hidden…, out]` of the MLP these buffers were made for.
     widths: Vec<usize>,
-    /// Output of each layer, `[max_batch, width_l]` (after tanh for hidden layers).
-    activations: Vec<Vec<f32>>,
+    /// Output of each layer, `[max_batch, width_l]` (after tanh for hidden layers); like the
+    /// two buffers below on a cache line, as the weights are.
+    activations: Vec<AlignedVec>,
     /// ∂L/∂z of the layer being differentiated, `[max_batch, max width]`.
-    pub(crate) delta: Vec<f32>,
+    pub(crate) delta: AlignedVec,
     /// ∂L/∂x of that layer's input, `[max_batch, max width]`.
-    grad_input: Vec<f32>,
+    grad_input: AlignedVec,
     /// Gradient of one weight row, `[max width]`.
     row_grad: Vec<f32>,
     /// Gradient of one bias, `[max width]`.
@@ -309,10 +311,10 @@ impl MlpData {
             activations: mlp
                 .layers
                 .iter()
-                .map(|l| vec![0.0; max_batch * l.out_features()])
+                .map(|l| AlignedVec::zeros(max_batch * l.out_features()))
                 .collect(),
-            delta: vec![0.0; max_batch * max_width],
-            grad_input: vec![0.0; max_batch * max_width],
+            delta: AlignedVec::zeros(max_batch * max_width),
+            grad_input: AlignedVec::zeros(max_batch * max_width),
             row_grad: vec![0.0; max_width],
             bias_grad: vec![0.0; max_width],
         }
