@@ -59,10 +59,10 @@
 //!
 //! # Threads
 //! A control step is bound by one core's cache bandwidth and multiply-add units: it reads the
-//! bank's weights twice and writes them once. [`LearnedConfig::net_threads`] spreads the nets over more
-//! threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's cache; the
-//! nets are independent and each runs the same code on the same input, so every number is
-//! bitwise the same. The benchmark runs its trajectories in parallel already and keeps one
+//! bank's weights twice and writes them once. [`LearnedConfig::net_threads`] spreads the nets
+//! over more threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's
+//! cache; the nets are independent and each runs the same code on the same input, so every
+//! number is bitwise the same. The benchmark runs its trajectories in parallel already and keeps one
 //! thread per controller; more threads are for one arm's loop on free cores
 //! (`idlearn run --net-threads 2`, bench `learned_step_net_threads2`).
 
