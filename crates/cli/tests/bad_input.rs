@@ -888,9 +888,11 @@ fn weights_rows() -> Vec<WeightsRow> {
     ]
 }
 
-/// Writes row `i`'s weights file (or none) into a fresh folder; returns the folder and the path.
-fn weights_file(i: usize, row: &WeightsRow) -> (PathBuf, PathBuf) {
-    let dir = scratch_dir(&format!("bad_input_weights_{i}"));
+/// Writes row `i`'s weights file (or none) into a fresh folder of its own for `test` (the
+/// tests run in parallel, and a fresh folder clears any earlier one of the same name); returns
+/// the folder and the path.
+fn weights_file(test: &str, i: usize, row: &WeightsRow) -> (PathBuf, PathBuf) {
+    let dir = scratch_dir(&format!("bad_input_weights_{test}_{i}"));
     let path = dir.join("weights.safetensors");
     let shipped = std::fs::read(harness::default_weights_path()).unwrap();
     if let Some(bytes) = (row.input)(&shipped) {
@@ -905,7 +907,7 @@ fn bad_weights_files_are_typed_errors() {
     let paths: Vec<PathBuf> = rows
         .iter()
         .enumerate()
-        .map(|(i, row)| weights_file(i, row).1)
+        .map(|(i, row)| weights_file("library", i, row).1)
         .collect();
     let indexed: Vec<Bad<usize, HarnessError>> = rows
         .iter()
@@ -929,7 +931,7 @@ fn bad_weights_files_fail_the_cli_before_any_output() {
         .iter()
         .enumerate()
         .flat_map(|(i, row)| {
-            let (dir, path) = weights_file(i, row);
+            let (dir, path) = weights_file("cli", i, row);
             let mut names: Vec<String> = row.names.iter().map(|s| (*s).to_owned()).collect();
             names.push(text(&path));
             let out = dir.join("results");
