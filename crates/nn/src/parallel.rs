@@ -36,14 +36,14 @@ pub struct ParallelBank {
     /// The calling thread's group.
     local: Group,
     workers: Vec<Worker>,
-    /// The nets of each group, the local group first.
-    ranges: Vec<Range<usize>>,
     max_batch: usize,
     losses: Vec<f32>,
 }
 
 /// One group of nets, as a bank of its own, with its buffers.
 struct Group {
+    /// Which of the whole bank's nets these are.
+    range: Range<usize>,
     bank: Bank,
     data: BankData,
     /// The minibatch of the current job, with this group's targets only.
@@ -95,7 +95,6 @@ impl ParallelBank {
     /// first groups get one net more where the nets do not divide evenly.
     pub fn new(bank: Bank, max_batch: usize, threads: usize) -> Result<ParallelBank, NnError> {
         let max_batch = max_batch.max(1);
-        let n_inputs = bank.n_inputs();
         let (config, nets, normalizer, provenance) = bank.into_parts();
         let n_nets = nets.len();
         let threads = threads.clamp(1, n_nets);
@@ -108,10 +107,10 @@ impl ParallelBank {
         }
         let mut nets = nets.into_iter();
         let mut groups = ranges
-            .iter()
+            .into_iter()
             .map(|range| {
                 let group_nets = nets.by_ref().take(range.len()).collect();
-                Group::new(&config, group_nets, &normalizer, range.clone(), max_batch)
+                Group::new(&config, group_nets, &normalizer, range, max_batch)
             })
             .collect::<Result<Vec<_>, _>>()?
             .into_iter();
@@ -120,7 +119,7 @@ impl ParallelBank {
         })?;
         let workers = groups
             .enumerate()
-            .map(|(i, group)| Worker::spawn(i + 1, group, n_inputs))
+            .map(|(i, group)| Worker::spawn(i + 1, group))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(ParallelBank {
             config,
@@ -128,7 +127,6 @@ impl ParallelBank {
             provenance,
             local,
             workers,
-            ranges,
             max_batch,
             losses: vec![0.0; n_nets],
         })
@@ -136,7 +134,7 @@ impl ParallelBank {
 
     /// The threads the nets run on, the caller's included.
     pub fn threads(&self) -> usize {
-        self.ranges.len()
+        self.workers.len() + 1
     }
 
     /// Inputs, output joints and hidden widths of the whole bank.
@@ -232,25 +230,23 @@ impl ParallelBank {
     ) -> Result<(), NnError> {
         let mut result = Ok(());
         let mut started = 0;
-        for (worker, range) in self.workers.iter().zip(&self.ranges[1..]) {
-            result = worker.hand_over(job, input, window, range);
+        for worker in &self.workers {
+            result = worker.hand_over(job, input, window);
             if result.is_err() {
                 break;
             }
             started += 1;
         }
         if result.is_ok() {
-            let range = &self.ranges[0];
             result = window
-                .map_or(Ok(()), |window| self.local.load(window, range))
+                .map_or(Ok(()), |window| self.local.load(window))
                 .and_then(|()| self.local.run(job, input));
             if result.is_ok() {
-                self.local
-                    .gather(job, range, &mut self.losses, tau.as_deref_mut());
+                self.local.gather(job, &mut self.losses, tau.as_deref_mut());
             }
         }
-        for (worker, range) in self.workers.iter().zip(&self.ranges[1..]).take(started) {
-            let collected = worker.collect(job, range, &mut self.losses, tau.as_deref_mut());
+        for worker in self.workers.iter().take(started) {
+            let collected = worker.collect(job, &mut self.losses, tau.as_deref_mut());
             if result.is_ok() {
                 result = collected;
             }
@@ -279,8 +275,9 @@ impl Group {
             output_joints: config.output_joints[range.clone()].to_vec(),
             hidden: config.hidden.clone(),
         };
-        let part = Bank::new(part_config, nets, normalizer.select_outputs(range))?;
+        let part = Bank::new(part_config, nets, normalizer.select_outputs(range.clone()))?;
         Ok(Group {
+            range,
             data: BankData::new(&part, max_batch),
             window: SampleWindow::new(part.n_inputs(), part.n_nets(), max_batch),
             tau: vec![0.0; part.n_nets()],
@@ -288,12 +285,12 @@ impl Group {
         })
     }
 
-    /// Copies `window`, with the targets of this group's nets `range`, into the group's
+    /// Copies `window`, with the targets of this group's nets only, into the group's
     /// minibatch.
-    fn load(&mut self, window: &SampleWindow, range: &Range<usize>) -> Result<(), NnError> {
+    fn load(&mut self, window: &SampleWindow) -> Result<(), NnError> {
         self.window.clear();
         for (x, t) in window.iter() {
-            self.window.push(x, &t[range.clone()])?;
+            self.window.push(x, &t[self.range.clone()])?;
         }
         Ok(())
     }
@@ -304,6 +301,7 @@ impl Group {
             data,
             window,
             tau,
+            ..
         } = self;
         match job {
             Job::Predict => bank.predict(data, input, tau),
@@ -315,24 +313,25 @@ impl Group {
     }
 
     /// Copies this group's losses (after a step) and prediction into the whole bank's, at
-    /// the group's nets `range`.
-    fn gather(&self, job: Job, range: &Range<usize>, losses: &mut [f32], tau: Option<&mut [f64]>) {
+    /// the group's nets.
+    fn gather(&self, job: Job, losses: &mut [f32], tau: Option<&mut [f64]>) {
         if job.steps() {
-            losses[range.clone()].copy_from_slice(self.data.losses());
+            losses[self.range.clone()].copy_from_slice(self.data.losses());
         }
         if let Some(tau) = tau {
-            tau[range.clone()].copy_from_slice(&self.tau);
+            tau[self.range.clone()].copy_from_slice(&self.tau);
         }
     }
 }
 
 impl Worker {
-    fn spawn(index: usize, group: Group, n_inputs: usize) -> Result<Worker, NnError> {
+    fn spawn(index: usize, group: Group) -> Result<Worker, NnError> {
+        let input = Vec::with_capacity(group.bank.n_inputs());
         let shared = Arc::new(Shared {
             task: Mutex::new(Task {
                 group,
                 job: Job::Predict,
-                input: Vec::with_capacity(n_inputs),
+                input,
                 result: Ok(()),
             }),
             requested: AtomicU64::new(0),
@@ -374,11 +373,10 @@ impl Worker {
         job: Job,
         input: &[f64],
         window: Option<&SampleWindow>,
-        range: &Range<usize>,
     ) -> Result<(), NnError> {
         let mut task = self.lock()?;
         if let Some(window) = window {
-            task.group.load(window, range)?;
+            task.group.load(window)?;
         }
         task.job = job;
         task.input.clear();
@@ -398,7 +396,6 @@ impl Worker {
     fn collect(
         &self,
         job: Job,
-        range: &Range<usize>,
         losses: &mut [f32],
         tau: Option<&mut [f64]>,
     ) -> Result<(), NnError> {
@@ -416,7 +413,7 @@ impl Worker {
         }
         let mut task = self.lock()?;
         std::mem::replace(&mut task.result, Ok(()))?;
-        task.group.gather(job, range, losses, tau);
+        task.group.gather(job, losses, tau);
         Ok(())
     }
 }
@@ -489,7 +486,7 @@ impl std::fmt::Debug for ParallelBank {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("ParallelBank")
             .field("config", &self.config)
-            .field("ranges", &self.ranges)
+            .field("threads", &self.threads())
             .field("max_batch", &self.max_batch)
             .finish_non_exhaustive()
     }

@@ -4,8 +4,7 @@ use std::path::PathBuf;
 
 use anyhow::Context;
 use clap::Args;
-use controllers::LearnedConfig;
-use idlearn_cli::harness::{ControllerKind, Harness, RunOptions, RunRecord};
+use idlearn_cli::harness::{ControllerKind, Harness, RunRecord};
 use idlearn_cli::mcap_log::{self, RunMetadata, RunStatus};
 
 use super::tuning::TuningArgs;
@@ -53,19 +52,10 @@ pub struct RunArgs {
 pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&args.case)?;
     let (model, urdf) = assets.model()?;
-    let options = args.tuning.run_options();
-    let (harness, weights_sha256) = assets.harness(
-        model,
-        &[args.controller],
-        args.weights.as_deref(),
-        RunOptions {
-            learned: LearnedConfig {
-                net_threads: args.net_threads,
-                ..options.learned
-            },
-            ..options
-        },
-    )?;
+    let mut options = args.tuning.run_options();
+    options.learned.net_threads = args.net_threads;
+    let (harness, weights_sha256) =
+        assets.harness(model, &[args.controller], args.weights.as_deref(), options)?;
     if let Some(path) = &args.mcap {
         super::output::prepare_file(path)?;
     }
