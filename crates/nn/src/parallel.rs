@@ -13,6 +13,8 @@
 //! parked thread costs tens of microseconds, a large part of a control step, so between steps
 //! that come faster than that the worker keeps its core busy. Use more than one thread only
 //! where the cores are free: when several arms run in parallel, give each a serial bank.
+//! A process forked while a bank has workers (Python's `multiprocessing` with `fork`) has no
+//! workers in the child: build the bank after the fork.
 
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
