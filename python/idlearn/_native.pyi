@@ -15,12 +15,14 @@ __all__ = [
     "Controller",
     "ControllerError",
     "DivergenceError",
+    "Episode",
     "Error",
     "InputError",
     "Model",
     "ModelError",
     "Plant",
     "Quintic",
+    "Report",
     "Run",
     "SimError",
     "State",
@@ -45,7 +47,7 @@ PAPER_STEPS: Final[int]
 _F64 = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 _StrPath = str | PathLike[str]
-_CaseSpec = int | _StrPath
+_CaseSpec = int | _StrPath | dict[str, Any]
 _NetInput = Literal["desired", "reference"]
 
 class _Parameters(TypedDict):
@@ -102,7 +104,7 @@ class Model:
     """Rigid-body model of a serial arm built from a URDF (spatial vectors [angular; linear])."""
 
     @staticmethod
-    def ur5() -> Model: ...
+    def ur5(*, assets: _StrPath | None = None) -> Model: ...
     @staticmethod
     def from_urdf(path: _StrPath, tool: str = "tool0") -> Model: ...
     @staticmethod
@@ -251,7 +253,8 @@ class Controller:
         *,
         weights: _StrPath | None = None,
         net_threads: int | None = None,
-        **tuning: Unpack[_Tuning],
+        assets: _StrPath | None = None,
+        **params: Unpack[_Tuning],
     ) -> Controller: ...
     @staticmethod
     def backstepping(model: Model, kp: float | None = None, kd: float | None = None) -> Controller: ...
@@ -301,6 +304,8 @@ class Run:
     @property
     def payload_events(self) -> list[tuple[int, float]]: ...
     @property
+    def log_status(self) -> str | None: ...
+    @property
     def start(self) -> _F64: ...
     @property
     def target(self) -> _F64: ...
@@ -334,6 +339,63 @@ class Run:
     def p_desired(self) -> _F64: ...
     @property
     def p_actual(self) -> _F64: ...
+    @property
+    def payload_mass(self) -> _F64: ...
+
+@final
+class Report:
+    """A benchmark's result, as ``idlearn bench`` writes it."""
+
+    @property
+    def runs(self) -> list[dict[str, Any]]: ...
+    @property
+    def summary(self) -> dict[str, Any]: ...
+    @property
+    def status(self) -> Literal["complete", "interrupted"]: ...
+    def to_json(self) -> str: ...
+    def table(self) -> str: ...
+    def markdown(self) -> str: ...
+    def runs_csv(self) -> str: ...
+    def write(self, out: _StrPath) -> None: ...
+
+class _Metrics(TypedDict):
+    rms_tool_error: float
+    final_tool_error: float
+    max_tool_error: float
+    rms_joint_error: float
+    samples: int
+
+@final
+class Episode:
+    """One trajectory of a case on the plant, stepped by the caller (the run loop's engine)."""
+
+    def __new__(
+        cls,
+        case: _CaseSpec | None = None,
+        seed: int = 0,
+        trajectory: int = 0,
+        *,
+        assets: _StrPath | None = None,
+    ) -> Episode: ...
+    @property
+    def state(self) -> State: ...
+    def reference(self) -> tuple[_F64, _F64, _F64]: ...
+    @property
+    def p_desired(self) -> _F64: ...
+    @property
+    def p_actual(self) -> _F64: ...
+    @property
+    def payload_mass(self) -> float: ...
+    @property
+    def steps_taken(self) -> int: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def is_finished(self) -> bool: ...
+    @property
+    def trajectory(self) -> Quintic: ...
+    def metrics(self) -> _Metrics: ...
+    def step(self, tau: _ArrayLike) -> State: ...
 
 class _PayloadSpec(TypedDict):
     mass: float
@@ -344,17 +406,13 @@ class _CaseInfo(TypedDict):
     name: str
     description: str
     id: int
+    origin: str
     payload: _PayloadSpec
     controller_knows_payload: bool
     controller_payload_mass: float
     friction: _F64
     damping: _F64
     events: list[tuple[int, _PayloadSpec]]
-
-class _BenchResult(TypedDict):
-    runs: list[dict[str, Any]]
-    summary: list[dict[str, Any]]
-    parameters: _Parameters
 
 def default_parameters() -> _Parameters: ...
 def run_case(
@@ -365,17 +423,27 @@ def run_case(
     *,
     weights: _StrPath | None = None,
     net_threads: int | None = None,
-    **tuning: Unpack[_Tuning],
+    assets: _StrPath | None = None,
+    mcap: _StrPath | None = None,
+    **params: Unpack[_Tuning],
 ) -> Run: ...
-def sample_trajectory(seed: int = 0, case: _CaseSpec | None = None, trajectory: int = 0) -> Quintic: ...
-def case(spec: _CaseSpec | None = None) -> _CaseInfo: ...
+def sample_trajectory(
+    seed: int = 0,
+    case: _CaseSpec | None = None,
+    trajectory: int = 0,
+    *,
+    assets: _StrPath | None = None,
+) -> Quintic: ...
+def case(spec: _CaseSpec | None = None, *, assets: _StrPath | None = None) -> _CaseInfo: ...
 def bench(
     cases: Sequence[_CaseSpec] | None = None,
     controllers: Sequence[str] | None = None,
-    trajectories: int = 50,
-    seed: int = 0,
+    trajectories: int | None = None,
+    seed: int | None = None,
     threads: int = 0,
     *,
     weights: _StrPath | None = None,
-    **tuning: Unpack[_Tuning],
-) -> _BenchResult: ...
+    assets: _StrPath | None = None,
+    mcap: _StrPath | None = None,
+    **params: Unpack[_Tuning],
+) -> Report: ...

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import re
 import struct
+import tomllib
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -371,7 +372,7 @@ SHIPPED_INPUTS = "q0,q1,q2,q3,q4,q5,qd0,qd1,qd2,qd3,qd4,qd5,qdd0,qdd1,qdd2,qdd3,
 
 # (name, file bytes or None for no file, message)
 WEIGHTS = [
-    ("missing file", None, r"no network weights at .*weights\.safetensors"),
+    ("missing file", None, r"weights .*weights\.safetensors: .*No such file"),
     ("empty file", b"", r"weights .*weights\.safetensors: .*corrupt safetensors data"),
     ("not safetensors", b"PK\x03\x04 a zip archive, not weights", "corrupt safetensors data"),
     ("truncated inside the header", SHIPPED_WEIGHTS[:100], "corrupt safetensors data"),
@@ -457,12 +458,19 @@ def case_file(name: str, text: str) -> Callable[[Ctx], Any]:
 
 CASE_ROWS = [
     Bad(
-        "paper case 6",
+        "case 6",
         lambda _: idlearn.run_case(6, "backstepping"),
         idlearn.CaseError,
-        "unknown case 6: the paper has cases 1 to 5",
+        r"unknown case `6`: no file .*case6\.toml \(available: case1, case2, case3, case4, case5\)",
     ),
-    Bad("paper case 0", lambda _: idlearn.case(0), idlearn.CaseError, "unknown case 0"),
+    Bad("case 0", lambda _: idlearn.case(0), idlearn.CaseError, "unknown case `0`"),
+    Bad("negative case", lambda _: idlearn.case(-1), idlearn.CaseError, "unknown case `-1`"),
+    Bad(
+        "inline case with an unknown key",
+        lambda _: idlearn.case({**tomllib.loads(CASE5), "colour": "red"}),
+        idlearn.CaseError,
+        "unknown field `colour`",
+    ),
     Bad("unknown name", lambda _: idlearn.case("nope"), idlearn.CaseError, "unknown case `nope`"),
     Bad("missing file", lambda c: idlearn.case(c.tmp / "mine.toml"), idlearn.CaseError, r"unknown case `.*mine\.toml`"),
     Bad("not a case", lambda _: idlearn.case(1.5), idlearn.InputError, "case must be a number"),  # type: ignore[arg-type]

@@ -1,4 +1,6 @@
-"""`run_case` and `bench` give bit-for-bit the runs of the `idlearn` binary (`run`, `bench`).
+"""`run_case` and `bench` give bit-for-bit the runs of the `idlearn` binary (`run`, `bench`):
+both front ends call the same library functions, so the benchmark's report and result files are
+byte-identical, from `idlearn.bench()` and from `python -m idlearn bench` alike.
 
 Skipped when the release binary has not been built (`cargo build --release -p idlearn-cli`).
 """
@@ -6,7 +8,9 @@ Skipped when the release binary has not been built (`cargo build --release -p id
 from __future__ import annotations
 
 import json
+import re
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -31,7 +35,7 @@ def test_bench_rows_equal_run_case(tmp_path: Path) -> None:
     rows = json.loads((tmp_path / "runs.json").read_text())
     assert len(rows) == 8
     py_bench = idlearn.bench(cases=[2, 5], controllers=["backstepping", "offset-only"], trajectories=2, seed=3)
-    by_key = {(r["case"], r["controller"], r["trajectory"]): r for r in py_bench["runs"]}
+    by_key = {(r["case"], r["controller"], r["trajectory"]): r for r in py_bench.runs}
     for row in rows:
         run = idlearn.run_case(row["case"], row["controller"], seed=row["seed"], trajectory=row["trajectory"])
         for metric in ("rms_tool_error", "final_tool_error", "max_tool_error", "rms_joint_error"):
@@ -59,3 +63,45 @@ def test_run_log_equals_run_case_arrays(tmp_path: Path) -> None:
     np.testing.assert_array_equal(np.array(q), run.q)
     np.testing.assert_array_equal(np.array(tau), run.tau_applied)
     np.testing.assert_array_equal(np.array(p_actual), run.p_actual)
+
+
+RESULT_FILES = ("runs.csv", "runs.json", "summary.json", "table3.md")
+
+
+def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
+    # a case whose 500 kg payload makes backstepping lose the arm, so the plan has diverged rows
+    case2 = (ROOT / "assets" / "cases" / "case2.toml").read_text()
+    heavy = tmp_path / "heavy.toml"
+    heavy.write_text(case2.replace("mass = 2.0", "mass = 500.0").replace('"case2"', '"heavy"'))
+    options = ["--cases", f"2,{heavy}", "--controllers", "backstepping,offset-only,learned",
+               "--trajectories", "2", "--seed", "3", "--kd", "12"]
+    binary_out = cli("bench", *options, "--out", str(tmp_path / "binary"))
+    report = idlearn.bench(cases=[2, heavy], controllers=["backstepping", "offset-only", "learned"],
+                           trajectories=2, seed=3, kd=12)
+    report.write(tmp_path / "bench")
+    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert module.returncode == 0, module.stderr
+    for name in RESULT_FILES:
+        expected = (tmp_path / "binary" / name).read_bytes()
+        assert (tmp_path / "bench" / name).read_bytes() == expected, name
+        assert (tmp_path / "module" / name).read_bytes() == expected, name
+    whole = json.loads(report.to_json())
+    assert whole == {"runs": json.loads((tmp_path / "binary" / "runs.json").read_text()),
+                     "summary": json.loads((tmp_path / "binary" / "summary.json").read_text())}
+    assert whole["runs"] == report.runs and whole["summary"] == report.summary
+    diverged = [r for r in report.runs if r["status"] == "diverged"]
+    assert diverged and all(r["case"] == "heavy" and r["rms_tool_error"] is None for r in diverged)
+    assert "diverged" in report.table() and report.table() in binary_out
+    table = binary_out.rsplit("results written to", 1)[0]
+    assert module.stdout.rsplit("results written to", 1)[0] == table
+
+
+def option_names(help_text: str) -> set[str]:
+    return set(re.findall(r"(?<![\w-])--[a-z][a-z-]*", help_text)) - {"--help", "--version"}
+
+
+def test_module_takes_the_binarys_bench_options() -> None:
+    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", "--help"],
+                            capture_output=True, text=True, timeout=60, check=True)
+    assert option_names(module.stdout) == option_names(cli("bench", "--help"))

@@ -135,20 +135,24 @@ def test_run_case_is_deterministic_and_case_names_are_equivalent(case5_run: idle
 
 def test_bench_matches_single_runs() -> None:
     result = idlearn.bench(cases=[2], controllers=["backstepping", "offset-only"], trajectories=2, seed=1, threads=2)
-    runs = result["runs"]
-    assert len(runs) == 4
+    runs = result.runs
+    assert len(runs) == 4 and result.status == "complete"
     for row in runs:
         single = idlearn.run_case(2, row["controller"], seed=1, trajectory=row["trajectory"])
         assert row["rms_tool_error"] == single.rms_tool_error
         assert row["final_tool_error"] == single.final_tool_error
-    summary = {s["controller"]: s for s in result["summary"]}
+        np.testing.assert_array_equal(row["start"], single.start)
+    (case,) = result.summary["cases"]
+    summary = {c["controller"]: c for c in case["controllers"]}
     rms = {k: np.array([r["rms_tool_error"] for r in runs if r["controller"] == k]) for k in summary}
-    for k, s in summary.items():
-        assert s["n"] == 2
+    for k, c in summary.items():
+        s = c["rms_tool_error"]
+        assert s["n"] == 2 and c["runs"] == 2 and c["diverged"] == 0
         assert s["mean"] == pytest.approx(rms[k].mean(), rel=1e-14)
         assert s["std"] == pytest.approx(rms[k].std(ddof=1), rel=1e-12)
     assert summary["backstepping"]["improvement_percent"] is None
-    expected = (1 - summary["offset-only"]["mean"] / summary["backstepping"]["mean"]) * 100
+    base, offset = summary["backstepping"]["rms_tool_error"], summary["offset-only"]["rms_tool_error"]
+    expected = (1 - offset["mean"] / base["mean"]) * 100
     assert summary["offset-only"]["improvement_percent"] == pytest.approx(expected, rel=1e-12)
 
 

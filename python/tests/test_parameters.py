@@ -196,12 +196,12 @@ def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
     rows = json.loads((tmp_path / "runs.json").read_text())
     summary = json.loads((tmp_path / "summary.json").read_text())
     result = idlearn.bench(cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2, **TUNED)
-    assert result["parameters"] == summary["parameters"] == TUNED
-    by_controller = {r["controller"]: r for r in result["runs"]}
+    assert result.summary["parameters"] == summary["parameters"] == TUNED
+    by_controller = {r["controller"]: r for r in result.runs}
     for row in rows:
         for metric in ("rms_tool_error", "final_tool_error", "max_tool_error", "rms_joint_error"):
             assert by_controller[row["controller"]][metric] == row[metric], (row["controller"], metric)
     default = idlearn.bench(cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2)
-    assert default["parameters"] == idlearn.default_parameters()
-    for tuned, plain in zip(result["runs"], default["runs"], strict=True):
+    assert default.summary["parameters"] == idlearn.default_parameters()
+    for tuned, plain in zip(result.runs, default.runs, strict=True):
         assert tuned["rms_tool_error"] != plain["rms_tool_error"]

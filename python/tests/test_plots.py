@@ -46,7 +46,7 @@ def test_cli_reports_errors_without_a_traceback(tmp_path: Path) -> None:
         capture_output=True, text=True, timeout=120, check=False,
     )
     assert done.returncode == 1
-    assert "unknown case 9" in done.stderr and "Traceback" not in done.stderr
+    assert "unknown case `9`" in done.stderr and "Traceback" not in done.stderr
 
 
 def test_derived_curves() -> None:

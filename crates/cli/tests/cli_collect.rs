@@ -7,8 +7,7 @@
 mod cli_support;
 
 use cli_support::{run_ok, scratch_dir};
-use controllers::Case;
-use idlearn_cli::harness::{self, CollectOptions, Dataset, Harness, RunOptions};
+use harness::{Assets, CollectOptions, Dataset, RunOptions, Setup};
 
 #[test]
 fn collect_writes_the_library_dataset_whatever_the_threads() {
@@ -34,14 +33,13 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
         "thread count changed the dataset"
     );
 
-    let model = harness::load_model(harness::default_urdf_path()).unwrap();
-    let h = Harness::new(model, RunOptions::default()).unwrap();
-    let expected = h
+    let assets = Assets::locate(None).unwrap();
+    let setup = Setup::new(assets.clone(), RunOptions::default(), &[], None).unwrap();
+    let expected = setup
+        .harness()
         .collect(&CollectOptions {
-            seed: 5,
             trajectories: 3,
-            case: Case::from_file(harness::assets_dir().join("cases/case1.toml")).unwrap(),
-            dither: 0.0,
+            ..CollectOptions::paper(&assets, 5).unwrap()
         })
         .unwrap();
     let got = Dataset::read(&one).unwrap();

@@ -10,8 +10,7 @@ use std::collections::BTreeMap;
 use std::process::Output;
 
 use cli_support::{McapLog, read_mcap, run_ok, scratch_dir};
-use controllers::Case;
-use idlearn_cli::harness::{self, ControllerKind, Harness, RunOptions, RunRecord};
+use harness::{Assets, CaseSpec, ControllerKind, RunOptions, RunRecord, Setup};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use serde_json::Value;
 
@@ -27,14 +26,12 @@ const PER_STEP: [&str; 7] = [
 
 /// The same run through the library, with its per-step signals.
 fn library_run(case_number: u64, kind: ControllerKind, seed: u64, trajectory: u64) -> RunRecord {
-    let model = harness::load_model(harness::default_urdf_path()).unwrap();
-    let mut h = Harness::new(model, RunOptions::default()).unwrap();
-    if kind.needs_bank() {
-        h = h.with_bank_file(harness::default_weights_path()).unwrap();
-    }
-    let case = Case::from_file(harness::assets_dir().join(format!("cases/case{case_number}.toml")))
-        .unwrap();
-    h.run_trajectory(&case, case_number, kind, seed, trajectory, true)
+    let assets = Assets::locate(None).unwrap();
+    let case = assets.case(&CaseSpec::Number(case_number)).unwrap();
+    let setup = Setup::new(assets, RunOptions::default(), &[kind], None).unwrap();
+    setup
+        .harness()
+        .run_trajectory(&case, kind, seed, trajectory, true)
         .unwrap()
 }
 
@@ -149,7 +146,8 @@ fn check_common(log: &McapLog, record: &RunRecord, controller: &str) {
     // the URDF, once
     let desc = &log.topics["/robot_description"];
     assert_eq!(desc.messages.len(), 1);
-    let urdf = std::fs::read_to_string(harness::default_urdf_path()).unwrap();
+    let urdf =
+        std::fs::read_to_string(harness::repository_assets_dir().join("ur5/ur5.urdf")).unwrap();
     assert_eq!(desc.messages[0]["data"], urdf);
 
     // one message per step, strictly increasing time equal to the simulated time

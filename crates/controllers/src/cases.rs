@@ -2,8 +2,8 @@
 //!
 //! A case gives the payload the plant carries (and its changes at given steps), whether the
 //! backstepping controller knows it, and the Coulomb friction and viscous damping of every
-//! joint. The five paper cases are compiled in from `assets/cases/case{1..5}.toml`
-//! ([`Case::paper`]), so those files are both the defaults and the templates a user copies.
+//! joint. The five paper cases are `assets/cases/case{1..5}.toml`, both the defaults and the
+//! templates a user copies (the harness crate resolves case names to files).
 //!
 //! ```toml
 //! name = "my case"
@@ -129,34 +129,7 @@ pub struct Case {
     pub events: Vec<PayloadEvent>,
 }
 
-/// The paper cases' files, compiled in.
-const PAPER_CASES: [&str; 5] = [
-    include_str!("../../../assets/cases/case1.toml"),
-    include_str!("../../../assets/cases/case2.toml"),
-    include_str!("../../../assets/cases/case3.toml"),
-    include_str!("../../../assets/cases/case4.toml"),
-    include_str!("../../../assets/cases/case5.toml"),
-];
-
 impl Case {
-    /// Case `number` (1 to 5) of Table II, as shipped in `assets/cases/case{number}.toml`.
-    pub fn paper(number: usize) -> Result<Case, ControllerError> {
-        let text = number
-            .checked_sub(1)
-            .and_then(|i| PAPER_CASES.get(i))
-            .ok_or(ControllerError::InvalidParameter {
-                what: "case number",
-                value: number as f64,
-                reason: "the paper has cases 1 to 5",
-            })?;
-        Case::from_toml_str(text, &format!("case{number}"))
-    }
-
-    /// All five paper cases in order.
-    pub fn paper_cases() -> Result<Vec<Case>, ControllerError> {
-        (1..=PAPER_CASES.len()).map(Case::paper).collect()
-    }
-
     /// Parses and validates a case; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Case, ControllerError> {
         let case: Case = toml::from_str(text).map_err(|e| ControllerError::MalformedCase {
@@ -251,9 +224,21 @@ impl Case {
 mod tests {
     use super::*;
 
+    fn paper_cases() -> Vec<Case> {
+        (1..=5)
+            .map(|n| {
+                let path = format!(
+                    "{}/../../assets/cases/case{n}.toml",
+                    env!("CARGO_MANIFEST_DIR")
+                );
+                Case::from_file(path).unwrap()
+            })
+            .collect()
+    }
+
     #[test]
     fn paper_cases_follow_table_ii() {
-        let cases = Case::paper_cases().unwrap();
+        let cases = paper_cases();
         let masses: Vec<f64> = cases.iter().map(|c| c.payload.mass).collect();
         assert_eq!(masses, [0.2, 2.0, 0.4, 2.0, 0.2]);
         let known: Vec<bool> = cases.iter().map(|c| c.controller_knows_payload).collect();
@@ -302,6 +287,5 @@ mod tests {
             Case::from_toml_str(&c5, "order"),
             Err(ControllerError::InvalidCase { .. })
         ));
-        assert!(Case::paper(0).is_err() && Case::paper(6).is_err());
     }
 }

@@ -85,7 +85,8 @@ pub enum OnlineMode {
 }
 
 /// The acceleration the network is evaluated at in eq. 13.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum NetInput {
     /// `f(q, qd, qdd_ref)`: the reference acceleration with the outer loop.
     Reference,
@@ -114,6 +115,15 @@ impl NetInput {
 impl std::fmt::Display for NetInput {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
+    }
+}
+
+impl std::str::FromStr for NetInput {
+    type Err = String;
+
+    fn from_str(name: &str) -> Result<NetInput, String> {
+        NetInput::from_name(name)
+            .ok_or_else(|| format!("`{name}` is neither `desired` nor `reference`"))
     }
 }
 

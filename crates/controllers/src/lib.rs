@@ -12,7 +12,7 @@
 //! - [`metrics`]: the Table III error and its statistics;
 //! - [`seed`]: per-run seeds derived from a master seed, so results do not depend on run order.
 //!
-//! Controllers never see the plant: the harness (`idlearn_cli::harness`) closes the loop
+//! Controllers never see the plant: the harness crate (`idlearn-harness`) closes the loop
 //! through the [`Controller`] trait. Notation is the `dynamics` crate's: `q, qd, qdd, tau` are
 //! joint positions, velocities, accelerations and torques (length `nq`), SI units and radians;
 //! a `_d` suffix marks the desired trajectory, `_ref` the reference acceleration a controller

@@ -8,27 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{self, read_exact};
-use crate::error::{self, ControllerError, guard, input_error};
+use crate::error::{self, guard, input_error};
 use crate::model::PyModel;
-
-/// Maps a controllers error: bad arguments are the caller's, cases and weights have their own
-/// classes, a network thread that stopped is the controller's.
-pub(crate) fn controller_err(err: controllers::ControllerError) -> PyErr {
-    use controllers::ControllerError as E;
-    match err {
-        E::Dynamics(inner) => error::dynamics(inner),
-        E::Nn(nn::NnError::NonFinite { .. }) => input_error(err.to_string()),
-        E::Nn(nn::NnError::WorkerFailed { .. }) => ControllerError::new_err(err.to_string()),
-        E::Nn(_) | E::BankMismatch { .. } => error::WeightsError::new_err(err.to_string()),
-        E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => {
-            input_error(err.to_string())
-        }
-        E::Io { .. } | E::MalformedCase { .. } | E::InvalidCase { .. } => {
-            error::CaseError::new_err(err.to_string())
-        }
-        _ => ControllerError::new_err(err.to_string()),
-    }
-}
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
 type Array2<'py> = Bound<'py, PyArray2<f64>>;
@@ -56,7 +37,7 @@ impl PyQuintic {
         guard(|| {
             controllers::Quintic::new(&start, &target_v, duration, steps)
                 .map(|quintic| Self { quintic })
-                .map_err(controller_err)
+                .map_err(error::controller)
         })
     }
 
@@ -111,7 +92,7 @@ impl PyQuintic {
         guard(|| {
             self.quintic
                 .sample(t, &mut q, &mut qd, &mut qdd)
-                .map_err(controller_err)
+                .map_err(error::controller)
         })?;
         Ok((
             convert::vector(py, &q),
@@ -140,7 +121,7 @@ impl PyQuintic {
                 let r = k * nq..(k + 1) * nq;
                 self.quintic
                     .sample(t, &mut q[r.clone()], &mut qd[r.clone()], &mut qdd[r])
-                    .map_err(controller_err)?;
+                    .map_err(error::controller)?;
             }
             Ok(())
         })?;
@@ -203,16 +184,20 @@ impl PyController {
 
 #[pymethods]
 impl PyController {
-    /// The controller `run_case(case, kind, seed, trajectory, **tuning)` uses: `kind` is one of
+    /// The controller `run_case(case, kind, seed, trajectory, **params)` uses: `kind` is one of
     /// `CONTROLLERS`; its nominal model carries the payload the case lets it know, and its
     /// random stream derives from `(seed, case, trajectory)`. `weights` is the safetensors
     /// network bank of the learned kinds (default: the shipped Table I model). The keyword-only
     /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`, `draws`,
     /// `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever the kind.
     /// `net_threads` is the number of threads the network bank of a learned kind runs on (see
-    /// `run_case`).
+    /// `run_case`); `assets` the assets folder.
     #[new]
-    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, **tuning))]
+    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, **params))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the arguments of the Python class `Controller`"
+    )]
     fn new(
         kind: &str,
         case: Option<&Bound<'_, PyAny>>,
@@ -220,19 +205,19 @@ impl PyController {
         trajectory: u64,
         weights: Option<std::path::PathBuf>,
         net_threads: Option<&Bound<'_, PyAny>>,
-        tuning: Option<&Bound<'_, PyDict>>,
+        assets: Option<std::path::PathBuf>,
+        params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
-        let case = crate::harness::resolve_case(case)?;
-        let harness = crate::harness::build(
-            kind.needs_bank(),
-            weights.as_deref(),
-            crate::tuning::run_options_on(tuning, net_threads)?,
-        )?;
+        let options = crate::params::run_options(params, net_threads)?;
+        let assets = crate::params::assets(assets)?;
+        let case = crate::harness::resolve_case(&assets, case)?;
+        let setup = crate::harness::setup(assets, options, &[kind], weights.as_deref())?;
         let controller = guard(|| {
-            harness
-                .controller(&case.case, kind, case.id, seed, trajectory)
-                .map_err(crate::harness::harness_error)
+            setup
+                .harness()
+                .controller(&case, kind, seed, trajectory)
+                .map_err(error::harness)
         })?;
         Ok(Self::wrap(controller, kind.name().to_owned()))
     }
@@ -248,7 +233,7 @@ impl PyController {
             kd: kd.unwrap_or(default.kd),
         };
         let controller = guard(|| {
-            controllers::Backstepping::new(model.model.clone(), gains).map_err(controller_err)
+            controllers::Backstepping::new(model.model.clone(), gains).map_err(error::controller)
         })?;
         Ok(Self::wrap(Box::new(controller), "backstepping".to_owned()))
     }
@@ -295,7 +280,7 @@ impl PyController {
         guard(|| {
             controller
                 .torque(b_q, b_qd, &reference, tau)
-                .map_err(controller_err)
+                .map_err(error::controller)
         })?;
         Ok(convert::vector(py, tau))
     }
@@ -311,7 +296,7 @@ impl PyController {
         let shape = [self.nq];
         read_exact(qdd, "qdd", &shape, b_qdd)?;
         read_exact(tau_applied, "tau_applied", &shape, b_tau)?;
-        guard(|| controller.observe(b_qdd, b_tau).map_err(controller_err))
+        guard(|| controller.observe(b_qdd, b_tau).map_err(error::controller))
     }
 
     /// Internal signals of the last `torque` call: `qdd_reference`, and for the learned kinds

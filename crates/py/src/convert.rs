@@ -194,3 +194,88 @@ pub(crate) fn payload<'py>(py: Python<'py>, p: &dynamics::Payload) -> PayloadTup
 pub(crate) fn dvector<'py>(py: Python<'py>, v: &DVector<f64>) -> Bound<'py, PyArray1<f64>> {
     PyArray1::from_slice(py, v.as_slice())
 }
+
+/// A Python value as the TOML value a case or parameter file would hold: bool, int, float,
+/// str, a sequence (also a numpy array) or a dict with string keys. `name` is the argument, for
+/// errors.
+pub(crate) fn to_toml(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<toml::Value> {
+    use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyString};
+    if obj.is_instance_of::<PyBool>() {
+        return Ok(toml::Value::Boolean(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyInt>() {
+        return obj
+            .extract::<i64>()
+            .map(toml::Value::Integer)
+            .map_err(|_| input_error(format!("{name}: integer {obj} is out of range")));
+    }
+    if obj.is_instance_of::<PyFloat>() {
+        return Ok(toml::Value::Float(obj.extract()?));
+    }
+    if obj.is_instance_of::<PyString>() {
+        return Ok(toml::Value::String(obj.extract()?));
+    }
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        let mut table = toml::Table::new();
+        for (key, value) in dict.iter() {
+            let key: String = key
+                .extract()
+                .map_err(|_| input_error(format!("{name}: keys must be strings, not {key}")))?;
+            let inner = to_toml(&value, &format!("{name}.{key}"))?;
+            table.insert(key, inner);
+        }
+        return Ok(toml::Value::Table(table));
+    }
+    // numpy scalars and arrays: their Python equivalents
+    if obj.hasattr("tolist")? {
+        let plain = obj.call_method0("tolist")?;
+        if !plain.is(obj) {
+            return to_toml(&plain, name);
+        }
+    }
+    if let Ok(items) = obj.try_iter() {
+        return items
+            .map(|item| to_toml(&item?, name))
+            .collect::<PyResult<Vec<_>>>()
+            .map(toml::Value::Array);
+    }
+    Err(input_error(format!(
+        "{name}: cannot use a value of type {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// A TOML value as the Python value it reads as.
+pub(crate) fn from_toml<'py>(py: Python<'py>, value: &toml::Value) -> PyResult<Bound<'py, PyAny>> {
+    use pyo3::IntoPyObjectExt;
+    use pyo3::types::{PyDict, PyList};
+    Ok(match value {
+        toml::Value::String(s) => s.into_bound_py_any(py)?,
+        toml::Value::Integer(i) => i.into_bound_py_any(py)?,
+        toml::Value::Float(x) => x.into_bound_py_any(py)?,
+        toml::Value::Boolean(b) => b.into_bound_py_any(py)?,
+        toml::Value::Datetime(d) => d.to_string().into_bound_py_any(py)?,
+        toml::Value::Array(items) => {
+            let list = PyList::empty(py);
+            for item in items {
+                list.append(from_toml(py, item)?)?;
+            }
+            list.into_any()
+        }
+        toml::Value::Table(table) => {
+            let dict = PyDict::new(py);
+            for (key, item) in table {
+                dict.set_item(key, from_toml(py, item)?)?;
+            }
+            dict.into_any()
+        }
+    })
+}
+
+/// JSON text as Python objects (`json.loads`).
+pub(crate) fn json<'py>(py: Python<'py>, text: &[u8]) -> PyResult<Bound<'py, PyAny>> {
+    static LOADS: PyOnceLock<Py<PyAny>> = PyOnceLock::new();
+    LOADS
+        .import(py, "json", "loads")?
+        .call1((pyo3::types::PyBytes::new(py, text),))
+}

@@ -1,4 +1,4 @@
-//! The Python exception tree and the mapping from every Rust error of the workspace onto it.
+//! The Python exception tree and the one mapping from every Rust error of the workspace onto it.
 //!
 //! ```text
 //! Exception
@@ -98,13 +98,111 @@ pub(crate) fn input_error(message: impl Into<String>) -> PyErr {
     })
 }
 
-/// Maps a dynamics error: size and finiteness problems are the caller's input, the rest the model's.
-pub(crate) fn dynamics(err: dynamics::DynamicsError) -> PyErr {
+/// The class an error of the workspace is raised as.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Class {
+    Base,
+    Input,
+    Model,
+    Sim,
+    Divergence,
+    Controller,
+    Weights,
+    Case,
+}
+
+impl Class {
+    fn new_err(self, message: String) -> PyErr {
+        match self {
+            Class::Base => Error::new_err(message),
+            Class::Input => input_error(message),
+            Class::Model => ModelError::new_err(message),
+            Class::Sim => SimError::new_err(message),
+            Class::Divergence => DivergenceError::new_err(message),
+            Class::Controller => ControllerError::new_err(message),
+            Class::Weights => WeightsError::new_err(message),
+            Class::Case => CaseError::new_err(message),
+        }
+    }
+}
+
+/// Size and finiteness problems are the caller's input, the rest the model's.
+fn dynamics_class(err: &dynamics::DynamicsError) -> Class {
     use dynamics::DynamicsError as E;
     match err {
-        E::SizeMismatch { .. } | E::NonFinite { .. } => input_error(err.to_string()),
-        _ => ModelError::new_err(err.to_string()),
+        E::SizeMismatch { .. } | E::NonFinite { .. } => Class::Input,
+        _ => Class::Model,
     }
+}
+
+/// Bad arguments are the caller's, a divergence has its own class.
+fn sim_class(err: &sim::SimError) -> Class {
+    use sim::SimError as E;
+    match err {
+        E::SizeMismatch { .. }
+        | E::NonFinite { .. }
+        | E::InvalidConfig { .. }
+        | E::InvalidJointParameter { .. } => Class::Input,
+        E::Dynamics(inner) => dynamics_class(inner),
+        E::Diverged { .. } | E::ResetRequired { .. } => Class::Divergence,
+        _ => Class::Sim,
+    }
+}
+
+/// Bad arguments are the caller's, cases and weights have their own classes, a network thread
+/// that stopped is the controller's.
+fn controller_class(err: &controllers::ControllerError) -> Class {
+    use controllers::ControllerError as E;
+    match err {
+        E::Dynamics(inner) => dynamics_class(inner),
+        E::Nn(nn::NnError::NonFinite { .. }) => Class::Input,
+        E::Nn(nn::NnError::WorkerFailed { .. }) => Class::Controller,
+        E::Nn(_) | E::BankMismatch { .. } => Class::Weights,
+        E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => Class::Input,
+        E::Io { .. } | E::MalformedCase { .. } | E::InvalidCase { .. } => Class::Case,
+        _ => Class::Controller,
+    }
+}
+
+/// The class of a harness error: that of the error it wraps, where it wraps one.
+fn harness_class(err: &harness::HarnessError) -> Class {
+    use harness::HarnessError as E;
+    match err {
+        E::Dynamics(inner) => dynamics_class(inner),
+        E::Robot { .. } => Class::Model,
+        E::Sim(inner) => sim_class(inner),
+        E::Controller(inner) => controller_class(inner),
+        E::Nn(_) | E::NoBank { .. } | E::Weights { .. } => Class::Weights,
+        E::UnknownController { .. }
+        | E::UnknownParameter { .. }
+        | E::InvalidParameter { .. }
+        | E::EmptyPlan { .. }
+        | E::Output { .. } => Class::Input,
+        E::UnknownCase { .. } => Class::Case,
+        E::EpisodeFinished { .. } => Class::Sim,
+        E::InRun { source, .. } => harness_class(source),
+        _ => Class::Base,
+    }
+}
+
+/// Maps a dynamics error.
+pub(crate) fn dynamics(err: dynamics::DynamicsError) -> PyErr {
+    dynamics_class(&err).new_err(err.to_string())
+}
+
+/// Maps a plant error.
+pub(crate) fn sim(err: sim::SimError) -> PyErr {
+    sim_class(&err).new_err(err.to_string())
+}
+
+/// Maps a controllers error.
+pub(crate) fn controller(err: controllers::ControllerError) -> PyErr {
+    controller_class(&err).new_err(err.to_string())
+}
+
+/// Maps a harness error; the message keeps the run or file it happened in.
+pub(crate) fn harness(err: harness::HarnessError) -> PyErr {
+    harness_class(&err).new_err(err.to_string())
 }
 
 /// Runs Rust code that must not unwind into Python: a panic (a bug, never an input error) becomes

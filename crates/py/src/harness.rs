@@ -1,136 +1,85 @@
-//! The closed loop from Python: `run_case`, `bench`, `sample_trajectory` and `case`, each a call
-//! into `idlearn_cli::harness` with the GIL released.
+//! The experiment from Python: `run_case`, `bench` (and its `Report`), `Episode`,
+//! `sample_trajectory` and `case`, each one call into the `harness` crate, the one the `idlearn`
+//! binary calls, with the GIL released while it runs.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use controllers::Case;
-use idlearn_cli::harness::{self, ControllerKind, Harness, HarnessError, RunOptions, RunRecord};
+use harness::bench::{Bench, BenchPlan, Execution, Report};
+use harness::{Assets, CaseSpec, ControllerKind, NamedCase, RunOptions, RunRecord, Setup};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 
-use crate::control::{PyQuintic, controller_err};
+use crate::control::PyQuintic;
 use crate::convert;
-use crate::error::{self, CaseError, WeightsError, guard, input_error};
-use crate::model::UR5_URDF;
-use crate::plant::sim;
-use crate::tuning;
-
-/// Maps a harness error onto the exception tree.
-pub(crate) fn harness_error(err: HarnessError) -> PyErr {
-    match err {
-        HarnessError::Dynamics(e) => error::dynamics(e),
-        HarnessError::Sim(e) => sim(e),
-        HarnessError::Controller(e) => controller_err(e),
-        HarnessError::Nn(_) | HarnessError::NoBank { .. } => WeightsError::new_err(err.to_string()),
-        HarnessError::UnknownController { .. } => input_error(err.to_string()),
-        _ => error::Error::new_err(err.to_string()),
-    }
-}
+use crate::error::{self, CaseError, guard, input_error};
+use crate::params;
+use crate::plant::PyState;
 
 /// A controller name of `CONTROLLERS`.
 pub(crate) fn controller_kind(name: &str) -> PyResult<ControllerKind> {
-    name.parse().map_err(harness_error)
-}
-
-/// A case and the id its trajectories' seeds derive from.
-pub(crate) struct NamedCase {
-    pub case: Case,
-    pub id: u64,
-}
-
-impl NamedCase {
-    fn new(case: Case) -> Self {
-        let id = harness::case_id(&case.name);
-        Self { case, id }
-    }
-}
-
-/// Resolves a case argument as the CLI does: `None` is case 1; an int `N` or a string `"N"` or
-/// `"caseN"` is paper case N (compiled in); any other string or path is a case `.toml` file.
-pub(crate) fn resolve_case(spec: Option<&Bound<'_, PyAny>>) -> PyResult<NamedCase> {
-    let case = match spec {
-        None => paper_case(1)?,
-        Some(obj) => {
-            if let Ok(n) = obj.extract::<i64>() {
-                paper_case(n)?
-            } else if let Ok(path) = obj.extract::<PathBuf>() {
-                let text = path.to_string_lossy();
-                let number = text.strip_prefix("case").unwrap_or(&text);
-                match number.parse::<i64>() {
-                    Ok(n) if !number.is_empty() => paper_case(n)?,
-                    _ => case_file(&path)?,
-                }
-            } else {
-                return Err(input_error(format!(
-                    "case must be a number 1-5, a name `caseN` or a path to a case .toml file, not {}",
-                    obj.get_type().name()?
-                )));
-            }
-        }
-    };
-    Ok(NamedCase::new(case))
-}
-
-fn paper_case(n: i64) -> PyResult<Case> {
-    let number = usize::try_from(n)
-        .ok()
-        .filter(|n| (1..=5).contains(n))
-        .ok_or_else(|| {
-            CaseError::new_err(format!("unknown case {n}: the paper has cases 1 to 5"))
-        })?;
-    guard(|| Case::paper(number).map_err(controller_err))
-}
-
-fn case_file(path: &Path) -> PyResult<Case> {
-    if !path.is_file() {
-        return Err(CaseError::new_err(format!(
-            "unknown case `{}`: not a paper case (1-5) and no such file",
-            path.display()
-        )));
-    }
-    guard(|| Case::from_file(path).map_err(controller_err))
-}
-
-/// The shipped Table I model (`assets/weights/ur5_table1.safetensors`), compiled in beside the
-/// UR5 URDF so an installed wheel runs the learned controllers without the repository.
-const SHIPPED_WEIGHTS: &[u8] = include_bytes!("../../../assets/weights/ur5_table1.safetensors");
-
-/// The harness on the compiled-in UR5 with `options` (checked here), with the network bank from
-/// `weights` (default: the compiled-in shipped weights) when `needs_bank`.
-pub(crate) fn build(
-    needs_bank: bool,
-    weights: Option<&Path>,
-    options: RunOptions,
-) -> PyResult<Harness> {
-    guard(|| {
-        let model = dynamics::Model::from_urdf_str(UR5_URDF, harness::TOOL_FRAME)
-            .map_err(error::dynamics)?;
-        let harness = Harness::new(model, options).map_err(harness_error)?;
-        if !needs_bank {
-            return Ok(harness);
-        }
-        let Some(path) = weights else {
-            let bank = nn::Bank::from_safetensors(SHIPPED_WEIGHTS)
-                .map_err(|err| WeightsError::new_err(format!("shipped weights: {err}")))?;
-            return Ok(harness.with_bank(bank));
-        };
-        if !path.is_file() {
-            return Err(WeightsError::new_err(format!(
-                "no network weights at {} (pass weights=PATH to a safetensors bank)",
-                path.display()
-            )));
-        }
-        harness
-            .with_bank_file(path)
-            .map_err(|err| WeightsError::new_err(format!("weights {}: {err}", path.display())))
-    })
+    name.parse().map_err(error::harness)
 }
 
 /// Every controller name `run_case`, `bench` and `Controller` accept.
 pub(crate) fn controller_names() -> Vec<&'static str> {
     ControllerKind::ALL.iter().map(|k| k.name()).collect()
+}
+
+/// A case argument as the command line names cases: `None` is case 1; an int `N` is
+/// `cases/caseN.toml`; a string is a number, a name in `cases/` or a `.toml` path, as on the
+/// command line; an `os.PathLike` a case file; a dict the case itself, in the case file's form.
+pub(crate) fn case_spec(spec: Option<&Bound<'_, PyAny>>) -> PyResult<CaseSpec> {
+    let Some(obj) = spec else {
+        return Ok(CaseSpec::Number(1));
+    };
+    if obj.is_instance_of::<pyo3::types::PyBool>() {
+        return Err(input_error(
+            "case must be a number, a name, a path or a dict, not bool",
+        ));
+    }
+    if let Ok(n) = obj.extract::<i64>() {
+        return u64::try_from(n)
+            .map(CaseSpec::Number)
+            .map_err(|_| CaseError::new_err(format!("unknown case `{n}`: case numbers are >= 0")));
+    }
+    if let Ok(text) = obj.extract::<String>() {
+        return Ok(CaseSpec::parse(&text));
+    }
+    if let Ok(dict) = obj.cast::<PyDict>() {
+        let value = convert::to_toml(dict.as_any(), "case")?;
+        let case: controllers::Case = value.try_into().map_err(|e: toml::de::Error| {
+            CaseError::new_err(format!("case dict: {}", e.message()))
+        })?;
+        return Ok(CaseSpec::Inline(Box::new(case)));
+    }
+    if let Ok(path) = obj.extract::<PathBuf>() {
+        return Ok(CaseSpec::Path(path));
+    }
+    Err(input_error(format!(
+        "case must be a number, a name, a path to a case .toml file or a dict, not {}",
+        obj.get_type().name()?
+    )))
+}
+
+/// The case `spec` names in `assets`.
+pub(crate) fn resolve_case(
+    assets: &Assets,
+    spec: Option<&Bound<'_, PyAny>>,
+) -> PyResult<NamedCase> {
+    let spec = case_spec(spec)?;
+    guard(|| assets.case(&spec).map_err(error::harness))
+}
+
+/// The setup on `assets` with `options`, loading the network bank (`weights`, default the
+/// shipped model) when `kind` needs it.
+pub(crate) fn setup(
+    assets: Assets,
+    options: RunOptions,
+    kinds: &[ControllerKind],
+    weights: Option<&std::path::Path>,
+) -> PyResult<Setup> {
+    guard(|| Setup::new(assets, options, kinds, weights).map_err(error::harness))
 }
 
 /// The result of one closed-loop run: the Table III metrics and every per-step signal as numpy
@@ -176,6 +125,9 @@ pub struct PyRun {
     /// `(step, payload mass)` of each payload change.
     #[pyo3(get)]
     payload_events: Vec<(usize, f64)>,
+    /// How the MCAP log ended (`complete`, `interrupted`), when one was written.
+    #[pyo3(get)]
+    log_status: Option<String>,
     #[pyo3(get)]
     start: Py<PyArray1<f64>>,
     #[pyo3(get)]
@@ -210,10 +162,16 @@ pub struct PyRun {
     p_desired: Py<PyArray2<f64>>,
     #[pyo3(get)]
     p_actual: Py<PyArray2<f64>>,
+    #[pyo3(get)]
+    payload_mass: Py<PyArray1<f64>>,
 }
 
 impl PyRun {
-    fn from_record(py: Python<'_>, record: RunRecord) -> PyResult<Self> {
+    fn from_record(
+        py: Python<'_>,
+        record: RunRecord,
+        log_status: Option<String>,
+    ) -> PyResult<Self> {
         let log = record
             .log
             .ok_or_else(|| error::Error::new_err("internal error: the run kept no step log"))?;
@@ -236,6 +194,7 @@ impl PyRun {
             saturated_steps: record.saturated_steps,
             steps,
             payload_events: log.payload_events,
+            log_status,
             start: convert::vector(py, &record.start).unbind(),
             target: convert::vector(py, &record.target).unbind(),
             time: convert::vector(py, &log.time).unbind(),
@@ -253,6 +212,7 @@ impl PyRun {
             prediction: joints(log.prediction)?,
             p_desired: points(log.p_desired)?,
             p_actual: points(log.p_actual)?,
+            payload_mass: convert::vector(py, &log.payload_mass).unbind(),
         })
     }
 }
@@ -268,16 +228,20 @@ impl PyRun {
 }
 
 /// Runs trajectory `trajectory` of `case` under `controller` with master seed `seed`, exactly as
-/// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does, and returns every
-/// per-step signal. The keyword-only controller parameters (`kp`, `kd`, `offset_rate`,
-/// `learning_rate`, `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run`
-/// (`--kp`, ...); each left out or `None` is its default, `default_parameters()`.
-/// `net_threads` (`--net-threads`) spreads a learned controller's nets over that many threads,
-/// this one included: the same numbers, faster on free cores, each extra thread spinning while
-/// it waits for the next step. The GIL is released while it runs.
+/// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does (the same library
+/// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there. The
+/// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`,
+/// `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each left out
+/// or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`) spreads a
+/// learned controller's nets over that many threads, this one included: the same numbers,
+/// faster on free cores, each extra thread spinning while it waits for the next step.
+/// `assets` is `--assets`. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, **tuning))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, mcap = None, **params))]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the arguments of the Python function `run_case`"
+)]
 pub(crate) fn run_case(
     py: Python<'_>,
     case: &Bound<'_, PyAny>,
@@ -286,57 +250,78 @@ pub(crate) fn run_case(
     trajectory: u64,
     weights: Option<PathBuf>,
     net_threads: Option<&Bound<'_, PyAny>>,
-    tuning: Option<&Bound<'_, PyDict>>,
+    assets: Option<PathBuf>,
+    mcap: Option<PathBuf>,
+    params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
-    let case = resolve_case(Some(case))?;
-    let harness = build(
-        kind.needs_bank(),
-        weights.as_deref(),
-        tuning::run_options_on(tuning, net_threads)?,
-    )?;
-    let record = py.detach(|| {
+    let options = params::run_options(params, net_threads)?;
+    let assets = params::assets(assets)?;
+    let case = resolve_case(&assets, Some(case))?;
+    let setup = setup(assets, options, &[kind], weights.as_deref())?;
+    let run = py.detach(|| {
         guard(|| {
-            harness
-                .run_trajectory(&case.case, case.id, kind, seed, trajectory, true)
-                .map_err(harness_error)
+            setup
+                .run(
+                    &case,
+                    kind,
+                    seed,
+                    trajectory,
+                    true,
+                    mcap.as_deref(),
+                    &|| false,
+                )
+                .map_err(error::harness)
         })
     })?;
-    PyRun::from_record(py, record)
+    let status = run.log_status.map(|s| {
+        match s {
+            harness::mcap_log::RunStatus::Complete => "complete",
+            harness::mcap_log::RunStatus::Interrupted => "interrupted",
+            harness::mcap_log::RunStatus::Failed(_) => "failed",
+        }
+        .to_owned()
+    });
+    PyRun::from_record(py, run.record, status)
 }
 
 /// The trajectory `run_case(case, ..., seed, trajectory)` follows (the same for every
 /// controller).
 #[pyfunction]
-#[pyo3(signature = (seed = 0, case = None, trajectory = 0))]
+#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None))]
 pub(crate) fn sample_trajectory(
     py: Python<'_>,
     seed: u64,
     case: Option<&Bound<'_, PyAny>>,
     trajectory: u64,
+    assets: Option<PathBuf>,
 ) -> PyResult<PyQuintic> {
-    let case = resolve_case(case)?;
-    let harness = build(false, None, RunOptions::default())?;
+    let assets = params::assets(assets)?;
+    let case = resolve_case(&assets, case)?;
+    let setup = setup(assets, RunOptions::default(), &[], None)?;
     py.detach(|| {
         guard(|| {
-            harness
+            setup
+                .harness()
                 .trajectory(case.id, seed, trajectory)
                 .map(|quintic| PyQuintic { quintic })
-                .map_err(harness_error)
+                .map_err(error::harness)
         })
     })
 }
 
-/// A case's parameters as a dict: `name`, `description`, `id`, `payload` (`mass`,
-/// `com_in_tool`, `inertia_diagonal`), `controller_knows_payload`, `friction`, `damping`,
-/// `events` (list of `(step, payload)`), and `controller_payload_mass` (what backstepping assumes).
+/// A case's parameters as a dict: `name`, `description`, `id`, `origin` (the file it was read
+/// from), `payload` (`mass`, `com_in_tool`, `inertia_diagonal`), `controller_knows_payload`,
+/// `friction`, `damping`, `events` (list of `(step, payload)`), and `controller_payload_mass`
+/// (what backstepping assumes).
 #[pyfunction]
-#[pyo3(signature = (spec = None))]
+#[pyo3(signature = (spec = None, *, assets = None))]
 pub(crate) fn case<'py>(
     py: Python<'py>,
     spec: Option<&Bound<'py, PyAny>>,
+    assets: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let NamedCase { case, id } = resolve_case(spec)?;
+    let NamedCase { case, id, origin } = resolve_case(&params::assets(assets)?, spec)?;
     let payload = |p: &controllers::PayloadSpec| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("mass", p.mass)?;
@@ -348,6 +333,7 @@ pub(crate) fn case<'py>(
     dict.set_item("name", &case.name)?;
     dict.set_item("description", &case.description)?;
     dict.set_item("id", id)?;
+    dict.set_item("origin", origin)?;
     dict.set_item("payload", payload(&case.payload)?)?;
     dict.set_item("controller_knows_payload", case.controller_knows_payload)?;
     dict.set_item("controller_payload_mass", case.controller_payload().mass)?;
@@ -361,132 +347,273 @@ pub(crate) fn case<'py>(
     Ok(dict)
 }
 
-/// The Table III benchmark: every case x controller x trajectory (in parallel on `threads`
-/// workers, 0 = one per core, GIL released), as `idlearn bench` runs it. The keyword-only
-/// controller parameters are those of `run_case` (and of `idlearn bench`). Returns
-/// `{"runs": [row, ...], "summary": [entry, ...], "parameters": {...}}`: one row per run
-/// (case, controller, trajectory, seed, the four metrics, saturated_steps), one summary entry
-/// per case and controller (n, mean, std, variance, min, max of the RMS tool error, and the
-/// paper's improvement over backstepping when it ran too), and the controller parameters the
-/// runs used, as `summary.json` records them.
+/// A benchmark's result, as `idlearn bench` writes it: `runs` (one dict per run, `runs.json`),
+/// `summary` (the statistics and settings, `summary.json`), and the table as text.
+#[pyclass(module = "idlearn._native", name = "Report", frozen)]
+pub struct PyReport {
+    report: Report,
+}
+
+#[pymethods]
+impl PyReport {
+    /// One dict per run, in plan order, as in `runs.json` (a diverged run has `status`
+    /// `"diverged"`, its `error`, and `None` metrics).
+    #[getter]
+    fn runs<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let bytes = serde_json::to_vec(&self.report.runs)
+            .map_err(|e| error::Error::new_err(format!("serialising runs: {e}")))?;
+        convert::json(py, &bytes)
+    }
+
+    /// The statistics per case and controller and the settings, as in `summary.json`.
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let bytes = serde_json::to_vec(&self.report.summary)
+            .map_err(|e| error::Error::new_err(format!("serialising the summary: {e}")))?;
+        convert::json(py, &bytes)
+    }
+
+    /// `complete`, or `interrupted` when the benchmark stopped early.
+    #[getter]
+    fn status(&self) -> &'static str {
+        match self.report.summary.status {
+            harness::bench::BenchStatus::Complete => "complete",
+            harness::bench::BenchStatus::Interrupted => "interrupted",
+        }
+    }
+
+    /// The whole report as JSON text (`{"runs": [...], "summary": {...}}`).
+    fn to_json(&self) -> PyResult<String> {
+        let bytes = self.report.to_json().map_err(error::harness)?;
+        String::from_utf8(bytes).map_err(|e| error::Error::new_err(e.to_string()))
+    }
+
+    /// Table III as `idlearn bench` prints it.
+    fn table(&self) -> String {
+        self.report.text()
+    }
+
+    /// Table III as `table3.md`.
+    fn markdown(&self) -> String {
+        self.report.markdown()
+    }
+
+    /// `runs.csv`.
+    fn runs_csv(&self) -> String {
+        self.report.runs_csv()
+    }
+
+    /// Writes `runs.csv`, `runs.json`, `summary.json` and `table3.md` into `out` (created if
+    /// missing), each atomically, as `idlearn bench --out` does.
+    fn write(&self, py: Python<'_>, out: PathBuf) -> PyResult<()> {
+        py.detach(|| {
+            harness::output::prepare_dir(&out)
+                .and_then(|()| self.report.write(&out))
+                .map_err(error::harness)
+        })
+    }
+
+    fn __repr__(&self) -> String {
+        let s = &self.report.summary;
+        format!(
+            "Report({} runs, {} cases, seed {}, {})",
+            s.runs_completed,
+            s.cases.len(),
+            s.seed,
+            self.status()
+        )
+    }
+}
+
+/// The Table III benchmark, as `idlearn bench` runs it (the same library call, so the same
+/// report): every case × controller × trajectory, in parallel on `threads` workers (0 = one per
+/// core), with the GIL released. `cases`, `controllers`, `trajectories` and `seed` left `None`
+/// are the paper's (cases 1–5, backstepping and learned, 50, 0). The keyword-only controller
+/// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`.
+/// Returns a `Report`.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = 50, seed = 0, threads = 0, *, weights = None, **tuning))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, mcap = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `bench`"
 )]
-pub(crate) fn bench<'py>(
-    py: Python<'py>,
-    cases: Option<Vec<Bound<'py, PyAny>>>,
+pub(crate) fn bench(
+    py: Python<'_>,
+    cases: Option<Vec<Bound<'_, PyAny>>>,
     controllers: Option<Vec<String>>,
-    trajectories: u64,
-    seed: u64,
+    trajectories: Option<u64>,
+    seed: Option<u64>,
     threads: usize,
     weights: Option<PathBuf>,
-    tuning: Option<&Bound<'py, PyDict>>,
-) -> PyResult<Bound<'py, PyDict>> {
-    let options = tuning::run_options(tuning)?;
-    let cases: Vec<NamedCase> = match cases {
-        None => (1..=5)
-            .map(|n| paper_case(n).map(NamedCase::new))
-            .collect::<PyResult<_>>()?,
-        Some(specs) => specs
-            .iter()
-            .map(|s| resolve_case(Some(s)))
-            .collect::<PyResult<_>>()?,
-    };
-    let kinds: Vec<ControllerKind> = match controllers {
-        None => vec![ControllerKind::Backstepping, ControllerKind::Learned],
-        Some(names) => names
-            .iter()
-            .map(|n| controller_kind(n))
-            .collect::<PyResult<_>>()?,
-    };
-    if trajectories == 0 || cases.is_empty() || kinds.is_empty() {
-        return Err(input_error(
-            "bench needs at least one case, one controller and one trajectory",
-        ));
-    }
-    let harness = build(
-        kinds.iter().any(|k| k.needs_bank()),
-        weights.as_deref(),
-        options,
-    )?;
-    let tasks: Vec<(usize, ControllerKind, u64)> = (0..cases.len())
-        .flat_map(|c| {
-            kinds
+    assets: Option<PathBuf>,
+    mcap: Option<PathBuf>,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<PyReport> {
+    let options = RunOptions::with_params(params::controller_params(params)?);
+    let default = BenchPlan::default();
+    let plan = BenchPlan {
+        cases: match cases {
+            None => default.cases,
+            Some(specs) => specs
                 .iter()
-                .flat_map(move |&k| (0..trajectories).map(move |t| (c, k, t)))
-        })
-        .collect();
-    let records = py.detach(|| {
+                .map(|s| case_spec(Some(s)))
+                .collect::<PyResult<_>>()?,
+        },
+        controllers: match controllers {
+            None => default.controllers,
+            Some(names) => names
+                .iter()
+                .map(|n| controller_kind(n))
+                .collect::<PyResult<_>>()?,
+        },
+        trajectories: trajectories.unwrap_or(default.trajectories),
+        seed: seed.unwrap_or(default.seed),
+    };
+    let assets = params::assets(assets)?;
+    let bench = py.detach(|| {
+        guard(|| Bench::new(assets, plan, options, weights.as_deref()).map_err(error::harness))
+    })?;
+    let report = py.detach(|| {
         guard(|| {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .map_err(|e| error::Error::new_err(format!("cannot start worker threads: {e}")))?;
-            pool.install(|| {
-                tasks
-                    .par_iter()
-                    .map(|&(c, kind, t)| {
-                        harness.run_trajectory(&cases[c].case, cases[c].id, kind, seed, t, false)
-                    })
-                    .collect::<Result<Vec<RunRecord>, HarnessError>>()
-            })
-            .map_err(harness_error)
+            bench
+                .run(&Execution {
+                    threads,
+                    mcap_dir: mcap.as_deref(),
+                    ..Execution::default()
+                })
+                .map_err(error::harness)
         })
     })?;
+    Ok(PyReport { report })
+}
 
-    let runs = PyList::empty(py);
-    for r in &records {
-        let row = PyDict::new(py);
-        row.set_item("case", &r.case)?;
-        row.set_item("controller", r.controller.name())?;
-        row.set_item("trajectory", r.trajectory)?;
-        row.set_item("seed", r.seed)?;
-        row.set_item("rms_tool_error", r.metrics.rms_tool_error)?;
-        row.set_item("final_tool_error", r.metrics.final_tool_error)?;
-        row.set_item("max_tool_error", r.metrics.max_tool_error)?;
-        row.set_item("rms_joint_error", r.metrics.rms_joint_error)?;
-        row.set_item("saturated_steps", r.saturated_steps)?;
-        runs.append(row)?;
+/// One trajectory of a case on the plant, stepped by the caller (the Gymnasium environment's
+/// engine): the case's payload schedule, the desired motion and the tool error, exactly as in
+/// `run_case`. Trajectory `trajectory` of `case` under `seed`, the plant at rest on its start.
+#[pyclass(module = "idlearn._native", name = "Episode")]
+pub struct PyEpisode {
+    episode: harness::Episode,
+}
+
+#[pymethods]
+impl PyEpisode {
+    #[new]
+    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None))]
+    fn new(
+        case: Option<&Bound<'_, PyAny>>,
+        seed: u64,
+        trajectory: u64,
+        assets: Option<PathBuf>,
+    ) -> PyResult<Self> {
+        let assets = params::assets(assets)?;
+        let case = resolve_case(&assets, case)?;
+        let setup = setup(assets, RunOptions::default(), &[], None)?;
+        guard(|| {
+            setup
+                .harness()
+                .episode(&case, seed, trajectory)
+                .map(|episode| Self { episode })
+                .map_err(error::harness)
+        })
     }
-    let summary = PyList::empty(py);
-    for case in &cases {
-        let rms_of = |kind: ControllerKind| -> Vec<f64> {
-            records
-                .iter()
-                .filter(|r| r.case == case.case.name && r.controller == kind)
-                .map(|r| r.metrics.rms_tool_error)
-                .collect()
-        };
-        let baseline = kinds
-            .contains(&ControllerKind::Backstepping)
-            .then(|| controllers::Summary::of(&rms_of(ControllerKind::Backstepping)))
-            .flatten();
-        for &kind in &kinds {
-            let Some(s) = controllers::Summary::of(&rms_of(kind)) else {
-                continue;
-            };
-            let entry = PyDict::new(py);
-            entry.set_item("case", &case.case.name)?;
-            entry.set_item("controller", kind.name())?;
-            entry.set_item("n", s.n)?;
-            entry.set_item("mean", s.mean)?;
-            entry.set_item("std", s.std)?;
-            entry.set_item("variance", s.variance)?;
-            entry.set_item("min", s.min)?;
-            entry.set_item("max", s.max)?;
-            let improvement = baseline
-                .filter(|_| kind != ControllerKind::Backstepping)
-                .map(|b| controllers::improvement_percent(b.mean, s.mean));
-            entry.set_item("improvement_percent", improvement)?;
-            summary.append(entry)?;
+
+    /// The plant's state now.
+    #[getter]
+    fn state(&self) -> PyState {
+        PyState::from(self.episode.state().clone())
+    }
+
+    /// The desired `(q_d, qd_d, qdd_d)` at the time of `state`, each `(nq,)`.
+    #[allow(clippy::type_complexity)]
+    fn reference<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> (
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+        Bound<'py, PyArray1<f64>>,
+    ) {
+        let r = self.episode.reference();
+        (
+            convert::vector(py, r.q),
+            convert::vector(py, r.qd),
+            convert::vector(py, r.qdd),
+        )
+    }
+
+    /// `(3,)` desired tool position `FK(q_d)` in the world (m).
+    #[getter]
+    fn p_desired<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vector(py, self.episode.p_desired())
+    }
+
+    /// `(3,)` the plant's tool position in the world (m).
+    #[getter]
+    fn p_actual<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::vector(py, &self.episode.p_actual())
+    }
+
+    /// The payload mass the plant carries now (kg).
+    #[getter]
+    fn payload_mass(&self) -> f64 {
+        self.episode.payload_mass()
+    }
+
+    /// Control steps taken.
+    #[getter]
+    fn steps_taken(&self) -> usize {
+        self.episode.steps_taken()
+    }
+
+    /// Control steps of the trajectory.
+    #[getter]
+    fn steps(&self) -> usize {
+        self.episode.trajectory().steps()
+    }
+
+    /// Whether the trajectory's last step has been taken.
+    #[getter]
+    fn is_finished(&self) -> bool {
+        self.episode.is_finished()
+    }
+
+    /// The trajectory.
+    #[getter]
+    fn trajectory(&self) -> PyQuintic {
+        PyQuintic {
+            quintic: self.episode.trajectory().clone(),
         }
     }
-    let out = PyDict::new(py);
-    out.set_item("runs", runs)?;
-    out.set_item("summary", summary)?;
-    out.set_item("parameters", tuning::parameters(py, harness.options())?)?;
-    Ok(out)
+
+    /// The Table III metrics over the steps taken: `rms_tool_error`, `final_tool_error`,
+    /// `max_tool_error` (m), `rms_joint_error` (rad), `samples`.
+    fn metrics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let m = self.episode.metrics();
+        let dict = PyDict::new(py);
+        dict.set_item("rms_tool_error", m.rms_tool_error)?;
+        dict.set_item("final_tool_error", m.final_tool_error)?;
+        dict.set_item("max_tool_error", m.max_tool_error)?;
+        dict.set_item("rms_joint_error", m.rms_joint_error)?;
+        dict.set_item("samples", m.samples)?;
+        Ok(dict)
+    }
+
+    /// One control step with joint torques `tau` `(nq,)` (N·m; the plant clamps them to the
+    /// effort limits); returns the new state. Raises `DivergenceError` if the plant diverges.
+    fn step(&mut self, tau: &Bound<'_, PyAny>) -> PyResult<PyState> {
+        let nq = self.episode.state().q.len();
+        let mut buffer = vec![0.0; nq];
+        convert::read_exact(tau, "tau", &[nq], &mut buffer)?;
+        guard(|| self.episode.step(&buffer).map_err(error::harness))?;
+        Ok(self.state())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Episode(case={:?}, step {} of {})",
+            self.episode.case().name,
+            self.episode.steps_taken(),
+            self.episode.trajectory().steps()
+        )
+    }
 }

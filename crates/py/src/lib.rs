@@ -1,15 +1,16 @@
 //! Python bindings: the private native module `idlearn._native`, re-exported by the `idlearn`
 //! package (`python/idlearn`). Glue only: numpy <-> Rust conversion and argument checks
-//! (`convert.rs`), the exception tree (`error.rs`), and releasing the GIL for long runs; every
-//! algorithm lives in the Rust crates.
+//! (`convert.rs`), keyword arguments (`params.rs`), the exception tree and the one mapping of
+//! every Rust error onto it (`error.rs`), and releasing the GIL for long runs; every algorithm
+//! and the experiment itself live in the Rust crates (`harness` for the experiment).
 
 mod control;
 mod convert;
 mod error;
 mod harness;
 mod model;
+mod params;
 mod plant;
-mod tuning;
 
 use pyo3::prelude::*;
 
@@ -23,11 +24,13 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::PyQuintic>()?;
     m.add_class::<control::PyController>()?;
     m.add_class::<harness::PyRun>()?;
+    m.add_class::<harness::PyReport>()?;
+    m.add_class::<harness::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(harness::run_case, m)?)?;
     m.add_function(wrap_pyfunction!(harness::bench, m)?)?;
     m.add_function(wrap_pyfunction!(harness::sample_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(harness::case, m)?)?;
-    m.add_function(wrap_pyfunction!(tuning::default_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(params::default_parameters, m)?)?;
     m.add(
         "CONTROLLERS",
         pyo3::types::PyTuple::new(m.py(), harness::controller_names())?,

@@ -8,9 +8,6 @@ use pyo3::prelude::*;
 use crate::convert::{self, read_exact};
 use crate::error::{self, guard};
 
-/// The UR5 URDF shipped with the package, compiled in so an installed wheel needs no data files.
-pub(crate) const UR5_URDF: &str = include_str!("../../../assets/ur5/ur5.urdf");
-
 /// Rigid-body model of a serial arm built from a URDF, with Pinocchio-style algorithms.
 /// Spatial quantities are `[angular; linear]`; poses are 4x4 homogeneous matrices in the world
 /// (root link) frame.
@@ -70,13 +67,17 @@ impl PyModel {
 
 #[pymethods]
 impl PyModel {
-    /// The UR5 shipped with idlearn (`assets/ur5/ur5.urdf`), tool frame `tool0`.
+    /// The UR5 of the assets folder (`assets/ur5/ur5.urdf`, or the copy built into idlearn when
+    /// there is no repository), tool frame `tool0`: the model every run uses.
     #[staticmethod]
-    fn ur5() -> PyResult<Self> {
+    #[pyo3(signature = (*, assets = None))]
+    fn ur5(assets: Option<std::path::PathBuf>) -> PyResult<Self> {
+        let assets = crate::params::assets(assets)?;
         guard(|| {
-            dynamics::Model::from_urdf_str(UR5_URDF, "tool0")
-                .map(Self::wrap)
-                .map_err(error::dynamics)
+            assets
+                .robot()
+                .map(|robot| Self::wrap(robot.model))
+                .map_err(error::harness)
         })
     }
 

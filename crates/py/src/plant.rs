@@ -6,27 +6,19 @@ use numpy::{PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 
 use crate::convert::{self, read_exact};
-use crate::error::{self, DivergenceError, SimError, guard, input_error};
+use crate::error::{self, guard, input_error};
 use crate::model::{PyModel, payload_from_args};
-
-/// Maps a plant error: bad arguments are the caller's, a divergence has its own class.
-pub(crate) fn sim(err: sim::SimError) -> PyErr {
-    use sim::SimError as E;
-    match err {
-        E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidConfig { .. } => {
-            input_error(err.to_string())
-        }
-        E::InvalidJointParameter { .. } => input_error(err.to_string()),
-        E::Dynamics(inner) => error::dynamics(inner),
-        E::Diverged { .. } | E::ResetRequired { .. } => DivergenceError::new_err(err.to_string()),
-        _ => SimError::new_err(err.to_string()),
-    }
-}
 
 /// The plant's state after a step or reset (a snapshot: later steps do not change it).
 #[pyclass(module = "idlearn._native", name = "State", frozen)]
 pub struct PyState {
     state: sim::State,
+}
+
+impl From<sim::State> for PyState {
+    fn from(state: sim::State) -> Self {
+        Self { state }
+    }
 }
 
 #[pymethods]
@@ -147,7 +139,7 @@ impl PyPlant {
             friction_iterations: friction_iterations.unwrap_or(defaults.friction_iterations),
             max_speed: max_speed.unwrap_or(defaults.max_speed),
         };
-        let plant = guard(|| sim::Plant::new(&model.model, config).map_err(sim))?;
+        let plant = guard(|| sim::Plant::new(&model.model, config).map_err(error::sim))?;
         Ok(Self {
             plant,
             arg0: vec![0.0; nq],
@@ -204,7 +196,7 @@ impl PyPlant {
             self.plant
                 .reset(&self.arg0, &self.arg1)
                 .map(|_| ())
-                .map_err(sim)
+                .map_err(error::sim)
         })?;
         Ok(self.snapshot())
     }
@@ -213,7 +205,7 @@ impl PyPlant {
     /// Raises `DivergenceError` if the state becomes non-finite or runs away.
     fn step(&mut self, tau: &Bound<'_, PyAny>) -> PyResult<PyState> {
         read_exact(tau, "tau", &[self.plant.nq()], &mut self.arg0)?;
-        guard(|| self.plant.step(&self.arg0).map(|_| ()).map_err(sim))?;
+        guard(|| self.plant.step(&self.arg0).map(|_| ()).map_err(error::sim))?;
         Ok(self.snapshot())
     }
 
@@ -232,7 +224,7 @@ impl PyPlant {
         inertia: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
         let payload = payload_from_args(mass, com, inertia)?;
-        guard(|| self.plant.set_payload(&payload).map_err(sim))
+        guard(|| self.plant.set_payload(&payload).map_err(error::sim))
     }
 
     /// `(nq,)` joint Coulomb friction (N·m).
@@ -244,7 +236,7 @@ impl PyPlant {
     #[setter]
     fn set_friction(&mut self, friction: &Bound<'_, PyAny>) -> PyResult<()> {
         read_exact(friction, "friction", &[self.plant.nq()], &mut self.arg0)?;
-        guard(|| self.plant.set_friction(&self.arg0).map_err(sim))
+        guard(|| self.plant.set_friction(&self.arg0).map_err(error::sim))
     }
 
     /// `(nq,)` joint viscous damping (N·m·s/rad).
@@ -256,7 +248,7 @@ impl PyPlant {
     #[setter]
     fn set_damping(&mut self, damping: &Bound<'_, PyAny>) -> PyResult<()> {
         read_exact(damping, "damping", &[self.plant.nq()], &mut self.arg0)?;
-        guard(|| self.plant.set_damping(&self.arg0).map_err(sim))
+        guard(|| self.plant.set_damping(&self.arg0).map_err(error::sim))
     }
 
     /// Steps `n` times with the constant torque `tau` entirely in Rust (GIL released) and returns
@@ -271,7 +263,7 @@ impl PyPlant {
             guard(|| {
                 let start = Instant::now();
                 for _ in 0..n {
-                    plant.step(tau).map_err(sim)?;
+                    plant.step(tau).map_err(error::sim)?;
                 }
                 Ok(start.elapsed().as_secs_f64() / n as f64)
             })

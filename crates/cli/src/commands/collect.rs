@@ -5,9 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use idlearn_cli::harness::{CollectOptions, ControllerKind, RunOptions};
+use harness::{Assets, CaseSpec, CollectOptions, ControllerKind, RunOptions, Setup, output};
 
-use super::{Assets, Interrupt, output};
+use super::Interrupt;
 
 /// Collect training data as the paper does: backstepping on the nominal analytic model tracks
 /// random quintics and every control step records (q, qd, measured qdd) → applied tau.
@@ -40,14 +40,13 @@ pub struct CollectArgs {
     threads: usize,
 }
 
-pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
-    let case = assets.case(&args.case)?;
-    let (model, _) = assets.model()?;
-    let (harness, _) = assets.harness(
-        model,
+pub fn collect(assets: Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+    let case = assets.case(&CaseSpec::parse(&args.case))?;
+    let setup = Setup::new(
+        assets,
+        RunOptions::default(),
         &[ControllerKind::Backstepping],
         None,
-        RunOptions::default(),
     )?;
     output::prepare_file(&args.out)?;
     let options = CollectOptions {
@@ -55,30 +54,23 @@ pub fn collect(assets: &Assets, args: &CollectArgs, interrupt: &Interrupt) -> an
         trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,
         case: case.case.clone(),
         dither: args.dither,
+        threads: args.threads,
     };
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(args.threads)
-        .build()
-        .context("starting the worker threads")?;
     eprintln!(
         "collect: {} trajectories under {} ...",
         args.trajectories, case.case.name
     );
-    let dataset = pool
-        .install(|| harness.collect(&options))
-        .with_context(|| {
-            format!(
-                "collecting under case `{}` ({})",
-                case.case.name,
-                case.path.display()
-            )
-        })?;
+    let dataset = setup.harness().collect(&options).with_context(|| {
+        format!(
+            "collecting under case `{}` ({})",
+            case.case.name, case.origin
+        )
+    })?;
     // a partial dataset would train a different model, so an interrupt writes nothing
     if interrupt.is_raised() {
         bail!("interrupted before the dataset was complete; nothing written");
     }
-    let bytes = dataset.to_safetensors().context("encoding the dataset")?;
-    output::write_atomic(&args.out, &bytes)?;
+    output::write_atomic(&args.out, &dataset.to_safetensors()?)?;
     println!(
         "{} samples written to {}",
         dataset.len(),

@@ -2,13 +2,11 @@
 
 use std::path::PathBuf;
 
-use anyhow::Context;
 use clap::Args;
-use idlearn_cli::harness::{ControllerKind, Harness, RunRecord};
-use idlearn_cli::mcap_log::{self, RunMetadata, RunStatus};
+use harness::mcap_log::RunStatus;
+use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RunOptions, Setup};
 
-use super::tuning::TuningArgs;
-use super::{Assets, Interrupt, NamedCase, parse_controller};
+use super::{Interrupt, parse_controller};
 
 /// Run one trajectory of one case under one controller and print its metrics on one line.
 ///
@@ -46,40 +44,29 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
     net_threads: usize,
     #[command(flatten)]
-    tuning: TuningArgs,
+    params: ControllerParams,
 }
 
-pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
-    let case = assets.case(&args.case)?;
-    let (model, urdf) = assets.model()?;
-    let mut options = args.tuning.run_options();
-    options.learned.net_threads = args.net_threads;
-    let (harness, weights_sha256) =
-        assets.harness(model, &[args.controller], args.weights.as_deref(), options)?;
-    if let Some(path) = &args.mcap {
-        super::output::prepare_file(path)?;
-    }
-    let name = &case.case.name;
-    let record = harness
-        .run_trajectory(
-            &case.case,
-            case.id,
-            args.controller,
-            args.seed,
-            args.trajectory,
-            args.mcap.is_some(),
-        )
-        .with_context(|| {
-            format!(
-                "case `{name}` ({}), controller {}, trajectory {}",
-                case.path.display(),
-                args.controller,
-                args.trajectory
-            )
-        })?;
-    let m = &record.metrics;
+pub fn run(assets: Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+    let case = assets.case(&CaseSpec::parse(&args.case))?;
+    let options = RunOptions {
+        net_threads: args.net_threads,
+        ..RunOptions::with_params(args.params.clone())
+    };
+    let setup = Setup::new(assets, options, &[args.controller], args.weights.as_deref())?;
+    let run = setup.run(
+        &case,
+        args.controller,
+        args.seed,
+        args.trajectory,
+        false,
+        args.mcap.as_deref(),
+        &|| interrupt.is_raised(),
+    )?;
+    let m = &run.record.metrics;
     let mut line = format!(
-        "{name} {} seed {} trajectory {}: RMS tool error {:.3e} m, final {:.3e} m, max {:.3e} m, joint RMS {:.3e} rad, saturated steps {}",
+        "{} {} seed {} trajectory {}: RMS tool error {:.3e} m, final {:.3e} m, max {:.3e} m, joint RMS {:.3e} rad, saturated steps {}",
+        case.case.name,
         args.controller,
         args.seed,
         args.trajectory,
@@ -87,27 +74,13 @@ pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Re
         m.final_tool_error,
         m.max_tool_error,
         m.rms_joint_error,
-        record.saturated_steps
+        run.record.saturated_steps
     );
-    if let Some(path) = &args.mcap {
-        let meta = run_metadata(&case, &record, &harness, weights_sha256.as_deref());
-        let model = harness.model();
-        let names: Vec<&str> = model.joint_names().collect();
-        let limits: Vec<f64> = model.bodies().iter().map(|b| b.limits.effort).collect();
-        let robot = mcap_log::Robot {
-            urdf: &urdf,
-            joint_names: &names,
-            effort_limits: &limits,
-        };
-        let status =
-            mcap_log::write_run_log(path, &meta, robot, &record, case.case.payload.mass, &|| {
-                interrupt.is_raised()
-            })
-            .with_context(|| format!("writing MCAP log {}", path.display()))?;
+    if let (Some(path), Some(status)) = (&args.mcap, &run.log_status) {
         line.push_str(&format!(
             "; log {}{}",
             path.display(),
-            if status == RunStatus::Complete {
+            if *status == RunStatus::Complete {
                 ""
             } else {
                 " (interrupted)"
@@ -116,49 +89,4 @@ pub fn run(assets: &Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Re
     }
     println!("{line}");
     Ok(())
-}
-
-/// The `idlearn.run` metadata record of a run.
-pub(super) fn run_metadata(
-    case: &NamedCase,
-    record: &RunRecord,
-    harness: &Harness,
-    weights_sha256: Option<&str>,
-) -> RunMetadata {
-    let options = harness.options();
-    let learned = &options.learned;
-    let extra = [
-        ("case_description", case.case.description.clone()),
-        ("case_file", case.path.display().to_string()),
-        ("case_id", record.case_id.to_string()),
-        ("trajectory", record.trajectory.to_string()),
-        ("steps", options.steps.to_string()),
-        ("duration_s", options.duration.to_string()),
-        (
-            "dt_s",
-            (options.duration / options.steps as f64).to_string(),
-        ),
-        (
-            "rms_tool_error_m",
-            record.metrics.rms_tool_error.to_string(),
-        ),
-        ("kp", options.gains.kp.to_string()),
-        ("kd", options.gains.kd.to_string()),
-        ("offset_rate", learned.offset_rate.to_string()),
-        ("learning_rate", learned.learning_rate.to_string()),
-        ("window", learned.window.to_string()),
-        ("draws", learned.draws.to_string()),
-        ("sgd_steps", learned.sgd_steps.to_string()),
-        ("net_input", learned.net_input.name().to_owned()),
-    ]
-    .into_iter()
-    .map(|(k, v)| (k.to_owned(), v))
-    .collect();
-    RunMetadata {
-        case: record.case.clone(),
-        controller: record.controller.name().to_owned(),
-        seed: record.seed,
-        weights_sha256: weights_sha256.map(str::to_owned),
-        extra,
-    }
 }

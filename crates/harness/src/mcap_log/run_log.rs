@@ -1,81 +1,16 @@
-//! MCAP logs of closed-loop runs, readable by Foxglove and by any MCAP reader.
-//!
-//! One file per run: chunked, zstd-compressed, every channel JSON-encoded with a JSON Schema.
-//!
-//! | topic | schema | messages |
-//! |---|---|---|
-//! | `/robot_description` | `std_msgs/String` | one, at the start (the URDF text) |
-//! | `/joint_states` | `idlearn.JointState` | one per step: names, q, qd, measured qdd, applied tau |
-//! | `/joint_targets` | `idlearn.JointTarget` | one per step, when the run has a joint reference |
-//! | `/tool/position` | `idlearn.ToolTracking` | one per step: desired, actual, error, its norm |
-//! | `/controller/saturation` | `idlearn.TorqueSaturation` | one per step |
-//! | `/controller/offset` | `idlearn.JointVector` | one per step, learned controllers only (`w`) |
-//! | `/controller/prediction` | `idlearn.JointVector` | one per step, learned controllers only (`f`) |
-//! | `/payload` | `idlearn.PayloadEvent` | one at the start, one per pick / release |
-//! | `/tf` | `foxglove.FrameTransforms` | one per step: every URDF joint's parent-from-child pose |
-//!
-//! Two metadata records: `idlearn.run` (case, controller, seed, idlearn version, weights
-//! sha256, ...) at the start and `idlearn.run_end` (`status` = `complete` / `interrupted` /
-//! `failed`, `steps_logged`) just before the summary.
-//!
-//! **Time.** Log and publish times are simulated time in nanoseconds since the start of the run
-//! (epoch 0, not wall-clock time), so two runs of the same seed give identical files; each
-//! per-step channel carries the same time stamp inside the message.
-//!
-//! **Finishing.** The log is written to `<name>.part` and renamed to `<name>` only after
-//! `finish()` has written the summary section and footer. This happens on every exit path that
-//! runs code: a normal end, an error (`Drop` finishes with status `failed`), and an interrupt
-//! (the caller stops stepping and finishes with status `interrupted`). So a file without
-//! `.part` is always a complete, indexed MCAP, and its `idlearn.run_end` record says whether
-//! the run itself completed; a `.part` left behind means the process was killed outright.
-
-mod error;
-mod frames;
-mod schemas;
+//! One run's log: the per-step record mapped onto the topics of the module docs, over an
+//! [`McapFile`].
 
 use std::collections::BTreeMap;
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use mcap::records::{MessageHeader, Metadata};
-use serde::Serialize;
-
-use crate::harness::{ControllerKind, RunRecord};
-
-pub use error::LogError;
-pub use frames::UrdfTree;
-use schemas::{
-    FrameTransformMsg, FrameTransformsMsg, JointStateMsg, JointTargetMsg, JointVectorMsg,
+use super::schemas::{
+    self, FrameTransformMsg, FrameTransformsMsg, JointStateMsg, JointTargetMsg, JointVectorMsg,
     PayloadEventMsg, Quat, SaturationMsg, StringMsg, Time, ToolTrackingMsg, Vec3,
 };
-
-/// Topic names, for readers and tests.
-pub mod topics {
-    /// The URDF text.
-    pub const ROBOT_DESCRIPTION: &str = "/robot_description";
-    /// Measured joint state and applied torque.
-    pub const JOINT_STATES: &str = "/joint_states";
-    /// Joint-space reference.
-    pub const JOINT_TARGETS: &str = "/joint_targets";
-    /// Desired vs actual tool position.
-    pub const TOOL_POSITION: &str = "/tool/position";
-    /// Torque saturation.
-    pub const SATURATION: &str = "/controller/saturation";
-    /// The learned controller's offset `w`.
-    pub const OFFSET: &str = "/controller/offset";
-    /// The learned controller's network prediction `f(q, qd, qdd_ref; W)`.
-    pub const PREDICTION: &str = "/controller/prediction";
-    /// Payload pick / release events.
-    pub const PAYLOAD: &str = "/payload";
-    /// Link poses for Foxglove's 3D panel.
-    pub const TF: &str = "/tf";
-}
-
-/// Name of the metadata record written at the start.
-pub const RUN_METADATA: &str = "idlearn.run";
-/// Name of the metadata record written at the end.
-pub const RUN_END_METADATA: &str = "idlearn.run_end";
+use super::writer::McapFile;
+use super::{LogError, RUN_END_METADATA, RUN_METADATA, UrdfTree, topics};
+use crate::RunRecord;
 
 /// Who and what a run is; written as the `idlearn.run` metadata record.
 #[derive(Debug, Clone, Default)]
@@ -131,6 +66,8 @@ pub struct Step<'a> {
     pub tau: &'a [f64],
     /// Torque the controller asked for, before saturation (N·m).
     pub tau_commanded: &'a [f64],
+    /// Whether the plant clamped each joint's command to its effort limit.
+    pub saturated: &'a [bool],
     /// Joint-space reference, when the run has one.
     pub target: Option<JointTarget<'a>>,
     /// Desired tool position in the world frame (m).
@@ -169,75 +106,13 @@ struct Channels {
     prediction: Option<u16>,
 }
 
-/// The MCAP writer plus a reusable serialisation buffer.
-struct Sink {
-    writer: mcap::Writer<BufWriter<File>>,
-    buf: Vec<u8>,
-    part_path: PathBuf,
-}
-
-impl Sink {
-    fn mcap_err(&self, source: mcap::McapError) -> LogError {
-        LogError::Mcap {
-            path: self.part_path.clone(),
-            source,
-        }
-    }
-
-    fn add_channel(
-        &mut self,
-        topic: &str,
-        (name, schema): (&str, serde_json::Value),
-    ) -> Result<u16, LogError> {
-        let schema_bytes = serde_json::to_vec(&schema).map_err(|source| LogError::Json {
-            topic: "schema",
-            source,
-        })?;
-        let schema_id = self
-            .writer
-            .add_schema(name, "jsonschema", &schema_bytes)
-            .map_err(|e| self.mcap_err(e))?;
-        self.writer
-            .add_channel(schema_id, topic, "json", &BTreeMap::new())
-            .map_err(|e| self.mcap_err(e))
-    }
-
-    fn put<T: Serialize>(
-        &mut self,
-        channel_id: u16,
-        topic: &'static str,
-        sequence: u32,
-        log_time: u64,
-        msg: &T,
-    ) -> Result<(), LogError> {
-        self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg)
-            .map_err(|source| LogError::Json { topic, source })?;
-        let header = MessageHeader {
-            channel_id,
-            sequence,
-            log_time,
-            publish_time: log_time,
-        };
-        self.writer
-            .write_to_known_channel(&header, &self.buf)
-            .map_err(|source| LogError::Mcap {
-                path: self.part_path.clone(),
-                source,
-            })
-    }
-}
-
 /// Writes one run's MCAP log; see the module docs for the layout and the finishing rule.
 pub struct RunLogger {
-    /// `None` once finished.
-    sink: Option<Sink>,
-    final_path: PathBuf,
+    file: McapFile,
     channels: Channels,
     tree: UrdfTree,
     joint_names: Vec<String>,
     effort_limits: Vec<f64>,
-    saturated: Vec<bool>,
     /// Log time and simulated time of the last step, for the monotonicity check.
     last_step: Option<(u64, f64)>,
     last_payload_mass: Option<f64>,
@@ -247,17 +122,10 @@ pub struct RunLogger {
 impl std::fmt::Debug for RunLogger {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("RunLogger")
-            .field("final_path", &self.final_path)
+            .field("path", &self.file.path())
             .field("steps_logged", &self.steps_logged)
             .finish_non_exhaustive()
     }
-}
-
-/// `<path>.part`: where a log lives until it is finished.
-pub fn part_path(path: &Path) -> PathBuf {
-    let mut name = path.as_os_str().to_owned();
-    name.push(".part");
-    PathBuf::from(name)
 }
 
 pub(crate) fn check_len<T>(what: &'static str, v: &[T], expected: usize) -> Result<(), LogError> {
@@ -283,26 +151,7 @@ impl RunLogger {
         let nq = robot.joint_names.len();
         check_len("effort_limits", robot.effort_limits, nq)?;
         let tree = UrdfTree::from_urdf_str(robot.urdf, robot.joint_names)?;
-        let part_path = part_path(path);
-        let file = File::create(&part_path).map_err(|source| LogError::Io {
-            action: "create",
-            path: part_path.clone(),
-            source,
-        })?;
-        let options = mcap::WriteOptions::new()
-            .compression(Some(mcap::Compression::Zstd))
-            .library(concat!("idlearn ", env!("CARGO_PKG_VERSION")));
-        let writer = options
-            .create(BufWriter::new(file))
-            .map_err(|source| LogError::Mcap {
-                path: part_path.clone(),
-                source,
-            })?;
-        let mut sink = Sink {
-            writer,
-            buf: Vec::with_capacity(4096),
-            part_path,
-        };
+        let mut file = McapFile::create(path)?;
 
         let mut record = BTreeMap::new();
         record.insert("case".to_owned(), meta.case.clone());
@@ -322,15 +171,10 @@ impl RunLogger {
         for (k, v) in &meta.extra {
             record.entry(k.clone()).or_insert_with(|| v.clone());
         }
-        sink.writer
-            .write_metadata(&Metadata {
-                name: RUN_METADATA.to_owned(),
-                metadata: record,
-            })
-            .map_err(|e| sink.mcap_err(e))?;
+        file.metadata(RUN_METADATA, record)?;
 
-        let description = sink.add_channel(topics::ROBOT_DESCRIPTION, schemas::string())?;
-        sink.put(
+        let description = file.add_channel(topics::ROBOT_DESCRIPTION, schemas::string())?;
+        file.put(
             description,
             topics::ROBOT_DESCRIPTION,
             0,
@@ -338,23 +182,21 @@ impl RunLogger {
             &StringMsg { data: robot.urdf },
         )?;
         let channels = Channels {
-            joint_states: sink.add_channel(topics::JOINT_STATES, schemas::joint_state())?,
-            tool: sink.add_channel(topics::TOOL_POSITION, schemas::tool_tracking())?,
-            saturation: sink.add_channel(topics::SATURATION, schemas::saturation())?,
-            payload: sink.add_channel(topics::PAYLOAD, schemas::payload_event())?,
-            tf: sink.add_channel(topics::TF, schemas::frame_transforms())?,
+            joint_states: file.add_channel(topics::JOINT_STATES, schemas::joint_state())?,
+            tool: file.add_channel(topics::TOOL_POSITION, schemas::tool_tracking())?,
+            saturation: file.add_channel(topics::SATURATION, schemas::saturation())?,
+            payload: file.add_channel(topics::PAYLOAD, schemas::payload_event())?,
+            tf: file.add_channel(topics::TF, schemas::frame_transforms())?,
             joint_targets: None,
             offset: None,
             prediction: None,
         };
         Ok(RunLogger {
-            sink: Some(sink),
-            final_path: path.to_owned(),
+            file,
             channels,
             tree,
             joint_names: robot.joint_names.iter().map(|s| (*s).to_owned()).collect(),
             effort_limits: robot.effort_limits.to_vec(),
-            saturated: vec![false; nq],
             last_step: None,
             last_payload_mass: None,
             steps_logged: 0,
@@ -363,7 +205,7 @@ impl RunLogger {
 
     /// Path the finished log will have.
     pub fn path(&self) -> &Path {
-        &self.final_path
+        self.file.path()
     }
 
     /// Number of steps logged so far.
@@ -380,6 +222,7 @@ impl RunLogger {
         check_len("qdd", s.qdd, nq)?;
         check_len("tau", s.tau, nq)?;
         check_len("tau_commanded", s.tau_commanded, nq)?;
+        check_len("saturated", s.saturated, nq)?;
         if let Some(t) = &s.target {
             check_len("target.q", t.q, nq)?;
             check_len("target.qd", t.qd, nq)?;
@@ -391,18 +234,19 @@ impl RunLogger {
         if let Some(f) = s.prediction {
             check_len("prediction", f, nq)?;
         }
-        let log_time = self.log_time(s.time)?;
-        let Some(sink) = self.sink.as_mut() else {
+        if self.file.is_finished() {
             return Err(LogError::Io {
                 action: "write after finish",
-                path: self.final_path.clone(),
+                path: self.file.path().to_owned(),
                 source: std::io::Error::other("log already finished"),
             });
-        };
+        }
+        let log_time = self.log_time(s.time)?;
         let timestamp = Time::from_nanos(log_time);
         // sequence numbers count steps; a run never has 2^32 steps
         let seq = u32::try_from(s.step).unwrap_or(u32::MAX);
         let names = self.joint_names.as_slice();
+        let file = &mut self.file;
 
         if self.last_payload_mass != Some(s.payload_mass) {
             let previous_mass = self.last_payload_mass.unwrap_or(0.0);
@@ -419,7 +263,7 @@ impl RunLogger {
                 mass: s.payload_mass,
                 previous_mass,
             };
-            sink.put(self.channels.payload, topics::PAYLOAD, seq, log_time, &msg)?;
+            file.put(self.channels.payload, topics::PAYLOAD, seq, log_time, &msg)?;
             self.last_payload_mass = Some(s.payload_mass);
         }
 
@@ -431,7 +275,7 @@ impl RunLogger {
             acceleration: s.qdd,
             effort: s.tau,
         };
-        sink.put(
+        file.put(
             self.channels.joint_states,
             topics::JOINT_STATES,
             seq,
@@ -445,7 +289,7 @@ impl RunLogger {
                 None => *self
                     .channels
                     .joint_targets
-                    .insert(sink.add_channel(topics::JOINT_TARGETS, schemas::joint_target())?),
+                    .insert(file.add_channel(topics::JOINT_TARGETS, schemas::joint_target())?),
             };
             let msg = JointTargetMsg {
                 timestamp,
@@ -454,7 +298,7 @@ impl RunLogger {
                 velocity: t.qd,
                 acceleration: t.qdd,
             };
-            sink.put(id, topics::JOINT_TARGETS, seq, log_time, &msg)?;
+            file.put(id, topics::JOINT_TARGETS, seq, log_time, &msg)?;
         }
 
         let [dx, dy, dz] = s.tool_desired;
@@ -467,7 +311,7 @@ impl RunLogger {
             error: error.into(),
             error_norm: error.iter().map(|e| e * e).sum::<f64>().sqrt(),
         };
-        sink.put(
+        file.put(
             self.channels.tool,
             topics::TOOL_POSITION,
             seq,
@@ -475,24 +319,16 @@ impl RunLogger {
             &tool,
         )?;
 
-        for ((sat, cmd), limit) in self
-            .saturated
-            .iter_mut()
-            .zip(s.tau_commanded)
-            .zip(&self.effort_limits)
-        {
-            *sat = cmd.abs() > *limit;
-        }
         let saturation = SaturationMsg {
             timestamp,
             name: names,
             commanded: s.tau_commanded,
             applied: s.tau,
             limit: &self.effort_limits,
-            saturated: &self.saturated,
-            any_saturated: self.saturated.iter().any(|s| *s),
+            saturated: s.saturated,
+            any_saturated: s.saturated.iter().any(|s| *s),
         };
-        sink.put(
+        file.put(
             self.channels.saturation,
             topics::SATURATION,
             seq,
@@ -511,14 +347,14 @@ impl RunLogger {
             let Some(value) = value else { continue };
             let id = match *slot {
                 Some(id) => id,
-                None => *slot.insert(sink.add_channel(topic, schemas::joint_vector())?),
+                None => *slot.insert(file.add_channel(topic, schemas::joint_vector())?),
             };
             let msg = JointVectorMsg {
                 timestamp,
                 name: names,
                 value,
             };
-            sink.put(id, topic, seq, log_time, &msg)?;
+            file.put(id, topic, seq, log_time, &msg)?;
         }
 
         let transforms: Vec<FrameTransformMsg<'_>> = (0..self.tree.len())
@@ -545,7 +381,7 @@ impl RunLogger {
                 }
             })
             .collect();
-        sink.put(
+        file.put(
             self.channels.tf,
             topics::TF,
             seq,
@@ -580,9 +416,9 @@ impl RunLogger {
     }
 
     fn finish_in_place(&mut self, status: &RunStatus) -> Result<PathBuf, LogError> {
-        let Some(mut sink) = self.sink.take() else {
-            return Ok(self.final_path.clone());
-        };
+        if self.file.is_finished() {
+            return Ok(self.file.path().to_owned());
+        }
         let mut end = BTreeMap::new();
         let (status_text, message) = match status {
             RunStatus::Complete => ("complete", None),
@@ -594,31 +430,8 @@ impl RunLogger {
         if let Some(m) = message {
             end.insert("message".to_owned(), m);
         }
-        sink.writer
-            .write_metadata(&Metadata {
-                name: RUN_END_METADATA.to_owned(),
-                metadata: end,
-            })
-            .map_err(|e| sink.mcap_err(e))?;
-        sink.writer.finish().map_err(|e| sink.mcap_err(e))?;
-        let part_path = sink.part_path.clone();
-        let mut out = sink.writer.into_inner();
-        out.flush().map_err(|source| LogError::Io {
-            action: "flush",
-            path: part_path.clone(),
-            source,
-        })?;
-        drop(out);
-        if let Err(source) = std::fs::rename(&part_path, &self.final_path) {
-            // a `.part` left behind must mean the process was killed, so an error removes it
-            let _ = std::fs::remove_file(&part_path);
-            return Err(LogError::Io {
-                action: "rename to final name",
-                path: part_path,
-                source,
-            });
-        }
-        Ok(self.final_path.clone())
+        self.file.metadata(RUN_END_METADATA, end)?;
+        self.file.finish()
     }
 }
 
@@ -626,17 +439,15 @@ impl Drop for RunLogger {
     /// A logger dropped without `finish` (an early return on error, a panic) still leaves a
     /// finished file, marked `failed`.
     fn drop(&mut self) {
-        if self.sink.is_some() {
-            let _ = self.finish_in_place(&RunStatus::Failed(
-                "logger dropped before finish".to_owned(),
-            ));
-        }
+        let _ = self.finish_in_place(&RunStatus::Failed(
+            "logger dropped before finish".to_owned(),
+        ));
     }
 }
 
-/// Row `k` of a row-major `steps × nq` array (sizes checked by the caller).
-fn row(v: &[f64], nq: usize, k: usize) -> &[f64] {
-    &v[k * nq..(k + 1) * nq]
+/// Row `k` of a row-major `steps × width` array (sizes checked by the caller).
+fn row<T>(v: &[T], width: usize, k: usize) -> &[T] {
+    &v[k * width..(k + 1) * width]
 }
 
 /// Row `k` of a row-major `steps × 3` array (sizes checked by the caller).
@@ -646,15 +457,13 @@ fn point(v: &[f64], k: usize) -> [f64; 3] {
 
 /// Writes the per-step signals of a finished run (`record.log`, which must be present) to
 /// `path`, polling `stop` between steps; returns how the log ended ([`RunStatus::Interrupted`]
-/// if `stop` fired). `initial_payload_mass` is the case's payload at step 0 (the record's event
-/// list holds only the changes). The offset `w` is logged for every learned variant, the
-/// network prediction for those that have a network.
+/// if `stop` fired). The offset `w` is logged for every learned variant, the network
+/// prediction for those that have a network.
 pub fn write_run_log(
     path: &Path,
     meta: &RunMetadata,
     robot: Robot<'_>,
     record: &RunRecord,
-    initial_payload_mass: f64,
     stop: &dyn Fn() -> bool,
 ) -> Result<RunStatus, LogError> {
     let log = record.log.as_ref().ok_or(LogError::NoSignals)?;
@@ -673,21 +482,18 @@ pub fn write_run_log(
         ("log.prediction", &log.prediction, nq),
         ("log.p_desired", &log.p_desired, 3),
         ("log.p_actual", &log.p_actual, 3),
+        ("log.payload_mass", &log.payload_mass, 1),
     ] {
         check_len(what, v, steps * width)?;
     }
+    check_len("log.saturated", &log.saturated, steps * nq)?;
     let mut logger = RunLogger::create(path, meta, robot)?;
-    let has_offset = record.controller != ControllerKind::Backstepping;
+    let has_offset = record.controller.has_offset();
     let has_network = record.controller.needs_bank();
-    let mut payload_mass = initial_payload_mass;
-    let mut events = log.payload_events.iter().peekable();
     for k in 0..steps {
         if stop() {
             logger.finish(RunStatus::Interrupted)?;
             return Ok(RunStatus::Interrupted);
-        }
-        while let Some(&(_, mass)) = events.next_if(|(step, _)| *step <= k) {
-            payload_mass = mass;
         }
         logger.log_step(&Step {
             step: k,
@@ -697,6 +503,7 @@ pub fn write_run_log(
             qdd: row(&log.qdd, nq, k),
             tau: row(&log.tau_applied, nq, k),
             tau_commanded: row(&log.tau_command, nq, k),
+            saturated: row(&log.saturated, nq, k),
             target: Some(JointTarget {
                 q: row(&log.q_desired, nq, k),
                 qd: row(&log.qd_desired, nq, k),
@@ -706,140 +513,9 @@ pub fn write_run_log(
             tool_actual: point(&log.p_actual, k),
             offset: has_offset.then(|| row(&log.offset, nq, k)),
             prediction: has_network.then(|| row(&log.prediction, nq, k)),
-            payload_mass,
+            payload_mass: log.payload_mass[k],
         })?;
     }
     logger.finish(RunStatus::Complete)?;
     Ok(RunStatus::Complete)
-}
-
-#[cfg(test)]
-#[allow(clippy::unwrap_used, clippy::expect_used)]
-mod tests {
-    use super::*;
-
-    const PLANAR: &str = r#"<robot name="planar">
-  <link name="base"/><link name="upper"/>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="upper"/>
-    <axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
-</robot>"#;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("idlearn-mcap-log-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir.join("log.mcap")
-    }
-
-    fn logger(path: &Path) -> RunLogger {
-        let robot = Robot {
-            urdf: PLANAR,
-            joint_names: &["j1"],
-            effort_limits: &[10.0],
-        };
-        RunLogger::create(path, &RunMetadata::default(), robot).unwrap()
-    }
-
-    fn step(k: usize, time: f64, tau_commanded: &[f64]) -> Step<'_> {
-        Step {
-            step: k,
-            time,
-            q: &[0.1],
-            qd: &[0.0],
-            qdd: &[0.0],
-            tau: &[0.5],
-            tau_commanded,
-            target: None,
-            tool_desired: [1.0, 2.0, 3.0],
-            tool_actual: [1.0, 2.0, 3.0],
-            offset: None,
-            prediction: None,
-            payload_mass: 0.0,
-        }
-    }
-
-    fn end_status(path: &Path) -> BTreeMap<String, String> {
-        let bytes = std::fs::read(path).unwrap();
-        let summary = mcap::Summary::read(&bytes)
-            .unwrap()
-            .expect("finished file has a summary");
-        let index = summary
-            .metadata_indexes
-            .iter()
-            .find(|i| i.name == RUN_END_METADATA)
-            .unwrap();
-        mcap::read::metadata(&bytes, index).unwrap().metadata
-    }
-
-    #[test]
-    fn the_part_file_is_renamed_only_when_finished() {
-        let path = scratch("rename");
-        let mut log = logger(&path);
-        log.log_step(&step(0, 0.01, &[0.5])).unwrap();
-        assert!(part_path(&path).exists() && !path.exists());
-        assert_eq!(log.finish(RunStatus::Complete).unwrap(), path);
-        assert!(path.exists() && !part_path(&path).exists());
-        assert_eq!(end_status(&path)["status"], "complete");
-    }
-
-    #[test]
-    fn a_dropped_logger_still_leaves_a_finished_file_marked_failed() {
-        let path = scratch("drop");
-        {
-            let mut log = logger(&path);
-            log.log_step(&step(0, 0.01, &[0.5])).unwrap();
-            log.log_step(&step(1, 0.02, &[0.5])).unwrap();
-        }
-        let end = end_status(&path);
-        assert_eq!(end["status"], "failed");
-        assert_eq!(end["steps_logged"], "2");
-    }
-
-    #[test]
-    fn time_must_increase_and_sizes_must_match() {
-        let path = scratch("checks");
-        let mut log = logger(&path);
-        log.log_step(&step(0, 0.01, &[0.5])).unwrap();
-        assert!(matches!(
-            log.log_step(&step(1, 0.01, &[0.5])),
-            Err(LogError::NonMonotonicTime { .. })
-        ));
-        assert!(matches!(
-            log.log_step(&step(1, f64::NAN, &[0.5])),
-            Err(LogError::NonMonotonicTime { .. })
-        ));
-        assert!(matches!(
-            log.log_step(&step(1, 0.02, &[0.5, 0.5])),
-            Err(LogError::SizeMismatch {
-                what: "tau_commanded",
-                expected: 1,
-                got: 2
-            })
-        ));
-        assert_eq!(log.steps_logged(), 1);
-        log.finish(RunStatus::Interrupted).unwrap();
-        assert_eq!(end_status(&path)["status"], "interrupted");
-    }
-
-    #[test]
-    fn saturation_flags_compare_the_command_with_the_limit() {
-        let path = scratch("saturation");
-        let mut log = logger(&path);
-        log.log_step(&step(0, 0.01, &[9.0])).unwrap();
-        log.log_step(&step(1, 0.02, &[-12.0])).unwrap();
-        log.finish(RunStatus::Complete).unwrap();
-        let bytes = std::fs::read(&path).unwrap();
-        let flags: Vec<bool> = mcap::MessageStream::new(&bytes)
-            .unwrap()
-            .map(Result::unwrap)
-            .filter(|m| m.channel.topic == topics::SATURATION)
-            .map(|m| {
-                serde_json::from_slice::<serde_json::Value>(&m.data).unwrap()["any_saturated"]
-                    .as_bool()
-                    .unwrap()
-            })
-            .collect();
-        assert_eq!(flags, [false, true]);
-    }
 }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use safetensors::tensor::{Dtype, SafeTensors, TensorView};
 
-use super::HarnessError;
+use crate::HarnessError;
 
 /// Names of the tensors, in file order.
 pub const TENSORS: [&str; 4] = ["q", "qd", "qdd", "tau"];

@@ -1,11 +1,13 @@
 //! The closed loop on the Rapier plant: tracking bounds, logs, determinism and data collection.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
+mod common;
+
 use controllers::{Case, TrackingAccumulator};
-use idlearn_cli::harness::{CollectOptions, ControllerKind, Dataset, Harness, RunOptions};
+use harness::{CollectOptions, ControllerKind, Dataset, Harness, NamedCase, RunOptions};
 
 fn harness() -> Harness {
-    Harness::from_assets(RunOptions::default()).unwrap()
+    common::shipped(RunOptions::default())
 }
 
 #[test]
@@ -13,10 +15,10 @@ fn backstepping_with_the_exact_model_tracks_case_1() {
     // Measured over trajectories 0..3 of seed 1: RMS tool error 2.2e-5 to 8.8e-5 m, final
     // error below 2e-5 m; the bounds leave a factor of about 2.
     let h = harness();
-    let case = Case::paper(1).unwrap();
+    let case = common::case(1);
     for i in 0..3 {
         let r = h
-            .run_trajectory(&case, 1, ControllerKind::Backstepping, 1, i, false)
+            .run_trajectory(&case, ControllerKind::Backstepping, 1, i, false)
             .unwrap();
         assert!(
             r.metrics.rms_tool_error < 2e-4,
@@ -36,10 +38,13 @@ fn backstepping_with_the_exact_model_tracks_case_1() {
 fn an_unknown_payload_degrades_backstepping() {
     // the same trajectory with 2 kg instead of the 0.2 kg the controller assumes
     let h = harness();
+    let case_1_on_case_2s_trajectory = NamedCase {
+        id: 2,
+        ..common::case(1)
+    };
     let known = h
         .run_trajectory(
-            &Case::paper(1).unwrap(),
-            2,
+            &case_1_on_case_2s_trajectory,
             ControllerKind::Backstepping,
             1,
             0,
@@ -47,14 +52,7 @@ fn an_unknown_payload_degrades_backstepping() {
         )
         .unwrap();
     let unknown = h
-        .run_trajectory(
-            &Case::paper(2).unwrap(),
-            2,
-            ControllerKind::Backstepping,
-            1,
-            0,
-            false,
-        )
+        .run_trajectory(&common::case(2), ControllerKind::Backstepping, 1, 0, false)
         .unwrap();
     assert_eq!(known.start, unknown.start);
     assert!(unknown.metrics.rms_tool_error > 100.0 * known.metrics.rms_tool_error);
@@ -63,9 +61,9 @@ fn an_unknown_payload_degrades_backstepping() {
 #[test]
 fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
     let h = harness();
-    let case = Case::paper(5).unwrap();
+    let case = common::case(5);
     let r = h
-        .run_trajectory(&case, 5, ControllerKind::Backstepping, 3, 0, true)
+        .run_trajectory(&case, ControllerKind::Backstepping, 3, 0, true)
         .unwrap();
     let log = r.log.as_ref().unwrap();
     let (nq, steps) = (log.nq, log.steps());
@@ -111,15 +109,15 @@ fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
 #[test]
 fn same_seed_same_run_other_seed_other_run() {
     let h = harness();
-    let case = Case::paper(4).unwrap();
+    let case = common::case(4);
     let a = h
-        .run_trajectory(&case, 4, ControllerKind::OffsetOnly, 9, 1, true)
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 9, 1, true)
         .unwrap();
     let b = h
-        .run_trajectory(&case, 4, ControllerKind::OffsetOnly, 9, 1, true)
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 9, 1, true)
         .unwrap();
     let c = h
-        .run_trajectory(&case, 4, ControllerKind::OffsetOnly, 10, 1, false)
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 10, 1, false)
         .unwrap();
     assert_eq!(a, b);
     assert_ne!(a.start, c.start);
@@ -131,7 +129,7 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
     let h = harness();
     let options = CollectOptions {
         trajectories: 2,
-        ..CollectOptions::paper(4).unwrap()
+        ..CollectOptions::paper(&common::assets(), 4).unwrap()
     };
     let a = h.collect(&options).unwrap();
     let b = h.collect(&options).unwrap();
@@ -183,7 +181,7 @@ fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
     let h = harness();
     let plain = CollectOptions {
         trajectories: 2,
-        ..CollectOptions::paper(6).unwrap()
+        ..CollectOptions::paper(&common::assets(), 6).unwrap()
     };
     let sigma = 2.0;
     let dithered = CollectOptions {

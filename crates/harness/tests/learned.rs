@@ -3,11 +3,13 @@
 //! and determinism.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-use controllers::{Case, Summary};
-use idlearn_cli::harness::{self, CollectOptions, ControllerKind, Harness, RunOptions};
+mod common;
+
+use controllers::Summary;
+use harness::{CollectOptions, ControllerKind, Harness, RunOptions};
 
 fn shipped() -> Harness {
-    let h = Harness::from_assets(RunOptions::default()).unwrap();
+    let h = common::shipped(RunOptions::default());
     assert!(
         h.bank().is_some(),
         "assets/weights/ur5_table1.safetensors is missing"
@@ -25,7 +27,7 @@ fn loss_per_trajectory(h: &Harness, seed: u64, dither: f64, trajectories: usize)
             seed,
             trajectories,
             dither,
-            ..CollectOptions::paper(seed).unwrap()
+            ..CollectOptions::paper(&common::assets(), seed).unwrap()
         })
         .unwrap();
     let steps = h.options().steps;
@@ -51,17 +53,12 @@ fn loss_per_trajectory(h: &Harness, seed: u64, dither: f64, trajectories: usize)
         .collect()
 }
 
-#[test]
-fn shipped_weights_reach_their_recorded_validation_loss() {
-    // The trainer's validation split is 10 % of the rows of the training trajectories. Here the
-    // same trajectories are generated afresh (collection trajectory i depends only on the seed
-    // and i, so the first 16 of the 65 are regenerated exactly) and the loss is evaluated in Rust
-    // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
-    // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
-    // 1e-3 keeps moving: validation 3.3e-4 to 5.2e-4, training 2.4e-4 to 4.0e-4).
-    let h = shipped();
+/// The shipped model's collection seed and dither, and its last recorded validation loss, from
+/// its manifest.
+fn training_collection() -> (u64, f64, f64) {
     let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(harness::assets_dir().join("weights/ur5_table1.json")).unwrap(),
+        &std::fs::read_to_string(harness::repository_assets_dir().join("weights/ur5_table1.json"))
+            .unwrap(),
     )
     .unwrap();
     let recorded = manifest["val_loss"]
@@ -74,6 +71,19 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
     let metadata = &manifest["dataset"]["metadata"];
     let seed: u64 = metadata["seed"].as_str().unwrap().parse().unwrap();
     let dither: f64 = metadata["dither"].as_str().unwrap_or("0").parse().unwrap();
+    (seed, dither, recorded)
+}
+
+#[test]
+fn shipped_weights_reach_their_recorded_validation_loss() {
+    // The trainer's validation split is 10 % of the rows of the training trajectories. Here the
+    // same trajectories are generated afresh (collection trajectory i depends only on the seed
+    // and i, so the first 16 of the 65 are regenerated exactly) and the loss is evaluated in Rust
+    // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
+    // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
+    // 1e-3 keeps moving: validation 3.3e-4 to 5.2e-4, training 2.4e-4 to 4.0e-4).
+    let h = shipped();
+    let (seed, dither, recorded) = training_collection();
     let s = Summary::of(&loss_per_trajectory(&h, seed, dither, 16)).unwrap();
     println!(
         "regenerated training trajectories: loss {:.3e} (recorded validation {recorded:.3e})",
@@ -84,25 +94,36 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
         "loss {:e} vs {recorded:e}",
         s.mean
     );
+}
 
-    // Trajectories the model never saw: the model fits its 65 training curves but does not
-    // generalise well across trajectories (measured: 0.10 ± 0.02, with the collection's
-    // acceleration dither; about 0.2 without it).
+#[test]
+fn shipped_weights_predict_trajectories_they_never_saw() {
+    // The offline model's job is to carry the dynamics on new motions, so the loss that matters
+    // is on trajectories of another collection seed. Measured with the shipped model: 0.10 ±
+    // 0.02 (standardised MSE, 4 trajectories); a model trained without the acceleration dither
+    // scored 0.23, and the zero predictor (the output mean) scores about 1. The bound keeps a
+    // factor 2 over the measurement.
+    let h = shipped();
+    let (seed, dither, _) = training_collection();
     let fresh = Summary::of(&loss_per_trajectory(&h, seed + 1000, dither, 4)).unwrap();
     println!(
         "fresh trajectories: loss {:.3e} ± {:.1e}",
         fresh.mean, fresh.std
     );
-    assert!(fresh.mean > recorded);
+    assert!(
+        fresh.mean < 0.2,
+        "loss on unseen trajectories {:e}",
+        fresh.mean
+    );
 }
 
 #[test]
 fn learned_controller_tracks_case_1() {
     let h = shipped();
-    let case = Case::paper(1).unwrap();
+    let case = common::case(1);
     for i in 0..2 {
         let r = h
-            .run_trajectory(&case, 1, ControllerKind::Learned, 1, i, false)
+            .run_trajectory(&case, ControllerKind::Learned, 1, i, false)
             .unwrap();
         // measured 5.4e-5 and 3.2e-5 m RMS, 1.3e-5 and 8.8e-6 m final; the bound is the
         // paper's Table III figure for its learned controller in case 1 (0.0004 m)
@@ -124,17 +145,17 @@ fn online_learning_beats_the_frozen_model_on_case_2() {
     // same trajectories, same offset: the only difference is the SGD update of the nets
     // (measured: 5.7e-4 vs 4.9e-3 m and 8.2e-4 vs 7.3e-3 m)
     let h = shipped();
-    let case = Case::paper(2).unwrap();
+    let case = common::case(2);
     let (mut online, mut frozen) = (Vec::new(), Vec::new());
     for i in 0..2 {
         online.push(
-            h.run_trajectory(&case, 2, ControllerKind::Learned, 1, i, false)
+            h.run_trajectory(&case, ControllerKind::Learned, 1, i, false)
                 .unwrap()
                 .metrics
                 .rms_tool_error,
         );
         frozen.push(
-            h.run_trajectory(&case, 2, ControllerKind::Frozen, 1, i, false)
+            h.run_trajectory(&case, ControllerKind::Frozen, 1, i, false)
                 .unwrap()
                 .metrics
                 .rms_tool_error,
@@ -149,17 +170,17 @@ fn online_learning_beats_the_frozen_model_on_case_2() {
 #[test]
 fn learned_runs_are_reproducible() {
     let h = shipped();
-    let case = Case::paper(5).unwrap();
+    let case = common::case(5);
     let a = h
-        .run_trajectory(&case, 5, ControllerKind::Learned, 21, 0, true)
+        .run_trajectory(&case, ControllerKind::Learned, 21, 0, true)
         .unwrap();
     let b = h
-        .run_trajectory(&case, 5, ControllerKind::Learned, 21, 0, true)
+        .run_trajectory(&case, ControllerKind::Learned, 21, 0, true)
         .unwrap();
     assert_eq!(a, b);
     // another seed draws another trajectory and other window samples
     let c = h
-        .run_trajectory(&case, 5, ControllerKind::Learned, 22, 0, false)
+        .run_trajectory(&case, ControllerKind::Learned, 22, 0, false)
         .unwrap();
     assert_ne!(a.metrics, c.metrics);
 }
@@ -167,19 +188,18 @@ fn learned_runs_are_reproducible() {
 #[test]
 fn net_threads_change_no_number() {
     // case 5 (payload picked and released) with window draws: every kind of online step
-    let options = |net_threads| RunOptions {
-        learned: controllers::LearnedConfig {
-            draws: 3,
+    let options = |net_threads| {
+        let mut options = RunOptions {
             net_threads,
-            ..RunOptions::default().learned
-        },
-        ..RunOptions::default()
+            ..RunOptions::default()
+        };
+        options.params.draws = 3;
+        options
     };
-    let case = Case::paper(5).unwrap();
+    let case = common::case(5);
     let run = |net_threads, kind| {
-        Harness::from_assets(options(net_threads))
-            .unwrap()
-            .run_trajectory(&case, 5, kind, 23, 1, true)
+        common::shipped(options(net_threads))
+            .run_trajectory(&case, kind, 23, 1, true)
             .unwrap()
     };
     for (kind, threads) in [(ControllerKind::Learned, 2), (ControllerKind::Scratch, 3)] {

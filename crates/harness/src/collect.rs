@@ -13,8 +13,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::run::Harness;
-use super::{Dataset, HarnessError};
+use crate::{Assets, CaseSpec, Dataset, Harness, HarnessError};
 
 /// What to collect.
 #[derive(Debug, Clone)]
@@ -30,16 +29,19 @@ pub struct CollectOptions {
     /// Standard deviation `σ` of the acceleration dither (rad/s²); 0, the paper's collection,
     /// by default.
     pub dither: f64,
+    /// Worker threads; 0 is one per core. The dataset does not depend on it.
+    pub threads: usize,
 }
 
 impl CollectOptions {
-    /// The paper's collection: case 1, 65 trajectories, with `seed`.
-    pub fn paper(seed: u64) -> Result<CollectOptions, HarnessError> {
+    /// The paper's collection: case 1 of `assets`, 65 trajectories, with `seed`.
+    pub fn paper(assets: &Assets, seed: u64) -> Result<CollectOptions, HarnessError> {
         Ok(CollectOptions {
             seed,
             trajectories: 65,
-            case: Case::paper(1)?,
+            case: assets.case(&CaseSpec::Number(1))?.case,
             dither: 0.0,
+            threads: 0,
         })
     }
 }
@@ -53,7 +55,23 @@ impl Harness {
     pub fn collect(&self, options: &CollectOptions) -> Result<Dataset, HarnessError> {
         let nq = self.model().nq();
         let steps = self.options().steps;
-        let chunks = (0..options.trajectories as u64)
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(options.threads)
+            .build()?;
+        let chunks = pool.install(|| self.collect_chunks(options))?;
+        let mut dataset = Dataset::with_capacity(nq, options.trajectories * steps);
+        for chunk in &chunks {
+            dataset.append(chunk);
+        }
+        self.describe(&mut dataset, options);
+        Ok(dataset)
+    }
+
+    /// Every trajectory's samples, in index order.
+    fn collect_chunks(&self, options: &CollectOptions) -> Result<Vec<Dataset>, HarnessError> {
+        let nq = self.model().nq();
+        let steps = self.options().steps;
+        (0..options.trajectories as u64)
             .into_par_iter()
             .map(|i| {
                 let trajectory =
@@ -62,32 +80,34 @@ impl Harness {
                 nominal.set_payload(options.case.controller_payload())?;
                 let inertia = inertia_diagonal(&nominal, trajectory.start())?;
                 let mut controller = Dithered {
-                    inner: Backstepping::new(nominal, self.options().gains)?,
+                    inner: Backstepping::new(nominal, self.options().params.gains())?,
                     scale: inertia.iter().map(|m| m * options.dither).collect(),
                     rng: seed::rng(options.seed, Stream::Dither, &[i]),
                 };
                 let mut chunk = Dataset::with_capacity(nq, steps);
-                self.simulate(&options.case, &trajectory, &mut controller, |v| {
+                self.simulate(&options.case, trajectory, &mut controller, |v| {
+                    let state = v.episode.state();
                     chunk.push(
                         v.q_before,
                         v.qd_before,
-                        v.state.qdd.as_slice(),
-                        v.state.tau_applied.as_slice(),
+                        state.qdd.as_slice(),
+                        state.tau_applied.as_slice(),
                     );
                 })?;
                 Ok(chunk)
             })
-            .collect::<Result<Vec<Dataset>, HarnessError>>()?;
-        let mut dataset = Dataset::with_capacity(nq, options.trajectories * steps);
-        for chunk in &chunks {
-            dataset.append(chunk);
-        }
+            .collect()
+    }
+
+    /// The dataset's metadata: how it was made.
+    fn describe(&self, dataset: &mut Dataset, options: &CollectOptions) {
+        let steps = self.options().steps;
         let o = self.options();
-        let gains = o.gains;
+        let gains = o.params.gains();
         let case_toml = toml::to_string(&options.case).unwrap_or_default();
         for (key, value) in [
             ("format", "idlearn-dataset/1".to_owned()),
-            ("generator", format!("idlearn-cli {}", env!("CARGO_PKG_VERSION"))),
+            ("generator", format!("idlearn {}", env!("CARGO_PKG_VERSION"))),
             ("seed", options.seed.to_string()),
             ("dither", options.dither.to_string()),
             ("trajectories", options.trajectories.to_string()),
@@ -104,7 +124,6 @@ impl Harness {
         ] {
             dataset.metadata.insert(key.to_owned(), value);
         }
-        Ok(dataset)
     }
 }
 

@@ -1,0 +1,258 @@
+//! The Table III benchmark: a plan (cases × controllers × trajectories under one seed), run in
+//! parallel over the trajectories, and its [`Report`]. `idlearn bench` and `idlearn.bench()`
+//! both call [`Bench::run`], so they give the same report, byte for byte.
+
+mod paper;
+mod render;
+mod report;
+
+use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use rayon::prelude::*;
+
+use crate::setup::in_run;
+use crate::{Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, RunOptions, Setup};
+
+pub use paper::{PaperRow, paper_row};
+pub use report::{
+    BenchStatus, CaseReport, ControllerReport, Report, ReportSummary, RunOutcome, RunRow, STATISTIC,
+};
+
+/// What to run: every case × controller × trajectory `0..trajectories` under `seed`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchPlan {
+    /// The cases, in table order.
+    pub cases: Vec<CaseSpec>,
+    /// The controllers, in table order.
+    pub controllers: Vec<ControllerKind>,
+    /// Trajectories per case.
+    pub trajectories: u64,
+    /// Master seed; every trajectory's and every learner's random stream derives from it.
+    pub seed: u64,
+}
+
+impl Default for BenchPlan {
+    /// The paper's: cases 1–5 of Table II, backstepping and learned, 50 trajectories, seed 0.
+    fn default() -> BenchPlan {
+        BenchPlan {
+            cases: CaseSpec::paper(),
+            controllers: vec![ControllerKind::Backstepping, ControllerKind::Learned],
+            trajectories: 50,
+            seed: 0,
+        }
+    }
+}
+
+/// How to run a plan: threads, logs, and the hooks a front end watches it by.
+pub struct Execution<'a> {
+    /// Worker threads; 0 is one per core.
+    pub threads: usize,
+    /// A folder for a full MCAP log of every run, `<case>-<controller>-<trajectory>.mcap`.
+    pub mcap_dir: Option<&'a Path>,
+    /// Polled between runs and between logged steps; `true` stops the benchmark early (the
+    /// runs in flight finish, open logs are finished) and the report is `interrupted`.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+    /// Called once per finished run.
+    pub progress: &'a (dyn Fn() + Sync),
+}
+
+impl Default for Execution<'_> {
+    fn default() -> Self {
+        Execution {
+            threads: 0,
+            mcap_dir: None,
+            stop: &|| false,
+            progress: &|| {},
+        }
+    }
+}
+
+/// A plan ready to run: its cases resolved, the robot and (if needed) the weights loaded.
+#[derive(Debug, Clone)]
+pub struct Bench {
+    setup: Setup,
+    plan: BenchPlan,
+    cases: Vec<NamedCase>,
+}
+
+/// One run of the plan: indices into the case and controller lists, and the trajectory.
+#[derive(Debug, Clone, Copy)]
+struct Task {
+    case: usize,
+    kind: ControllerKind,
+    trajectory: u64,
+}
+
+/// Keeps the first of each key, in order.
+fn dedup<T, K: PartialEq>(items: Vec<T>, key: impl Fn(&T) -> K) -> Vec<T> {
+    let mut out: Vec<T> = Vec::with_capacity(items.len());
+    for item in items {
+        if !out.iter().any(|o| key(o) == key(&item)) {
+            out.push(item);
+        }
+    }
+    out
+}
+
+impl Bench {
+    /// Resolves the plan's cases in `assets` (a case named twice runs once), then loads the
+    /// robot and, when a learned controller is planned, the network bank (`weights`, or the
+    /// shipped model), with `options`.
+    pub fn new(
+        assets: Assets,
+        mut plan: BenchPlan,
+        options: RunOptions,
+        weights: Option<&Path>,
+    ) -> Result<Bench, HarnessError> {
+        if plan.cases.is_empty() {
+            return Err(HarnessError::EmptyPlan { what: "case" });
+        }
+        if plan.controllers.is_empty() {
+            return Err(HarnessError::EmptyPlan { what: "controller" });
+        }
+        if plan.trajectories == 0 {
+            return Err(HarnessError::EmptyPlan { what: "trajectory" });
+        }
+        let cases = plan
+            .cases
+            .iter()
+            .map(|spec| assets.case(spec))
+            .collect::<Result<Vec<_>, _>>()?;
+        let cases = dedup(cases, |c| c.case.name.clone());
+        plan.controllers = dedup(plan.controllers, |k| *k);
+        let setup = Setup::new(assets, options, &plan.controllers, weights)?;
+        Ok(Bench { setup, plan, cases })
+    }
+
+    /// The plan (controllers deduplicated).
+    pub fn plan(&self) -> &BenchPlan {
+        &self.plan
+    }
+
+    /// The resolved cases (deduplicated by name).
+    pub fn cases(&self) -> &[NamedCase] {
+        &self.cases
+    }
+
+    /// The robot, harness and weights.
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    /// Number of runs.
+    pub fn runs(&self) -> usize {
+        self.tasks().len()
+    }
+
+    fn tasks(&self) -> Vec<Task> {
+        let plan = &self.plan;
+        (0..self.cases.len())
+            .flat_map(|case| {
+                plan.controllers.iter().flat_map(move |&kind| {
+                    (0..plan.trajectories).map(move |trajectory| Task {
+                        case,
+                        kind,
+                        trajectory,
+                    })
+                })
+            })
+            .collect()
+    }
+
+    /// Runs every task in parallel and gathers the report. A run that diverges is a row with
+    /// its error; any other error stops the benchmark and is returned (the first in plan order,
+    /// so the message does not depend on scheduling).
+    pub fn run(&self, execution: &Execution<'_>) -> Result<Report, HarnessError> {
+        if let Some(dir) = execution.mcap_dir {
+            crate::output::prepare_dir(dir)?;
+        }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(execution.threads)
+            .build()?;
+        let tasks = self.tasks();
+        let failed = AtomicBool::new(false);
+        let outcomes: Vec<Option<Result<RunRow, HarnessError>>> = pool.install(|| {
+            tasks
+                .par_iter()
+                .map(|task| {
+                    if (execution.stop)() || failed.load(Ordering::Relaxed) {
+                        return None;
+                    }
+                    let result = self.run_task(*task, execution);
+                    if result.is_err() {
+                        failed.store(true, Ordering::Relaxed);
+                    }
+                    (execution.progress)();
+                    Some(result)
+                })
+                .collect()
+        });
+        let mut runs = Vec::with_capacity(outcomes.len());
+        for outcome in outcomes.into_iter().flatten() {
+            runs.push(outcome?);
+        }
+        let summary = ReportSummary {
+            status: if runs.len() == tasks.len() {
+                BenchStatus::Complete
+            } else {
+                BenchStatus::Interrupted
+            },
+            runs_planned: tasks.len(),
+            runs_completed: runs.len(),
+            seed: self.plan.seed,
+            trajectories: self.plan.trajectories,
+            idlearn_version: env!("CARGO_PKG_VERSION").to_owned(),
+            weights_sha256: self.setup.weights_sha256().map(str::to_owned),
+            parameters: self.setup.harness().options().params.clone(),
+            statistic: STATISTIC.to_owned(),
+            cases: self
+                .cases
+                .iter()
+                .map(|c| {
+                    report::case_report(
+                        &c.case.name,
+                        &c.case.description,
+                        &self.plan.controllers,
+                        &runs,
+                    )
+                })
+                .collect(),
+        };
+        Ok(Report { runs, summary })
+    }
+
+    fn run_task(&self, task: Task, execution: &Execution<'_>) -> Result<RunRow, HarnessError> {
+        let case = &self.cases[task.case];
+        let name = &case.case.name;
+        let seed = self.plan.seed;
+        let record = match self.setup.harness().run_trajectory(
+            case,
+            task.kind,
+            seed,
+            task.trajectory,
+            execution.mcap_dir.is_some(),
+        ) {
+            Ok(record) => record,
+            // a controller that loses the arm is a result of the benchmark, not a failure of it
+            Err(e) if e.is_divergence() => {
+                return Ok(RunRow::diverged(
+                    name,
+                    case.id,
+                    task.kind,
+                    task.trajectory,
+                    seed,
+                    e.to_string(),
+                ));
+            }
+            Err(e) => return Err(in_run(case, task.kind, task.trajectory, e)),
+        };
+        if let Some(dir) = execution.mcap_dir {
+            let path = dir.join(format!("{name}-{}-{:03}.mcap", task.kind, task.trajectory));
+            self.setup
+                .write_log(&path, case, &record, execution.stop)
+                .map_err(|e| in_run(case, task.kind, task.trajectory, e))?;
+        }
+        Ok(RunRow::of(&record))
+    }
+}

@@ -1,0 +1,274 @@
+//! The benchmark's result: one row per run and the statistics per case and controller
+//! (Table III), serialisable as the result files write them.
+
+use std::path::Path;
+
+use controllers::{Summary, improvement_percent};
+use serde::Serialize;
+
+use super::paper::{PaperRow, paper_row};
+use crate::output::{pretty_json, write_atomic};
+use crate::{ControllerKind, ControllerParams, HarnessError, RunRecord};
+
+/// How a run ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum RunOutcome {
+    /// Every step ran.
+    Ok,
+    /// The plant's state blew up, or the controller's torque became non-finite, before the end.
+    Diverged,
+}
+
+impl RunOutcome {
+    /// `ok` or `diverged`, as the result files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunOutcome::Ok => "ok",
+            RunOutcome::Diverged => "diverged",
+        }
+    }
+}
+
+/// One row of `runs.csv` / `runs.json`: one trajectory under one controller.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunRow {
+    /// Case name.
+    pub case: String,
+    /// Case id the seeds derive from.
+    pub case_id: u64,
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Trajectory index within the case.
+    pub trajectory: u64,
+    /// Master seed.
+    pub seed: u64,
+    /// `ok` or `diverged`; the metrics of a diverged run are NaN (`null` in JSON) and it is
+    /// left out of the statistics, which count it separately.
+    pub status: RunOutcome,
+    /// What happened, for a diverged run.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// RMS over time of the tool position error (m): the Table III quantity.
+    pub rms_tool_error: f64,
+    /// Tool position error at the last step (m).
+    pub final_tool_error: f64,
+    /// Largest tool position error (m).
+    pub max_tool_error: f64,
+    /// RMS over time of the joint position error norm (rad).
+    pub rms_joint_error: f64,
+    /// Steps with at least one joint at its effort limit.
+    pub saturated_steps: usize,
+    /// Start configuration (rad); JSON only.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub start: Vec<f64>,
+    /// Target configuration (rad); JSON only.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub target: Vec<f64>,
+}
+
+impl RunRow {
+    /// The row of a finished run.
+    pub fn of(record: &RunRecord) -> RunRow {
+        RunRow {
+            case: record.case.clone(),
+            case_id: record.case_id,
+            controller: record.controller,
+            trajectory: record.trajectory,
+            seed: record.seed,
+            status: RunOutcome::Ok,
+            error: None,
+            rms_tool_error: record.metrics.rms_tool_error,
+            final_tool_error: record.metrics.final_tool_error,
+            max_tool_error: record.metrics.max_tool_error,
+            rms_joint_error: record.metrics.rms_joint_error,
+            saturated_steps: record.saturated_steps,
+            start: record.start.clone(),
+            target: record.target.clone(),
+        }
+    }
+
+    /// The row of a run that diverged: `message` says where.
+    pub fn diverged(
+        case: &str,
+        case_id: u64,
+        controller: ControllerKind,
+        trajectory: u64,
+        seed: u64,
+        message: String,
+    ) -> RunRow {
+        RunRow {
+            case: case.to_owned(),
+            case_id,
+            controller,
+            trajectory,
+            seed,
+            status: RunOutcome::Diverged,
+            error: Some(message),
+            rms_tool_error: f64::NAN,
+            final_tool_error: f64::NAN,
+            max_tool_error: f64::NAN,
+            rms_joint_error: f64::NAN,
+            saturated_steps: 0,
+            start: Vec::new(),
+            target: Vec::new(),
+        }
+    }
+
+    fn ok(&self) -> bool {
+        self.status == RunOutcome::Ok
+    }
+}
+
+/// Statistics of one controller on one case.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ControllerReport {
+    /// Controller.
+    pub controller: ControllerKind,
+    /// Runs completed, diverged ones included.
+    pub runs: usize,
+    /// Runs that diverged (left out of the statistics).
+    pub diverged: usize,
+    /// The Table III statistic: RMS tool position error (m) over the trajectories.
+    pub rms_tool_error: Option<Summary>,
+    /// Final tool position error (m).
+    pub final_tool_error: Option<Summary>,
+    /// Joint-space RMS error (rad).
+    pub rms_joint_error: Option<Summary>,
+    /// Runs with at least one saturated step.
+    pub runs_with_saturation: usize,
+    /// `(1 − this/backstepping)·100` on the mean RMS tool error, when backstepping ran too.
+    pub improvement_percent: Option<f64>,
+}
+
+/// One case of the table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CaseReport {
+    /// Case name.
+    pub case: String,
+    /// Its one-line description.
+    pub description: String,
+    /// One entry per controller, in the plan's order.
+    pub controllers: Vec<ControllerReport>,
+    /// The paper's figures, for cases 1 to 5.
+    pub paper: Option<PaperRow>,
+}
+
+/// Whether every planned run finished.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BenchStatus {
+    /// Every run finished.
+    Complete,
+    /// The benchmark was stopped early (the statistics cover the runs that finished).
+    Interrupted,
+}
+
+/// The statistics and settings of a benchmark: `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReportSummary {
+    /// `complete` or `interrupted`.
+    pub status: BenchStatus,
+    /// Runs the benchmark set out to do.
+    pub runs_planned: usize,
+    /// Runs that finished.
+    pub runs_completed: usize,
+    /// Master seed.
+    pub seed: u64,
+    /// Trajectories per case.
+    pub trajectories: u64,
+    /// idlearn version.
+    pub idlearn_version: String,
+    /// SHA-256 of the weights the learned controllers started from.
+    pub weights_sha256: Option<String>,
+    /// The controller parameters of the runs.
+    pub parameters: ControllerParams,
+    /// What the statistics are.
+    pub statistic: String,
+    /// One entry per case, in the plan's order.
+    pub cases: Vec<CaseReport>,
+}
+
+/// A benchmark's result: every run's row, in plan order, and the statistics.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// One row per run that finished (diverged ones included), in plan order.
+    pub runs: Vec<RunRow>,
+    /// The statistics and settings.
+    pub summary: ReportSummary,
+}
+
+/// What the statistics are, as `summary.json` states it.
+pub const STATISTIC: &str = "per trajectory: RMS over time of |p_desired - p_actual| at the tool (m); per case: mean, sample std and variance (n - 1)";
+
+/// Summaries of `rows` (any order) for each of `kinds` on `case`.
+pub(crate) fn case_report(
+    case: &str,
+    description: &str,
+    kinds: &[ControllerKind],
+    rows: &[RunRow],
+) -> CaseReport {
+    let stats = |kind: ControllerKind| {
+        let all: Vec<&RunRow> = rows
+            .iter()
+            .filter(|r| r.case == case && r.controller == kind)
+            .collect();
+        let mine: Vec<&RunRow> = all.iter().copied().filter(|r| r.ok()).collect();
+        let of =
+            |f: fn(&RunRow) -> f64| Summary::of(&mine.iter().map(|r| f(r)).collect::<Vec<_>>());
+        ControllerReport {
+            controller: kind,
+            runs: all.len(),
+            diverged: all.len() - mine.len(),
+            rms_tool_error: of(|r| r.rms_tool_error),
+            final_tool_error: of(|r| r.final_tool_error),
+            rms_joint_error: of(|r| r.rms_joint_error),
+            runs_with_saturation: mine.iter().filter(|r| r.saturated_steps > 0).count(),
+            improvement_percent: None,
+        }
+    };
+    let mut controllers: Vec<ControllerReport> = kinds.iter().map(|k| stats(*k)).collect();
+    let baseline = controllers
+        .iter()
+        .find(|c| c.controller == ControllerKind::Backstepping)
+        .and_then(|c| c.rms_tool_error)
+        .map(|s| s.mean);
+    if let Some(b) = baseline {
+        for c in controllers
+            .iter_mut()
+            .filter(|c| c.controller != ControllerKind::Backstepping)
+        {
+            c.improvement_percent = c.rms_tool_error.map(|s| improvement_percent(b, s.mean));
+        }
+    }
+    CaseReport {
+        case: case.to_owned(),
+        description: description.to_owned(),
+        controllers,
+        paper: paper_row(case),
+    }
+}
+
+impl Report {
+    /// The runs that diverged.
+    pub fn diverged(&self) -> impl Iterator<Item = &RunRow> {
+        self.runs.iter().filter(|r| !r.ok())
+    }
+
+    /// The whole report as pretty JSON (`{"runs": [...], "summary": {...}}`).
+    pub fn to_json(&self) -> Result<Vec<u8>, HarnessError> {
+        pretty_json(self, "the report")
+    }
+
+    /// Writes `runs.csv`, `runs.json`, `summary.json` and `table3.md` into `dir` (which must
+    /// exist), each atomically.
+    pub fn write(&self, dir: &Path) -> Result<(), HarnessError> {
+        write_atomic(&dir.join("runs.csv"), self.runs_csv().as_bytes())?;
+        write_atomic(&dir.join("runs.json"), &pretty_json(&self.runs, "runs")?)?;
+        write_atomic(
+            &dir.join("summary.json"),
+            &pretty_json(&self.summary, "the summary")?,
+        )?;
+        write_atomic(&dir.join("table3.md"), self.markdown().as_bytes())
+    }
+}

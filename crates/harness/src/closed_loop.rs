@@ -1,0 +1,268 @@
+//! The closed loop: a Rapier plant ([`sim::Plant`]) under one of the paper's controllers
+//! ([`controllers`]) along a random quintic, with the case's payload schedule, friction and
+//! damping.
+//!
+//! Every run is a pure function of `(case, controller, seed, trajectory index, options)`: the
+//! trajectory's random stream is derived from `(seed, case id, trajectory index)` (the same
+//! trajectory for every controller) and the learned controller's from
+//! `(seed, case id, trajectory index, controller)`, so results are bit-identical whatever the
+//! order or the thread runs execute in.
+
+use controllers::seed::{self, Stream};
+use controllers::{
+    Backstepping, Case, Controller, LearnedConfig, LearnedController, OnlineMode, Quintic,
+    TrackingMetrics, TrajectorySampler, WorkspaceCheck,
+};
+use dynamics::Model;
+use rand_chacha::ChaCha8Rng;
+
+use crate::record::{RunRecord, StepLog};
+use crate::{ControllerKind, Episode, HarnessError, NamedCase, RunOptions};
+
+/// What the loop hands a step visitor: the state a control step started from and its outcome.
+pub(crate) struct StepView<'a> {
+    /// State at the start of the step.
+    pub q_before: &'a [f64],
+    pub qd_before: &'a [f64],
+    /// The episode after the step: plant state, desired motion and tool positions at the new time.
+    pub episode: &'a Episode,
+    pub tau_command: &'a [f64],
+    pub controller: &'a dyn Controller,
+}
+
+/// Builds plants and controllers from one robot model and (optionally) a network bank, and
+/// runs trajectories. Shared immutably between threads: every run builds its own plant and
+/// controller.
+#[derive(Debug, Clone)]
+pub struct Harness {
+    model: Model,
+    bank: Option<nn::Bank>,
+    options: RunOptions,
+}
+
+impl Harness {
+    /// A harness on `model` (the URDF model without payload) without a network bank; checks
+    /// the options.
+    pub fn new(model: Model, options: RunOptions) -> Result<Harness, HarnessError> {
+        WorkspaceCheck::new(&model, options.margins.clone())?;
+        Quintic::new(&[0.0], &[0.0], options.duration, options.steps)?;
+        options.params.validate(model.nq())?;
+        LearnedConfig {
+            net_threads: options.net_threads,
+            ..options.params.learned_config()
+        }
+        .validate(model.nq())?;
+        Ok(Harness {
+            model,
+            bank: None,
+            options,
+        })
+    }
+
+    /// Adds the network bank the learned controllers start from, checking that it fits the
+    /// model.
+    pub fn with_bank(mut self, bank: nn::Bank) -> Result<Harness, HarnessError> {
+        LearnedController::check_bank(&bank, self.model.nq())?;
+        self.bank = Some(bank);
+        Ok(self)
+    }
+
+    /// The plant's model (no payload).
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The network bank, if loaded.
+    pub fn bank(&self) -> Option<&nn::Bank> {
+        self.bank.as_ref()
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RunOptions {
+        &self.options
+    }
+
+    /// The quintic of trajectory `index` of case `case_id` under `seed` (the same for every
+    /// controller).
+    pub fn trajectory(&self, case_id: u64, seed: u64, index: u64) -> Result<Quintic, HarnessError> {
+        self.sample_trajectory(seed::rng(seed, Stream::Trajectory, &[case_id, index]))
+    }
+
+    /// A quintic drawn with the harness's box and margins from `rng`.
+    pub(crate) fn sample_trajectory(&self, mut rng: ChaCha8Rng) -> Result<Quintic, HarnessError> {
+        let mut sampler = TrajectorySampler::new(
+            WorkspaceCheck::new(&self.model, self.options.margins.clone())?,
+            self.options.joint_box.clone(),
+            self.options.duration,
+            self.options.steps,
+        )?;
+        Ok(sampler.sample(&mut rng)?)
+    }
+
+    /// The episode of trajectory `index` of `case` under `seed`: the plant at rest on its start.
+    pub fn episode(
+        &self,
+        case: &NamedCase,
+        seed: u64,
+        index: u64,
+    ) -> Result<Episode, HarnessError> {
+        let trajectory = self.trajectory(case.id, seed, index)?;
+        Episode::new(&self.model, &case.case, trajectory, self.options.substeps)
+    }
+
+    /// The controller `kind` for `case`, with its random stream for `(seed, case id, index)`.
+    pub fn controller(
+        &self,
+        case: &NamedCase,
+        kind: ControllerKind,
+        seed: u64,
+        index: u64,
+    ) -> Result<Box<dyn Controller>, HarnessError> {
+        let mut nominal = self.model.clone();
+        nominal.set_payload(case.case.controller_payload())?;
+        let params = &self.options.params;
+        if kind == ControllerKind::Backstepping {
+            return Ok(Box::new(Backstepping::new(nominal, params.gains())?));
+        }
+        let config = LearnedConfig {
+            seed: seed::derive_seed(
+                seed,
+                Stream::OnlineLearning,
+                &[case.id, index, kind.stream_index()],
+            ),
+            net_threads: self.options.net_threads,
+            ..params.learned_config()
+        };
+        let bank = || {
+            self.bank.clone().ok_or(HarnessError::NoBank {
+                controller: kind.name(),
+            })
+        };
+        let controller = match kind {
+            ControllerKind::Learned => {
+                LearnedController::new(Some(bank()?), &nominal, OnlineMode::Online, config)?
+            }
+            ControllerKind::Frozen => {
+                LearnedController::new(Some(bank()?), &nominal, OnlineMode::Frozen, config)?
+            }
+            ControllerKind::Scratch => LearnedController::from_scratch(&bank()?, &nominal, config)?,
+            ControllerKind::OffsetOnly | ControllerKind::Backstepping => {
+                LearnedController::new(None, &nominal, OnlineMode::Frozen, config)?
+            }
+        };
+        Ok(Box::new(controller))
+    }
+
+    /// Runs trajectory `index` of `case` under controller `kind`, keeping the per-step signals
+    /// if `log` is set.
+    pub fn run_trajectory(
+        &self,
+        case: &NamedCase,
+        kind: ControllerKind,
+        seed: u64,
+        index: u64,
+        log: bool,
+    ) -> Result<RunRecord, HarnessError> {
+        let trajectory = self.trajectory(case.id, seed, index)?;
+        let (start, target) = (trajectory.start().to_vec(), trajectory.target().to_vec());
+        let mut controller = self.controller(case, kind, seed, index)?;
+        let nq = self.model.nq();
+        let mut step_log = log.then(|| {
+            StepLog::with_capacity(
+                nq,
+                trajectory.steps(),
+                self.model.joint_names().map(str::to_owned).collect(),
+            )
+        });
+        let mut saturated_steps = 0;
+        let metrics = self.simulate(&case.case, trajectory, controller.as_mut(), |view| {
+            if view.episode.state().any_saturated() {
+                saturated_steps += 1;
+            }
+            if let Some(l) = step_log.as_mut() {
+                record(l, view);
+            }
+        })?;
+        if let Some(l) = step_log.as_mut() {
+            l.payload_events = case
+                .case
+                .events
+                .iter()
+                .filter(|e| e.step < l.time.len())
+                .map(|e| (e.step, e.payload.mass))
+                .collect();
+        }
+        Ok(RunRecord {
+            case: case.case.name.clone(),
+            case_id: case.id,
+            controller: kind,
+            seed,
+            trajectory: index,
+            start,
+            target,
+            metrics,
+            saturated_steps,
+            log: step_log,
+        })
+    }
+
+    /// The loop itself: for each control step of the episode, asks the controller for a
+    /// torque, steps the episode, reports the outcome to the controller and to `visit`.
+    pub(crate) fn simulate(
+        &self,
+        case: &Case,
+        trajectory: Quintic,
+        controller: &mut dyn Controller,
+        mut visit: impl FnMut(&StepView<'_>),
+    ) -> Result<TrackingMetrics, HarnessError> {
+        let mut episode = Episode::new(&self.model, case, trajectory, self.options.substeps)?;
+        let nq = self.model.nq();
+        let (mut q, mut qd, mut tau) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+        while !episode.is_finished() {
+            q.copy_from_slice(episode.state().q.as_slice());
+            qd.copy_from_slice(episode.state().qd.as_slice());
+            controller.torque(&q, &qd, &episode.reference(), &mut tau)?;
+            episode.step(&tau)?;
+            let state = episode.state();
+            controller.observe(state.qdd.as_slice(), state.tau_applied.as_slice())?;
+            visit(&StepView {
+                q_before: &q,
+                qd_before: &qd,
+                episode: &episode,
+                tau_command: &tau,
+                controller: &*controller,
+            });
+        }
+        Ok(episode.metrics())
+    }
+}
+
+fn record(l: &mut StepLog, v: &StepView<'_>) {
+    let nq = l.nq;
+    let s = v.episode.state();
+    let telemetry = v.controller.telemetry();
+    let reference = v.episode.reference();
+    l.time.push(s.time);
+    l.q.extend_from_slice(s.q.as_slice());
+    l.qd.extend_from_slice(s.qd.as_slice());
+    l.qdd.extend_from_slice(s.qdd.as_slice());
+    l.q_desired.extend_from_slice(reference.q);
+    l.qd_desired.extend_from_slice(reference.qd);
+    l.qdd_desired.extend_from_slice(reference.qdd);
+    l.qdd_reference.extend_from_slice(telemetry.qdd_reference);
+    l.tau_command.extend_from_slice(v.tau_command);
+    l.tau_applied.extend_from_slice(s.tau_applied.as_slice());
+    l.saturated.extend_from_slice(&s.saturated);
+    match telemetry.offset {
+        Some(w) => l.offset.extend_from_slice(w),
+        None => l.offset.extend(std::iter::repeat_n(0.0, nq)),
+    }
+    match telemetry.prediction {
+        Some(f) => l.prediction.extend_from_slice(f),
+        None => l.prediction.extend(std::iter::repeat_n(0.0, nq)),
+    }
+    l.p_desired.extend_from_slice(v.episode.p_desired());
+    l.p_actual.extend_from_slice(&v.episode.p_actual());
+    l.payload_mass.push(v.episode.payload_mass());
+    debug_assert_eq!(l.q.len(), l.time.len() * nq);
+}

@@ -1,0 +1,158 @@
+//! The one error type of the harness.
+
+use std::path::PathBuf;
+
+use crate::mcap_log::LogError;
+
+/// Everything that can go wrong when loading the assets, closing the loop, running a benchmark,
+/// collecting data or writing results and logs.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum HarnessError {
+    /// The nominal or plant model could not be built.
+    #[error("dynamics: {0}")]
+    Dynamics(#[from] dynamics::DynamicsError),
+    /// The robot's URDF does not give a usable model.
+    #[error("building the robot model from {origin}: {source}")]
+    Robot {
+        /// The URDF file (or `embedded ...`).
+        origin: String,
+        /// What is wrong with it.
+        source: dynamics::DynamicsError,
+    },
+    /// The plant refused a command or diverged.
+    #[error("plant: {0}")]
+    Sim(#[from] sim::SimError),
+    /// A controller, trajectory or case failed.
+    #[error("controller: {0}")]
+    Controller(#[from] controllers::ControllerError),
+    /// The network bank could not be loaded.
+    #[error("neural network: {0}")]
+    Nn(#[from] nn::NnError),
+    /// An MCAP log could not be written.
+    #[error("MCAP log: {0}")]
+    Log(#[from] LogError),
+    /// A file could not be read or written.
+    #[error("cannot access {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// An output file or folder cannot be used (a folder where a file is to go, ...).
+    #[error("output {path}: {reason}")]
+    Output {
+        /// The path.
+        path: PathBuf,
+        /// What is wrong with it.
+        reason: String,
+    },
+    /// An assets folder given explicitly does not exist.
+    #[error("assets folder {path} does not exist (pass the folder with ur5/, cases/ and weights/)")]
+    AssetsNotFound {
+        /// The folder asked for.
+        path: PathBuf,
+    },
+    /// A case named by number or name has no file (or no embedded copy).
+    #[error("unknown case `{spec}`: {looked_for} (available: {available})")]
+    UnknownCase {
+        /// The case as given.
+        spec: String,
+        /// Where it was looked for.
+        looked_for: String,
+        /// The cases there are.
+        available: String,
+    },
+    /// A dataset file is not the safetensors layout [`crate::Dataset`] writes.
+    #[error("dataset {path}: {message}")]
+    Dataset {
+        /// The file (or `"<memory>"`).
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A learned controller was asked for, but no network bank was loaded.
+    #[error("controller `{controller}` needs a network bank; load one with Harness::with_bank")]
+    NoBank {
+        /// The controller asked for.
+        controller: &'static str,
+    },
+    /// An unknown controller name.
+    #[error("unknown controller `{name}` (expected one of: {expected})")]
+    UnknownController {
+        /// The name given.
+        name: String,
+        /// The valid names.
+        expected: String,
+    },
+    /// A controller parameter that does not exist.
+    #[error("unknown controller parameter `{name}` (the parameters are {expected})")]
+    UnknownParameter {
+        /// The name given.
+        name: String,
+        /// The valid names.
+        expected: String,
+    },
+    /// A controller parameter of the wrong type.
+    #[error("controller parameter {name}: {message}")]
+    InvalidParameter {
+        /// The parameter.
+        name: String,
+        /// What is wrong with its value.
+        message: String,
+    },
+    /// An episode was stepped past its trajectory's last step.
+    #[error("the episode is finished: all {steps} steps of its trajectory are taken")]
+    EpisodeFinished {
+        /// The trajectory's steps.
+        steps: usize,
+    },
+    /// A weights file that could not be read or does not fit the robot.
+    #[error("weights {origin}: {source}")]
+    Weights {
+        /// The file (or `embedded ...`).
+        origin: String,
+        /// What went wrong.
+        source: Box<HarnessError>,
+    },
+    /// An error in one run, with the run it happened in.
+    #[error("{run}: {source}")]
+    InRun {
+        /// Case, controller and trajectory.
+        run: String,
+        /// What went wrong.
+        source: Box<HarnessError>,
+    },
+    /// A benchmark plan with nothing to run.
+    #[error("the benchmark needs at least one {what}")]
+    EmptyPlan {
+        /// `case`, `controller` or `trajectory`.
+        what: &'static str,
+    },
+    /// The worker threads could not be started.
+    #[error("starting the worker threads: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
+    /// Results could not be serialised.
+    #[error("serialising {what}: {source}")]
+    Serialize {
+        /// What was being serialised.
+        what: &'static str,
+        /// The serialiser's error.
+        source: serde_json::Error,
+    },
+}
+
+impl HarnessError {
+    /// Whether this is a run that lost the arm (the plant diverged or the controller's torque
+    /// became non-finite): a result of a benchmark, not a failure of it.
+    pub fn is_divergence(&self) -> bool {
+        match self {
+            HarnessError::Sim(sim::SimError::Diverged { .. } | sim::SimError::NonFinite { .. }) => {
+                true
+            }
+            HarnessError::InRun { source, .. } => source.is_divergence(),
+            _ => false,
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! Settings shared by every run of an experiment.
+
+use controllers::{JointBox, WorkspaceMargins};
+use sim::PlantConfig;
+
+use crate::ControllerParams;
+
+/// Settings shared by every run of a benchmark.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// Trajectory duration (s); the paper's 5 s by default.
+    pub duration: f64,
+    /// Control steps per trajectory; the paper's 1540 by default.
+    pub steps: usize,
+    /// Plant substeps per control step (see [`sim::PlantConfig::substeps`]).
+    pub substeps: usize,
+    /// The controllers' parameters.
+    pub params: ControllerParams,
+    /// Threads a learned controller's network bank runs on, the control loop's own included
+    /// ([`controllers::LearnedConfig::net_threads`]); changes no number.
+    pub net_threads: usize,
+    /// Joint box start and target points are drawn from.
+    pub joint_box: JointBox,
+    /// Singularity and workspace margins of the trajectories.
+    pub margins: WorkspaceMargins,
+}
+
+impl Default for RunOptions {
+    fn default() -> RunOptions {
+        RunOptions {
+            duration: controllers::trajectory::PAPER_DURATION,
+            steps: controllers::trajectory::PAPER_STEPS,
+            substeps: PlantConfig::default().substeps,
+            params: ControllerParams::default(),
+            net_threads: 1,
+            joint_box: JointBox::default(),
+            margins: WorkspaceMargins::default(),
+        }
+    }
+}
+
+impl RunOptions {
+    /// The default options with `params`.
+    pub fn with_params(params: ControllerParams) -> RunOptions {
+        RunOptions {
+            params,
+            ..RunOptions::default()
+        }
+    }
+
+    /// Control period `duration / steps` (s).
+    pub fn dt(&self) -> f64 {
+        self.duration / self.steps as f64
+    }
+}

@@ -1,0 +1,233 @@
+//! The controller parameters of a run: one type that the command line's flags, the Python
+//! keywords, the result files and the MCAP metadata all take their names, defaults and checks
+//! from.
+
+use controllers::{BacksteppingGains, LearnedConfig, NetInput};
+use serde::{Deserialize, Serialize};
+
+use crate::HarnessError;
+
+/// The parameters a user tunes; each default is the documented one of the controllers crate,
+/// so a benchmark with no option reproduces the shipped Table III. The serde names are the
+/// command line's (`offset_rate` is `--offset-rate`) and the Python keywords.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+#[serde(default, deny_unknown_fields)]
+pub struct ControllerParams {
+    /// Backstepping's `Kp` (1/s), also the learned controller's outer-loop `Kp`.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().kp, value_name = "GAIN"))]
+    pub kp: f64,
+    /// Backstepping's `Kd` (1/s), also the learned controller's outer-loop `Kd`.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().kd, value_name = "GAIN"))]
+    pub kd: f64,
+    /// Offset rate `c` of paper eq. 12, `η_i = c · M̂_ii` (0 <= c < 2).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().offset_rate, value_name = "C"))]
+    pub offset_rate: f64,
+    /// Online SGD learning rate on the standardised torque loss (paper eq. 8).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().learning_rate, value_name = "LR"))]
+    pub learning_rate: f64,
+    /// Samples in the online sliding window.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().window, value_name = "N"))]
+    pub window: usize,
+    /// Samples drawn from the window, besides the newest, per online minibatch.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().draws, value_name = "N"))]
+    pub draws: usize,
+    /// Online SGD steps per control step.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().sgd_steps, value_name = "N"))]
+    pub sgd_steps: usize,
+    /// The acceleration the network reads: `desired` (`qdd_d`, eq. 13 as written) or
+    /// `reference` (`qdd_ref`, with the outer loop).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().net_input, value_name = "INPUT"))]
+    pub net_input: NetInput,
+}
+
+impl Default for ControllerParams {
+    fn default() -> ControllerParams {
+        let gains = BacksteppingGains::default();
+        let learned = LearnedConfig::default();
+        ControllerParams {
+            kp: gains.kp,
+            kd: gains.kd,
+            offset_rate: learned.offset_rate,
+            learning_rate: learned.learning_rate,
+            window: learned.window,
+            draws: learned.draws,
+            sgd_steps: learned.sgd_steps,
+            net_input: learned.net_input,
+        }
+    }
+}
+
+impl ControllerParams {
+    /// Backstepping's gains (paper eq. 14), also the learned controller's outer loop.
+    pub fn gains(&self) -> BacksteppingGains {
+        BacksteppingGains {
+            kp: self.kp,
+            kd: self.kd,
+        }
+    }
+
+    /// The learned controller's configuration with these parameters; its seed and thread count
+    /// are the defaults, set per run by the harness.
+    pub fn learned_config(&self) -> LearnedConfig {
+        LearnedConfig {
+            gains: self.gains(),
+            offset_rate: self.offset_rate,
+            learning_rate: self.learning_rate,
+            window: self.window,
+            draws: self.draws,
+            sgd_steps: self.sgd_steps,
+            net_input: self.net_input,
+            ..LearnedConfig::default()
+        }
+    }
+
+    /// Checks every range for a model of `nq` joints; the error names the parameter.
+    pub fn validate(&self, nq: usize) -> Result<(), HarnessError> {
+        Ok(self.learned_config().validate(nq)?)
+    }
+
+    /// The parameters as a table, in declaration order (the names are the keys).
+    pub fn to_table(&self) -> toml::Table {
+        match toml::Value::try_from(self) {
+            Ok(toml::Value::Table(table)) => table,
+            // a struct of numbers and a unit enum always serialises to a table
+            _ => toml::Table::new(),
+        }
+    }
+
+    /// The parameter names, in declaration order.
+    pub fn names() -> Vec<String> {
+        ControllerParams::default()
+            .to_table()
+            .keys()
+            .cloned()
+            .collect()
+    }
+
+    /// Sets parameter `name` to `value`, converted as a TOML file would be (an integer is a
+    /// valid real number, a real number is not a valid count). Only the type is checked here;
+    /// the ranges are checked by [`ControllerParams::validate`].
+    pub fn set(&mut self, name: &str, value: toml::Value) -> Result<(), HarnessError> {
+        let mut table = self.to_table();
+        match table.get_mut(name) {
+            Some(slot) => *slot = value,
+            None => {
+                return Err(HarnessError::UnknownParameter {
+                    name: name.to_owned(),
+                    expected: table.keys().cloned().collect::<Vec<_>>().join(", "),
+                });
+            }
+        }
+        *self = toml::Value::Table(table)
+            .try_into()
+            .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
+                name: name.to_owned(),
+                message: e.message().to_owned(),
+            })?;
+        Ok(())
+    }
+
+    /// The parameters as `(name, value)` text pairs, for metadata records.
+    pub fn to_strings(&self) -> Vec<(String, String)> {
+        self.to_table()
+            .into_iter()
+            .map(|(k, v)| {
+                // Rust's shortest round-trip form (`10`, `0.002`), as every result file writes
+                let text = match v {
+                    toml::Value::Float(x) => x.to_string(),
+                    toml::Value::Integer(i) => i.to_string(),
+                    toml::Value::String(s) => s,
+                    other => other.to_string(),
+                };
+                (k, text)
+            })
+            .collect()
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used, clippy::expect_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_are_the_fields_in_order() {
+        assert_eq!(
+            ControllerParams::names(),
+            [
+                "kp",
+                "kd",
+                "offset_rate",
+                "learning_rate",
+                "window",
+                "draws",
+                "sgd_steps",
+                "net_input"
+            ]
+        );
+    }
+
+    #[test]
+    fn set_converts_like_a_toml_file_and_names_the_parameter() {
+        let mut p = ControllerParams::default();
+        p.set("kp", toml::Value::Integer(4)).unwrap();
+        p.set("net_input", toml::Value::String("desired".into()))
+            .unwrap();
+        p.set("window", toml::Value::Integer(7)).unwrap();
+        assert_eq!((p.kp, p.net_input, p.window), (4.0, NetInput::Desired, 7));
+        let before = p.clone();
+        for (name, value) in [
+            ("kp", toml::Value::String("ten".into())),
+            ("draws", toml::Value::Float(1.5)),
+            ("window", toml::Value::Integer(-5)),
+            ("net_input", toml::Value::String("acceleration".into())),
+        ] {
+            let err = p.set(name, value).unwrap_err();
+            assert!(
+                matches!(&err, HarnessError::InvalidParameter { name: n, .. } if n == name),
+                "{err}"
+            );
+            assert_eq!(p, before, "a refused value changes nothing");
+        }
+        assert!(matches!(
+            p.set("kpp", toml::Value::Float(1.0)),
+            Err(HarnessError::UnknownParameter { .. })
+        ));
+    }
+
+    #[test]
+    fn a_non_finite_gain_passes_the_type_check_and_fails_validation() {
+        let mut p = ControllerParams::default();
+        p.set("kp", toml::Value::Float(f64::NAN)).unwrap();
+        assert!(p.validate(6).is_err());
+        assert!(ControllerParams::default().validate(6).is_ok());
+    }
+
+    #[test]
+    fn the_learned_config_carries_every_parameter() {
+        let p = ControllerParams {
+            kp: 1.0,
+            kd: 2.0,
+            offset_rate: 0.3,
+            learning_rate: 4e-3,
+            window: 5,
+            draws: 6,
+            sgd_steps: 7,
+            net_input: NetInput::Desired,
+        };
+        let c = p.learned_config();
+        assert_eq!(c.gains, p.gains());
+        assert_eq!(
+            (
+                c.offset_rate,
+                c.learning_rate,
+                c.window,
+                c.draws,
+                c.sgd_steps,
+                c.net_input
+            ),
+            (0.3, 4e-3, 5, 6, 7, NetInput::Desired)
+        );
+    }
+}

@@ -1,0 +1,116 @@
+//! What a run leaves: its metrics and, when asked for, every per-step signal.
+
+use serde::{Deserialize, Serialize};
+
+use crate::ControllerKind;
+use controllers::TrackingMetrics;
+
+/// Per-step signals of one run, row-major `steps × nq` (or `steps × 3`) arrays.
+///
+/// Row `k` is control step `k` and its outcome: the state *after* the step (`time = (k+1)·dt`,
+/// `q`, `qd`, `p_actual`) next to the desired motion at that same time (`q_desired`, ...,
+/// `p_desired`); the acceleration measured over the step; the command of step `k`, what the
+/// plant applied and whether it saturated; and the controller's internals of step `k`, which it
+/// computed from the state and desired motion of row `k − 1` (the initial state for `k = 0`):
+/// its reference acceleration and prediction, and its offset after the step's update (so
+/// `tau_command_k = prediction_k + offset_{k−1}`, paper eq. 13).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StepLog {
+    /// Joints per row.
+    pub nq: usize,
+    /// Joint names, in column order.
+    pub joint_names: Vec<String>,
+    /// Time after the step (s).
+    pub time: Vec<f64>,
+    /// Joint positions after the step (rad).
+    pub q: Vec<f64>,
+    /// Joint velocities after the step (rad/s).
+    pub qd: Vec<f64>,
+    /// Acceleration measured over the step, finite difference of `qd` (rad/s²).
+    pub qdd: Vec<f64>,
+    /// Desired positions at `time` (rad).
+    pub q_desired: Vec<f64>,
+    /// Desired velocities at `time` (rad/s).
+    pub qd_desired: Vec<f64>,
+    /// Desired accelerations at `time` (rad/s²).
+    pub qdd_desired: Vec<f64>,
+    /// The controller's reference acceleration of step `k` (rad/s²).
+    pub qdd_reference: Vec<f64>,
+    /// Torque command of step `k` (N·m).
+    pub tau_command: Vec<f64>,
+    /// Torque the plant applied, the command clamped to the effort limits (N·m).
+    pub tau_applied: Vec<f64>,
+    /// Whether each joint's command was clamped.
+    pub saturated: Vec<bool>,
+    /// The learned controller's offset `w` after step `k`'s update, paper eq. 12 (N·m); zeros
+    /// for backstepping.
+    pub offset: Vec<f64>,
+    /// The network's prediction `f(q, qd, qdd_ref)` (N·m); zeros where there is none.
+    pub prediction: Vec<f64>,
+    /// `FK(q_desired)`, tool origin in the world (m), `steps × 3`.
+    pub p_desired: Vec<f64>,
+    /// The plant's tool origin in the world (m), `steps × 3`.
+    pub p_actual: Vec<f64>,
+    /// The payload mass (kg) the plant carried during each step.
+    pub payload_mass: Vec<f64>,
+    /// `(step, payload mass in kg)` for each payload change the plant received.
+    pub payload_events: Vec<(usize, f64)>,
+}
+
+impl StepLog {
+    pub(crate) fn with_capacity(nq: usize, steps: usize, joint_names: Vec<String>) -> StepLog {
+        let joint = || Vec::with_capacity(steps * nq);
+        let point = || Vec::with_capacity(steps * 3);
+        StepLog {
+            nq,
+            joint_names,
+            time: Vec::with_capacity(steps),
+            q: joint(),
+            qd: joint(),
+            qdd: joint(),
+            q_desired: joint(),
+            qd_desired: joint(),
+            qdd_desired: joint(),
+            qdd_reference: joint(),
+            tau_command: joint(),
+            tau_applied: joint(),
+            saturated: Vec::with_capacity(steps * nq),
+            offset: joint(),
+            prediction: joint(),
+            p_desired: point(),
+            p_actual: point(),
+            payload_mass: Vec::with_capacity(steps),
+            payload_events: Vec::new(),
+        }
+    }
+
+    /// Number of rows.
+    pub fn steps(&self) -> usize {
+        self.time.len()
+    }
+}
+
+/// The result of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    /// The case's name.
+    pub case: String,
+    /// The case id the seeds were derived with.
+    pub case_id: u64,
+    /// The controller.
+    pub controller: ControllerKind,
+    /// The master seed.
+    pub seed: u64,
+    /// Trajectory index within the case.
+    pub trajectory: u64,
+    /// Start configuration (rad).
+    pub start: Vec<f64>,
+    /// Target configuration (rad).
+    pub target: Vec<f64>,
+    /// Table III metrics.
+    pub metrics: TrackingMetrics,
+    /// Steps on which at least one joint saturated.
+    pub saturated_steps: usize,
+    /// Per-step signals, when asked for.
+    pub log: Option<StepLog>,
+}

@@ -1,0 +1,185 @@
+//! What both front ends build first ([`Setup`]), and a single run with its optional MCAP log.
+
+use std::path::Path;
+
+use crate::assets::Robot;
+use crate::mcap_log::{self, RunMetadata, RunStatus};
+use crate::{
+    Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, RunOptions, RunRecord,
+};
+
+/// The assets, the robot, the closed-loop [`Harness`] with its options, and the network bank
+/// when a learned controller is to run.
+#[derive(Debug, Clone)]
+pub struct Setup {
+    assets: Assets,
+    robot: Robot,
+    harness: Harness,
+    weights_sha256: Option<String>,
+}
+
+/// One run, and how its MCAP log ended when one was written.
+#[derive(Debug, Clone)]
+pub struct LoggedRun {
+    /// The run.
+    pub record: RunRecord,
+    /// How the log ended, when one was asked for.
+    pub log_status: Option<RunStatus>,
+}
+
+impl Setup {
+    /// The robot of `assets` under `options`; the network bank (`weights`, or the shipped Table I
+    /// model) is loaded when one of `kinds` needs it.
+    pub fn new(
+        assets: Assets,
+        options: RunOptions,
+        kinds: &[ControllerKind],
+        weights: Option<&Path>,
+    ) -> Result<Setup, HarnessError> {
+        let robot = assets.robot()?;
+        let harness = Harness::new(robot.model.clone(), options)?;
+        let (harness, weights_sha256) = if kinds.iter().any(|k| k.needs_bank()) {
+            let file = assets.weights(weights)?;
+            let in_file = |source: HarnessError| HarnessError::Weights {
+                origin: file.origin.clone(),
+                source: Box::new(source),
+            };
+            let bank = nn::Bank::from_safetensors(&file.bytes).map_err(|e| in_file(e.into()))?;
+            (
+                harness.with_bank(bank).map_err(in_file)?,
+                Some(file.sha256()),
+            )
+        } else {
+            (harness, None)
+        };
+        Ok(Setup {
+            assets,
+            robot,
+            harness,
+            weights_sha256,
+        })
+    }
+
+    /// Where the robot, cases and weights came from.
+    pub fn assets(&self) -> &Assets {
+        &self.assets
+    }
+
+    /// The robot model and its URDF.
+    pub fn robot(&self) -> &Robot {
+        &self.robot
+    }
+
+    /// The closed loop.
+    pub fn harness(&self) -> &Harness {
+        &self.harness
+    }
+
+    /// SHA-256 of the weights the learned controllers start from, when loaded.
+    pub fn weights_sha256(&self) -> Option<&str> {
+        self.weights_sha256.as_deref()
+    }
+
+    /// The case `spec` names, from the assets.
+    pub fn case(&self, spec: &CaseSpec) -> Result<NamedCase, HarnessError> {
+        self.assets.case(spec)
+    }
+
+    /// Runs trajectory `trajectory` of `case` under `kind`, keeping the per-step signals if
+    /// `signals` is set, and writes its MCAP log to `mcap` if given (polling `stop` between the
+    /// logged steps). The same call backs `idlearn run` and `idlearn.run_case`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn run(
+        &self,
+        case: &NamedCase,
+        kind: ControllerKind,
+        seed: u64,
+        trajectory: u64,
+        signals: bool,
+        mcap: Option<&Path>,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<LoggedRun, HarnessError> {
+        if let Some(path) = mcap {
+            crate::output::prepare_file(path)?;
+        }
+        let record = self
+            .harness
+            .run_trajectory(case, kind, seed, trajectory, signals || mcap.is_some())
+            .map_err(|e| in_run(case, kind, trajectory, e))?;
+        let log_status = match mcap {
+            Some(path) => Some(self.write_log(path, case, &record, stop)?),
+            None => None,
+        };
+        Ok(LoggedRun { record, log_status })
+    }
+
+    /// Writes the MCAP log of `record` (a run of `case` kept with its signals) to `path`.
+    pub fn write_log(
+        &self,
+        path: &Path,
+        case: &NamedCase,
+        record: &RunRecord,
+        stop: &dyn Fn() -> bool,
+    ) -> Result<RunStatus, HarnessError> {
+        let model = &self.robot.model;
+        let names: Vec<&str> = model.joint_names().collect();
+        let limits: Vec<f64> = model.bodies().iter().map(|b| b.limits.effort).collect();
+        let robot = mcap_log::Robot {
+            urdf: &self.robot.urdf,
+            joint_names: &names,
+            effort_limits: &limits,
+        };
+        Ok(mcap_log::write_run_log(
+            path,
+            &self.run_metadata(case, record),
+            robot,
+            record,
+            stop,
+        )?)
+    }
+
+    /// The `idlearn.run` metadata record of a run.
+    pub fn run_metadata(&self, case: &NamedCase, record: &RunRecord) -> RunMetadata {
+        let options = self.harness.options();
+        let mut extra: std::collections::BTreeMap<String, String> = [
+            ("case_description", case.case.description.clone()),
+            ("case_file", case.origin.clone()),
+            ("case_id", record.case_id.to_string()),
+            ("trajectory", record.trajectory.to_string()),
+            ("steps", options.steps.to_string()),
+            ("duration_s", options.duration.to_string()),
+            ("dt_s", options.dt().to_string()),
+            (
+                "rms_tool_error_m",
+                record.metrics.rms_tool_error.to_string(),
+            ),
+        ]
+        .into_iter()
+        .map(|(k, v)| (k.to_owned(), v))
+        .collect();
+        extra.extend(options.params.to_strings());
+        RunMetadata {
+            case: record.case.clone(),
+            controller: record.controller.name().to_owned(),
+            seed: record.seed,
+            weights_sha256: self.weights_sha256.clone(),
+            extra,
+        }
+    }
+}
+
+/// `error` with the run it happened in.
+pub(crate) fn in_run(
+    case: &NamedCase,
+    kind: ControllerKind,
+    trajectory: u64,
+    error: HarnessError,
+) -> HarnessError {
+    HarnessError::InRun {
+        run: format!(
+            "case `{}` ({}), controller {kind}, trajectory {trajectory}",
+            case.case.name, case.origin
+        ),
+        source: Box::new(error),
+    }
+}

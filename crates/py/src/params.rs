@@ -1,0 +1,81 @@
+//! The keyword arguments every binding shares: the controller parameters (`kp`, ...,
+//! `net_input`, named and checked by `harness::ControllerParams`), `net_threads`, and the
+//! `assets` folder.
+
+use std::path::PathBuf;
+
+use harness::{Assets, ControllerParams, RunOptions};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::convert::{from_toml, to_toml};
+use crate::error::{self, input_error};
+
+/// The parameters in `kwargs` (the `**params` of a binding) over the defaults; a keyword set to
+/// `None` keeps its default. An unknown keyword is a `TypeError`, as for any Python function; a
+/// value of the wrong type or out of range an `InputError` naming the parameter.
+pub(crate) fn controller_params(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerParams> {
+    let mut params = ControllerParams::default();
+    for (key, value) in kwargs.into_iter().flat_map(|d| d.iter()) {
+        let key: String = key.extract()?;
+        if !ControllerParams::names().contains(&key) {
+            return Err(PyTypeError::new_err(format!(
+                "unexpected keyword argument '{key}' (the controller parameters are {})",
+                ControllerParams::names().join(", ")
+            )));
+        }
+        if value.is_none() {
+            continue;
+        }
+        params
+            .set(&key, to_toml(&value, &key)?)
+            .map_err(error::harness)?;
+    }
+    // the ranges, before any work; a 6-joint arm is what every binding drives
+    params.validate(6).map_err(error::harness)?;
+    Ok(params)
+}
+
+/// [`RunOptions`] with the parameters of `kwargs` and the learned controller's nets on
+/// `net_threads` threads (default 1, changes no number).
+pub(crate) fn run_options(
+    kwargs: Option<&Bound<'_, PyDict>>,
+    net_threads: Option<&Bound<'_, PyAny>>,
+) -> PyResult<RunOptions> {
+    let mut options = RunOptions::with_params(controller_params(kwargs)?);
+    if let Some(value) = net_threads.filter(|v| !v.is_none()) {
+        options.net_threads = value
+            .extract::<usize>()
+            .ok()
+            .filter(|n| *n >= 1)
+            .ok_or_else(|| {
+                input_error(format!("net_threads must be an integer >= 1, not {value}"))
+            })?;
+    }
+    Ok(options)
+}
+
+/// The assets folder a binding's `assets=` names, or the default one.
+pub(crate) fn assets(dir: Option<PathBuf>) -> PyResult<Assets> {
+    Assets::locate(dir.as_deref()).map_err(error::harness)
+}
+
+/// `params` as a dict under the keyword names, as `summary.json` records them.
+pub(crate) fn params_dict<'py>(
+    py: Python<'py>,
+    params: &ControllerParams,
+) -> PyResult<Bound<'py, PyDict>> {
+    let dict = PyDict::new(py);
+    for (key, value) in params.to_table() {
+        dict.set_item(key, from_toml(py, &value)?)?;
+    }
+    Ok(dict)
+}
+
+/// The default controller parameters, a fresh dict on each call: what `run_case`, `bench` and
+/// `Controller` use for a keyword left out or `None`.
+#[pyfunction]
+pub(crate) fn default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    params_dict(py, &ControllerParams::default())
+}
