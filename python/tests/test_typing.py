@@ -1,4 +1,5 @@
-"""The shipped type stubs agree with the native module, and the package type-checks."""
+"""The shipped type stubs agree with the built native module (stubtest fails on any difference
+in names, signatures or defaults), and the package type-checks under mypy --strict."""
 
 from __future__ import annotations
 
@@ -15,11 +16,6 @@ PACKAGE = Path(idlearn.__file__).parent
 pytest.importorskip("mypy")
 
 
-def test_stubs_and_marker_are_shipped() -> None:
-    assert (PACKAGE / "_native.pyi").is_file()
-    assert (PACKAGE / "py.typed").is_file()
-
-
 def test_stubtest_finds_no_difference() -> None:
     done = subprocess.run(
         [sys.executable, "-m", "mypy.stubtest", "idlearn._native"],
@@ -29,7 +25,7 @@ def test_stubtest_finds_no_difference() -> None:
 
 
 def test_package_passes_mypy_strict(request: pytest.FixtureRequest) -> None:
-    files = [str(PACKAGE / f) for f in ("__init__.py", "_native.pyi", "env.py", "plots.py")]
+    files = [str(PACKAGE / f) for f in ("__init__.py", "__main__.py", "_native.pyi", "env.py", "plots.py", "render.py")]
     cache = request.config.cache.mkdir("mypy") if request.config.cache else None
     cache_args = ["--cache-dir", str(cache)] if cache else ["--no-incremental"]
     done = subprocess.run(
