@@ -1,0 +1,169 @@
+//! The paper's control laws, each against an independent evaluation of the formula as printed:
+//! eq. 14 (backstepping) from the mass matrix (`crba`), the Coriolis matrix and gravity, which
+//! the controller never calls (it evaluates the law as one RNEA pass); eqs. 12–13 (the learned
+//! controller's offset and torque) by hand-driven steps against their update rules.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use dynamics::{Data, Model, Payload};
+use idlearn_controllers::{
+    Backstepping, BacksteppingGains, Controller, ControllerError, LearnedConfig, LearnedController,
+    OnlineMode, Reference,
+};
+use nalgebra::{DVector, Vector3};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+fn ur5_with(payload_mass: f64) -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
+    let mut model = Model::from_urdf_file(path, "tool0").unwrap();
+    model
+        .set_payload(Payload::point_mass(
+            payload_mass,
+            Vector3::new(0.0, 0.0, 0.05),
+        ))
+        .unwrap();
+    model
+}
+
+fn random(rng: &mut ChaCha8Rng, scale: f64) -> Vec<f64> {
+    (0..6).map(|_| rng.random_range(-scale..scale)).collect()
+}
+
+/// Paper eq. 14 as printed, with `e = q_d − q`, `ė = qd_d − qd` and the virtual velocity
+/// `θ̇_u = qd`: `tau = M(θ̈_d + Kp·ė + Kd·(qd_d + Kp·e − qd) + e) + C(q, qd)·qd + g(q)`.
+fn eq14(
+    model: &Model,
+    gains: BacksteppingGains,
+    q: &[f64],
+    qd: &[f64],
+    r: &Reference<'_>,
+) -> DVector<f64> {
+    let mut data = Data::new(model);
+    let (kp, kd) = (gains.kp, gains.kd);
+    let bracket = DVector::from_iterator(
+        6,
+        (0..6).map(|j| {
+            let e = r.q[j] - q[j];
+            let e_dot = r.qd[j] - qd[j];
+            r.qdd[j] + kp * e_dot + kd * (r.qd[j] + kp * e - qd[j]) + e
+        }),
+    );
+    let m = dynamics::crba(model, &mut data, q).unwrap().clone();
+    let c = dynamics::coriolis_matrix(model, &mut data, q, qd)
+        .unwrap()
+        .clone();
+    let g = dynamics::gravity(model, &mut data, q).unwrap().clone();
+    m * bracket + c * DVector::from_column_slice(qd) + g
+}
+
+#[test]
+fn backstepping_is_eq14_as_printed() {
+    let mut rng = ChaCha8Rng::seed_from_u64(14);
+    let model = ur5_with(0.2);
+    for gains in [
+        BacksteppingGains { kp: 10.0, kd: 10.0 },
+        BacksteppingGains { kp: 3.0, kd: 17.0 },
+    ] {
+        let mut controller = Backstepping::new(model.clone(), gains).unwrap();
+        assert_eq!(controller.gains(), gains);
+        for _ in 0..20 {
+            let (q, qd) = (random(&mut rng, 2.5), random(&mut rng, 1.5));
+            let (q_d, qd_d, qdd_d) = (
+                random(&mut rng, 2.5),
+                random(&mut rng, 1.5),
+                random(&mut rng, 3.0),
+            );
+            let r = Reference {
+                q: &q_d,
+                qd: &qd_d,
+                qdd: &qdd_d,
+            };
+            let mut tau = [0.0; 6];
+            controller.torque(&q, &qd, &r, &mut tau).unwrap();
+            let expected = eq14(&model, gains, &q, &qd, &r);
+            let scale = expected.amax().max(1.0);
+            for j in 0..6 {
+                assert!(
+                    (tau[j] - expected[j]).abs() <= 1e-11 * scale,
+                    "joint {j}: {} vs {}",
+                    tau[j],
+                    expected[j]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn gains_must_be_finite_and_non_negative() {
+    let model = ur5_with(0.2);
+    for (kp, kd, bad) in [
+        (-1.0, 10.0, "kp"),
+        (f64::NAN, 10.0, "kp"),
+        (10.0, -0.5, "kd"),
+        (10.0, f64::INFINITY, "kd"),
+    ] {
+        let gains = BacksteppingGains { kp, kd };
+        for result in [
+            gains.validate(),
+            Backstepping::new(model.clone(), gains).map(drop),
+        ] {
+            assert!(
+                matches!(result, Err(ControllerError::InvalidParameter { what, .. }) if what == bad),
+                "{kp} {kd}: {result:?}"
+            );
+        }
+    }
+    assert!(BacksteppingGains { kp: 0.0, kd: 0.0 }.validate().is_ok());
+}
+
+#[test]
+fn the_offset_follows_eq12_and_the_torque_eq13() {
+    let nominal = ur5_with(0.2);
+    for offset_rate in [0.15, 0.6] {
+        let config = LearnedConfig {
+            offset_rate,
+            ..LearnedConfig::default()
+        };
+        // η_i = c · M̂_ii at the reference pose (the rate's inertia units, paper eq. 12)
+        let mut data = Data::new(&nominal);
+        let m = dynamics::crba(&nominal, &mut data, &config.offset_reference_q).unwrap();
+        let eta: Vec<f64> = (0..6).map(|i| offset_rate * m[(i, i)]).collect();
+        let mut controller =
+            LearnedController::new(None, &nominal, OnlineMode::Frozen, config).unwrap();
+        assert_eq!(controller.eta(), eta.as_slice());
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let mut w_before = vec![0.0; 6];
+        for _ in 0..6 {
+            let (q, qd) = (random(&mut rng, 2.0), random(&mut rng, 1.0));
+            let (q_d, qd_d, qdd_d) = (
+                random(&mut rng, 2.0),
+                random(&mut rng, 1.0),
+                random(&mut rng, 2.0),
+            );
+            let (qdd_a, tau_applied) = (random(&mut rng, 2.0), random(&mut rng, 20.0));
+            let mut tau = [0.0; 6];
+            controller
+                .torque(
+                    &q,
+                    &qd,
+                    &Reference {
+                        q: &q_d,
+                        qd: &qd_d,
+                        qdd: &qdd_d,
+                    },
+                    &mut tau,
+                )
+                .unwrap();
+            let qdd_ref = controller.telemetry().qdd_reference.to_vec();
+            // eq. 13 with f = 0: the command is the offset before this step's update
+            assert_eq!(tau.as_slice(), w_before.as_slice());
+            controller.observe(&qdd_a, &tau_applied).unwrap();
+            for j in 0..6 {
+                let expected = w_before[j] + eta[j] * (qdd_ref[j] - qdd_a[j]);
+                assert_eq!(controller.offset()[j], expected, "joint {j}");
+            }
+            w_before = controller.offset().to_vec();
+        }
+    }
+}
