@@ -93,8 +93,8 @@ def test_net_input_desired_differs_only_through_the_feedback() -> None:
 
 def test_learned_controller_takes_the_learning_rate() -> None:
     """Driven by hand with the same inputs, the learned controller at rate 0 commands what the
-    frozen one does; at the default rate its first SGD step, taken with the second command's
-    prediction (which still reads the weights before it), shows from the third command on."""
+    frozen one does; at the default rate the SGD step on the first outcome shows in the second
+    command already (the paper's order: predict with the weights after the last update)."""
     controllers = {
         "frozen": idlearn.Controller("frozen", case=1),
         "rate 0": idlearn.Controller("learned", case=1, learning_rate=0.0),
@@ -110,8 +110,8 @@ def test_learned_controller_takes_the_learning_rate() -> None:
             torques[name].append(c.torque(q, qd, q_d, qd_d, qdd_d))
             c.observe(qdd, tau)
     np.testing.assert_array_equal(torques["rate 0"], torques["frozen"])
-    np.testing.assert_array_equal(torques["default"][:2], torques["frozen"][:2])
-    assert not np.array_equal(torques["default"][2], torques["frozen"][2])
+    np.testing.assert_array_equal(torques["default"][0], torques["frozen"][0])
+    assert not np.array_equal(torques["default"][1], torques["frozen"][1])
 
 
 BAD: list[tuple[str, Any]] = [

@@ -16,9 +16,8 @@
 //!    sample `(q, qd, qdd_a) → tau_applied` enters a sliding window that drops its oldest sample
 //!    (§III-C), and `W` takes [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque
 //!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
-//!    (seeded) from the window. The last of these steps is taken in the next control step's
-//!    prediction pass, which reads the weights once for both: the prediction then uses the
-//!    weights before that step, one control step later than the paper's order.
+//!    (seeded) from the window. The next step's prediction uses the weights after these steps,
+//!    the paper's order.
 //!
 //! # Which acceleration the net reads
 //! At `qdd_ref` the outer-loop terms act through the net's slope `∂f/∂qdd`, its learned
@@ -59,7 +58,8 @@
 //!
 //! # Threads
 //! A control step is bound by one core's cache bandwidth and multiply-add units: it reads the
-//! bank's weights twice and writes them once. [`LearnedConfig::net_threads`] spreads the nets
+//! bank's weights three times (the sample's forward and backward passes, the prediction's
+//! forward pass) and writes them once. [`LearnedConfig::net_threads`] spreads the nets
 //! over more threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's
 //! cache; the nets are independent and each runs the same code on the same input, so every
 //! number is bitwise the same. The benchmark runs its trajectories in parallel already and keeps one
@@ -223,8 +223,6 @@ struct Learner {
     window: SampleWindow,
     /// The minibatch of the newest sample (and its draws from the window).
     batch: SampleWindow,
-    /// Whether `batch` waits for its last SGD step, taken with the next prediction.
-    step_pending: bool,
 }
 
 /// Paper eqs. 7–13: network prediction plus offset, learning online; see the module docs.
@@ -369,45 +367,30 @@ impl Learner {
             output: vec![0.0; n_out],
             window: SampleWindow::new(n_in, n_out, config.window),
             batch: SampleWindow::new(n_in, n_out, batch),
-            step_pending: false,
         })
     }
 
-    /// `f(q, qd, qdd)` into `prediction` (zero where no net predicts the joint); then the SGD
-    /// step [`Learner::learn`] deferred, in the same pass over the weights.
+    /// `f(q, qd, qdd)` into `prediction` (zero where no net predicts the joint).
     fn predict(
         &mut self,
         q: &[f64],
         qd: &[f64],
         qdd: &[f64],
         prediction: &mut [f64],
-        learning_rate: f64,
     ) -> Result<(), ControllerError> {
         self.bank
             .config()
             .assemble_input(q, qd, qdd, &mut self.input)?;
-        if std::mem::replace(&mut self.step_pending, false) {
-            self.bank.predict_then_sgd_step(
-                &self.input,
-                &mut self.output,
-                &self.batch,
-                learning_rate,
-            )?;
-        } else {
-            self.bank.predict(&self.input, &mut self.output)?;
-        }
+        self.bank.predict(&self.input, &mut self.output)?;
         for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
             *p = net.map_or(0.0, |k| self.output[k]);
         }
         Ok(())
     }
 
-    /// Adds the sample `(q, qd, qdd_a) → tau_applied` to the window and takes the SGD steps,
-    /// the last of them deferred to the next [`Learner::predict`]: that pass reads the weights
-    /// once for both the prediction and the step's forward pass, instead of twice. The
-    /// prediction so uses the weights before the newest sample's last step, one control step
-    /// (3.2 ms) later than the paper's order. Measured at rate 3e-5, this lag moved Table III's
-    /// learned means by at most 0.7 %.
+    /// Paper eq. 8 online (§III-C): adds the sample `(q, qd, qdd_a) → tau_applied` to the
+    /// window and trains on the minibatch of it and its draws from the window; the next
+    /// prediction uses the trained weights.
     fn learn(
         &mut self,
         q: &[f64],
@@ -429,10 +412,8 @@ impl Learner {
                 self.batch.push(x, y)?;
             }
         }
-        for _ in 1..config.sgd_steps {
-            self.bank.sgd_step(&self.batch, config.learning_rate)?;
-        }
-        self.step_pending = config.sgd_steps > 0;
+        self.bank
+            .train(&self.batch, config.learning_rate, config.sgd_steps)?;
         Ok(())
     }
 }
@@ -459,7 +440,7 @@ impl Controller for LearnedController {
                     NetInput::Reference => &self.qdd_ref,
                     NetInput::Desired => reference.qdd,
                 };
-                learner.predict(q, qd, qdd, &mut self.prediction, self.config.learning_rate)?
+                learner.predict(q, qd, qdd, &mut self.prediction)?
             }
             None => self.prediction.fill(0.0),
         }

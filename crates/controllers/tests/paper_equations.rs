@@ -7,7 +7,7 @@
 use dynamics::{Data, Model, Payload};
 use idlearn_controllers::{
     Backstepping, BacksteppingGains, Controller, ControllerError, LearnedConfig, LearnedController,
-    OnlineMode, Reference,
+    NetInput, OnlineMode, Reference,
 };
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
@@ -27,6 +27,27 @@ fn ur5_with(payload_mass: f64) -> Model {
 
 fn random(rng: &mut ChaCha8Rng, scale: f64) -> Vec<f64> {
     (0..6).map(|_| rng.random_range(-scale..scale)).collect()
+}
+
+/// A seeded state `(q, qd)` and desired motion `[q_d, qd_d, qdd_d]`.
+type Sample = (Vec<f64>, Vec<f64>, [Vec<f64>; 3]);
+
+fn random_sample(rng: &mut ChaCha8Rng) -> Sample {
+    let (q, qd) = (random(rng, 2.0), random(rng, 1.0));
+    let desired = [random(rng, 2.0), random(rng, 1.0), random(rng, 2.0)];
+    (q, qd, desired)
+}
+
+/// `controller.torque` at `sample`.
+fn command(controller: &mut dyn Controller, (q, qd, [q_d, qd_d, qdd_d]): &Sample) -> [f64; 6] {
+    let mut tau = [0.0; 6];
+    let reference = Reference {
+        q: q_d,
+        qd: qd_d,
+        qdd: qdd_d,
+    };
+    controller.torque(q, qd, &reference, &mut tau).unwrap();
+    tau
 }
 
 /// Paper eq. 14 as printed, with `e = q_d − q`, `ė = qd_d − qd` and the virtual velocity
@@ -135,26 +156,9 @@ fn the_offset_follows_eq12_and_the_torque_eq13() {
         let mut rng = ChaCha8Rng::seed_from_u64(12);
         let mut w_before = vec![0.0; 6];
         for _ in 0..6 {
-            let (q, qd) = (random(&mut rng, 2.0), random(&mut rng, 1.0));
-            let (q_d, qd_d, qdd_d) = (
-                random(&mut rng, 2.0),
-                random(&mut rng, 1.0),
-                random(&mut rng, 2.0),
-            );
+            let sample = random_sample(&mut rng);
             let (qdd_a, tau_applied) = (random(&mut rng, 2.0), random(&mut rng, 20.0));
-            let mut tau = [0.0; 6];
-            controller
-                .torque(
-                    &q,
-                    &qd,
-                    &Reference {
-                        q: &q_d,
-                        qd: &qd_d,
-                        qdd: &qdd_d,
-                    },
-                    &mut tau,
-                )
-                .unwrap();
+            let tau = command(&mut controller, &sample);
             let qdd_ref = controller.telemetry().qdd_reference.to_vec();
             // eq. 13 with f = 0: the command is the offset before this step's update
             assert_eq!(tau.as_slice(), w_before.as_slice());
@@ -164,6 +168,67 @@ fn the_offset_follows_eq12_and_the_torque_eq13() {
                 assert_eq!(controller.offset()[j], expected, "joint {j}");
             }
             w_before = controller.offset().to_vec();
+        }
+    }
+}
+
+#[test]
+fn the_prediction_is_a_plain_forward_pass_with_the_weights_of_the_last_update() {
+    // The paper's order (§III-C): the prediction at step k uses the weights after step k-1's
+    // SGD step. Here each prediction is checked against the serial `Bank::predict` on a copy
+    // of the weights taken after the previous step, for both net inputs.
+    let nominal = ur5_with(0.2);
+    let initial = nn::Bank::new_random(
+        &nn::BankConfig::table_i(),
+        nn::Normalizer::identity(17, 5),
+        9,
+    )
+    .unwrap();
+    for net_input in [NetInput::Reference, NetInput::Desired] {
+        let config = LearnedConfig {
+            net_input,
+            draws: 2,
+            sgd_steps: 2,
+            learning_rate: 1e-3,
+            ..LearnedConfig::default()
+        };
+        let mut controller =
+            LearnedController::new(Some(initial.clone()), &nominal, OnlineMode::Online, config)
+                .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(8);
+        let mut weights = initial.clone();
+        for k in 0..5 {
+            let sample = random_sample(&mut rng);
+            let tau = command(&mut controller, &sample);
+            let (q, qd, [_, _, qdd_d]) = &sample;
+            let telemetry = controller.telemetry();
+            let qdd = match net_input {
+                NetInput::Reference => telemetry.qdd_reference.to_vec(),
+                NetInput::Desired => qdd_d.clone(),
+            };
+            let mut x = vec![0.0; 17];
+            weights
+                .config()
+                .assemble_input(q, qd, &qdd, &mut x)
+                .unwrap();
+            let mut f = vec![0.0; 5];
+            weights
+                .predict(&mut nn::BankData::new(&weights, 1), &x, &mut f)
+                .unwrap();
+            let prediction = telemetry.prediction.unwrap();
+            assert_eq!(&prediction[..5], f.as_slice(), "{net_input} step {k}");
+            assert_eq!(prediction[5], 0.0, "joint 6 has no net");
+            // eq. 13: tau = f + w, w before this step's update
+            let w = controller.offset().to_vec();
+            for j in 0..6 {
+                assert_eq!(tau[j], prediction[j] + w[j]);
+            }
+            controller
+                .observe(&random(&mut rng, 2.0), &random(&mut rng, 20.0))
+                .unwrap();
+            let updated = controller.bank().unwrap().unwrap();
+            assert_ne!(updated, weights, "step {k} learns");
+            weights = updated;
         }
     }
 }

@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use idlearn_nn::{
-    Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, ParallelBank, SampleWindow, Sgd,
+    Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, ParallelBank, SampleWindow,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -52,20 +52,21 @@ fn predict_and_sgd(c: &mut Criterion) {
     }
 }
 
-fn predict_then_sgd(c: &mut Criterion) {
+fn sgd_then_predict(c: &mut Criterion) {
     for window_len in [1, 32] {
         let (mut bank, mut data, window, x) = setup(window_len);
         let mut tau = [0.0; 5];
         c.bench_function(
-            &format!("bank_predict_then_step_sgd_window{window_len}"),
+            &format!("bank_sgd_step_then_predict_window{window_len}"),
             |b| {
                 b.iter(|| {
-                    bank.predict_then_step(
+                    bank.sgd_steps_then_predict(
                         &mut data,
+                        &window,
+                        1e-3,
+                        1,
                         black_box(&x),
                         &mut tau,
-                        &window,
-                        &mut Sgd::plain(1e-3),
                     )
                     .unwrap()
                 });
@@ -82,11 +83,10 @@ fn parallel(c: &mut Criterion) {
     c.bench_function("parallel2_predict", |b| {
         b.iter(|| parallel.predict(black_box(&x), &mut tau).unwrap());
     });
-    c.bench_function("parallel2_predict_then_step_sgd_window1", |b| {
+    c.bench_function("parallel2_train_then_predict_window1", |b| {
         b.iter(|| {
-            parallel
-                .predict_then_sgd_step(black_box(&x), &mut tau, &window, 1e-3)
-                .unwrap()
+            parallel.train(&window, 1e-3, 1).unwrap();
+            parallel.predict(black_box(&x), &mut tau).unwrap()
         });
     });
 }
@@ -120,7 +120,7 @@ criterion_group!(
     benches,
     predict,
     predict_and_sgd,
-    predict_then_sgd,
+    sgd_then_predict,
     parallel,
     predict_and_adam,
     adam_after_long_run

@@ -198,36 +198,47 @@ impl Bank {
         window: &SampleWindow,
         opt: &mut impl Optimizer,
     ) -> Result<(), NnError> {
-        self.step_impl(data, window, opt, None)
+        self.step_impl(data, window, opt, 1, None)
     }
 
-    /// [`Bank::predict`] at `input`, then [`Bank::step`] on `window`, as one pass: the
-    /// prediction uses the weights before the step (the paper's order, §III-C: predict with
-    /// the current model, then update it with the newest observation) and shares the read of
-    /// the weights with the window's forward pass. Same results as the two calls.
-    pub fn predict_then_step(
+    /// `steps` plain-SGD steps at rate `lr` on `window` (each one [`Bank::sgd_step`]), then
+    /// [`Bank::predict`] at `input` with the updated weights: the paper's order (§III-C,
+    /// learn from the newest observation, then predict with the updated model). The work goes
+    /// net by net, so each net's weights are fetched from memory once for all of it and
+    /// stay in cache for the rest. Same results as the separate calls. No allocation.
+    pub fn sgd_steps_then_predict(
         &mut self,
         data: &mut BankData,
+        window: &SampleWindow,
+        lr: f64,
+        steps: usize,
         input: &[f64],
         tau: &mut [f64],
-        window: &SampleWindow,
-        opt: &mut impl Optimizer,
     ) -> Result<(), NnError> {
         self.check_predict_sizes(input, tau)?;
-        self.step_impl(data, window, opt, Some((input, tau)))
+        self.step_impl(data, window, &mut Sgd::plain(lr), steps, Some((input, tau)))
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
         check_predict_args(self.n_inputs(), self.n_nets(), input, tau)
     }
 
+    /// `steps` optimizer steps on `window`, net by net, then the prediction at the extra input
+    /// if any. Net-major order is a stateless optimizer's (plain SGD) only: a stateful one
+    /// counts whole-bank steps, so it takes one step at a time.
     fn step_impl(
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
         opt: &mut impl Optimizer,
+        steps: usize,
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
+        if steps > 1 && opt.plain_rate().is_none() {
+            return Err(NnError::InvalidConfig {
+                message: "several steps in one pass need plain SGD".into(),
+            });
+        }
         let batch = window.len();
         if batch == 0 {
             return Err(NnError::EmptyWindow);
@@ -257,13 +268,16 @@ impl Bank {
             }
             None => (None, batch),
         };
-        opt.begin_step(self.n_params())?;
+        for _ in 0..steps {
+            opt.begin_step(self.n_params())?;
+        }
         data.arch.dispatch(StepPass {
             nets: &mut self.nets,
             normalizer: &self.normalizer,
             data: &mut data.nets,
             input: &data.input[..forward_batch * n_in],
             batch,
+            steps,
             targets: &data.target,
             max_batch: data.max_batch,
             losses: &mut data.losses,
@@ -325,7 +339,8 @@ impl pulp::WithSimd for PredictPass<'_> {
     }
 }
 
-/// The forward, loss and fused backward passes of [`Bank::step`], compiled like [`PredictPass`].
+/// The forward, loss and fused backward passes of [`Bank::step`] (and the prediction after
+/// them of [`Bank::sgd_steps_then_predict`]), compiled like [`PredictPass`].
 struct StepPass<'a, O> {
     nets: &'a mut [Mlp],
     normalizer: &'a Normalizer,
@@ -335,11 +350,13 @@ struct StepPass<'a, O> {
     input: &'a [f32],
     /// Samples in the window.
     batch: usize,
+    /// Steps on the window, each net all of its steps before the next net.
+    steps: usize,
     /// Standardised targets, `[n_nets, max_batch]`.
     targets: &'a [f32],
     max_batch: usize,
     losses: &'a mut [f32],
-    /// Where the prediction at the extra input goes, if any.
+    /// Where the prediction at the extra input, with the updated weights, goes, if any.
     predict_tau: Option<&'a mut [f64]>,
     opt: &'a mut O,
 }
@@ -355,6 +372,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             data,
             input,
             batch,
+            steps,
             targets,
             max_batch,
             losses,
@@ -363,7 +381,8 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
         } = self;
         // MSELoss(mean) backward: ∂L/∂y = (y − t) · (2 / numel), the factor rounded to f32
         let scale = (2.0 / batch as f64) as f32;
-        let forward_batch = input.len() / net_inputs(nets);
+        let n_in = net_inputs(nets);
+        let (window_input, predict_input) = input.split_at(batch * n_in);
         let mut offset = 0;
         for (k, ((net, net_data), loss)) in nets
             .iter_mut()
@@ -371,28 +390,23 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             .zip(losses.iter_mut())
             .enumerate()
         {
-            net.forward_batch(simd, net_data, input, forward_batch);
-            if let Some(tau) = predict_tau.as_deref_mut() {
-                tau[k] =
-                    normalizer.denormalize_output(k, net.output(net_data, forward_batch)[batch]);
-            }
             let t = &targets[k * max_batch..k * max_batch + batch];
-            let (y, delta) = net_data.output_and_delta(batch * net.n_outputs());
-            let mut sum_sq = 0.0f64;
-            for ((d, &yb), &tb) in delta.iter_mut().zip(y).zip(t) {
-                let e = yb - tb;
-                sum_sq += f64::from(e) * f64::from(e);
-                *d = e * scale;
+            for _ in 0..steps {
+                net.forward_batch(simd, net_data, window_input, batch);
+                let (y, delta) = net_data.output_and_delta(batch * net.n_outputs());
+                let mut sum_sq = 0.0f64;
+                for ((d, &yb), &tb) in delta.iter_mut().zip(y).zip(t) {
+                    let e = yb - tb;
+                    sum_sq += f64::from(e) * f64::from(e);
+                    *d = e * scale;
+                }
+                *loss = (sum_sq / batch as f64) as f32;
+                net.backward_step(simd, net_data, window_input, batch, opt, offset);
             }
-            *loss = (sum_sq / batch as f64) as f32;
-            net.backward_step(
-                simd,
-                net_data,
-                &input[..batch * net.n_inputs()],
-                batch,
-                opt,
-                offset,
-            );
+            if let Some(tau) = predict_tau.as_deref_mut() {
+                net.forward_batch(simd, net_data, predict_input, 1);
+                tau[k] = normalizer.denormalize_output(k, net.output(net_data, 1)[0]);
+            }
             offset += net.n_params();
         }
     }
@@ -426,7 +440,7 @@ impl BankData {
             arch: pulp::Arch::new(),
             max_batch,
             target: vec![0.0; max_batch * bank.n_nets()],
-            // one row more than the window for the prediction of `predict_then_step`
+            // one row more than the window for the prediction of `sgd_steps_then_predict`
             input: vec![0.0; (max_batch + 1) * bank.n_inputs()],
             nets: bank
                 .nets

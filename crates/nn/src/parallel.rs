@@ -1,13 +1,19 @@
 //! A [`Bank`] whose nets are spread over the calling thread and dedicated worker threads, for
 //! one arm's control loop on a multi-core machine.
 //!
-//! A control step reads every weight of the bank twice and writes it once (the forward pass,
-//! then the backward pass that updates the weights), four multiply-adds per weight, so one
-//! core's cache bandwidth and FMA units bound it. The nets
-//! share no parameter (paper §IV-C), so groups of nets can run on separate cores, each group's
-//! weights staying in that core's L2 cache. Each net goes through exactly the code of
-//! [`Bank`] on exactly the same input, so the results are bitwise those of the serial bank
-//! whatever the thread count.
+//! A control step of online learning reads every weight of the bank three times and writes it
+//! once (the training sample's forward and backward passes, then the prediction's forward
+//! pass), so one core's cache bandwidth and multiply-add units bound it. The nets share no
+//! parameter (paper §IV-C), so groups of nets can run on separate cores, each group's weights
+//! staying in that core's L2 cache. Each net goes through exactly the code of [`Bank`] on
+//! exactly the same input, so the results are bitwise those of the serial bank whatever the
+//! thread count.
+//!
+//! [`ParallelBank::train`] keeps the training step until the next [`ParallelBank::predict`],
+//! which takes it net by net right before that net's prediction
+//! ([`Bank::sgd_steps_then_predict`]): the prediction reads the updated weights, the paper's
+//! order, and each net is fetched from memory once per control step rather than once for the
+//! step and once more for the prediction.
 //!
 //! A worker waits for its next job by spinning for [`SPIN_BEFORE_PARK`], then parks: waking a
 //! parked thread costs tens of microseconds, a large part of a control step, so between steps
@@ -24,7 +30,7 @@ use std::time::{Duration, Instant};
 
 use crate::bank::{Provenance, check_predict_args};
 use crate::error::check_len;
-use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow, Sgd};
+use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow};
 
 /// How long an idle worker spins before it parks.
 pub const SPIN_BEFORE_PARK: Duration = Duration::from_millis(2);
@@ -40,6 +46,11 @@ pub struct ParallelBank {
     workers: Vec<Worker>,
     max_batch: usize,
     losses: Vec<f32>,
+    /// The minibatch of the training [`ParallelBank::train`] asked for, not yet taken.
+    pending: SampleWindow,
+    /// Its rate and steps; no training waits while `steps` is 0.
+    pending_lr: f64,
+    pending_steps: usize,
 }
 
 /// One group of nets, as a bank of its own, with its buffers.
@@ -59,7 +70,7 @@ struct Group {
 enum Job {
     Predict,
     Step { lr: f64 },
-    PredictThenStep { lr: f64 },
+    StepsThenPredict { lr: f64, steps: usize },
 }
 
 /// A worker thread and what it shares with the caller.
@@ -124,10 +135,13 @@ impl ParallelBank {
             .map(|(i, group)| Worker::spawn(i + 1, group))
             .collect::<Result<Vec<_>, _>>()?;
         Ok(ParallelBank {
+            pending: SampleWindow::new(config.inputs.len(), n_nets, max_batch),
             config,
             normalizer,
             provenance,
             local,
+            pending_lr: 0.0,
+            pending_steps: 0,
             workers,
             max_batch,
             losses: vec![0.0; n_nets],
@@ -164,32 +178,59 @@ impl ParallelBank {
         &self.losses
     }
 
-    /// [`Bank::predict`]. No allocation.
+    /// The bank's prediction at `input` ([`Bank::predict`]), with the weights after the
+    /// training [`ParallelBank::train`] asked for, which it takes first. No allocation.
     pub fn predict(&mut self, input: &[f64], tau: &mut [f64]) -> Result<(), NnError> {
         self.check_predict(input, tau)?;
-        self.run(Job::Predict, input, None, Some(tau))
+        let steps = std::mem::replace(&mut self.pending_steps, 0);
+        if steps == 0 {
+            return self.run(Job::Predict, input, None, Some(tau));
+        }
+        let job = Job::StepsThenPredict {
+            lr: self.pending_lr,
+            steps,
+        };
+        let pending = std::mem::replace(&mut self.pending, SampleWindow::empty());
+        let result = self.run(job, input, Some(&pending), Some(tau));
+        self.pending = pending;
+        result
     }
 
-    /// [`Bank::sgd_step`]. No allocation.
+    /// Paper eq. 8 online: `steps` plain-SGD steps at rate `lr` on `window` (a copy of it is
+    /// kept), taken before the next prediction reads the weights (see the module docs). The
+    /// window is checked here. No allocation.
+    pub fn train(&mut self, window: &SampleWindow, lr: f64, steps: usize) -> Result<(), NnError> {
+        self.check_window(window)?;
+        self.take_pending()?;
+        self.pending.clear();
+        for (x, t) in window.iter() {
+            self.pending.push(x, t)?;
+        }
+        self.pending_lr = lr;
+        self.pending_steps = steps;
+        Ok(())
+    }
+
+    /// [`Bank::sgd_step`] now, after any training still waiting. No allocation.
     pub fn sgd_step(&mut self, window: &SampleWindow, lr: f64) -> Result<(), NnError> {
         self.check_window(window)?;
+        self.take_pending()?;
         self.run(Job::Step { lr }, &[], Some(window), None)
     }
 
-    /// [`Bank::predict_then_step`] with plain SGD at rate `lr`. No allocation.
-    pub fn predict_then_sgd_step(
-        &mut self,
-        input: &[f64],
-        tau: &mut [f64],
-        window: &SampleWindow,
-        lr: f64,
-    ) -> Result<(), NnError> {
-        self.check_predict(input, tau)?;
-        self.check_window(window)?;
-        self.run(Job::PredictThenStep { lr }, input, Some(window), Some(tau))
+    /// Takes the training still waiting, if any, without a prediction.
+    fn take_pending(&mut self) -> Result<(), NnError> {
+        let steps = std::mem::replace(&mut self.pending_steps, 0);
+        let pending = std::mem::replace(&mut self.pending, SampleWindow::empty());
+        let lr = self.pending_lr;
+        let result =
+            (0..steps).try_for_each(|_| self.run(Job::Step { lr }, &[], Some(&pending), None));
+        self.pending = pending;
+        result
     }
 
-    /// The whole bank, with the current weights.
+    /// The whole bank, with the current weights (the training still waiting included, taken
+    /// on the copy by the same code, so bitwise the weights the next prediction will use).
     pub fn to_bank(&self) -> Result<Bank, NnError> {
         let mut nets: Vec<Mlp> = self.local.bank.nets().to_vec();
         for worker in &self.workers {
@@ -197,6 +238,12 @@ impl ParallelBank {
         }
         let mut bank = Bank::new(self.config.clone(), nets, self.normalizer.clone())?;
         bank.provenance = self.provenance.clone();
+        if self.pending_steps > 0 {
+            let mut data = BankData::new(&bank, self.max_batch);
+            for _ in 0..self.pending_steps {
+                bank.sgd_step(&mut data, &self.pending, self.pending_lr)?;
+            }
+        }
         Ok(bank)
     }
 
@@ -259,7 +306,10 @@ impl ParallelBank {
 
 impl Job {
     fn steps(self) -> bool {
-        matches!(self, Job::Step { .. } | Job::PredictThenStep { .. })
+        matches!(
+            self,
+            Job::Step { .. } | Job::StepsThenPredict { steps: 1.., .. }
+        )
     }
 }
 
@@ -308,8 +358,8 @@ impl Group {
         match job {
             Job::Predict => bank.predict(data, input, tau),
             Job::Step { lr } => bank.sgd_step(data, window, lr),
-            Job::PredictThenStep { lr } => {
-                bank.predict_then_step(data, input, tau, window, &mut Sgd::plain(lr))
+            Job::StepsThenPredict { lr, steps } => {
+                bank.sgd_steps_then_predict(data, window, lr, steps, input, tau)
             }
         }
     }

@@ -34,6 +34,19 @@ impl SampleWindow {
         }
     }
 
+    /// A window without storage (no allocation), a placeholder while another is borrowed.
+    pub(crate) fn empty() -> Self {
+        Self {
+            n_inputs: 0,
+            n_outputs: 0,
+            capacity: 0,
+            start: 0,
+            len: 0,
+            inputs: Vec::new(),
+            targets: Vec::new(),
+        }
+    }
+
     /// Appends a sample, dropping the oldest one when the window is full.
     pub fn push(&mut self, input: &[f64], target: &[f64]) -> Result<(), NnError> {
         if input.len() != self.n_inputs {

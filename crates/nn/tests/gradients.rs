@@ -306,18 +306,19 @@ fn step_checks_window_and_workspace_sizes() {
             .is_err()
     );
     assert!(bank.predict(&mut data, &[0.0; 3], &mut tau).is_err());
-    // a NaN or infinite input is named, by predict and by the fused predict-then-step alike
+    // a NaN or infinite input is named, by predict and by the fused step-then-predict alike
     let before = bank.clone();
     let nan = [0.0, f64::NAN, 0.0, 0.0];
     let e = bank.predict(&mut data, &nan, &mut tau).unwrap_err();
     assert!(e.to_string().contains("input[1] is not finite"), "{e}");
     let e = bank
-        .predict_then_step(
+        .sgd_steps_then_predict(
             &mut data,
+            &window(&bank, 1, 2),
+            0.1,
+            1,
             &[0.0, 0.0, 0.0, f64::INFINITY],
             &mut tau,
-            &window(&bank, 1, 2),
-            &mut Sgd::plain(0.1),
         )
         .unwrap_err();
     assert!(e.to_string().contains("input[3] is not finite"), "{e}");
@@ -328,34 +329,41 @@ fn step_checks_window_and_workspace_sizes() {
 }
 
 #[test]
-fn predict_then_step_equals_predict_followed_by_step() {
-    for window_len in [1, 4] {
+fn sgd_steps_then_predict_equals_the_steps_followed_by_predict() {
+    for (window_len, steps) in [(1, 1), (4, 1), (3, 2), (2, 0)] {
         let w = window(&small_bank(1), window_len, 20);
         let x = [0.3, -1.2, 0.7, 2.0];
         let mut separate = small_bank(21);
         let mut fused = separate.clone();
         let mut data = BankData::new(&separate, window_len);
         let (mut tau_separate, mut tau_fused) = ([0.0; 2], [0.0; 2]);
-        let mut adam_separate = Adam::new(AdamConfig::default(), separate.n_params());
-        let mut adam_fused = adam_separate.clone();
         for _ in 0..3 {
+            for _ in 0..steps {
+                separate.sgd_step(&mut data, &w, 0.01).unwrap();
+            }
+            let losses = data.losses().to_vec();
             separate.predict(&mut data, &x, &mut tau_separate).unwrap();
-            separate.step(&mut data, &w, &mut adam_separate).unwrap();
             fused
-                .predict_then_step(&mut data, &x, &mut tau_fused, &w, &mut adam_fused)
+                .sgd_steps_then_predict(&mut data, &w, 0.01, steps, &x, &mut tau_fused)
                 .unwrap();
-            assert_eq!(tau_fused, tau_separate);
-            assert_eq!(fused, separate);
+            assert_eq!(
+                tau_fused, tau_separate,
+                "{window_len} samples, {steps} steps"
+            );
+            assert_eq!(fused, separate, "{window_len} samples, {steps} steps");
+            if steps > 0 {
+                assert_eq!(data.losses(), losses.as_slice(), "the last step's losses");
+            }
         }
-        let mut sgd_separate = separate.clone();
-        let mut sgd_fused = separate.clone();
-        sgd_separate
-            .predict(&mut data, &x, &mut tau_separate)
-            .unwrap();
-        sgd_separate.sgd_step(&mut data, &w, 0.01).unwrap();
-        sgd_fused
-            .predict_then_step(&mut data, &x, &mut tau_fused, &w, &mut Sgd::plain(0.01))
-            .unwrap();
-        assert_eq!((tau_fused, &sgd_fused), (tau_separate, &sgd_separate));
+        // the prediction reads the updated weights, not the ones before the steps
+        if steps > 0 {
+            let mut before = [0.0; 2];
+            small_bank(21).predict(&mut data, &x, &mut before).unwrap();
+            let mut once = small_bank(21);
+            let mut after = [0.0; 2];
+            once.sgd_steps_then_predict(&mut data, &w, 0.5, steps, &x, &mut after)
+                .unwrap();
+            assert_ne!(after, before);
+        }
     }
 }

@@ -66,13 +66,13 @@ fn assert_same_run(serial: &mut Bank, parallel: &mut ParallelBank, steps: usize,
                 parallel.sgd_step(&w, lr).unwrap();
             }
             _ => {
-                let mut sgd = idlearn_nn::Sgd::plain(lr);
+                // training waits for the next prediction, which takes it first
+                let sgd_steps = 1 + step % 2;
                 serial
-                    .predict_then_step(&mut data, &x, &mut tau_serial, &w, &mut sgd)
+                    .sgd_steps_then_predict(&mut data, &w, lr, sgd_steps, &x, &mut tau_serial)
                     .unwrap();
-                parallel
-                    .predict_then_sgd_step(&x, &mut tau_parallel, &w, lr)
-                    .unwrap();
+                parallel.train(&w, lr, sgd_steps).unwrap();
+                parallel.predict(&x, &mut tau_parallel).unwrap();
             }
         }
         assert_eq!(
@@ -119,7 +119,6 @@ fn a_bad_call_changes_no_net_and_the_next_call_works() {
     let before = parallel.to_bank().unwrap();
     let mut rng = ChaCha8Rng::seed_from_u64(3);
     let x = values(&mut rng, 17, 1.0);
-    let good = window(&mut rng, 2);
     let mut tau = [0.0; 5];
 
     let err = parallel.predict(&x[..16], &mut tau).unwrap_err();
@@ -142,9 +141,7 @@ fn a_bad_call_changes_no_net_and_the_next_call_works() {
     ));
     let mut nan = x.clone();
     nan[7] = f64::NAN;
-    let err = parallel
-        .predict_then_sgd_step(&nan, &mut tau, &good, 1e-3)
-        .unwrap_err();
+    let err = parallel.predict(&nan, &mut tau).unwrap_err();
     assert!(matches!(
         err,
         NnError::NonFinite {
@@ -156,6 +153,10 @@ fn a_bad_call_changes_no_net_and_the_next_call_works() {
     let empty = SampleWindow::new(17, 5, 2);
     assert!(matches!(
         parallel.sgd_step(&empty, 1e-3).unwrap_err(),
+        NnError::EmptyWindow
+    ));
+    assert!(matches!(
+        parallel.train(&empty, 1e-3, 1).unwrap_err(),
         NnError::EmptyWindow
     ));
     let mut long = SampleWindow::new(17, 5, MAX_BATCH + 1);
@@ -186,4 +187,41 @@ fn a_bad_call_changes_no_net_and_the_next_call_works() {
 
     let mut serial = before;
     assert_same_run(&mut serial, &mut parallel, 6, 4);
+}
+
+#[test]
+fn training_waits_for_the_next_prediction_and_survives_a_refused_one() {
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let x = values(&mut rng, 17, 1.0);
+    let w = window(&mut rng, 3);
+    let mut serial = bank();
+    let mut data = BankData::new(&serial, MAX_BATCH);
+    let mut parallel = ParallelBank::new(bank(), MAX_BATCH, 2).unwrap();
+    parallel.train(&w, 2e-3, 2).unwrap();
+    // the copy of the bank already carries the waiting steps
+    let mut stepped = bank();
+    stepped.sgd_step(&mut data, &w, 2e-3).unwrap();
+    stepped.sgd_step(&mut data, &w, 2e-3).unwrap();
+    assert_eq!(parallel.to_bank().unwrap(), stepped);
+    // a refused prediction takes nothing; the next one takes the steps, then predicts
+    let mut nan = x.clone();
+    nan[2] = f64::INFINITY;
+    let mut tau = [0.0; 5];
+    assert!(parallel.predict(&nan, &mut tau).is_err());
+    let mut expected = [0.0; 5];
+    serial
+        .sgd_steps_then_predict(&mut data, &w, 2e-3, 2, &x, &mut expected)
+        .unwrap();
+    parallel.predict(&x, &mut tau).unwrap();
+    assert_eq!(bits(&tau), bits(&expected));
+    assert_eq!(parallel.to_bank().unwrap(), serial);
+    // once taken, a training is not taken again
+    parallel.predict(&x, &mut tau).unwrap();
+    assert_eq!(parallel.to_bank().unwrap(), serial);
+    // an immediate step takes a waiting training first
+    parallel.train(&w, 1e-3, 1).unwrap();
+    parallel.sgd_step(&w, 3e-3).unwrap();
+    serial.sgd_step(&mut data, &w, 1e-3).unwrap();
+    serial.sgd_step(&mut data, &w, 3e-3).unwrap();
+    assert_eq!(parallel.to_bank().unwrap(), serial);
 }
