@@ -1,0 +1,126 @@
+//! Random start and target configurations, redrawn until the whole quintic passes the
+//! workspace check (rejection sampling).
+
+use dynamics::Model;
+use rand::Rng;
+
+use super::{PAPER_DURATION, PAPER_STEPS, Quintic, WorkspaceCheck, WorkspaceMargins};
+use crate::error::ControllerError;
+
+/// The joint-space box start and target points are drawn from (rad), uniform per joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointBox {
+    /// Lower bound per joint.
+    pub lower: Vec<f64>,
+    /// Upper bound per joint.
+    pub upper: Vec<f64>,
+}
+
+impl Default for JointBox {
+    /// The UR5 box: base, elbow and wrists over a full turn `[−π, π]`; shoulder lift over `[−π, 0]`
+    /// (upper arm above the horizontal, which with the table check keeps the arm off the table).
+    fn default() -> JointBox {
+        use std::f64::consts::PI;
+        JointBox {
+            lower: vec![-PI, -PI, -PI, -PI, -PI, -PI],
+            upper: vec![PI, 0.0, PI, PI, PI, PI],
+        }
+    }
+}
+
+/// Draws random quintics whose whole path passes a [`WorkspaceCheck`] (rejection sampling).
+#[derive(Debug, Clone)]
+pub struct TrajectorySampler {
+    check: WorkspaceCheck,
+    joint_box: JointBox,
+    duration: f64,
+    steps: usize,
+    max_attempts: usize,
+}
+
+impl TrajectorySampler {
+    /// Default cap on rejected candidates before [`ControllerError::NoValidTrajectory`].
+    pub const DEFAULT_MAX_ATTEMPTS: usize = 100_000;
+
+    /// A sampler of `duration`-second, `steps`-step quintics in `joint_box`, checked by `check`.
+    pub fn new(
+        check: WorkspaceCheck,
+        joint_box: JointBox,
+        duration: f64,
+        steps: usize,
+    ) -> Result<TrajectorySampler, ControllerError> {
+        let nq = check.model().nq();
+        for (what, len) in [
+            ("joint_box.lower", joint_box.lower.len()),
+            ("joint_box.upper", joint_box.upper.len()),
+        ] {
+            if len != nq {
+                return Err(ControllerError::SizeMismatch {
+                    what,
+                    expected: nq,
+                    got: len,
+                });
+            }
+        }
+        for (lo, hi) in joint_box.lower.iter().zip(&joint_box.upper) {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(ControllerError::InvalidParameter {
+                    what: "joint_box",
+                    value: *lo,
+                    reason: "each lower bound must be finite and below its upper bound",
+                });
+            }
+        }
+        // validates duration and steps once
+        Quintic::new(&joint_box.lower, &joint_box.upper, duration, steps)?;
+        Ok(TrajectorySampler {
+            check,
+            joint_box,
+            duration,
+            steps,
+            max_attempts: Self::DEFAULT_MAX_ATTEMPTS,
+        })
+    }
+
+    /// The paper's set-up on `model`: default box and margins, 5 s, 1540 steps.
+    pub fn paper(model: &Model) -> Result<TrajectorySampler, ControllerError> {
+        TrajectorySampler::new(
+            WorkspaceCheck::new(model, WorkspaceMargins::default())?,
+            JointBox::default(),
+            PAPER_DURATION,
+            PAPER_STEPS,
+        )
+    }
+
+    /// The checker (for re-checking or measuring a path).
+    pub fn check_mut(&mut self) -> &mut WorkspaceCheck {
+        &mut self.check
+    }
+
+    /// Draws start and target until the quintic between them passes the check.
+    pub fn sample(&mut self, rng: &mut impl Rng) -> Result<Quintic, ControllerError> {
+        let nq = self.joint_box.lower.len();
+        let mut start = vec![0.0; nq];
+        let mut target = vec![0.0; nq];
+        for _ in 0..self.max_attempts {
+            self.draw(rng, &mut start);
+            if !self.check.configuration_ok(&start)? {
+                continue;
+            }
+            self.draw(rng, &mut target);
+            let path = Quintic::new(&start, &target, self.duration, self.steps)?;
+            if self.check.path_ok(&path)? {
+                return Ok(path);
+            }
+        }
+        Err(ControllerError::NoValidTrajectory {
+            attempts: self.max_attempts,
+        })
+    }
+
+    fn draw(&self, rng: &mut impl Rng, q: &mut [f64]) {
+        for (j, qj) in q.iter_mut().enumerate() {
+            *qj = rng.random_range(self.joint_box.lower[j]..self.joint_box.upper[j]);
+        }
+    }
+}
