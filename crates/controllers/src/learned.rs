@@ -22,39 +22,22 @@
 //! # Which acceleration the net reads
 //! At `qdd_ref` the outer-loop terms act through the net's slope `∂f/∂qdd`, its learned
 //! inertia, as well as through `w`. That slope is identified only if the training data vary the
-//! acceleration independently of the state. In the paper's collection they do not: the arm
-//! tracks each quintic closely, so `qdd_a ≈ qdd_d(q, qd)`. A model trained on it fits well
-//! (validation loss 4e-5 on standardised torques), but its slope was measured up to 50 times the
-//! true wrist inertia and of the wrong sign on wrist 1, and at `qdd_ref` the loop chattered at
-//! the torque limits (saturation on most steps of case 1). For such a model use
-//! [`NetInput::Desired`]: the net then stays where its data are and the outer loop enters
-//! through the offset alone. The shipped model is trained on a collection with an acceleration
-//! dither (`assets/weights/README.md`), whose slope is identified; with it `qdd_ref` tracks
-//! better, see the defaults below.
+//! acceleration independently of the state, which the paper's collection (the arm tracking each
+//! quintic closely) does not; a model trained on such data should read `qdd_d`
+//! ([`NetInput::Desired`]), so that the outer loop enters through the offset alone. The shipped
+//! model's collection has an acceleration dither (`assets/weights/README.md`), so it reads
+//! `qdd_ref`.
 //!
 //! # The offset rate `η`
-//! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units. If `f` were exact
-//! the next step's acceleration error would respond to `w` through `M⁻¹`, so with
-//! `η_i = c · M̂_ii` the error contracts by `I − c·M⁻¹·diag(M̂)` per step: stable while `c` times
-//! the largest eigenvalue of `M⁻¹·diag(M̂)` stays below 2. On sampled UR5 poses that eigenvalue
-//! reaches about 4.5 on sampled UR5 poses, but more at some poses of the benchmark's
-//! trajectories (shoulder and elbow strongly coupled): at `c = 0.3`, 13 of 100 runs chattered at
-//! the torque limits, at `c = 0.2` 3 of 250, at the default `c = 0.15` none of 250.
-//! `M̂_ii` is the nominal model's
-//! mass-matrix diagonal at one fixed reference pose ([`LearnedConfig::offset_reference_q`]),
-//! evaluated once when the controller is built: at run time the controller uses no analytic
-//! model.
+//! Eq. 12 adds an acceleration error to a torque, so `η` carries inertia units: `η_i = c · M̂_ii`,
+//! `M̂_ii` the nominal model's mass-matrix diagonal at one fixed reference pose
+//! ([`LearnedConfig::offset_reference_q`]), evaluated once when the controller is built (at run
+//! time the controller uses no analytic model). If `f` were exact, the acceleration error would
+//! contract by `I − c·M⁻¹·diag(M̂)` per step, so `c` must keep `c·λ_max(M⁻¹·diag(M̂)) < 2` on the
+//! poses the arm visits.
 //!
-//! # Defaults and their cost
-//! Chosen on the trajectories of seed 1 (50 per case), not on seed 0's that the benchmark
-//! reports. One SGD step per control step on the newest sample only (`draws = 0`; one more
-//! sample drawn from the 200-sample window raised the error 2.7-fold), learning rate 2e-3 on
-//! standardised torques (errors fell steadily from 3e-5 to 4e-3; at 6e-3, 45 of 100 runs
-//! diverged, at 1e-2 all, so 2e-3 keeps a factor 3), `c = 0.15`, the net at `qdd_ref`. Against
-//! rate 3e-5, `c = 0.3` and the net at `qdd_d`, these defaults lower the mean RMS tool errors of
-//! cases 1–5 on seed 1 from 0.64, 2.3, 1.1, 1.6, 2.3 mm to 0.062, 0.56, 0.16, 0.35, 0.62 mm,
-//! and the runs that saturate from 36 of 250 to none. The criterion bench
-//! `learned_step` measures one control step (predict + offset + update).
+//! The defaults were chosen on seed 1's trajectories, not on the benchmark's seed 0; the search
+//! and its measurements are in `docs/tuning.md`.
 //!
 //! # Threads
 //! A control step is bound by one core's cache bandwidth and multiply-add units: it reads the

@@ -10,9 +10,8 @@ const PAD: usize = LINE / size_of::<f32>() - 1;
 /// A fixed-length run of f32 that starts on a 64-byte boundary, so that the SIMD loads and
 /// stores of rows whose length is a multiple of 8 (Table I's 200) never straddle two cache
 /// lines. The allocator aligns a `Vec<f32>` to 16 bytes, so a weight matrix there has every
-/// other 32-byte access split across two lines, each costing two accesses of the cache: a
-/// bank's prediction and SGD step took 87 µs there (median of 100 000) against 73–77 µs
-/// aligned, on this project's 2-core VM.
+/// other 32-byte access split across two lines, each costing two accesses of the cache (the
+/// measured effect is in `docs/performance.md`).
 ///
 /// It over-allocates by [`PAD`] elements and starts at the first line boundary; the storage is
 /// never resized, so the start stays aligned (a clone finds its own).
