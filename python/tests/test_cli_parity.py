@@ -46,6 +46,15 @@ def test_bench_rows_equal_run_case(tmp_path: Path) -> None:
         np.testing.assert_array_equal(run.target, row["target"])
 
 
+def test_run_case_writes_the_binarys_log_byte_for_byte(tmp_path: Path) -> None:
+    cli("run", "--case", "5", "--controller", "learned", "--seed", "2", "--trajectory", "1",
+        "--mcap", str(tmp_path / "binary.mcap"))
+    run = idlearn.run_case(5, "learned", seed=2, trajectory=1, mcap=tmp_path / "python.mcap")
+    assert run.log_status == "complete"
+    assert (tmp_path / "python.mcap").read_bytes() == (tmp_path / "binary.mcap").read_bytes()
+    assert not list(tmp_path.glob("*.part"))
+
+
 def test_run_log_equals_run_case_arrays(tmp_path: Path) -> None:
     reader = pytest.importorskip("mcap.reader")
     log = tmp_path / "run.mcap"
