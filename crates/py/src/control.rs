@@ -210,9 +210,8 @@ impl PyController {
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
         let options = crate::params::run_options(params, net_threads)?;
-        let assets = crate::params::assets(assets)?;
-        let case = crate::harness::resolve_case(&assets, case)?;
-        let setup = crate::harness::setup(assets, options, &[kind], weights.as_deref())?;
+        let (case, setup) =
+            crate::harness::case_and_setup(case, assets, options, &[kind], weights.as_deref())?;
         let controller = guard(|| {
             setup
                 .harness()

@@ -71,15 +71,20 @@ pub(crate) fn resolve_case(
     guard(|| assets.case(&spec).map_err(error::harness))
 }
 
-/// The setup on `assets` with `options`, loading the network bank (`weights`, default the
-/// shipped model) when `kind` needs it.
-pub(crate) fn setup(
-    assets: Assets,
+/// The case `spec` names in the assets folder `assets` (default: the repository's or the
+/// built-in copies), and the setup on those assets with `options`, loading the network bank
+/// (`weights`, default the shipped model) when one of `kinds` needs it.
+pub(crate) fn case_and_setup(
+    spec: Option<&Bound<'_, PyAny>>,
+    assets: Option<PathBuf>,
     options: RunOptions,
     kinds: &[ControllerKind],
     weights: Option<&std::path::Path>,
-) -> PyResult<Setup> {
-    guard(|| Setup::new(assets, options, kinds, weights).map_err(error::harness))
+) -> PyResult<(NamedCase, Setup)> {
+    let assets = params::assets(assets)?;
+    let case = resolve_case(&assets, spec)?;
+    let setup = guard(|| Setup::new(assets, options, kinds, weights).map_err(error::harness))?;
+    Ok((case, setup))
 }
 
 /// The result of one closed-loop run: the Table III metrics and every per-step signal as numpy
@@ -256,9 +261,7 @@ pub(crate) fn run_case(
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
     let options = params::run_options(params, net_threads)?;
-    let assets = params::assets(assets)?;
-    let case = resolve_case(&assets, Some(case))?;
-    let setup = setup(assets, options, &[kind], weights.as_deref())?;
+    let (case, setup) = case_and_setup(Some(case), assets, options, &[kind], weights.as_deref())?;
     let run = py.detach(|| {
         guard(|| {
             setup
@@ -296,9 +299,7 @@ pub(crate) fn sample_trajectory(
     trajectory: u64,
     assets: Option<PathBuf>,
 ) -> PyResult<PyQuintic> {
-    let assets = params::assets(assets)?;
-    let case = resolve_case(&assets, case)?;
-    let setup = setup(assets, RunOptions::default(), &[], None)?;
+    let (case, setup) = case_and_setup(case, assets, RunOptions::default(), &[], None)?;
     py.detach(|| {
         guard(|| {
             setup
@@ -505,9 +506,7 @@ impl PyEpisode {
         trajectory: u64,
         assets: Option<PathBuf>,
     ) -> PyResult<Self> {
-        let assets = params::assets(assets)?;
-        let case = resolve_case(&assets, case)?;
-        let setup = setup(assets, RunOptions::default(), &[], None)?;
+        let (case, setup) = case_and_setup(case, assets, RunOptions::default(), &[], None)?;
         guard(|| {
             setup
                 .harness()
