@@ -53,4 +53,4 @@ pub use kind::ControllerKind;
 pub use options::RunOptions;
 pub use params::ControllerParams;
 pub use record::{RunRecord, StepLog};
-pub use setup::{LoggedRun, Setup};
+pub use setup::{LogTo, LoggedRun, Setup};

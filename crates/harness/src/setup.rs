@@ -18,6 +18,15 @@ pub struct Setup {
     weights_sha256: Option<String>,
 }
 
+/// Where a run's MCAP log goes, and what stops writing it early.
+#[derive(Clone, Copy)]
+pub struct LogTo<'a> {
+    /// The log file (written as `<path>.part`, renamed once finished).
+    pub path: &'a Path,
+    /// Polled between logged steps; `true` finishes the log as `interrupted`.
+    pub stop: &'a (dyn Fn() -> bool + Sync),
+}
+
 /// One run, and how its MCAP log ended when one was written.
 #[derive(Debug, Clone)]
 pub struct LoggedRun {
@@ -86,9 +95,8 @@ impl Setup {
     }
 
     /// Runs trajectory `trajectory` of `case` under `kind`, keeping the per-step signals if
-    /// `signals` is set, and writes its MCAP log to `mcap` if given (polling `stop` between the
-    /// logged steps). The same call backs `idlearn run` and `idlearn.run_case`.
-    #[allow(clippy::too_many_arguments)]
+    /// `signals` is set, and writes its MCAP log if `log` asks for one (the path is checked
+    /// before the run). The same call backs `idlearn run` and `idlearn.run_case`.
     pub fn run(
         &self,
         case: &NamedCase,
@@ -96,18 +104,17 @@ impl Setup {
         seed: u64,
         trajectory: u64,
         signals: bool,
-        mcap: Option<&Path>,
-        stop: &dyn Fn() -> bool,
+        log: Option<LogTo<'_>>,
     ) -> Result<LoggedRun, HarnessError> {
-        if let Some(path) = mcap {
-            crate::output::prepare_file(path)?;
+        if let Some(log) = &log {
+            crate::output::prepare_file(log.path)?;
         }
         let record = self
             .harness
-            .run_trajectory(case, kind, seed, trajectory, signals || mcap.is_some())
+            .run_trajectory(case, kind, seed, trajectory, signals || log.is_some())
             .map_err(|e| in_run(case, kind, trajectory, e))?;
-        let log_status = match mcap {
-            Some(path) => Some(self.write_log(path, case, &record, stop)?),
+        let log_status = match log {
+            Some(log) => Some(self.write_log(log.path, case, &record, log.stop)?),
             None => None,
         };
         Ok(LoggedRun { record, log_status })

@@ -262,18 +262,14 @@ pub(crate) fn run_case(
     let kind = controller_kind(controller)?;
     let options = params::run_options(params, net_threads)?;
     let (case, setup) = case_and_setup(Some(case), assets, options, &[kind], weights.as_deref())?;
+    let never = || false;
+    let log = mcap
+        .as_deref()
+        .map(|path| harness::LogTo { path, stop: &never });
     let run = py.detach(|| {
         guard(|| {
             setup
-                .run(
-                    &case,
-                    kind,
-                    seed,
-                    trajectory,
-                    true,
-                    mcap.as_deref(),
-                    &|| false,
-                )
+                .run(&case, kind, seed, trajectory, true, log)
                 .map_err(error::harness)
         })
     })?;

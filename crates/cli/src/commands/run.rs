@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use harness::mcap_log::RunStatus;
-use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RunOptions, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, RunOptions, Setup};
 
 use super::{Interrupt, parse_controller};
 
@@ -54,14 +54,15 @@ pub fn run(assets: Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Res
         ..RunOptions::with_params(args.params.clone())
     };
     let setup = Setup::new(assets, options, &[args.controller], args.weights.as_deref())?;
+    let stop = || interrupt.is_raised();
+    let log = args.mcap.as_deref().map(|path| LogTo { path, stop: &stop });
     let run = setup.run(
         &case,
         args.controller,
         args.seed,
         args.trajectory,
         false,
-        args.mcap.as_deref(),
-        &|| interrupt.is_raised(),
+        log,
     )?;
     let m = &run.record.metrics;
     let mut line = format!(
