@@ -166,6 +166,17 @@ mod tests {
     }
 
     #[test]
+    fn joint_rms_is_the_norm_of_the_joint_error() {
+        // q_d − q = (0.3, −0.4) at every step: ‖e‖ = 0.5, whatever the joints' values
+        let mut acc = TrackingAccumulator::new();
+        for k in 0..4 {
+            let q = [1.0 + k as f64, -2.0];
+            acc.push(&[0.0; 3], &[0.0; 3], &[q[0] + 0.3, q[1] - 0.4], &q);
+        }
+        assert!((acc.finish().rms_joint_error - 0.5).abs() < 1e-15);
+    }
+
+    #[test]
     fn summary_matches_textbook_values() {
         // 2, 4, 4, 4, 5, 5, 7, 9: mean 5, sample variance 32/7
         let s = Summary::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
