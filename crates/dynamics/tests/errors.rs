@@ -307,3 +307,73 @@ fn payload_and_gravity_are_validated() {
     ));
     assert_eq!(m.payload(), &Payload::none());
 }
+
+/// The checks `cargo mutants` found unpinned: each bad value alone, next to a good one.
+#[test]
+fn every_check_of_a_body_and_a_payload_refuses_its_bad_value() {
+    // a URDF whose every link has a parent: no root at all
+    let ring = r#"<robot name="ring"><link name="a">INERTIAL</link><link name="b">INERTIAL</link>
+  <joint name="ab" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/></joint>
+  <joint name="ba" type="revolute"><parent link="b"/><child link="a"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="10" velocity="2"/></joint></robot>"#
+        .replace("INERTIAL", INERTIAL);
+    assert!(matches!(
+        Model::from_urdf_str(&ring, "b"),
+        Err(DynamicsError::KinematicLoop { .. })
+    ));
+    // a massless link must have no inertia either
+    assert!(matches!(
+        edit(r#"<mass value="1"/>"#, r#"<mass value="0"/>"#),
+        Err(DynamicsError::NonPositiveMass { .. })
+    ));
+
+    let m = random_tree(3, 4, false);
+    let refused = |edit: &dyn Fn(&mut dynamics::Body)| {
+        let mut bodies = m.bodies().to_vec();
+        edit(&mut bodies[1]);
+        Model::new("x", bodies, m.tool().clone()).unwrap_err()
+    };
+    Model::new("x", m.bodies().to_vec(), m.tool().clone()).unwrap();
+    for (what, error) in [
+        (
+            "lower > upper",
+            refused(&|b| (b.limits.lower, b.limits.upper) = (1.0, -1.0)),
+        ),
+        ("NaN lower", refused(&|b| b.limits.lower = f64::NAN)),
+        ("NaN upper", refused(&|b| b.limits.upper = f64::NAN)),
+        ("NaN velocity", refused(&|b| b.limits.velocity = f64::NAN)),
+        ("zero velocity", refused(&|b| b.limits.velocity = 0.0)),
+    ] {
+        assert!(
+            matches!(error, DynamicsError::InvalidJointParameter { .. }),
+            "{what}: {error:?}"
+        );
+    }
+    // a continuous joint (infinite limits) is fine
+    let mut bodies = m.bodies().to_vec();
+    (bodies[1].limits.lower, bodies[1].limits.upper) = (f64::NEG_INFINITY, f64::INFINITY);
+    Model::new("x", bodies, m.tool().clone()).unwrap();
+    let long_axis =
+        refused(&|b| b.axis = nalgebra::Unit::new_unchecked(Vector3::new(0.0, 2.0, 0.0)));
+    assert!(
+        matches!(long_axis, DynamicsError::BadAxis { .. }),
+        "{long_axis:?}"
+    );
+    let nan_origin = refused(&|b| b.parent_from_joint.translation.vector.y = f64::NAN);
+    assert!(
+        matches!(nan_origin, DynamicsError::NonFinite { .. }),
+        "{nan_origin:?}"
+    );
+
+    // an inertia matrix must be symmetric
+    let mut m = ur5();
+    let mut p = Payload::point_mass(0.5, Vector3::zeros());
+    p.inertia_about_com = Matrix3::new(1e-3, 2e-4, 0.0, 0.0, 1e-3, 0.0, 0.0, 0.0, 1e-3);
+    assert!(matches!(
+        m.set_payload(p),
+        Err(DynamicsError::InertiaNotPositiveDefinite { .. })
+    ));
+    p.inertia_about_com = Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 1e-3));
+    m.set_payload(p).unwrap();
+}
