@@ -183,6 +183,7 @@ class Plant:
         damping: _ArrayLike | None = None,
         friction_iterations: int | None = None,
         max_speed: float | None = None,
+        friction_model: Literal["coulomb", "paper"] | None = None,
     ) -> Plant: ...
     @property
     def nq(self) -> int: ...
@@ -411,6 +412,7 @@ class _CaseInfo(TypedDict):
     controller_knows_payload: bool
     controller_payload_mass: float
     friction: _F64
+    friction_model: Literal["coulomb", "paper"]
     damping: _F64
     events: list[tuple[int, _PayloadSpec]]
 

@@ -10,6 +10,7 @@
 //! description = "2 kg held 5 cm in front of the flange"
 //! controller_knows_payload = false
 //! friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]      # Coulomb, N·m
+//! friction_model = "coulomb"                      # optional: or "paper", max(friction, |tau|/3)
 //! damping = [1.5, 1.5, 1.0, 0.5, 0.5, 0.5]        # viscous, N·m·s/rad
 //!
 //! [payload]
@@ -24,7 +25,7 @@
 
 use std::path::Path;
 
-use dynamics::Payload;
+use dynamics::{FrictionModel, Payload};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
@@ -120,8 +121,13 @@ pub struct Case {
     /// Whether backstepping models the true initial payload; if not, it assumes
     /// [`NOMINAL_PAYLOAD_MASS`] at the tool origin. It never learns of events.
     pub controller_knows_payload: bool,
-    /// Coulomb friction torque per joint (N·m), non-negative.
+    /// Friction per joint (N·m), non-negative: the Coulomb friction torque, or the threshold
+    /// of the paper's rule (see [`Case::friction_model`]).
     pub friction: Vec<f64>,
+    /// How `friction` acts: `"coulomb"` (constant friction, the default) or `"paper"` (the
+    /// paper's §IV-D rule, `max(threshold, |tau|/3)`, [`dynamics::FrictionModel`]).
+    #[serde(default, with = "friction_model_name")]
+    pub friction_model: FrictionModel,
     /// Viscous damping per joint (N·m·s/rad), non-negative.
     pub damping: Vec<f64>,
     /// Payload changes, in increasing step order.
@@ -216,6 +222,25 @@ impl Case {
             .rev()
             .find(|e| e.step <= step)
             .map_or(&self.payload, |e| &e.payload)
+    }
+}
+
+/// A [`FrictionModel`] as a case file writes it: its name.
+mod friction_model_name {
+    use dynamics::FrictionModel;
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(model: &FrictionModel, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(model.name())
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<FrictionModel, D::Error> {
+        let name = String::deserialize(d)?;
+        FrictionModel::from_name(&name).ok_or_else(|| {
+            serde::de::Error::custom(format!(
+                "unknown friction model `{name}` (expected `coulomb` or `paper`)"
+            ))
+        })
     }
 }
 

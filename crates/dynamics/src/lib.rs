@@ -34,6 +34,7 @@ mod data;
 mod energy;
 mod error;
 mod forward_dynamics;
+mod friction;
 mod jacobian;
 mod joint;
 mod kinematics;
@@ -49,6 +50,7 @@ pub use data::Data;
 pub use energy::{kinetic_energy, potential_energy};
 pub use error::DynamicsError;
 pub use forward_dynamics::forward_dynamics;
+pub use friction::FrictionModel;
 pub use jacobian::tool_jacobian;
 pub use kinematics::forward_kinematics;
 pub use model::{

@@ -45,6 +45,7 @@ impl Episode {
                 dt: trajectory.dt(),
                 substeps,
                 friction: Some(case.friction.clone()),
+                friction_model: case.friction_model,
                 damping: Some(case.damping.clone()),
                 ..PlantConfig::default()
             },

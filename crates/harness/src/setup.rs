@@ -160,6 +160,7 @@ impl Setup {
                 "rms_tool_error_m",
                 record.metrics.rms_tool_error.to_string(),
             ),
+            ("friction_model", case.case.friction_model.name().to_owned()),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))

@@ -335,6 +335,7 @@ pub(crate) fn case<'py>(
     dict.set_item("controller_knows_payload", case.controller_knows_payload)?;
     dict.set_item("controller_payload_mass", case.controller_payload().mass)?;
     dict.set_item("friction", convert::vector(py, &case.friction))?;
+    dict.set_item("friction_model", case.friction_model.name())?;
     dict.set_item("damping", convert::vector(py, &case.damping))?;
     let events = PyList::empty(py);
     for e in &case.events {

@@ -109,9 +109,15 @@ impl PyPlant {
 impl PyPlant {
     /// Builds the plant from `model` (its payload included). Unset arguments take the plant's
     /// defaults: `dt` = `PAPER_DT`, 4 `substeps`, the URDF `<dynamics>` `friction` and `damping`
-    /// per joint, 16 `friction_iterations`, `max_speed` = 50 rad/s (the divergence bound).
+    /// per joint, `friction_model` `"coulomb"` (or `"paper"`: each step's friction bound is
+    /// `max(friction, |tau| / 3)`), 16 `friction_iterations`, `max_speed` = 50 rad/s (the
+    /// divergence bound).
     #[new]
-    #[pyo3(signature = (model, dt = None, substeps = None, friction = None, damping = None, friction_iterations = None, max_speed = None))]
+    #[pyo3(signature = (model, dt = None, substeps = None, friction = None, damping = None, friction_iterations = None, max_speed = None, friction_model = None))]
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the arguments of the Python class `Plant`"
+    )]
     fn new(
         model: PyRef<'_, PyModel>,
         dt: Option<f64>,
@@ -120,7 +126,16 @@ impl PyPlant {
         damping: Option<&Bound<'_, PyAny>>,
         friction_iterations: Option<usize>,
         max_speed: Option<f64>,
+        friction_model: Option<&str>,
     ) -> PyResult<Self> {
+        let friction_model = match friction_model {
+            None => sim::FrictionModel::default(),
+            Some(name) => sim::FrictionModel::from_name(name).ok_or_else(|| {
+                input_error(format!(
+                    "friction_model must be \"coulomb\" or \"paper\", not {name:?}"
+                ))
+            })?,
+        };
         let nq = model.model.nq();
         let per_joint =
             |obj: Option<&Bound<'_, PyAny>>, name: &str| -> PyResult<Option<Vec<f64>>> {
@@ -135,6 +150,7 @@ impl PyPlant {
             dt: dt.unwrap_or(defaults.dt),
             substeps: substeps.unwrap_or(defaults.substeps),
             friction: per_joint(friction, "friction")?,
+            friction_model,
             damping: per_joint(damping, "damping")?,
             friction_iterations: friction_iterations.unwrap_or(defaults.friction_iterations),
             max_speed: max_speed.unwrap_or(defaults.max_speed),

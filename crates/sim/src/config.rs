@@ -1,6 +1,8 @@
 //! How a [`crate::Plant`] integrates: step length, substeps, joint friction and damping, and
 //! the divergence bound.
 
+use dynamics::FrictionModel;
+
 /// Step length of the paper's experiments: a 5 s trajectory in 1540 control steps.
 pub const PAPER_DT: f64 = 5.0 / 1540.0;
 
@@ -15,8 +17,11 @@ pub struct PlantConfig {
     /// `dt / substeps`; default 4, the fewest for which the one-step acceleration of the UR5 in
     /// motion is within 1e-2 (median relative) of the exact dynamics (see the crate docs).
     pub substeps: usize,
-    /// Coulomb friction per joint (N·m or N), `None` for the URDF `<dynamics friction>` values.
+    /// Friction per joint (N·m or N), `None` for the URDF `<dynamics friction>` values: the
+    /// Coulomb friction torque, or the threshold of [`FrictionModel::Paper`].
     pub friction: Option<Vec<f64>>,
+    /// How the friction values act; default [`FrictionModel::Coulomb`].
+    pub friction_model: FrictionModel,
     /// Viscous damping per joint (N·m·s/rad or N·s/m), `None` for the URDF
     /// `<dynamics damping>` values. Replaces Rapier's built-in 0.1 joint damping.
     pub damping: Option<Vec<f64>>,
@@ -39,6 +44,7 @@ impl Default for PlantConfig {
             substeps: 4,
             friction_iterations: 16,
             friction: None,
+            friction_model: FrictionModel::Coulomb,
             damping: None,
             max_speed: 50.0,
         }

@@ -26,8 +26,9 @@
 //!   drifts by about 2e-2 of the peak kinetic energy at 4 substeps, halving per doubling;
 //! - joint torques: exact (equal-and-opposite world torques on each joint's two bodies),
 //!   clamped to the URDF effort limits, with saturation reported;
-//! - joint Coulomb friction (velocity-level constraints that stick when `|tau| < f`, solved by
-//!   Gauss–Seidel sweeps) and viscous damping `−b·qd`, per joint, from the URDF `<dynamics>`
+//! - joint friction (velocity-level constraints that stick when `|tau| < F`, solved by
+//!   Gauss–Seidel sweeps), with `F` constant (Coulomb) or the paper's `max(threshold, |tau|/3)`
+//!   ([`FrictionModel`]), and viscous damping `−b·qd`, per joint, from the URDF `<dynamics>`
 //!   unless overridden; Rapier's default 0.1 N·m·s/rad joint damping is never used;
 //! - a payload at the tool frame, changeable at any step; no contacts, no joint limits.
 
@@ -38,6 +39,7 @@ mod plant;
 mod state;
 
 pub use config::{PAPER_DT, PlantConfig};
+pub use dynamics::FrictionModel;
 pub use error::SimError;
 pub use plant::Plant;
 pub use state::State;

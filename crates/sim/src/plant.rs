@@ -9,7 +9,7 @@ use rapier3d_f64::prelude::{
 };
 
 use crate::convert;
-use crate::{PlantConfig, SimError, State};
+use crate::{FrictionModel, PlantConfig, SimError, State};
 
 /// One model joint as the plant drives it.
 #[derive(Debug, Clone)]
@@ -57,6 +57,9 @@ pub struct Plant {
     model: Model,
     dt: f64,
     max_speed: f64,
+    /// The configured friction values (Coulomb torques, or thresholds of the paper's rule).
+    friction: Vec<f64>,
+    friction_model: FrictionModel,
     state: State,
     /// `qd` at the start of the step, for the finite-difference acceleration.
     qd_before: DVector<f64>,
@@ -210,6 +213,8 @@ impl Plant {
             model: model.clone(),
             dt: config.dt,
             max_speed: config.max_speed,
+            friction,
+            friction_model: config.friction_model,
             state: State::zeros(nq),
             qd_before: DVector::zeros(nq),
             world_from_bodies: vec![Isometry3::identity(); nq],
@@ -250,9 +255,15 @@ impl Plant {
         &self.world_from_bodies
     }
 
-    /// Coulomb friction per joint (N·m or N).
+    /// The configured friction per joint (N·m or N): the Coulomb torques, or the thresholds of
+    /// the paper's rule ([`Plant::friction_model`]).
     pub fn friction(&self) -> &[f64] {
-        self.multibody().frictions().as_slice()
+        &self.friction
+    }
+
+    /// How the friction values act.
+    pub fn friction_model(&self) -> FrictionModel {
+        self.friction_model
     }
 
     /// Viscous damping per joint (N·m·s/rad or N·s/m).
@@ -314,15 +325,16 @@ impl Plant {
         Ok(())
     }
 
-    /// Replaces the Coulomb friction of every joint (N·m or N).
+    /// Replaces the friction value of every joint (N·m or N), read as the friction model reads
+    /// it.
     ///
     /// # Errors
     /// [`SimError::SizeMismatch`] or [`SimError::InvalidJointParameter`].
     pub fn set_friction(&mut self, friction: &[f64]) -> Result<(), SimError> {
         check_joint_parameters(&self.joint_names, "friction", friction)?;
-        self.multibody_mut()
-            .frictions_mut()
-            .copy_from_slice(friction);
+        self.friction.copy_from_slice(friction);
+        let mb = multibody_mut(&mut self.world.multibody_joints, self.multibody);
+        mb.frictions_mut().copy_from_slice(friction);
         Ok(())
     }
 
@@ -360,6 +372,18 @@ impl Plant {
         for (i, (joint, &tau_i)) in self.joints.iter().zip(tau).enumerate() {
             self.state.tau_applied[i] = tau_i.clamp(-joint.effort, joint.effort);
             self.state.saturated[i] = tau_i.abs() > joint.effort;
+        }
+        if self.friction_model != FrictionModel::Coulomb {
+            let model = self.friction_model;
+            let mb = multibody_mut(&mut self.world.multibody_joints, self.multibody);
+            for ((bound, &value), &tau_i) in mb
+                .frictions_mut()
+                .iter_mut()
+                .zip(&self.friction)
+                .zip(self.state.tau_applied.iter())
+            {
+                *bound = model.bound(value, tau_i);
+            }
         }
         self.apply_joint_efforts();
 

@@ -1,5 +1,6 @@
-//! Joint Coulomb friction and viscous damping on a single joint, against the closed-form
-//! single-joint motion `M qdd = tau − f·sign(qd) − b·qd`.
+//! Joint Coulomb friction, the paper's friction rule and viscous damping on a single joint,
+//! against the closed-form single-joint motion `M qdd = tau − F·sign(qd) − b·qd`, with
+//! `F = f` (Coulomb) or `F = max(f, |tau|/3)` (the paper's §IV-D).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -7,7 +8,7 @@ mod common;
 use common::one_joint;
 use dynamics::{Data, JointKind, Model};
 use nalgebra::Vector3;
-use sim::{Plant, PlantConfig};
+use sim::{FrictionModel, Plant, PlantConfig};
 
 /// A link turning about the vertical axis, its centre of mass 0.3 m off the axis (gravity
 /// does no work on it).
@@ -161,4 +162,71 @@ fn urdf_values_replace_rapier_defaults() {
     let damped = Plant::new(&turntable(0.7, 0.3), PlantConfig::default()).unwrap();
     assert_eq!(damped.friction(), [0.7]);
     assert_eq!(damped.damping(), [0.3]);
+}
+
+/// The paper's rule (§IV-D): under a constant torque the joint stays put while `|tau| <= thr`,
+/// and otherwise accelerates with `tau − sign(tau)·max(thr, |tau|/3)`: by `tau − thr` between
+/// `thr` and `3·thr`, by `2/3·tau` beyond.
+#[test]
+fn the_papers_friction_rule_holds_below_the_threshold_and_keeps_two_thirds_above() {
+    let thr = 2.0;
+    let model = turntable(thr, 0.0);
+    let m = joint_inertia(&model);
+    for substeps in [1, 4] {
+        let config = PlantConfig {
+            substeps,
+            friction_model: FrictionModel::Paper,
+            ..PlantConfig::default()
+        };
+        let mut plant = Plant::new(&model, config).unwrap();
+        assert_eq!(
+            (plant.friction(), plant.friction_model()),
+            (&[thr][..], FrictionModel::Paper)
+        );
+        for tau in [1.9, -2.0, 0.5] {
+            plant.reset(&[0.0], &[0.0]).unwrap();
+            for _ in 0..308 {
+                plant.step(&[tau]).unwrap();
+            }
+            let s = plant.state();
+            assert!(
+                s.q[0].abs() < 1e-9 && s.qd[0].abs() < 1e-9,
+                "tau {tau}: crept to q {:e}, qd {:e}",
+                s.q[0],
+                s.qd[0]
+            );
+        }
+        for tau in [3.0, -5.0, 9.0, -30.0] {
+            plant.reset(&[0.0], &[0.0]).unwrap();
+            let friction = thr.max(f64::abs(tau) / 3.0);
+            let expected = (tau - friction * f64::signum(tau)) / m;
+            for _ in 0..100 {
+                let qdd = plant.step(&[tau]).unwrap().qdd[0];
+                assert!(
+                    ((qdd - expected) / expected).abs() < 1e-9,
+                    "substeps {substeps}, tau {tau}: qdd {qdd} vs {expected}"
+                );
+            }
+        }
+    }
+    // the bound follows the torque of each step: a joint sliding under 30 N·m that is then
+    // driven by 3 N·m feels thr = 2 N·m again, not 10 N·m
+    let mut plant = Plant::new(
+        &model,
+        PlantConfig {
+            friction_model: FrictionModel::Paper,
+            ..PlantConfig::default()
+        },
+    )
+    .unwrap();
+    plant.reset(&[0.0], &[0.0]).unwrap();
+    for _ in 0..10 {
+        plant.step(&[30.0]).unwrap();
+    }
+    let qdd = plant.step(&[3.0]).unwrap().qdd[0];
+    assert!(
+        ((qdd - 1.0 / m) * m).abs() < 1e-9,
+        "qdd {qdd} vs {}",
+        1.0 / m
+    );
 }
