@@ -61,6 +61,7 @@ class _Parameters(TypedDict):
     draws: int
     sgd_steps: int
     net_input: _NetInput
+    offset_target: _NetInput
 
 class _Tuning(TypedDict, total=False):
     """The keyword-only controller parameters of ``run_case``, ``bench`` and ``Controller``; one
@@ -74,6 +75,7 @@ class _Tuning(TypedDict, total=False):
     draws: int | None
     sgd_steps: int | None
     net_input: _NetInput | None
+    offset_target: _NetInput | None
 
 class Error(Exception):
     """Base class of every error idlearn raises."""

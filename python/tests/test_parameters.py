@@ -31,6 +31,7 @@ TUNED: dict[str, Any] = {
     "draws": 2,
     "sgd_steps": 2,
     "net_input": "desired",
+    "offset_target": "desired",
 }
 
 

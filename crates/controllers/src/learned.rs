@@ -9,10 +9,12 @@
 //! 2. torque `tau = f(q, qd, qdd_ref; W) + w` (eq. 13, the net evaluated at the reference
 //!    acceleration), `f` the network bank (one net per predicted joint; joints without a net,
 //!    joint 6 in the paper's Table I bank, get `w` only).
-//!    [`NetInput::Desired`] evaluates it at `qdd_d` instead (eq. 13 as printed), see below;
+//!    [`Acceleration::Desired`] evaluates it at `qdd_d` instead (eq. 13 as printed), see below;
 //! 3. after the plant step, with the measured acceleration `qdd_a` (finite difference of `qd`):
 //!    the offset `w ← w + η ⊙ (qdd_ref − qdd_a)` (eq. 12, the gradient step of eq. 11 on the
-//!    inertia-weighted acceleration error of eq. 10), so the outer loop acts through `w`; the
+//!    inertia-weighted acceleration error of eq. 10), so the outer loop acts through `w`
+//!    ([`LearnedConfig::offset_target`] `Desired` compares `qdd_d` instead, eq. 12 as printed;
+//!    with `net_input` `Desired` too, eqs. 12–13 are exactly as printed); the
 //!    sample `(q, qd, qdd_a) → tau_applied` enters a sliding window that drops its oldest sample
 //!    (§III-C), and `W` takes [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque
 //!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
@@ -24,7 +26,7 @@
 //! inertia, as well as through `w`. That slope is identified only if the training data vary the
 //! acceleration independently of the state, which the paper's collection (the arm tracking each
 //! quintic closely) does not; a model trained on such data should read `qdd_d`
-//! ([`NetInput::Desired`]), so that the outer loop enters through the offset alone. The shipped
+//! ([`Acceleration::Desired`]), so that the outer loop enters through the offset alone. The shipped
 //! model's collection has an acceleration dither (`assets/weights/README.md`), so it reads
 //! `qdd_ref`.
 //!
@@ -67,45 +69,46 @@ pub enum OnlineMode {
     Frozen,
 }
 
-/// The acceleration the network is evaluated at in eq. 13.
+/// Which acceleration a step of the learned controller reads: where eq. 13 evaluates the
+/// network ([`LearnedConfig::net_input`]), and what eq. 12 compares the measured acceleration
+/// with ([`LearnedConfig::offset_target`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "lowercase")]
-pub enum NetInput {
-    /// `f(q, qd, qdd_ref)`: the reference acceleration with the outer loop.
+pub enum Acceleration {
+    /// `qdd_ref`: the reference acceleration with the outer loop.
     Reference,
-    /// `f(q, qd, qdd_d)`: the desired acceleration, as eq. 13 writes it; feedback then acts
-    /// only through the offset update, which still compares `qdd_ref` with `qdd_a`.
+    /// `qdd_d`: the desired acceleration, as eqs. 12–13 write it.
     Desired,
 }
 
-impl NetInput {
+impl Acceleration {
     /// The lower-case name the command line, the Python bindings and the results files use.
     pub fn name(self) -> &'static str {
         match self {
-            NetInput::Reference => "reference",
-            NetInput::Desired => "desired",
+            Acceleration::Reference => "reference",
+            Acceleration::Desired => "desired",
         }
     }
 
-    /// The variant called `name` (see [`NetInput::name`]).
-    pub fn from_name(name: &str) -> Option<NetInput> {
-        [NetInput::Reference, NetInput::Desired]
+    /// The variant called `name` (see [`Acceleration::name`]).
+    pub fn from_name(name: &str) -> Option<Acceleration> {
+        [Acceleration::Reference, Acceleration::Desired]
             .into_iter()
             .find(|input| input.name() == name)
     }
 }
 
-impl std::fmt::Display for NetInput {
+impl std::fmt::Display for Acceleration {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.write_str(self.name())
     }
 }
 
-impl std::str::FromStr for NetInput {
+impl std::str::FromStr for Acceleration {
     type Err = String;
 
-    fn from_str(name: &str) -> Result<NetInput, String> {
-        NetInput::from_name(name)
+    fn from_str(name: &str) -> Result<Acceleration, String> {
+        Acceleration::from_name(name)
             .ok_or_else(|| format!("`{name}` is neither `desired` nor `reference`"))
     }
 }
@@ -128,8 +131,12 @@ pub struct LearnedConfig {
     pub sgd_steps: usize,
     /// SGD learning rate on the standardised torque loss; default 2e-3.
     pub learning_rate: f64,
-    /// The acceleration the network is evaluated at; default [`NetInput::Reference`].
-    pub net_input: NetInput,
+    /// The acceleration the network is evaluated at; default [`Acceleration::Reference`].
+    pub net_input: Acceleration,
+    /// The acceleration eq. 12 drives the measured one to; default [`Acceleration::Reference`]
+    /// (`qdd_ref`, so the outer loop acts through `w`); [`Acceleration::Desired`] is eq. 12 as
+    /// printed, `w ← w + η ⊙ (qdd_d − qdd_a)`.
+    pub offset_target: Acceleration,
     /// Seed of the window draws.
     pub seed: u64,
     /// Threads the network bank runs on, the control loop's own included; default 1. The nets
@@ -150,7 +157,8 @@ impl Default for LearnedConfig {
             draws: 0,
             sgd_steps: 1,
             learning_rate: 2e-3,
-            net_input: NetInput::Reference,
+            net_input: Acceleration::Reference,
+            offset_target: Acceleration::Reference,
             seed: 0,
             net_threads: 1,
         }
@@ -222,6 +230,8 @@ pub struct LearnedController {
     /// `f(q, qd, qdd_ref)` of the last step, zero for joints without a net (N·m).
     prediction: Vec<f64>,
     qdd_ref: Vec<f64>,
+    /// What eq. 12 compares the measured acceleration with: `qdd_ref` or `qdd_d`.
+    qdd_target: Vec<f64>,
     /// The state the last command was computed at: the input of the next training sample.
     q_last: Vec<f64>,
     qd_last: Vec<f64>,
@@ -255,6 +265,7 @@ impl LearnedController {
             offset: vec![0.0; nq],
             prediction: vec![0.0; nq],
             qdd_ref: vec![0.0; nq],
+            qdd_target: vec![0.0; nq],
             q_last: vec![0.0; nq],
             qd_last: vec![0.0; nq],
             pending: false,
@@ -420,8 +431,8 @@ impl Controller for LearnedController {
         match self.learner.as_mut() {
             Some(learner) => {
                 let qdd = match self.config.net_input {
-                    NetInput::Reference => &self.qdd_ref,
-                    NetInput::Desired => reference.qdd,
+                    Acceleration::Reference => &self.qdd_ref,
+                    Acceleration::Desired => reference.qdd,
                 };
                 learner.predict(q, qd, qdd, &mut self.prediction)?
             }
@@ -431,6 +442,11 @@ impl Controller for LearnedController {
         for ((t, f), w) in tau.iter_mut().zip(&self.prediction).zip(&self.offset) {
             *t = f + w;
         }
+        self.qdd_target
+            .copy_from_slice(match self.config.offset_target {
+                Acceleration::Reference => &self.qdd_ref,
+                Acceleration::Desired => reference.qdd,
+            });
         self.q_last.copy_from_slice(q);
         self.qd_last.copy_from_slice(qd);
         self.pending = true;
@@ -449,12 +465,12 @@ impl Controller for LearnedController {
         if !std::mem::replace(&mut self.pending, false) {
             return Ok(());
         }
-        // paper eq. 12: w ← w + η (qdd_ref − qdd_a)
+        // paper eq. 12: w ← w + η (qdd_target − qdd_a), qdd_target = qdd_ref or qdd_d
         for (((w, eta), r), a) in self
             .offset
             .iter_mut()
             .zip(&self.eta)
-            .zip(&self.qdd_ref)
+            .zip(&self.qdd_target)
             .zip(qdd_measured)
         {
             *w += eta * (r - a);

@@ -31,6 +31,6 @@ pub use backstepping::{Backstepping, BacksteppingGains};
 pub use cases::{Case, NOMINAL_PAYLOAD_MASS, PayloadEvent, PayloadSpec};
 pub use controller::{Controller, Reference, Telemetry};
 pub use error::ControllerError;
-pub use learned::{LearnedConfig, LearnedController, NetInput, OnlineMode};
+pub use learned::{Acceleration, LearnedConfig, LearnedController, OnlineMode};
 pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_percent};
 pub use trajectory::{JointBox, Quintic, TrajectorySampler, WorkspaceCheck, WorkspaceMargins};

@@ -5,8 +5,9 @@
 
 use dynamics::Model;
 use idlearn_controllers::{
-    Backstepping, BacksteppingGains, Case, Controller, ControllerError, LearnedConfig,
-    LearnedController, NetInput, OnlineMode, Quintic, Reference, WorkspaceCheck, WorkspaceMargins,
+    Acceleration, Backstepping, BacksteppingGains, Case, Controller, ControllerError,
+    LearnedConfig, LearnedController, OnlineMode, Quintic, Reference, WorkspaceCheck,
+    WorkspaceMargins,
 };
 
 fn ur5() -> Model {
@@ -184,19 +185,19 @@ fn learned_parameters_are_checked_at_their_bounds() {
 
 #[test]
 fn net_inputs_have_names_both_ways() {
-    for input in [NetInput::Reference, NetInput::Desired] {
-        assert_eq!(NetInput::from_name(input.name()), Some(input));
-        assert_eq!(input.name().parse::<NetInput>(), Ok(input));
+    for input in [Acceleration::Reference, Acceleration::Desired] {
+        assert_eq!(Acceleration::from_name(input.name()), Some(input));
+        assert_eq!(input.name().parse::<Acceleration>(), Ok(input));
         assert_eq!(input.to_string(), input.name());
     }
     assert_eq!(
-        (NetInput::Reference.name(), NetInput::Desired.name()),
+        (Acceleration::Reference.name(), Acceleration::Desired.name()),
         ("reference", "desired")
     );
-    assert_eq!(NetInput::from_name("acceleration"), None);
+    assert_eq!(Acceleration::from_name("acceleration"), None);
     assert!(
         "acceleration"
-            .parse::<NetInput>()
+            .parse::<Acceleration>()
             .unwrap_err()
             .contains("acceleration")
     );

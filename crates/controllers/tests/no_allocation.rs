@@ -6,7 +6,7 @@
 
 use assert_no_alloc::{AllocDisabler, assert_no_alloc, reset_violation_count, violation_count};
 use idlearn_controllers::{
-    Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController, NetInput,
+    Acceleration, Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController,
     OnlineMode, Reference,
 };
 use nn::{Bank, BankConfig, Normalizer};
@@ -51,7 +51,7 @@ fn allocations_in_steps(controller: &mut dyn Controller, steps: usize) -> u32 {
 
 fn learned(
     mode: OnlineMode,
-    net_input: NetInput,
+    net_input: Acceleration,
     draws: usize,
     net_threads: usize,
 ) -> LearnedController {
@@ -85,10 +85,10 @@ fn learned_steps_do_not_allocate() {
     // threads this checks the caller's side (hand-over, its own nets, gathering), the counter
     // being per thread, while the worker runs the same bank code as one thread does
     for (mode, input, draws, threads) in [
-        (OnlineMode::Online, NetInput::Reference, 0, 1),
-        (OnlineMode::Online, NetInput::Desired, 2, 1),
-        (OnlineMode::Frozen, NetInput::Reference, 0, 1),
-        (OnlineMode::Online, NetInput::Reference, 2, 2),
+        (OnlineMode::Online, Acceleration::Reference, 0, 1),
+        (OnlineMode::Online, Acceleration::Desired, 2, 1),
+        (OnlineMode::Frozen, Acceleration::Reference, 0, 1),
+        (OnlineMode::Online, Acceleration::Reference, 2, 2),
     ] {
         let mut c = learned(mode, input, draws, threads);
         assert_eq!(

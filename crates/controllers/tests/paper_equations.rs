@@ -6,8 +6,8 @@
 
 use dynamics::{Data, Model, Payload};
 use idlearn_controllers::{
-    Backstepping, BacksteppingGains, Controller, ControllerError, LearnedConfig, LearnedController,
-    NetInput, OnlineMode, Reference,
+    Acceleration, Backstepping, BacksteppingGains, Controller, ControllerError, LearnedConfig,
+    LearnedController, OnlineMode, Reference,
 };
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
@@ -184,7 +184,7 @@ fn the_prediction_is_a_plain_forward_pass_with_the_weights_of_the_last_update() 
         9,
     )
     .unwrap();
-    for net_input in [NetInput::Reference, NetInput::Desired] {
+    for net_input in [Acceleration::Reference, Acceleration::Desired] {
         let config = LearnedConfig {
             net_input,
             draws: 2,
@@ -203,8 +203,8 @@ fn the_prediction_is_a_plain_forward_pass_with_the_weights_of_the_last_update() 
             let (q, qd, [_, _, qdd_d]) = &sample;
             let telemetry = controller.telemetry();
             let qdd = match net_input {
-                NetInput::Reference => telemetry.qdd_reference.to_vec(),
-                NetInput::Desired => qdd_d.clone(),
+                Acceleration::Reference => telemetry.qdd_reference.to_vec(),
+                Acceleration::Desired => qdd_d.clone(),
             };
             let mut x = vec![0.0; 17];
             weights

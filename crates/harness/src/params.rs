@@ -2,7 +2,7 @@
 //! keywords, the result files and the MCAP metadata all take their names, defaults and checks
 //! from.
 
-use controllers::{BacksteppingGains, LearnedConfig, NetInput};
+use controllers::{Acceleration, BacksteppingGains, LearnedConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
@@ -38,7 +38,11 @@ pub struct ControllerParams {
     /// The acceleration the network reads: `desired` (`qdd_d`, eq. 13 as written) or
     /// `reference` (`qdd_ref`, with the outer loop).
     #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().net_input, value_name = "INPUT"))]
-    pub net_input: NetInput,
+    pub net_input: Acceleration,
+    /// The acceleration the offset drives the measured one to: `reference` (`qdd_ref`, with
+    /// the outer loop) or `desired` (`qdd_d`, eq. 12 as written).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().offset_target, value_name = "TARGET"))]
+    pub offset_target: Acceleration,
 }
 
 impl Default for ControllerParams {
@@ -54,6 +58,7 @@ impl Default for ControllerParams {
             draws: learned.draws,
             sgd_steps: learned.sgd_steps,
             net_input: learned.net_input,
+            offset_target: learned.offset_target,
         }
     }
 }
@@ -78,6 +83,7 @@ impl ControllerParams {
             draws: self.draws,
             sgd_steps: self.sgd_steps,
             net_input: self.net_input,
+            offset_target: self.offset_target,
             ..LearnedConfig::default()
         }
     }
@@ -163,7 +169,8 @@ mod tests {
                 "window",
                 "draws",
                 "sgd_steps",
-                "net_input"
+                "net_input",
+                "offset_target"
             ]
         );
     }
@@ -175,7 +182,10 @@ mod tests {
         p.set("net_input", toml::Value::String("desired".into()))
             .unwrap();
         p.set("window", toml::Value::Integer(7)).unwrap();
-        assert_eq!((p.kp, p.net_input, p.window), (4.0, NetInput::Desired, 7));
+        assert_eq!(
+            (p.kp, p.net_input, p.window),
+            (4.0, Acceleration::Desired, 7)
+        );
         let before = p.clone();
         for (name, value) in [
             ("kp", toml::Value::String("ten".into())),
@@ -214,7 +224,8 @@ mod tests {
             window: 5,
             draws: 6,
             sgd_steps: 7,
-            net_input: NetInput::Desired,
+            net_input: Acceleration::Desired,
+            offset_target: Acceleration::Desired,
         };
         let c = p.learned_config();
         assert_eq!(c.gains, p.gains());
@@ -225,9 +236,18 @@ mod tests {
                 c.window,
                 c.draws,
                 c.sgd_steps,
-                c.net_input
+                c.net_input,
+                c.offset_target
             ),
-            (0.3, 4e-3, 5, 6, 7, NetInput::Desired)
+            (
+                0.3,
+                4e-3,
+                5,
+                6,
+                7,
+                Acceleration::Desired,
+                Acceleration::Desired
+            )
         );
     }
 }
