@@ -20,6 +20,18 @@ def _comma_list(text: str) -> list[str]:
     return [part for part in text.split(",") if part]
 
 
+def _joints(text: str) -> list[int]:
+    """``none`` or comma-separated 0-based joint indices, as ``idlearn --hold-joints``."""
+    if text == "none":
+        return []
+    joints = []
+    for part in text.split(","):
+        if not part.strip().isdigit():
+            raise argparse.ArgumentTypeError(f"`{part}` is not a joint index (0, 1, ...)")
+        joints.append(int(part))
+    return joints
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m idlearn",
@@ -45,6 +57,9 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--mcap", type=Path, metavar="DIR", help="also write an MCAP log of every run here")
     bench.add_argument("--weights", type=Path, metavar="FILE", help="weights of the learned controllers")
     bench.add_argument("--assets", type=Path, metavar="DIR", help="the assets folder")
+    bench.add_argument("--hold-joints", type=_joints, metavar="JOINTS",
+                       help="joints (0-based, comma-separated) the trajectories hold still, or none "
+                       "(default: 5, wrist 3, as in the paper)")
     for name, default in _native.default_parameters().items():
         kind = type(default) if isinstance(default, (int, float)) else str
         bench.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, metavar=name.upper(),
@@ -68,6 +83,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             weights=args.weights,
             assets=args.assets,
             mcap=args.mcap,
+            hold_joints=args.hold_joints,
             **params,
         )
         for run in report.runs:

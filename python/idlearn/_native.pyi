@@ -379,6 +379,7 @@ class Episode:
         trajectory: int = 0,
         *,
         assets: _StrPath | None = None,
+        hold_joints: Sequence[int] | None = None,
     ) -> Episode: ...
     @property
     def state(self) -> State: ...
@@ -429,6 +430,7 @@ def run_case(
     net_threads: int | None = None,
     assets: _StrPath | None = None,
     mcap: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
     **params: Unpack[_Tuning],
 ) -> Run: ...
 def sample_trajectory(
@@ -437,6 +439,7 @@ def sample_trajectory(
     trajectory: int = 0,
     *,
     assets: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
 ) -> Quintic: ...
 def case(spec: _CaseSpec | None = None, *, assets: _StrPath | None = None) -> _CaseInfo: ...
 def bench(
@@ -449,5 +452,6 @@ def bench(
     weights: _StrPath | None = None,
     assets: _StrPath | None = None,
     mcap: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
     **params: Unpack[_Tuning],
 ) -> Report: ...

@@ -83,10 +83,10 @@ def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
     heavy = tmp_path / "heavy.toml"
     heavy.write_text(case2.replace("mass = 2.0", "mass = 500.0").replace('"case2"', '"heavy"'))
     options = ["--cases", f"2,{heavy}", "--controllers", "backstepping,offset-only,learned",
-               "--trajectories", "2", "--seed", "3", "--kd", "12"]
+               "--trajectories", "2", "--seed", "3", "--kd", "12", "--hold-joints", "0,5"]
     binary_out = cli("bench", *options, "--out", str(tmp_path / "binary"))
     report = idlearn.bench(cases=[2, heavy], controllers=["backstepping", "offset-only", "learned"],
-                           trajectories=2, seed=3, kd=12)
+                           trajectories=2, seed=3, kd=12, hold_joints=[0, 5])
     report.write(tmp_path / "bench")
     module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
                             capture_output=True, text=True, timeout=600, check=False)
@@ -99,6 +99,7 @@ def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
     assert whole == {"runs": json.loads((tmp_path / "binary" / "runs.json").read_text()),
                      "summary": json.loads((tmp_path / "binary" / "summary.json").read_text())}
     assert whole["runs"] == report.runs and whole["summary"] == report.summary
+    assert whole["summary"]["hold_joints"] == [0, 5]
     diverged = [r for r in report.runs if r["status"] == "diverged"]
     assert diverged and all(r["case"] == "heavy" and r["rms_tool_error"] is None for r in diverged)
     assert "diverged" in report.table() and report.table() in binary_out

@@ -201,3 +201,32 @@ fn same_seed_same_path_other_seed_other_path() {
     assert_ne!(a, c);
     assert_ne!(a, d);
 }
+
+#[test]
+fn held_joints_keep_their_start_angle_and_the_others_still_move() {
+    let model = model();
+    let mut held = TrajectorySampler::paper(&model)
+        .unwrap()
+        .holding(&[1, 5])
+        .unwrap();
+    let mut moved = [0.0f64; 6];
+    for k in 0..8 {
+        let rng = || seed::rng(3, Stream::Trajectory, &[1, k]);
+        let path = held.sample(&mut rng()).unwrap();
+        for ((m, target), start) in moved.iter_mut().zip(path.target()).zip(path.start()) {
+            *m = m.max((target - start).abs());
+        }
+        assert_eq!(path.target()[1], path.start()[1]);
+        assert_eq!(path.target()[5], path.start()[5]);
+    }
+    for j in [0, 2, 3, 4] {
+        assert!(moved[j] > 0.1, "joint {j} never moved: {moved:?}");
+    }
+    assert!(matches!(
+        TrajectorySampler::paper(&model).unwrap().holding(&[6]),
+        Err(controllers::ControllerError::InvalidParameter {
+            what: "hold_joints",
+            ..
+        })
+    ));
+}

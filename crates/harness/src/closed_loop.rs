@@ -44,8 +44,13 @@ impl Harness {
     /// A harness on `model` (the URDF model without payload) without a network bank; checks
     /// the options.
     pub fn new(model: Model, options: RunOptions) -> Result<Harness, HarnessError> {
-        WorkspaceCheck::new(&model, options.margins.clone())?;
-        Quintic::new(&[0.0], &[0.0], options.duration, options.steps)?;
+        TrajectorySampler::new(
+            WorkspaceCheck::new(&model, options.margins.clone())?,
+            options.joint_box.clone(),
+            options.duration,
+            options.steps,
+        )?
+        .holding(&options.hold_joints)?;
         options.params.validate(model.nq())?;
         LearnedConfig {
             net_threads: options.net_threads,
@@ -95,7 +100,8 @@ impl Harness {
             self.options.joint_box.clone(),
             self.options.duration,
             self.options.steps,
-        )?;
+        )?
+        .holding(&self.options.hold_joints)?;
         Ok(sampler.sample(&mut rng)?)
     }
 

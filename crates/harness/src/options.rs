@@ -5,6 +5,9 @@ use sim::PlantConfig;
 
 use crate::ControllerParams;
 
+/// The UR5's wrist 3, which the paper's trajectories leave still.
+const WRIST_3: usize = 5;
+
 /// Settings shared by every run of a benchmark.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunOptions {
@@ -23,6 +26,9 @@ pub struct RunOptions {
     pub joint_box: JointBox,
     /// Singularity and workspace margins of the trajectories.
     pub margins: WorkspaceMargins,
+    /// Joints the trajectories hold at their start angle (0-based); default `[5]`, wrist 3, as
+    /// in the paper, whose training data left it still and whose Table I gives it no net.
+    pub hold_joints: Vec<usize>,
 }
 
 impl Default for RunOptions {
@@ -35,6 +41,7 @@ impl Default for RunOptions {
             net_threads: 1,
             joint_box: JointBox::default(),
             margins: WorkspaceMargins::default(),
+            hold_joints: vec![WRIST_3],
         }
     }
 }

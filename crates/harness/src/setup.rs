@@ -161,6 +161,7 @@ impl Setup {
                 record.metrics.rms_tool_error.to_string(),
             ),
             ("friction_model", case.case.friction_model.name().to_owned()),
+            ("hold_joints", format!("{:?}", options.hold_joints)),
         ]
         .into_iter()
         .map(|(k, v)| (k.to_owned(), v))

@@ -5,7 +5,7 @@
 
 mod common;
 
-use controllers::Summary;
+use controllers::{Case, Summary};
 use harness::{CollectOptions, ControllerKind, Harness, RunOptions};
 
 fn shipped() -> Harness {
@@ -19,14 +19,21 @@ fn shipped() -> Harness {
 
 /// Mean over the nets of the mean squared standardised torque error, per trajectory, as the
 /// trainer defines its validation loss (`idlearn.training.train`: per-net MSE of
-/// `(tau − output_mean) / output_std`, averaged over nets).
-fn loss_per_trajectory(h: &Harness, seed: u64, dither: f64, trajectories: usize) -> Vec<f64> {
+/// `(tau − output_mean) / output_std`, averaged over nets), on `trajectories` collected as
+/// `collection` was but from `seed`.
+fn loss_per_trajectory(
+    collection: &TrainingCollection,
+    seed: u64,
+    trajectories: usize,
+) -> Vec<f64> {
+    let h = common::shipped(collection.options.clone());
     let bank = h.bank().unwrap();
     let data = h
         .collect(&CollectOptions {
             seed,
             trajectories,
-            dither,
+            dither: collection.dither,
+            case: collection.case.clone(),
             ..CollectOptions::paper(&common::assets(), seed).unwrap()
         })
         .unwrap();
@@ -53,15 +60,23 @@ fn loss_per_trajectory(h: &Harness, seed: u64, dither: f64, trajectories: usize)
         .collect()
 }
 
-/// The shipped model's collection seed and dither, and its last recorded validation loss, from
-/// its manifest.
-fn training_collection() -> (u64, f64, f64) {
+/// How the shipped model's training data was collected, and its last recorded validation loss,
+/// from its manifest.
+struct TrainingCollection {
+    seed: u64,
+    dither: f64,
+    case: Case,
+    options: RunOptions,
+    recorded_loss: f64,
+}
+
+fn training_collection() -> TrainingCollection {
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(harness::repository_assets_dir().join("weights/ur5_table1.json"))
             .unwrap(),
     )
     .unwrap();
-    let recorded = manifest["val_loss"]
+    let recorded_loss = manifest["val_loss"]
         .as_array()
         .unwrap()
         .last()
@@ -69,9 +84,30 @@ fn training_collection() -> (u64, f64, f64) {
         .as_f64()
         .unwrap();
     let metadata = &manifest["dataset"]["metadata"];
-    let seed: u64 = metadata["seed"].as_str().unwrap().parse().unwrap();
-    let dither: f64 = metadata["dither"].as_str().unwrap_or("0").parse().unwrap();
-    (seed, dither, recorded)
+    let field = |key: &str| metadata[key].as_str();
+    // Datasets made before `kp`, `kd` and `hold_joints` were recorded on their own name the
+    // gains only in the controller's description and held no joint.
+    let described = field("controller").unwrap();
+    let described_gain = |name: &str| -> f64 {
+        let after = &described[described.find(&format!("{name} = ")).unwrap() + name.len() + 3..];
+        after.split(',').next().unwrap().trim().parse().unwrap()
+    };
+    let mut options = RunOptions::default();
+    options.params.kp = field("kp").map_or_else(|| described_gain("kp"), |v| v.parse().unwrap());
+    options.params.kd = field("kd").map_or_else(|| described_gain("kd"), |v| v.parse().unwrap());
+    options.hold_joints = field("hold_joints").map_or_else(Vec::new, |v| {
+        v.split(',')
+            .filter(|j| !j.is_empty())
+            .map(|j| j.parse().unwrap())
+            .collect()
+    });
+    TrainingCollection {
+        seed: field("seed").unwrap().parse().unwrap(),
+        dither: field("dither").unwrap_or("0").parse().unwrap(),
+        case: Case::from_toml_str(field("case_toml").unwrap(), "the manifest").unwrap(),
+        options,
+        recorded_loss,
+    }
 }
 
 #[test]
@@ -82,9 +118,9 @@ fn shipped_weights_reach_their_recorded_validation_loss() {
     // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
     // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
     // 1e-3 keeps moving: validation 3.3e-4 to 5.2e-4, training 2.4e-4 to 4.0e-4).
-    let h = shipped();
-    let (seed, dither, recorded) = training_collection();
-    let s = Summary::of(&loss_per_trajectory(&h, seed, dither, 16)).unwrap();
+    let collection = training_collection();
+    let recorded = collection.recorded_loss;
+    let s = Summary::of(&loss_per_trajectory(&collection, collection.seed, 16)).unwrap();
     println!(
         "regenerated training trajectories: loss {:.3e} (recorded validation {recorded:.3e})",
         s.mean
@@ -103,9 +139,8 @@ fn shipped_weights_predict_trajectories_they_never_saw() {
     // 0.02 (standardised MSE, 4 trajectories); a model trained without the acceleration dither
     // scored 0.23, and the zero predictor (the output mean) scores about 1. The bound keeps a
     // factor 2 over the measurement.
-    let h = shipped();
-    let (seed, dither, _) = training_collection();
-    let fresh = Summary::of(&loss_per_trajectory(&h, seed + 1000, dither, 4)).unwrap();
+    let collection = training_collection();
+    let fresh = Summary::of(&loss_per_trajectory(&collection, collection.seed + 1000, 4)).unwrap();
     println!(
         "fresh trajectories: loss {:.3e} ± {:.1e}",
         fresh.mean, fresh.std

@@ -209,7 +209,7 @@ impl PyController {
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
-        let options = crate::params::run_options(params, net_threads)?;
+        let options = crate::params::run_options(params, net_threads, None)?;
         let (case, setup) =
             crate::harness::case_and_setup(case, assets, options, &[kind], weights.as_deref())?;
         let controller = guard(|| {

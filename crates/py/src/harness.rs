@@ -242,7 +242,7 @@ impl PyRun {
 /// faster on free cores, each extra thread spinning while it waits for the next step.
 /// `assets` is `--assets`. The GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, mcap = None, **params))]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, mcap = None, hold_joints = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `run_case`"
@@ -257,10 +257,11 @@ pub(crate) fn run_case(
     net_threads: Option<&Bound<'_, PyAny>>,
     assets: Option<PathBuf>,
     mcap: Option<PathBuf>,
+    hold_joints: Option<Vec<usize>>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
-    let options = params::run_options(params, net_threads)?;
+    let options = params::run_options(params, net_threads, hold_joints)?;
     let (case, setup) = case_and_setup(Some(case), assets, options, &[kind], weights.as_deref())?;
     let never = || false;
     let log = mcap
@@ -287,15 +288,17 @@ pub(crate) fn run_case(
 /// The trajectory `run_case(case, ..., seed, trajectory)` follows (the same for every
 /// controller).
 #[pyfunction]
-#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None))]
+#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None, hold_joints = None))]
 pub(crate) fn sample_trajectory(
     py: Python<'_>,
     seed: u64,
     case: Option<&Bound<'_, PyAny>>,
     trajectory: u64,
     assets: Option<PathBuf>,
+    hold_joints: Option<Vec<usize>>,
 ) -> PyResult<PyQuintic> {
-    let (case, setup) = case_and_setup(case, assets, RunOptions::default(), &[], None)?;
+    let options = params::run_options(None, None, hold_joints)?;
+    let (case, setup) = case_and_setup(case, assets, options, &[], None)?;
     py.detach(|| {
         guard(|| {
             setup
@@ -430,7 +433,7 @@ impl PyReport {
 /// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`.
 /// Returns a `Report`.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, mcap = None, **params))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, mcap = None, hold_joints = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `bench`"
@@ -445,9 +448,10 @@ pub(crate) fn bench(
     weights: Option<PathBuf>,
     assets: Option<PathBuf>,
     mcap: Option<PathBuf>,
+    hold_joints: Option<Vec<usize>>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let options = RunOptions::with_params(params::controller_params(params)?);
+    let options = params::run_options(params, None, hold_joints)?;
     let default = BenchPlan::default();
     let plan = BenchPlan {
         cases: match cases {
@@ -496,14 +500,16 @@ pub struct PyEpisode {
 #[pymethods]
 impl PyEpisode {
     #[new]
-    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None))]
+    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None, hold_joints = None))]
     fn new(
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
         assets: Option<PathBuf>,
+        hold_joints: Option<Vec<usize>>,
     ) -> PyResult<Self> {
-        let (case, setup) = case_and_setup(case, assets, RunOptions::default(), &[], None)?;
+        let options = params::run_options(None, None, hold_joints)?;
+        let (case, setup) = case_and_setup(case, assets, options, &[], None)?;
         guard(|| {
             setup
                 .harness()

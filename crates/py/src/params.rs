@@ -37,13 +37,18 @@ pub(crate) fn controller_params(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
     Ok(params)
 }
 
-/// [`RunOptions`] with the parameters of `kwargs` and the learned controller's nets on
-/// `net_threads` threads (default 1, changes no number).
+/// [`RunOptions`] with the parameters of `kwargs`, the trajectories holding `hold_joints`
+/// (default: wrist 3) and the learned controller's nets on `net_threads` threads (default 1,
+/// changes no number).
 pub(crate) fn run_options(
     kwargs: Option<&Bound<'_, PyDict>>,
     net_threads: Option<&Bound<'_, PyAny>>,
+    hold_joints: Option<Vec<usize>>,
 ) -> PyResult<RunOptions> {
     let mut options = RunOptions::with_params(controller_params(kwargs)?);
+    if let Some(joints) = hold_joints {
+        options.hold_joints = joints;
+    }
     if let Some(value) = net_threads.filter(|v| !v.is_none()) {
         options.net_threads = value
             .extract::<usize>()

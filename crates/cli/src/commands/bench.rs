@@ -51,6 +51,8 @@ pub struct BenchArgs {
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
     #[command(flatten)]
+    paths: super::TrajectoryArgs,
+    #[command(flatten)]
     params: ControllerParams,
 }
 
@@ -67,7 +69,8 @@ pub fn bench(assets: Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow:
     let bench = Bench::new(
         assets,
         plan,
-        RunOptions::with_params(args.params.clone()),
+        args.paths
+            .apply(RunOptions::with_params(args.params.clone())),
         args.weights.as_deref(),
     )?;
     // fail on an unusable output folder before hours of work, not after

@@ -5,7 +5,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use harness::{Assets, CaseSpec, CollectOptions, ControllerKind, RunOptions, Setup, output};
+use harness::{
+    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, RunOptions, Setup, output,
+};
 
 use super::Interrupt;
 
@@ -35,19 +37,25 @@ pub struct CollectArgs {
     /// (rad/s², scaled by the nominal inertia of each joint); 0 is the paper's collection.
     #[arg(long, default_value_t = 0.0, value_name = "RAD_PER_S2")]
     dither: f64,
+    /// Backstepping's `Kp` (1/s) while collecting.
+    #[arg(long, default_value_t = ControllerParams::default().kp, value_name = "GAIN")]
+    kp: f64,
+    /// Backstepping's `Kd` (1/s) while collecting.
+    #[arg(long, default_value_t = ControllerParams::default().kd, value_name = "GAIN")]
+    kd: f64,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
+    #[command(flatten)]
+    paths: super::TrajectoryArgs,
 }
 
 pub fn collect(assets: Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&CaseSpec::parse(&args.case))?;
-    let setup = Setup::new(
-        assets,
-        RunOptions::default(),
-        &[ControllerKind::Backstepping],
-        None,
-    )?;
+    let mut options = args.paths.apply(RunOptions::default());
+    options.params.kp = args.kp;
+    options.params.kd = args.kd;
+    let setup = Setup::new(assets, options, &[ControllerKind::Backstepping], None)?;
     output::prepare_file(&args.out)?;
     let options = CollectOptions {
         seed: args.seed,

@@ -54,6 +54,41 @@ pub fn dispatch(cli: Cli, interrupt: &Interrupt) -> anyhow::Result<()> {
     }
 }
 
+/// What the trajectories of `bench`, `run` and `collect` hold still.
+#[derive(Debug, Clone, Args)]
+struct TrajectoryArgs {
+    /// Joints (0-based, comma-separated) the trajectories hold at their start angle, or
+    /// `none`; wrist 3 by default, as in the paper.
+    #[arg(long, value_name = "JOINTS", default_value = "5", value_parser = parse_joints)]
+    hold_joints: HeldJoints,
+}
+
+/// A parsed `--hold-joints` list.
+#[derive(Debug, Clone)]
+struct HeldJoints(Vec<usize>);
+
+fn parse_joints(s: &str) -> Result<HeldJoints, String> {
+    if s == "none" {
+        return Ok(HeldJoints(Vec::new()));
+    }
+    s.split(',')
+        .map(|j| {
+            j.trim()
+                .parse::<usize>()
+                .map_err(|_| format!("`{j}` is not a joint index (0, 1, ...)"))
+        })
+        .collect::<Result<_, _>>()
+        .map(HeldJoints)
+}
+
+impl TrajectoryArgs {
+    /// `options` holding these joints.
+    fn apply(&self, mut options: harness::RunOptions) -> harness::RunOptions {
+        options.hold_joints = self.hold_joints.0.clone();
+        options
+    }
+}
+
 /// clap value parser for controller names.
 fn parse_controller(s: &str) -> Result<ControllerKind, String> {
     s.parse::<ControllerKind>().map_err(|e| e.to_string())

@@ -44,15 +44,17 @@ pub struct RunArgs {
     #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
     net_threads: usize,
     #[command(flatten)]
+    paths: super::TrajectoryArgs,
+    #[command(flatten)]
     params: ControllerParams,
 }
 
 pub fn run(assets: Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let case = assets.case(&CaseSpec::parse(&args.case))?;
-    let options = RunOptions {
+    let options = args.paths.apply(RunOptions {
         net_threads: args.net_threads,
         ..RunOptions::with_params(args.params.clone())
-    };
+    });
     let setup = Setup::new(assets, options, &[args.controller], args.weights.as_deref())?;
     let stop = || interrupt.is_raised();
     let log = args.mcap.as_deref().map(|path| LogTo { path, stop: &stop });

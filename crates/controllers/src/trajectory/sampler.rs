@@ -36,6 +36,8 @@ pub struct TrajectorySampler {
     duration: f64,
     steps: usize,
     max_attempts: usize,
+    /// Joints whose target is their start: they hold their angle over the whole trajectory.
+    hold_joints: Vec<usize>,
 }
 
 impl TrajectorySampler {
@@ -79,7 +81,24 @@ impl TrajectorySampler {
             duration,
             steps,
             max_attempts: Self::DEFAULT_MAX_ATTEMPTS,
+            hold_joints: Vec::new(),
         })
+    }
+
+    /// The same sampler with the joints `hold_joints` held at their (random) start angle: the
+    /// paper's training data hold wrist 3 ("the acceleration values of sixth joints ... were
+    /// mostly zero", §IV-C), and Table I gives it no net.
+    pub fn holding(mut self, hold_joints: &[usize]) -> Result<TrajectorySampler, ControllerError> {
+        let nq = self.joint_box.lower.len();
+        if let Some(&j) = hold_joints.iter().find(|&&j| j >= nq) {
+            return Err(ControllerError::InvalidParameter {
+                what: "hold_joints",
+                value: j as f64,
+                reason: "a joint index of the arm",
+            });
+        }
+        self.hold_joints = hold_joints.to_vec();
+        Ok(self)
     }
 
     /// The paper's set-up on `model`: default box and margins, 5 s, 1540 steps.
@@ -108,6 +127,9 @@ impl TrajectorySampler {
                 continue;
             }
             self.draw(rng, &mut target);
+            for &j in &self.hold_joints {
+                target[j] = start[j];
+            }
             let path = Quintic::new(&start, &target, self.duration, self.steps)?;
             if self.check.path_ok(&path)? {
                 return Ok(path);

@@ -203,6 +203,7 @@ impl Bench {
             seed: self.plan.seed,
             trajectories: self.plan.trajectories,
             idlearn_version: env!("CARGO_PKG_VERSION").to_owned(),
+            hold_joints: self.setup.harness().options().hold_joints.clone(),
             weights_sha256: self.setup.weights_sha256().map(str::to_owned),
             parameters: self.setup.harness().options().params.clone(),
             statistic: STATISTIC.to_owned(),

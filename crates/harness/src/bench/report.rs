@@ -179,6 +179,8 @@ pub struct ReportSummary {
     pub trajectories: u64,
     /// idlearn version.
     pub idlearn_version: String,
+    /// Joints the trajectories hold at their start angle.
+    pub hold_joints: Vec<usize>,
     /// SHA-256 of the weights the learned controllers started from.
     pub weights_sha256: Option<String>,
     /// The controller parameters of the runs.
