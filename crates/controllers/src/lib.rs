@@ -10,6 +10,7 @@
 //!   driven by the acceleration error (eq. 12);
 //! - [`cases`]: the operating conditions of Table II, read from `assets/cases/*.toml`;
 //! - [`metrics`]: the Table III error and its statistics;
+//! - [`statistics`]: the confidence interval of a mean and the Wilcoxon signed-rank test;
 //! - [`seed`]: per-run seeds derived from a master seed, so results do not depend on run order.
 //!
 //! Controllers never see the plant: the harness crate (`idlearn-harness`) closes the loop
@@ -25,6 +26,7 @@ mod error;
 pub mod learned;
 pub mod metrics;
 pub mod seed;
+pub mod statistics;
 pub mod trajectory;
 
 pub use backstepping::{Backstepping, BacksteppingGains};

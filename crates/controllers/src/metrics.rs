@@ -3,7 +3,7 @@
 //! Per trajectory ([`TrackingAccumulator`]): the RMS over time of the tool position error
 //! `‖p_desired(t) − p_actual(t)‖` (m), with `p_desired = FK(q_d(t))` on the same kinematic model;
 //! the error at the final step (m); and the joint-space RMS, `sqrt(mean_t ‖q_d(t) − q(t)‖²)`
-//! (rad). The samples are the states after each control step, `k = 1 ..= steps` (the run starts
+//! (rad), overall and per joint. The samples are the states after each control step, `k = 1 ..= steps` (the run starts
 //! on the trajectory, so step 0 adds nothing).
 //!
 //! Over the trajectories of a case ([`Summary`]): mean, sample standard deviation and variance
@@ -17,13 +17,15 @@ use serde::{Deserialize, Serialize};
 pub struct TrackingAccumulator {
     sum_sq_tool: f64,
     sum_sq_joint: f64,
+    /// Per joint.
+    sum_sq_joints: Vec<f64>,
     max_tool: f64,
     last_tool: f64,
     samples: usize,
 }
 
 /// The per-trajectory metrics.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct TrackingMetrics {
     /// RMS over time of the tool position error (m), the Table III quantity.
     pub rms_tool_error: f64,
@@ -33,14 +35,19 @@ pub struct TrackingMetrics {
     pub max_tool_error: f64,
     /// RMS over time of the joint position error norm (rad).
     pub rms_joint_error: f64,
+    /// RMS over time of each joint's position error (rad).
+    pub rms_joint_errors: Vec<f64>,
     /// Number of time samples.
     pub samples: usize,
 }
 
 impl TrackingAccumulator {
-    /// An empty accumulator.
-    pub fn new() -> TrackingAccumulator {
-        TrackingAccumulator::default()
+    /// An empty accumulator for `nq` joints.
+    pub fn new(nq: usize) -> TrackingAccumulator {
+        TrackingAccumulator {
+            sum_sq_joints: vec![0.0; nq],
+            ..TrackingAccumulator::default()
+        }
     }
 
     /// Adds one time sample: desired and actual tool positions (m), desired and actual joints.
@@ -56,11 +63,12 @@ impl TrackingAccumulator {
             .zip(p_actual)
             .map(|(a, b)| (a - b) * (a - b))
             .sum();
-        let joint_sq: f64 = q_desired
-            .iter()
-            .zip(q)
-            .map(|(a, b)| (a - b) * (a - b))
-            .sum();
+        let mut joint_sq = 0.0;
+        for ((sum, a), b) in self.sum_sq_joints.iter_mut().zip(q_desired).zip(q) {
+            let e = (a - b) * (a - b);
+            *sum += e;
+            joint_sq += e;
+        }
         let tool = tool_sq.sqrt();
         self.sum_sq_tool += tool_sq;
         self.sum_sq_joint += joint_sq;
@@ -77,12 +85,14 @@ impl TrackingAccumulator {
             final_tool_error: self.last_tool,
             max_tool_error: self.max_tool,
             rms_joint_error: (self.sum_sq_joint / n).sqrt(),
+            rms_joint_errors: self.sum_sq_joints.iter().map(|s| (s / n).sqrt()).collect(),
             samples: self.samples,
         }
     }
 }
 
-/// Mean, spread and range of one metric over the trajectories of a case.
+/// Mean, spread, range, median and 95 % confidence interval of the mean of one metric over the
+/// trajectories of a case.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
     /// Number of values.
@@ -97,6 +107,13 @@ pub struct Summary {
     pub min: f64,
     /// Largest value.
     pub max: f64,
+    /// Median (the mean of the two middle values for an even count).
+    pub median: f64,
+    /// Lower end of the 95 % confidence interval of the mean, Student's t with `n − 1`
+    /// degrees of freedom ([`crate::statistics::mean_ci95`]); NaN for a single value.
+    pub ci95_low: f64,
+    /// Upper end of that interval.
+    pub ci95_high: f64,
 }
 
 impl Summary {
@@ -112,13 +129,25 @@ impl Summary {
         } else {
             0.0
         };
+        let mut sorted = values.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let median = if n % 2 == 1 {
+            sorted[n / 2]
+        } else {
+            0.5 * (sorted[n / 2 - 1] + sorted[n / 2])
+        };
+        let [ci95_low, ci95_high] =
+            crate::statistics::mean_ci95(values).unwrap_or([f64::NAN, f64::NAN]);
         Some(Summary {
             n,
             mean,
             std: variance.sqrt(),
             variance,
-            min: values.iter().copied().fold(f64::INFINITY, f64::min),
-            max: values.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            min: sorted[0],
+            max: sorted[n - 1],
+            median,
+            ci95_low,
+            ci95_high,
         })
     }
 }
@@ -136,7 +165,7 @@ mod tests {
 
     #[test]
     fn rms_of_a_constant_offset_is_the_offset() {
-        let mut acc = TrackingAccumulator::new();
+        let mut acc = TrackingAccumulator::new(2);
         for k in 0..10 {
             let p = [k as f64, 0.0, 1.0];
             acc.push(
@@ -156,7 +185,7 @@ mod tests {
     #[test]
     fn rms_differs_from_mean_for_varying_errors() {
         // errors 0 and 2: mean 1, RMS sqrt(2)
-        let mut acc = TrackingAccumulator::new();
+        let mut acc = TrackingAccumulator::new(1);
         acc.push(&[0.0; 3], &[0.0; 3], &[0.0], &[0.0]);
         acc.push(&[2.0, 0.0, 0.0], &[0.0; 3], &[3.0], &[0.0]);
         let m = acc.finish();
@@ -168,12 +197,15 @@ mod tests {
     #[test]
     fn joint_rms_is_the_norm_of_the_joint_error() {
         // q_d − q = (0.3, −0.4) at every step: ‖e‖ = 0.5, whatever the joints' values
-        let mut acc = TrackingAccumulator::new();
+        let mut acc = TrackingAccumulator::new(2);
         for k in 0..4 {
             let q = [1.0 + k as f64, -2.0];
             acc.push(&[0.0; 3], &[0.0; 3], &[q[0] + 0.3, q[1] - 0.4], &q);
         }
-        assert!((acc.finish().rms_joint_error - 0.5).abs() < 1e-15);
+        let m = acc.finish();
+        assert!((m.rms_joint_error - 0.5).abs() < 1e-15);
+        assert!((m.rms_joint_errors[0] - 0.3).abs() < 1e-15);
+        assert!((m.rms_joint_errors[1] - 0.4).abs() < 1e-15);
     }
 
     #[test]
@@ -184,8 +216,13 @@ mod tests {
         assert!((s.variance - 32.0 / 7.0).abs() < 1e-14);
         assert!((s.std * s.std - s.variance).abs() < 1e-14);
         assert_eq!((s.min, s.max, s.n), (2.0, 9.0, 8));
+        assert_eq!(s.median, 4.5);
+        assert!(s.ci95_low < s.mean && s.mean < s.ci95_high);
+        assert_eq!(Summary::of(&[3.0, 1.0, 2.0]).unwrap().median, 2.0);
         assert!(Summary::of(&[]).is_none());
-        assert_eq!(Summary::of(&[3.0]).unwrap().std, 0.0);
+        let one = Summary::of(&[3.0]).unwrap();
+        assert_eq!((one.std, one.median), (0.0, 3.0));
+        assert!(one.ci95_low.is_nan());
     }
 
     #[test]

@@ -63,7 +63,7 @@ impl Episode {
             qd_d: vec![0.0; nq],
             qdd_d: vec![0.0; nq],
             p_desired: [0.0; 3],
-            metrics: TrackingAccumulator::new(),
+            metrics: TrackingAccumulator::new(nq),
         };
         episode.sample_reference(0.0)?;
         Ok(episode)

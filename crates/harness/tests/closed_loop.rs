@@ -81,7 +81,7 @@ fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
         assert_eq!(column.len(), steps * nq);
     }
     // recompute the Table III error from the logged positions
-    let mut acc = TrackingAccumulator::new();
+    let mut acc = TrackingAccumulator::new(nq);
     for k in 0..steps {
         let p = |v: &[f64]| [v[3 * k], v[3 * k + 1], v[3 * k + 2]];
         acc.push(

@@ -203,6 +203,13 @@ impl Bench {
             seed: self.plan.seed,
             trajectories: self.plan.trajectories,
             idlearn_version: env!("CARGO_PKG_VERSION").to_owned(),
+            joint_names: self
+                .setup
+                .robot()
+                .model
+                .joint_names()
+                .map(str::to_owned)
+                .collect(),
             hold_joints: self.setup.harness().options().hold_joints.clone(),
             weights_sha256: self.setup.weights_sha256().map(str::to_owned),
             parameters: self.setup.harness().options().params.clone(),
@@ -212,10 +219,10 @@ impl Bench {
                 .iter()
                 .map(|c| {
                     report::case_report(
-                        &c.case.name,
-                        &c.case.description,
+                        &c.case,
                         &self.plan.controllers,
                         &runs,
+                        self.setup.robot().model.nq(),
                     )
                 })
                 .collect(),

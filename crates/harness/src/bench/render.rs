@@ -2,20 +2,27 @@
 //!
 //! They depend only on the runs' results and the benchmark's settings, never on timing or the
 //! thread count, and numbers are written in Rust's shortest round-trip form (`runs.*`,
-//! `summary.json`) or a fixed `{:.3e}` (tables), so the same benchmark gives byte-identical
-//! files.
+//! `summary.json`) or a fixed precision (tables), so the same benchmark gives byte-identical
+//! files. The tables give errors in millimetres; the JSON and CSV files in metres.
 
 use std::fmt::Write as _;
 
 use controllers::Summary;
 
-use super::report::{BenchStatus, ControllerReport, Report};
+use super::report::{BenchStatus, CaseReport, ControllerReport, Report};
 use crate::ControllerKind;
+
+/// Metres to the tables' millimetres.
+const MM: f64 = 1e3;
+
+fn mm(x: f64) -> String {
+    format!("{:.3}", x * MM)
+}
 
 fn mean_std(c: &ControllerReport) -> String {
     let mut cell = c.rms_tool_error.map_or_else(
         || "-".to_owned(),
-        |s| format!("{:.3e} ± {:.2e}", s.mean, s.std),
+        |s| format!("{} ± {}", mm(s.mean), mm(s.std)),
     );
     if c.diverged > 0 {
         let _ = write!(cell, " ({} diverged)", c.diverged);
@@ -23,25 +30,51 @@ fn mean_std(c: &ControllerReport) -> String {
     cell
 }
 
-fn variance(s: Option<Summary>) -> String {
-    s.map_or_else(|| "-".to_owned(), |s| format!("{:.2e}", s.variance))
+fn summary_cell(s: Option<Summary>, cell: impl Fn(&Summary) -> String) -> String {
+    s.as_ref().map_or_else(|| "-".to_owned(), cell)
 }
 
 fn percent(p: Option<f64>) -> String {
     p.map_or_else(|| "-".to_owned(), |p| format!("{p:.1} %"))
 }
 
+fn wins(c: &ControllerReport) -> String {
+    c.against_backstepping
+        .map_or_else(|| "-".to_owned(), |p| format!("{}/{}", p.wins, p.n))
+}
+
+fn p_value(c: &ControllerReport) -> String {
+    c.against_backstepping
+        .and_then(|p| p.wilcoxon)
+        .map_or_else(|| "-".to_owned(), |w| format!("{:.2e}", w.p_value))
+}
+
+fn paper_cells(case: &CaseReport) -> [String; 2] {
+    match case.paper {
+        Some(p) => [
+            format!("{} / {}", p.backstepping_mean * MM, p.learned_mean * MM),
+            format!("{} %", p.improvement_percent),
+        ],
+        None => ["-".to_owned(), "-".to_owned()],
+    }
+}
+
 impl Report {
     /// `runs.csv`: one line per run, in benchmark order.
     pub fn runs_csv(&self) -> String {
         let mut out = String::from(
-            "case,case_id,controller,trajectory,seed,status,rms_tool_error_m,final_tool_error_m,max_tool_error_m,rms_joint_error_rad,saturated_steps\n",
+            "case,case_id,controller,trajectory,seed,status,rms_tool_error_m,final_tool_error_m,max_tool_error_m,rms_joint_error_rad",
         );
+        for name in &self.summary.joint_names {
+            let _ = write!(out, ",rms_joint_error_rad_{name}");
+        }
+        out.push_str(",saturated_steps\n");
+        let nq = self.summary.joint_names.len();
         for r in &self.runs {
             // writing to a String cannot fail
-            let _ = writeln!(
+            let _ = write!(
                 out,
-                "{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{}",
                 r.case,
                 r.case_id,
                 r.controller,
@@ -52,31 +85,94 @@ impl Report {
                 r.final_tool_error,
                 r.max_tool_error,
                 r.rms_joint_error,
-                r.saturated_steps
             );
+            for j in 0..nq {
+                let _ = write!(
+                    out,
+                    ",{}",
+                    r.rms_joint_errors.get(j).copied().unwrap_or(f64::NAN)
+                );
+            }
+            let _ = writeln!(out, ",{}", r.saturated_steps);
         }
         out
     }
 
-    /// The table's header and rows as cells (shared by the terminal and Markdown renderings).
-    fn cells(&self) -> (Vec<String>, Vec<Vec<String>>) {
-        let kinds: Vec<ControllerKind> = self
-            .summary
+    /// The controllers of the table, in plan order.
+    fn kinds(&self) -> Vec<ControllerKind> {
+        self.summary
             .cases
             .first()
             .map(|c| c.controllers.iter().map(|c| c.controller).collect())
-            .unwrap_or_default();
+            .unwrap_or_default()
+    }
+
+    /// The terminal table's header and rows: mean ± std per controller, the improvement of each
+    /// other controller over backstepping, and, when the table compares one controller with
+    /// backstepping (the paper's), its wins and Wilcoxon p-value; then the paper's figures.
+    fn text_cells(&self) -> (Vec<String>, Vec<Vec<String>>) {
+        let kinds = self.kinds();
+        let others: Vec<ControllerKind> = kinds
+            .iter()
+            .copied()
+            .filter(|k| *k != ControllerKind::Backstepping)
+            .collect();
+        let paired = kinds.contains(&ControllerKind::Backstepping) && others.len() == 1;
         let mut header = vec!["case".to_owned()];
-        for k in &kinds {
-            header.push(format!("{k} mean ± std (m)"));
-            header.push(format!("{k} variance (m²)"));
+        header.extend(kinds.iter().map(|k| k.to_string()));
+        if kinds.contains(&ControllerKind::Backstepping) {
+            header.extend(others.iter().map(|k| format!("{k} impr.")));
         }
-        for k in kinds.iter().filter(|k| **k != ControllerKind::Backstepping) {
-            header.push(format!("{k} improvement"));
+        if paired {
+            header.extend(["wins".to_owned(), "Wilcoxon p".to_owned()]);
+        }
+        header.extend(["paper bs / learned".to_owned(), "paper impr.".to_owned()]);
+        let rows = self
+            .summary
+            .cases
+            .iter()
+            .map(|case| {
+                let mut row = vec![case.case.clone()];
+                row.extend(case.controllers.iter().map(mean_std));
+                let others = case
+                    .controllers
+                    .iter()
+                    .filter(|c| c.controller != ControllerKind::Backstepping);
+                if kinds.contains(&ControllerKind::Backstepping) {
+                    row.extend(others.clone().map(|c| percent(c.improvement_percent)));
+                }
+                if paired && let Some(c) = others.clone().next() {
+                    row.extend([wins(c), p_value(c)]);
+                }
+                row.extend(paper_cells(case));
+                row
+            })
+            .collect();
+        (header, rows)
+    }
+
+    /// `table3.md`'s header and rows: every statistic of every controller.
+    fn markdown_cells(&self) -> (Vec<String>, Vec<Vec<String>>) {
+        let kinds = self.kinds();
+        let mut header = vec!["case".to_owned(), "friction".to_owned()];
+        for k in &kinds {
+            header.extend([
+                format!("{k} mean ± std"),
+                format!("{k} variance (mm²)"),
+                format!("{k} 95 % CI of the mean"),
+                format!("{k} median"),
+                format!("{k} final error"),
+            ]);
+            if *k != ControllerKind::Backstepping && kinds.contains(&ControllerKind::Backstepping) {
+                header.extend([
+                    format!("{k} improvement"),
+                    format!("{k} wins"),
+                    format!("{k} Wilcoxon p"),
+                ]);
+            }
         }
         header.extend([
-            "paper backstepping".to_owned(),
-            "paper learned".to_owned(),
+            "paper bs / learned".to_owned(),
             "paper improvement".to_owned(),
         ]);
         let rows = self
@@ -84,29 +180,28 @@ impl Report {
             .cases
             .iter()
             .map(|case| {
-                let mut row = vec![case.case.clone()];
+                let mut row = vec![case.case.clone(), case.friction_model.to_owned()];
                 for c in &case.controllers {
-                    row.push(mean_std(c));
-                    row.push(variance(c.rms_tool_error));
-                }
-                for c in case
-                    .controllers
-                    .iter()
-                    .filter(|c| c.controller != ControllerKind::Backstepping)
-                {
-                    row.push(percent(c.improvement_percent));
-                }
-                match case.paper {
-                    Some(p) => {
-                        row.push(format!(
-                            "{} ± {}",
-                            p.backstepping_mean, p.backstepping_spread
-                        ));
-                        row.push(format!("{} ± {}", p.learned_mean, p.learned_spread));
-                        row.push(format!("{} %", p.improvement_percent));
+                    row.extend([
+                        mean_std(c),
+                        summary_cell(c.rms_tool_error, |s| {
+                            format!("{:.3e}", s.variance * MM * MM)
+                        }),
+                        summary_cell(c.rms_tool_error, |s| {
+                            format!("[{}, {}]", mm(s.ci95_low), mm(s.ci95_high))
+                        }),
+                        summary_cell(c.rms_tool_error, |s| mm(s.median)),
+                        summary_cell(c.final_tool_error, |s| {
+                            format!("{} ± {}", mm(s.mean), mm(s.std))
+                        }),
+                    ]);
+                    if c.controller != ControllerKind::Backstepping
+                        && kinds.contains(&ControllerKind::Backstepping)
+                    {
+                        row.extend([percent(c.improvement_percent), wins(c), p_value(c)]);
                     }
-                    None => row.extend(["-".to_owned(), "-".to_owned(), "-".to_owned()]),
                 }
+                row.extend(paper_cells(case));
                 row
             })
             .collect();
@@ -116,7 +211,7 @@ impl Report {
     fn title(&self) -> String {
         let s = &self.summary;
         let mut t = format!(
-            "Table III: RMS tool-position error over {} trajectories per case (seed {}; sample std and variance, n - 1)",
+            "Table III: RMS tool-position error (mm) over {} trajectories per case (seed {}; mean ± sample std)",
             s.trajectories, s.seed
         );
         if s.status != BenchStatus::Complete {
@@ -131,7 +226,7 @@ impl Report {
 
     /// The table for a terminal: aligned columns.
     pub fn text(&self) -> String {
-        let (header, rows) = self.cells();
+        let (header, rows) = self.text_cells();
         let widths: Vec<usize> = (0..header.len())
             .map(|i| {
                 std::iter::once(&header[i])
@@ -159,13 +254,16 @@ impl Report {
             out.push_str(&line(r));
             out.push('\n');
         }
-        out.push_str("paper: Table III as printed (the ± figure is what the paper calls the variance); improvement as stated in its §IV-E\n");
+        if header.iter().any(|h| h == "wins") {
+            out.push_str("wins: trajectories where the learned error is the lower; Wilcoxon p: two-sided signed-rank test of the paired errors\n");
+        }
+        out.push_str("paper: Table III as printed (mm) and the improvement its §IV-E states; every statistic is in table3.md and summary.json\n");
         out
     }
 
     /// `table3.md`.
     pub fn markdown(&self) -> String {
-        let (header, rows) = self.cells();
+        let (header, rows) = self.markdown_cells();
         let mut out = format!("# {}\n\n", self.title());
         let _ = writeln!(out, "| {} |", header.join(" | "));
         let _ = writeln!(out, "|{}|", vec!["---"; header.len()].join("|"));
@@ -173,10 +271,13 @@ impl Report {
             let _ = writeln!(out, "| {} |", r.join(" | "));
         }
         out.push_str(
-            "\nStatistic: per trajectory, the RMS over time of |p_desired(t) - p_actual(t)| at the tool (m); per case, mean, \
-             sample standard deviation and variance (divisor n - 1) over the trajectories. Improvement: (1 - learned/backstepping)·100 \
-             on the means. Paper columns: Table III as printed (its ± figure is what it calls the variance) and the improvement its \
-             §IV-E states.\n",
+            "\nStatistic: per trajectory, the RMS over time of |p_desired(t) - p_actual(t)| at the tool (mm); per case, mean, \
+             sample standard deviation and variance (divisor n - 1), the 95 % confidence interval of the mean (Student's t, \
+             n - 1 degrees of freedom), the median, and the mean ± std of the error at the last step. Improvement: \
+             (1 - controller/backstepping)·100 on the means. Wins: trajectories where the controller's RMS error is below \
+             backstepping's; Wilcoxon p: the two-sided signed-rank test of the paired RMS errors (exact for at most 50 pairs \
+             without ties, as scipy.stats.wilcoxon). Paper columns: Table III as printed (mm) and the improvement its §IV-E \
+             states.\n",
         );
         if let Some(sha) = &self.summary.weights_sha256 {
             let _ = writeln!(

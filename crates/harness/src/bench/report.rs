@@ -3,6 +3,7 @@
 
 use std::path::Path;
 
+use controllers::statistics::{Wilcoxon, wilcoxon};
 use controllers::{Summary, improvement_percent};
 use serde::Serialize;
 
@@ -57,6 +58,9 @@ pub struct RunRow {
     pub max_tool_error: f64,
     /// RMS over time of the joint position error norm (rad).
     pub rms_joint_error: f64,
+    /// RMS over time of each joint's position error (rad), in the joint order of
+    /// [`ReportSummary::joint_names`]; empty for a diverged run.
+    pub rms_joint_errors: Vec<f64>,
     /// Steps with at least one joint at its effort limit.
     pub saturated_steps: usize,
     /// Start configuration (rad); JSON only.
@@ -82,6 +86,7 @@ impl RunRow {
             final_tool_error: record.metrics.final_tool_error,
             max_tool_error: record.metrics.max_tool_error,
             rms_joint_error: record.metrics.rms_joint_error,
+            rms_joint_errors: record.metrics.rms_joint_errors.clone(),
             saturated_steps: record.saturated_steps,
             start: record.start.clone(),
             target: record.target.clone(),
@@ -109,6 +114,7 @@ impl RunRow {
             final_tool_error: f64::NAN,
             max_tool_error: f64::NAN,
             rms_joint_error: f64::NAN,
+            rms_joint_errors: Vec::new(),
             saturated_steps: 0,
             start: Vec::new(),
             target: Vec::new(),
@@ -135,10 +141,27 @@ pub struct ControllerReport {
     pub final_tool_error: Option<Summary>,
     /// Joint-space RMS error (rad).
     pub rms_joint_error: Option<Summary>,
+    /// Each joint's RMS error (rad), in the joint order of [`ReportSummary::joint_names`].
+    pub rms_joint_errors: Vec<Summary>,
     /// Runs with at least one saturated step.
     pub runs_with_saturation: usize,
     /// `(1 − this/backstepping)·100` on the mean RMS tool error, when backstepping ran too.
     pub improvement_percent: Option<f64>,
+    /// This controller against backstepping on the same trajectories, when backstepping ran
+    /// too.
+    pub against_backstepping: Option<Paired>,
+}
+
+/// A paired comparison of one controller's RMS tool errors with backstepping's, trajectory by
+/// trajectory (the runs where neither diverged).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Paired {
+    /// Trajectories both finished.
+    pub n: usize,
+    /// Of those, the ones where this controller's error is lower.
+    pub wins: usize,
+    /// The two-sided Wilcoxon signed-rank test of the differences; `None` when all are zero.
+    pub wilcoxon: Option<Wilcoxon>,
 }
 
 /// One case of the table.
@@ -148,6 +171,8 @@ pub struct CaseReport {
     pub case: String,
     /// Its one-line description.
     pub description: String,
+    /// How its friction acts (`coulomb` or `paper`).
+    pub friction_model: &'static str,
     /// One entry per controller, in the plan's order.
     pub controllers: Vec<ControllerReport>,
     /// The paper's figures, for cases 1 to 5.
@@ -179,6 +204,8 @@ pub struct ReportSummary {
     pub trajectories: u64,
     /// idlearn version.
     pub idlearn_version: String,
+    /// Joint names, the order of every per-joint figure.
+    pub joint_names: Vec<String>,
     /// Joints the trajectories hold at their start angle.
     pub hold_joints: Vec<usize>,
     /// SHA-256 of the weights the learned controllers started from.
@@ -203,21 +230,32 @@ pub struct Report {
 /// What the statistics are, as `summary.json` states it.
 pub const STATISTIC: &str = "per trajectory: RMS over time of |p_desired - p_actual| at the tool (m); per case: mean, sample std and variance (n - 1)";
 
-/// Summaries of `rows` (any order) for each of `kinds` on `case`.
+/// Summaries of `rows` (any order) for each of `kinds` on `case`, with `nq` joints.
 pub(crate) fn case_report(
-    case: &str,
-    description: &str,
+    case: &controllers::Case,
     kinds: &[ControllerKind],
     rows: &[RunRow],
+    nq: usize,
 ) -> CaseReport {
+    let name = case.name.as_str();
     let stats = |kind: ControllerKind| {
         let all: Vec<&RunRow> = rows
             .iter()
-            .filter(|r| r.case == case && r.controller == kind)
+            .filter(|r| r.case == name && r.controller == kind)
             .collect();
         let mine: Vec<&RunRow> = all.iter().copied().filter(|r| r.ok()).collect();
         let of =
             |f: fn(&RunRow) -> f64| Summary::of(&mine.iter().map(|r| f(r)).collect::<Vec<_>>());
+        let rms_joint_errors = (0..nq)
+            .filter_map(|j| {
+                Summary::of(
+                    &mine
+                        .iter()
+                        .map(|r| r.rms_joint_errors[j])
+                        .collect::<Vec<_>>(),
+                )
+            })
+            .collect();
         ControllerReport {
             controller: kind,
             runs: all.len(),
@@ -225,8 +263,10 @@ pub(crate) fn case_report(
             rms_tool_error: of(|r| r.rms_tool_error),
             final_tool_error: of(|r| r.final_tool_error),
             rms_joint_error: of(|r| r.rms_joint_error),
+            rms_joint_errors,
             runs_with_saturation: mine.iter().filter(|r| r.saturated_steps > 0).count(),
             improvement_percent: None,
+            against_backstepping: None,
         }
     };
     let mut controllers: Vec<ControllerReport> = kinds.iter().map(|k| stats(*k)).collect();
@@ -241,13 +281,40 @@ pub(crate) fn case_report(
             .filter(|c| c.controller != ControllerKind::Backstepping)
         {
             c.improvement_percent = c.rms_tool_error.map(|s| improvement_percent(b, s.mean));
+            c.against_backstepping = Some(paired(rows, name, c.controller));
         }
     }
     CaseReport {
-        case: case.to_owned(),
-        description: description.to_owned(),
+        case: name.to_owned(),
+        description: case.description.clone(),
+        friction_model: case.friction_model.name(),
         controllers,
-        paper: paper_row(case),
+        paper: paper_row(name),
+    }
+}
+
+/// `kind` against backstepping on the trajectories of `case` where both finished.
+fn paired(rows: &[RunRow], case: &str, kind: ControllerKind) -> Paired {
+    let ok = |k: ControllerKind, trajectory: u64| {
+        rows.iter()
+            .find(|r| r.case == case && r.controller == k && r.trajectory == trajectory)
+            .filter(|r| r.ok())
+            .map(|r| r.rms_tool_error)
+    };
+    let (mine, theirs): (Vec<f64>, Vec<f64>) = rows
+        .iter()
+        .filter(|r| r.case == case && r.controller == kind)
+        .filter_map(|r| {
+            Some((
+                ok(kind, r.trajectory)?,
+                ok(ControllerKind::Backstepping, r.trajectory)?,
+            ))
+        })
+        .unzip();
+    Paired {
+        n: mine.len(),
+        wins: mine.iter().zip(&theirs).filter(|(m, t)| m < t).count(),
+        wilcoxon: wilcoxon(&mine, &theirs),
     }
 }
 
