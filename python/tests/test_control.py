@@ -45,7 +45,8 @@ def test_backstepping_is_paper_eq14_on_the_nominal_model() -> None:
     model.set_payload(0.2)  # case 2 hides its payload: backstepping assumes the nominal 0.2 kg
     controller = idlearn.Controller("backstepping", case=2)
     rng = np.random.default_rng(5)
-    kp = kd = 10.0
+    defaults = idlearn.default_parameters()
+    kp, kd = defaults["kp"], defaults["kd"]
     for _ in range(4):
         q, qd = rng.uniform(-2, 2, 6), rng.uniform(-1, 1, 6)
         q_d, qd_d, qdd_d = rng.uniform(-2, 2, 6), rng.uniform(-1, 1, 6), rng.uniform(-3, 3, 6)

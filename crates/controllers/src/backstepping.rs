@@ -11,9 +11,12 @@ use crate::error::ControllerError;
 /// `tau = M(q)(qdd_d + Kp·ė + Kd·(α − qd) + e) + C(q, qd)·qd + g(q)`.
 /// Since `α − qd = ė + Kp·e`, the bracket is the reference acceleration
 /// `qdd_ref = qdd_d + (Kp + Kd)·ė + (Kd·Kp + 1)·e`, so with an exact model the error obeys
-/// `ë + (Kp + Kd)·ė + (Kd·Kp + 1)·e = 0`: with the defaults `Kp = Kd = 10`, a velocity gain of
-/// 20 s⁻¹ and a position gain of 101 s⁻², poles at `−10 ± 1i` s⁻¹ (time constant 0.1 s, about
-/// 30 control periods). The gains act on accelerations, so they need no per-joint inertia scaling.
+/// `ë + (Kp + Kd)·ė + (Kd·Kp + 1)·e = 0`: with the defaults `Kp = Kd = 21.1`, a velocity gain
+/// of 42.2 s⁻¹ and a position gain of 446 s⁻², poles at `−21.1 ± 1i` s⁻¹ (time constant 47 ms,
+/// about 15 control periods). The paper gives no gains: these are calibrated so that case 2
+/// (the payload mismatch alone) shows the paper's 30 mm (`idlearn calibrate`,
+/// `docs/calibration.md`). The gains act on accelerations, so they need no per-joint inertia
+/// scaling.
 /// The learned controller uses the same `qdd_ref` as its outer loop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BacksteppingGains {
@@ -25,7 +28,7 @@ pub struct BacksteppingGains {
 
 impl Default for BacksteppingGains {
     fn default() -> BacksteppingGains {
-        BacksteppingGains { kp: 10.0, kd: 10.0 }
+        BacksteppingGains { kp: 21.1, kd: 21.1 }
     }
 }
 

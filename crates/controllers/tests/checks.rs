@@ -222,7 +222,7 @@ fn a_bank_must_fit_the_arm() {
 
 #[test]
 fn cases_are_checked_value_by_value() {
-    let good = include_str!("../../../assets/cases/case5.toml");
+    let good = include_str!("../../../assets/cases/harsh/case5.toml");
     let case = Case::from_toml_str(good, "good").unwrap();
     case.check_nq(6).unwrap();
     assert!(matches!(

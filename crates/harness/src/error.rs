@@ -124,6 +124,12 @@ pub enum HarnessError {
         /// What went wrong.
         source: Box<HarnessError>,
     },
+    /// The calibration found no value that reaches its target.
+    #[error("calibration: {reason}")]
+    Calibration {
+        /// What could not be reached.
+        reason: String,
+    },
     /// A benchmark plan with nothing to run.
     #[error("the benchmark needs at least one {what}")]
     EmptyPlan {

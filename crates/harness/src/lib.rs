@@ -12,6 +12,7 @@
 //! - [`Setup`]: the robot, harness and weights a front end builds first, and single runs with
 //!   their MCAP log ([`mcap_log`]);
 //! - [`mod@bench`]: the Table III benchmark plan, its parallel run and its [`bench::Report`];
+//! - [`calibrate`]: the procedure that fixes the paper's unstated gains and friction;
 //! - [`Harness::collect`] and [`Dataset`]: the paper's data collection for offline training;
 //! - [`output`]: result files written atomically.
 //!
@@ -28,6 +29,7 @@
 
 mod assets;
 pub mod bench;
+pub mod calibrate;
 mod case_spec;
 mod closed_loop;
 mod collect;

@@ -2,6 +2,7 @@
 //! harness library, which does the work.
 
 mod bench;
+mod calibrate;
 mod collect;
 mod interrupt;
 mod run;
@@ -42,6 +43,7 @@ enum Command {
     Bench(bench::BenchArgs),
     Run(run::RunArgs),
     Collect(collect::CollectArgs),
+    Calibrate(calibrate::CalibrateArgs),
 }
 
 /// Runs the chosen command.
@@ -51,6 +53,7 @@ pub fn dispatch(cli: Cli, interrupt: &Interrupt) -> anyhow::Result<()> {
         Command::Bench(args) => bench::bench(assets, &args, interrupt),
         Command::Run(args) => run::run(assets, &args, interrupt),
         Command::Collect(args) => collect::collect(assets, &args, interrupt),
+        Command::Calibrate(args) => calibrate::calibrate(assets, &args),
     }
 }
 
