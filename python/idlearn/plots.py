@@ -1,4 +1,5 @@
-"""The paper's Fig. 2 from any run: ``python -m idlearn.plots --case N --seed S --out DIR``.
+"""The paper's Fig. 2 from any run: ``python -m idlearn.plots --case N --seed S --out DIR``,
+or for several cases side by side: ``python -m idlearn.plots --cases 1,2,3,4,5 --out DIR``.
 
 Runs one trajectory of a case under backstepping and the learned controller (the same
 trajectory for both, see :func:`idlearn.run_case`) and writes, with matplotlib's Agg backend:
@@ -10,6 +11,10 @@ trajectory for both, see :func:`idlearn.run_case`) and writes, with matplotlib's
 - ``rms_error.png``: the tool position error ``‖p_d − p‖`` and its running RMS over time, and the
   distance from the tool to the trajectory's end point (column 5);
 - ``fig2.png``: the five columns side by side, as in the paper.
+
+With ``--cases`` it writes only ``fig2.png``, one column per case (the same trajectory index and
+seed in each): the tool path in 3D (equal axis scales), each controller's torques, and the RMS
+error over time. ``docs/fig2.png`` is ``--cases 1,2,3,4,5 --seed 0 --trajectory 0``.
 """
 
 from __future__ import annotations
@@ -78,7 +83,17 @@ def _per_run(
     ax.legend(fontsize="small")
 
 
-def _trajectory_3d(ax: Axes3D, runs: Sequence[_native.Run]) -> None:
+def _equal_axes(ax: Axes3D, points: _F64) -> None:
+    """Equal scales on the three axes, so the path is not distorted."""
+    centre = (points.max(axis=0) + points.min(axis=0)) / 2
+    half = max(float(np.ptp(points, axis=0).max()) / 2, 1e-3)
+    ax.set_xlim(centre[0] - half, centre[0] + half)
+    ax.set_ylim(centre[1] - half, centre[1] + half)
+    ax.set_zlim(centre[2] - half, centre[2] + half)
+    ax.set_box_aspect((1, 1, 1))
+
+
+def _trajectory_3d(ax: Axes3D, runs: Sequence[_native.Run], title: str = "tool path") -> None:
     p_d = runs[0].p_desired
     ax.plot(p_d[:, 0], p_d[:, 1], p_d[:, 2], "k--", lw=1.5, label="desired")
     for i, run in enumerate(runs):
@@ -86,10 +101,11 @@ def _trajectory_3d(ax: Axes3D, runs: Sequence[_native.Run]) -> None:
         ax.plot(p[:, 0], p[:, 1], p[:, 2], color=_colour(run.controller, i), lw=1.0, label=run.controller)
     for point, marker in ((p_d[0], "o"), (p_d[-1], "x")):
         ax.scatter(point[0], point[1], point[2], color="k", marker=marker, s=25)
+    _equal_axes(ax, np.vstack([p_d, *(run.p_actual for run in runs)]))
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_zlabel("z (m)")
-    ax.set_title("tool path")
+    ax.set_zlabel("z (m)", labelpad=-2)
+    ax.set_title(title)
     ax.legend(fontsize="small")
 
 
@@ -159,6 +175,24 @@ def error_figure(runs: Sequence[_native.Run]) -> Figure:
     return fig
 
 
+def figure2_cases(runs_by_case: Sequence[Sequence[_native.Run]], effort: _F64 | None = None) -> Figure:
+    """Fig. 2 with one column per case: the tool path (3D), each controller's torques and the
+    RMS error over time, one row each."""
+    columns = len(runs_by_case)
+    rows = 2 + len(runs_by_case[0])
+    fig = plt.figure(figsize=(4.2 * columns, 3.6 * rows), layout="constrained")
+    grid = fig.add_gridspec(rows, columns)
+    for c, runs in enumerate(runs_by_case):
+        title = f"{runs[0].case}: tool path"
+        _trajectory_3d(cast(Axes3D, fig.add_subplot(grid[0, c], projection="3d")), runs, title)
+        for i, run in enumerate(runs):
+            _torques(fig.add_subplot(grid[1 + i, c]), run, effort)
+        _errors(fig.add_subplot(grid[rows - 1, c]), runs)
+    r = runs_by_case[0][0]
+    fig.suptitle(f"Fig. 2: seed {r.seed}, trajectory {r.trajectory} of each case")
+    return fig
+
+
 def figure2(runs: Sequence[_native.Run], effort: _F64 | None = None) -> Figure:
     """The five columns of the paper's Fig. 2 in one row (two torque panels for two runs)."""
     fig = plt.figure(figsize=(5 * (3 + len(runs)) * 0.8, 4.5), layout="constrained")
@@ -202,6 +236,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         description="Plot the paper's Fig. 2 (tool path, torques, RMS error) for one trajectory.",
     )
     parser.add_argument("--case", default="1", help="case: 1-5, caseN, or a case .toml file")
+    parser.add_argument("--cases", default=None, help="comma-separated cases: writes fig2.png alone, one column per case")
     parser.add_argument("--seed", type=int, default=0, help="master seed (as idlearn bench --seed)")
     parser.add_argument("--trajectory", type=int, default=0, help="trajectory index in the case")
     parser.add_argument(
@@ -212,6 +247,24 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--weights", default=None, help="network weights (default: shipped)")
     parser.add_argument("--out", required=True, help="folder for the PNG files")
     args = parser.parse_args(argv)
+    effort = _native.Model.ur5().effort_limits
+    names = [name.strip() for name in args.controllers.split(",")]
+    if args.cases is not None:
+        try:
+            by_case = [
+                [_native.run_case(case, name, args.seed, args.trajectory, weights=args.weights) for name in names]
+                for case in args.cases.split(",")
+            ]
+        except _native.Error as err:
+            print(f"error: {err}", file=sys.stderr)
+            return 1
+        out = Path(args.out)
+        out.mkdir(parents=True, exist_ok=True)
+        fig = figure2_cases(by_case, effort)
+        fig.savefig(out / "fig2.png", dpi=100)
+        plt.close(fig)
+        print(out / "fig2.png")
+        return 0
     try:
         runs = [
             _native.run_case(args.case, name.strip(), args.seed, args.trajectory, weights=args.weights)
@@ -220,7 +273,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except _native.Error as err:
         print(f"error: {err}", file=sys.stderr)
         return 1
-    effort = _native.Model.ur5().effort_limits
     for path in write_figures(runs, args.out, effort):
         print(path)
     for run in runs:

@@ -49,6 +49,31 @@ def test_cli_reports_errors_without_a_traceback(tmp_path: Path) -> None:
     assert "unknown case `9`" in done.stderr and "Traceback" not in done.stderr
 
 
+def test_cases_write_one_column_per_case(tmp_path: Path) -> None:
+    done = subprocess.run(
+        [sys.executable, "-m", "idlearn.plots", "--cases", "1,2", "--seed", "0", "--controllers", CONTROLLERS, "--out", str(tmp_path)],
+        capture_output=True, text=True, timeout=300, check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert [p.name for p in tmp_path.iterdir()] == ["fig2.png"]
+    image = plt.imread(tmp_path / "fig2.png")
+    height, width = image.shape[:2]
+    # a 4.2 in column per case, a 3.6 in row per panel (path, two torque panels, error) at 100 dpi
+    assert (width, height) == (2 * 420, 4 * 360)
+    rgb = image[..., :3].reshape(-1, 3)
+    assert len(np.unique(rgb, axis=0)) > 100
+
+
+def test_the_tool_path_panel_has_equal_axis_scales() -> None:
+    run = idlearn.run_case(2, "backstepping", seed=0, trajectory=0)
+    fig = plt.figure()
+    ax = fig.add_subplot(projection="3d")
+    plots._trajectory_3d(ax, [run])
+    spans = [hi - lo for lo, hi in (ax.get_xlim(), ax.get_ylim(), ax.get_zlim())]
+    assert max(spans) == pytest.approx(min(spans), rel=1e-9)
+    plt.close(fig)
+
+
 def test_derived_curves() -> None:
     run = idlearn.run_case(1, "backstepping", seed=0, trajectory=0)
     err = plots.tool_error(run)
