@@ -188,6 +188,7 @@ ARRAY_ROWS = [
     Bad("q inf", lambda c: c.model.gravity(INF3), idlearn.InputError, r"q\[3\] = inf is not finite"),
     Bad("rnea qd too short", lambda c: c.model.rnea(Q, Z[:3], Z), idlearn.InputError, r"qd has shape \(3,\)"),
     Bad("rnea qdd NaN", lambda c: c.model.rnea(Q, Z, np.full(6, np.nan)), idlearn.InputError, r"qdd\[0\] = NaN"),
+    Bad("regressor qdd too long", lambda c: c.model.joint_torque_regressor(Q, Z, np.zeros(7)), idlearn.InputError, r"qdd has shape \(7,\)"),
     Bad(
         "forward dynamics tau too short",
         lambda c: c.model.forward_dynamics(Q, Z, Z[:2]),

@@ -150,6 +150,27 @@ def test_payload_matches_pinocchio_with_the_inertia_added_at_tool0(reference) ->
     np.testing.assert_allclose(model.rnea(q, qd, qdd), pin.rnea(m0, d0, q, qd, qdd), atol=TOL, rtol=0)
 
 
+def test_joint_torque_regressor_matches_pinocchio(model: idlearn.Model, reference) -> None:
+    m, d, tool = reference
+    # the parameters: Pinocchio's Inertia.toDynamicParameters per joint, same order
+    expected = np.concatenate([m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)])
+    np.testing.assert_allclose(model.dynamic_parameters(), expected, atol=1e-12, rtol=0)
+    for q, qd, qdd in states():
+        y = model.joint_torque_regressor(q, qd, qdd)
+        assert y.shape == (6, 60)
+        np.testing.assert_allclose(y, pin.computeJointTorqueRegressor(m, d, q, qd, qdd), atol=TOL, rtol=0)
+        np.testing.assert_allclose(y @ model.dynamic_parameters(), pin.rnea(m, d, q, qd, qdd), atol=TOL, rtol=0)
+    # with a payload only the tool body's parameters change, and Y does not
+    loaded = idlearn.Model.ur5()
+    loaded.set_payload(2.0, np.array([0.01, -0.02, 0.05]), np.diag([0.004, 0.005, 0.006]))
+    q, qd, qdd = states(1)[0]
+    np.testing.assert_array_equal(loaded.joint_torque_regressor(q, qd, qdd), model.joint_torque_regressor(q, qd, qdd))
+    delta = loaded.dynamic_parameters() - model.dynamic_parameters()
+    assert np.all(delta[:50] == 0) and delta[50] == pytest.approx(2.0, abs=1e-15)
+    np.testing.assert_allclose(loaded.joint_torque_regressor(q, qd, qdd) @ loaded.dynamic_parameters(),
+                               loaded.rnea(q, qd, qdd), atol=TOL, rtol=0)
+
+
 def test_gravity_vector_is_settable(reference) -> None:
     m0, _, _ = reference
     model = idlearn.Model.ur5()

@@ -2,7 +2,8 @@
 //!
 //! Run one with `cargo bench -p idlearn-dynamics --bench dynamics -- --warm-up-time 1
 //! --measurement-time 3 <name>` (names: rnea, crba, nle, gravity, fk, jacobian,
-//! forward_dynamics, coriolis_matrix).
+//! forward_dynamics, coriolis_matrix, joint_torque_regressor,
+//! slotine_li_regressor, slotine_li_torque).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
@@ -75,6 +76,16 @@ fn benches(c: &mut Criterion) {
     });
     bench(c, "forward_dynamics", |m, d, [q, qd, tau]| {
         dynamics::forward_dynamics(m, d, q, qd, tau).unwrap();
+    });
+    bench(c, "joint_torque_regressor", |m, d, [q, qd, qdd]| {
+        dynamics::joint_torque_regressor(m, d, q, qd, qdd).unwrap();
+    });
+    // the reference velocity is any joint vector: the acceleration stands in for it
+    bench(c, "slotine_li_regressor", |m, d, [q, qd, qdd]| {
+        dynamics::slotine_li_regressor(m, d, q, qd, qdd, qdd).unwrap();
+    });
+    bench(c, "slotine_li_torque", |m, d, [q, qd, qdd]| {
+        dynamics::slotine_li_torque(m, d, q, qd, qdd, qdd).unwrap();
     });
     bench(c, "coriolis_matrix", |m, d, [q, qd, _]| {
         dynamics::coriolis_matrix(m, d, q, qd).unwrap();

@@ -20,6 +20,9 @@ pub struct Data {
     pub mass_matrix: DMatrix<f64>,
     /// Coriolis matrix `C(q, qd)` of [`crate::coriolis_matrix`], `(nq x nq)`.
     pub coriolis: DMatrix<f64>,
+    /// Regressor of [`crate::joint_torque_regressor`] or [`crate::slotine_li_regressor`],
+    /// `(nq x 10 nq)`.
+    pub regressor: DMatrix<f64>,
     /// Joint accelerations of [`crate::forward_dynamics`], `(nq)`.
     pub qdd: DVector<f64>,
     /// Pose of every body frame in the world, from [`crate::forward_kinematics`], `(nbodies)`.
@@ -36,6 +39,8 @@ pub struct Data {
     pub(crate) world: Vec<Transform>,
     /// Body spatial velocities in body coordinates, `(nbodies)`.
     pub(crate) v: Vec<Motion>,
+    /// Reference velocities `J_i qd_r` of the Slotine–Li pass, body coordinates, `(nbodies)`.
+    pub(crate) v_ref: Vec<Motion>,
     /// Body spatial accelerations (gravity included) in body coordinates, `(nbodies)`.
     pub(crate) a: Vec<Motion>,
     /// Forces transmitted across each joint, body coordinates, `(nbodies)`.
@@ -62,6 +67,7 @@ impl Data {
             generalized_gravity: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
+            regressor: DMatrix::zeros(n, crate::PARAMETERS_PER_BODY * n),
             qdd: DVector::zeros(n),
             world_from_body: vec![Isometry3::identity(); n],
             world_from_tool: Isometry3::identity(),
@@ -69,6 +75,7 @@ impl Data {
             parent_from_body: vec![Transform::default(); n],
             world: vec![Transform::default(); n],
             v: vec![Motion::ZERO; n],
+            v_ref: vec![Motion::ZERO; n],
             a: vec![Motion::ZERO; n],
             f: vec![Force::default(); n],
             composite: vec![SpatialInertia::ZERO; n],

@@ -39,6 +39,8 @@ mod jacobian;
 mod joint;
 mod kinematics;
 mod model;
+mod parameters;
+mod regressor;
 mod rnea;
 mod spatial;
 mod trig;
@@ -55,5 +57,9 @@ pub use jacobian::tool_jacobian;
 pub use kinematics::forward_kinematics;
 pub use model::{
     Body, DEFAULT_GRAVITY, Frame, JointKind, JointLimits, Model, Payload, RigidInertia,
+};
+pub use parameters::dynamic_parameters;
+pub use regressor::{
+    PARAMETERS_PER_BODY, joint_torque_regressor, slotine_li_regressor, slotine_li_torque,
 };
 pub use rnea::{gravity, nonlinear_effects, rnea};

@@ -214,6 +214,34 @@ impl PyModel {
         )
     }
 
+    /// The joint-torque regressor `Y(q, qd, qdd)`, `(nq, 10 nq)`, linear in the inertial
+    /// parameters: `Y @ dynamic_parameters() == rnea(q, qd, qdd)` (Pinocchio's
+    /// `computeJointTorqueRegressor` convention).
+    fn joint_torque_regressor<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        qdd: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        self.eval(
+            q,
+            Some((qd, "qd")),
+            Some((qdd, "qdd")),
+            |m, d, q, qd, qdd| {
+                dynamics::joint_torque_regressor(m, d, q, qd, qdd).map(|y| convert::matrix(py, y))
+            },
+        )
+    }
+
+    /// The ten inertial parameters of every body, payload included, `(10 nq,)`: per body
+    /// `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, the centre of mass `c`
+    /// and the inertia `I` about the body frame's origin, in the body frame (Pinocchio's
+    /// `Inertia.toDynamicParameters()`).
+    fn dynamic_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        convert::dvector(py, &dynamics::dynamic_parameters(&self.model))
+    }
+
     /// Joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA 6.2).
     /// Returns `(nq, nq)`, symmetric.
     fn mass_matrix<'py>(
