@@ -136,6 +136,7 @@ impl Controller for Backstepping {
             qdd_reference: &self.qdd_ref,
             offset: None,
             prediction: None,
+            payload_estimate: None,
         }
     }
 }

@@ -30,6 +30,8 @@ pub struct Telemetry<'a> {
     pub offset: Option<&'a [f64]>,
     /// The learned model's torque prediction `f(q, qd, qdd_ref)` of paper eq. 13 (N·m, `nq`).
     pub prediction: Option<&'a [f64]>,
+    /// An adaptive controller's payload estimate: `[mass (kg), c_x, c_y, c_z (m, tool frame)]`.
+    pub payload_estimate: Option<&'a [f64; 4]>,
 }
 
 /// A joint-torque controller driven one step at a time; implementations do not allocate per step.
@@ -102,4 +104,17 @@ pub(crate) fn check_inputs(
         }
     }
     Ok(())
+}
+
+/// Checks a control period `dt` (s): finite and positive.
+pub(crate) fn check_period(dt: f64) -> Result<(), ControllerError> {
+    if dt.is_finite() && dt > 0.0 {
+        Ok(())
+    } else {
+        Err(ControllerError::InvalidParameter {
+            what: "dt",
+            value: dt,
+            reason: "the control period must be positive",
+        })
+    }
 }

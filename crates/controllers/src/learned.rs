@@ -495,6 +495,7 @@ impl Controller for LearnedController {
             qdd_reference: &self.qdd_ref,
             offset: Some(&self.offset),
             prediction: self.learner.as_ref().map(|_| self.prediction.as_slice()),
+            payload_estimate: None,
         }
     }
 }

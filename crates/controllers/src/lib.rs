@@ -5,6 +5,9 @@
 //! - [`trajectory`]: joint-space quintics between random, singularity-free start and target
 //!   configurations (paper §IV-B);
 //! - [`backstepping`]: the baseline, paper eq. 14, on a nominal [`dynamics::Model`];
+//! - beyond the paper, model-based answers to the same disturbances: [`pid`] (computed torque
+//!   with integral action), [`adaptive`] (Slotine–Li, estimating the payload and the friction)
+//!   and [`observer`] (computed torque with a generalised-momentum disturbance observer);
 //! - [`learned`]: the learned inverse-dynamics controller, paper eqs. 7–13: a bank of MLPs
 //!   trained offline, updated online by SGD on a sliding window (eq. 8), plus the offset `w`
 //!   driven by the acceleration error (eq. 12);
@@ -19,20 +22,26 @@
 //! a `_d` suffix marks the desired trajectory, `_ref` the reference acceleration a controller
 //! asks for, `_a`/`measured` the plant's finite-difference acceleration.
 
+pub mod adaptive;
 pub mod backstepping;
 pub mod cases;
 mod controller;
 mod error;
 pub mod learned;
 pub mod metrics;
+pub mod observer;
+pub mod pid;
 pub mod seed;
 pub mod statistics;
 pub mod trajectory;
 
+pub use adaptive::{AdaptationGains, SlotineLi};
 pub use backstepping::{Backstepping, BacksteppingGains};
 pub use cases::{Case, NOMINAL_PAYLOAD_MASS, PayloadEvent, PayloadSpec};
 pub use controller::{Controller, Reference, Telemetry};
 pub use error::ControllerError;
 pub use learned::{Acceleration, LearnedConfig, LearnedController, OnlineMode};
 pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_percent};
+pub use observer::MomentumObserver;
+pub use pid::ComputedTorquePid;
 pub use trajectory::{JointBox, Quintic, TrajectorySampler, WorkspaceCheck, WorkspaceMargins};

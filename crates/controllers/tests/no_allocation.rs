@@ -1,13 +1,14 @@
-//! A control step allocates nothing once the controller is built: backstepping and the learned
-//! controller (prediction, offset update, online SGD), each checked by a global allocator that
+//! A control step allocates nothing once the controller is built: backstepping, the learned
+//! controller (prediction, offset update, online SGD) and the model-based baselines (PID,
+//! momentum observer, Slotine–Li with its regressor and projection), each checked by a global allocator that
 //! counts every allocation made inside `assert_no_alloc`.
 
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use assert_no_alloc::{AllocDisabler, assert_no_alloc, reset_violation_count, violation_count};
 use idlearn_controllers::{
-    Acceleration, Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController,
-    OnlineMode, Reference,
+    Acceleration, AdaptationGains, Backstepping, BacksteppingGains, ComputedTorquePid, Controller,
+    LearnedConfig, LearnedController, MomentumObserver, OnlineMode, Reference, SlotineLi,
 };
 use nn::{Bank, BankConfig, Normalizer};
 
@@ -96,5 +97,32 @@ fn learned_steps_do_not_allocate() {
             0,
             "{mode:?}, net at {input:?}, {draws} draws, {threads} threads"
         );
+    }
+}
+
+#[test]
+fn model_based_baseline_steps_do_not_allocate() {
+    let gains = BacksteppingGains::default();
+    let dt = 5.0 / 1540.0;
+    let adaptation = AdaptationGains {
+        payload: 5.0,
+        friction: 1.0,
+    };
+    let mut controllers: [(&str, Box<dyn Controller>); 3] = [
+        (
+            "pid",
+            Box::new(ComputedTorquePid::new(model(), gains, 100.0, dt).unwrap()),
+        ),
+        (
+            "observer",
+            Box::new(MomentumObserver::new(model(), gains, 50.0, dt).unwrap()),
+        ),
+        (
+            "adaptive",
+            Box::new(SlotineLi::new(model(), gains, adaptation, dt).unwrap()),
+        ),
+    ];
+    for (name, c) in &mut controllers {
+        assert_eq!(allocations_in_steps(c.as_mut(), 20), 0, "{name}");
     }
 }

@@ -1,0 +1,452 @@
+//! The model-based baselines against independent evaluations of their laws, and their
+//! closed-loop behaviour on the exact rigid-body model (integrated here by semi-implicit Euler
+//! on `forward_dynamics`, not by the plant):
+//! - PID with `Ki = 0` and the observer with `K_O = 0` are backstepping, bit for bit; PID's
+//!   integral term is `M̂·Ki·Σe·dt` (from `crba`), frozen on a joint saturated in the
+//!   direction it would push;
+//! - the observer's residual follows a constant disturbance with the first-order response
+//!   `1 − exp(−K_O t)`;
+//! - Slotine–Li's torque is `M̂ qdd_r + Ĉ qd_r + ĝ − Kd·M̂ s` from `crba`, the Coriolis matrix
+//!   and gravity; on an arm carrying a payload it does not know, its Lyapunov function
+//!   `½ sᵀM s + ½ π̃ᵀΓ⁻¹π̃` never rises, its estimate moves to the true mass, and it tracks
+//!   better than with adaptation off;
+//! - the projection keeps estimates physical, and bad parameters are typed errors.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use dynamics::{Data, Model, Payload, RigidInertia};
+use idlearn_controllers::adaptive::{PARAMETER_LENGTH, project_to_physical};
+use idlearn_controllers::{
+    AdaptationGains, Backstepping, BacksteppingGains, ComputedTorquePid, Controller,
+    ControllerError, MomentumObserver, Reference, SlotineLi,
+};
+use nalgebra::{DVector, Matrix3, Vector3};
+
+const DT: f64 = 1e-3;
+
+fn ur5_with(payload: Payload) -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
+    let mut model = Model::from_urdf_file(path, "tool0").unwrap();
+    model.set_payload(payload).unwrap();
+    model
+}
+
+fn nominal() -> Model {
+    ur5_with(Payload::point_mass(0.2, Vector3::zeros()))
+}
+
+fn heavy() -> Payload {
+    Payload {
+        mass: 2.0,
+        com_in_tool: Vector3::new(0.0, 0.03, 0.05),
+        inertia_about_com: Matrix3::from_diagonal(&Vector3::new(4e-3, 4e-3, 2e-3)),
+    }
+}
+
+/// An exciting desired motion: a sinusoid per joint about a well-conditioned configuration.
+fn desired(t: f64) -> [[f64; 6]; 3] {
+    let q0 = [0.3, -1.2, 1.4, -1.0, 1.2, 0.4];
+    let (a, w) = (
+        [0.5, 0.4, 0.5, 0.6, 0.6, 0.8],
+        [1.1, 1.7, 2.3, 2.9, 3.1, 3.7],
+    );
+    let mut out = [[0.0; 6]; 3];
+    for j in 0..6 {
+        let (s, c) = (w[j] * t).sin_cos();
+        out[0][j] = q0[j] + a[j] * s;
+        out[1][j] = a[j] * w[j] * c;
+        out[2][j] = -a[j] * w[j] * w[j] * s;
+    }
+    out
+}
+
+/// Runs `controller` on the exact model `plant` for `steps` periods of `DT` from the desired
+/// start, with the external torque `disturbance` added to its command; calls
+/// `visit(k, q, qd, controller)` after the command of step `k` (time `k·DT`). Returns the RMS joint
+/// error over the last half.
+fn simulate<C: Controller>(
+    plant: &Model,
+    controller: &mut C,
+    steps: usize,
+    disturbance: [f64; 6],
+    mut visit: impl FnMut(usize, &[f64; 6], &[f64; 6], &C),
+) -> f64 {
+    let mut d = Data::new(plant);
+    let [mut q, mut qd, _] = desired(0.0);
+    let (mut tau, mut sum_sq) = ([0.0; 6], 0.0);
+    for k in 0..steps {
+        let [q_d, qd_d, qdd_d] = desired(k as f64 * DT);
+        if k >= steps / 2 {
+            sum_sq += q
+                .iter()
+                .zip(q_d)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>();
+        }
+        let reference = Reference {
+            q: &q_d,
+            qd: &qd_d,
+            qdd: &qdd_d,
+        };
+        controller.torque(&q, &qd, &reference, &mut tau).unwrap();
+        visit(k, &q, &qd, controller);
+        let total: Vec<f64> = tau.iter().zip(disturbance).map(|(t, e)| t + e).collect();
+        let qdd = dynamics::forward_dynamics(plant, &mut d, &q, &qd, &total)
+            .unwrap()
+            .clone();
+        for j in 0..6 {
+            qd[j] += DT * qdd[j];
+            q[j] += DT * qd[j];
+        }
+        controller.observe(qdd.as_slice(), &tau).unwrap();
+    }
+    (sum_sq / (steps - steps / 2) as f64).sqrt()
+}
+
+/// A state `(q, qd)` and the desired `[q_d, qd_d, qdd_d]` at the same time.
+type State = ([f64; 6], [f64; 6], [[f64; 6]; 3]);
+
+fn states() -> Vec<State> {
+    (0..6)
+        .map(|k| {
+            let t = 0.37 * k as f64;
+            let [q_d, qd_d, qdd_d] = desired(t);
+            let q = q_d.map(|x| x + 0.05 * (t + x).sin());
+            let qd = qd_d.map(|x| x - 0.2 * (t - x).cos());
+            (q, qd, [q_d, qd_d, qdd_d])
+        })
+        .collect()
+}
+
+fn command(c: &mut dyn Controller, q: &[f64; 6], qd: &[f64; 6], r: &[[f64; 6]; 3]) -> [f64; 6] {
+    let mut tau = [0.0; 6];
+    let reference = Reference {
+        q: &r[0],
+        qd: &r[1],
+        qdd: &r[2],
+    };
+    c.torque(q, qd, &reference, &mut tau).unwrap();
+    tau
+}
+
+#[test]
+fn with_their_own_gain_at_zero_pid_and_observer_are_backstepping() {
+    let gains = BacksteppingGains::default();
+    let mut bs = Backstepping::new(nominal(), gains).unwrap();
+    let mut pid = ComputedTorquePid::new(nominal(), gains, 0.0, DT).unwrap();
+    let mut observer = MomentumObserver::new(nominal(), gains, 0.0, DT).unwrap();
+    for (q, qd, r) in states() {
+        let expected = command(&mut bs, &q, &qd, &r);
+        assert_eq!(command(&mut pid, &q, &qd, &r), expected);
+        let tau = command(&mut observer, &q, &qd, &r);
+        assert_eq!(tau, expected);
+        observer.observe(&[0.0; 6], &tau).unwrap();
+    }
+}
+
+#[test]
+fn the_integral_term_is_the_mass_matrix_times_ki_times_the_summed_error() {
+    let gains = BacksteppingGains::default();
+    let ki = 300.0;
+    let model = nominal();
+    let mut bs = Backstepping::new(model.clone(), gains).unwrap();
+    let mut pid = ComputedTorquePid::new(model.clone(), gains, ki, DT).unwrap();
+    let mut d = Data::new(&model);
+    let mut summed = [0.0; 6];
+    for (q, qd, r) in states() {
+        let got = command(&mut pid, &q, &qd, &r);
+        let bs_tau = command(&mut bs, &q, &qd, &r);
+        let mass = dynamics::crba(&model, &mut d, &q).unwrap();
+        let expected = DVector::from_column_slice(&bs_tau)
+            + mass * DVector::from_iterator(6, summed.iter().map(|s| ki * s));
+        for j in 0..6 {
+            assert!(
+                (got[j] - expected[j]).abs() < 1e-9,
+                "joint {j}: {got:?} vs {expected}"
+            );
+            summed[j] += (r[0][j] - q[j]) * DT;
+        }
+        assert_eq!(pid.integral(), summed);
+    }
+}
+
+#[test]
+fn a_joint_saturated_in_the_direction_of_its_error_does_not_wind_up() {
+    let model = nominal();
+    let effort = model.bodies()[3].limits.effort;
+    let mut pid = ComputedTorquePid::new(model, BacksteppingGains::default(), 300.0, DT).unwrap();
+    let [mut q_d, qd_d, qdd_d] = desired(0.0);
+    let q = q_d;
+    q_d[3] += 4.0; // wrist 1 far behind: its command is beyond its 28 N·m
+    q_d[1] += 1e-3;
+    let r = [q_d, qd_d, qdd_d];
+    for _ in 0..5 {
+        let tau = command(&mut pid, &q, &qd_d, &r);
+        assert!(tau[3] > effort, "{tau:?}");
+    }
+    assert_eq!(pid.integral()[3], 0.0);
+    assert!((pid.integral()[1] - 5.0 * 1e-3 * DT).abs() < 1e-15);
+}
+
+#[test]
+fn the_observer_residual_is_a_first_order_estimate_of_the_disturbance() {
+    let model = nominal();
+    let k_o = 25.0;
+    // about 0.5 rad/s² on each joint's nominal inertia
+    let disturbance = [3.0, -4.0, 1.0, 0.05, -0.05, 0.0001];
+    let mut observer =
+        MomentumObserver::new(model.clone(), BacksteppingGains::default(), k_o, DT).unwrap();
+    let time_constant = (1.0 / (k_o * DT)).round() as usize;
+    let mut checked = 0;
+    let with = simulate(
+        &model,
+        &mut observer,
+        16 * time_constant,
+        disturbance,
+        |k, _, _, o| {
+            if k == time_constant || k == 4 * time_constant {
+                // r(t) = (1 − exp(−K_O t))·d for an exact model (wrist 3's 1e-4 N·m is
+                // within the discretisation's noise, so it is left out)
+                let expected = 1.0 - (-(k as f64) * k_o * DT).exp();
+                for (j, (r, d)) in o.disturbance().iter().zip(disturbance).enumerate().take(5) {
+                    assert!(
+                        (r / d - expected).abs() < 0.02,
+                        "t = {} s, joint {j}: r/d = {}, expected {expected}",
+                        k as f64 * DT,
+                        r / d
+                    );
+                }
+                checked += 1;
+            }
+        },
+    );
+    assert_eq!(checked, 2);
+    // and its feedforward cancels the disturbance that backstepping alone leaves
+    let mut bs = Backstepping::new(model.clone(), BacksteppingGains::default()).unwrap();
+    let without = simulate(
+        &model,
+        &mut bs,
+        16 * time_constant,
+        disturbance,
+        |_, _, _, _| {},
+    );
+    assert!(
+        with < 0.1 * without,
+        "observer {with:e}, backstepping {without:e}"
+    );
+}
+
+fn slotine_li(model: Model, payload: f64, friction: f64) -> SlotineLi {
+    let adaptation = AdaptationGains { payload, friction };
+    SlotineLi::new(model, BacksteppingGains::default(), adaptation, DT).unwrap()
+}
+
+#[test]
+fn the_slotine_li_torque_is_its_formula_on_the_nominal_model() {
+    let model = nominal();
+    let gains = BacksteppingGains::default();
+    let mut d = Data::new(&model);
+    for (q, qd, r) in states() {
+        // a fresh controller with no adaptation: the estimate is the nominal payload
+        let mut c = slotine_li(model.clone(), 0.0, 0.0);
+        let got = command(&mut c, &q, &qd, &r);
+        let lambda = gains.kp;
+        let e: Vec<f64> = (0..6).map(|j| q[j] - r[0][j]).collect();
+        let e_dot: Vec<f64> = (0..6).map(|j| qd[j] - r[1][j]).collect();
+        let qd_r = DVector::from_fn(6, |j, _| r[1][j] - lambda * e[j]);
+        let qdd_r = DVector::from_fn(6, |j, _| r[2][j] - lambda * e_dot[j]);
+        let s = DVector::from_fn(6, |j, _| e_dot[j] + lambda * e[j]);
+        let mass = dynamics::crba(&model, &mut d, &q).unwrap().clone();
+        let coriolis = dynamics::coriolis_matrix(&model, &mut d, &q, &qd)
+            .unwrap()
+            .clone();
+        let g = dynamics::gravity(&model, &mut d, &q).unwrap().clone();
+        let expected = &mass * &qdd_r + coriolis * qd_r + g - &mass * s * gains.kd;
+        for j in 0..6 {
+            assert!(
+                (got[j] - expected[j]).abs() < 1e-9 * (1.0 + expected[j].abs()),
+                "joint {j}: {got:?} vs {expected}"
+            );
+        }
+        let (m, com) = c.payload_estimate();
+        assert!(
+            (m - 0.2).abs() < 1e-12 && com.iter().all(|x| x.abs() < 1e-12),
+            "{m} {com:?}"
+        );
+    }
+}
+
+/// `½ π̃ᵀΓ⁻¹π̃ = ½ ‖D·J(π̃)·D‖²_F / γ` of the payload estimate against `truth` (tool body
+/// frame), `J` the pseudo-inertia (Wensing et al. 2018) and `D = diag(1/ℓ, 1/ℓ, 1/ℓ, 1)`.
+fn parameter_energy(estimate: &[f64; 10], truth: &[f64], gamma: f64) -> f64 {
+    let e: Vec<f64> = estimate.iter().zip(truth).map(|(a, b)| a - b).collect();
+    let inertia = Matrix3::new(e[4], e[5], e[7], e[5], e[6], e[8], e[7], e[8], e[9]);
+    let mut j = nalgebra::Matrix4::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() * (0.5 * inertia.trace()) - inertia));
+    for k in 0..3 {
+        j[(k, 3)] = e[1 + k];
+        j[(3, k)] = e[1 + k];
+    }
+    j[(3, 3)] = e[0];
+    let l = PARAMETER_LENGTH;
+    let d =
+        nalgebra::Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0 / l, 1.0 / l, 1.0 / l, 1.0));
+    0.5 * (d * j * d).norm_squared() / gamma
+}
+
+#[test]
+fn slotine_li_lowers_its_lyapunov_function_and_learns_an_unknown_payload() {
+    let plant = ur5_with(heavy());
+    let bare = ur5_with(Payload::none());
+    let block = 10 * plant.tool().body;
+    let truth: Vec<f64> = (0..10)
+        .map(|c| {
+            dynamics::dynamic_parameters(&plant)[block + c]
+                - dynamics::dynamic_parameters(&bare)[block + c]
+        })
+        .collect();
+    let gamma = 50.0;
+    let gains = BacksteppingGains::default();
+    let mut c = slotine_li(nominal(), gamma, 0.0);
+    let mut d = Data::new(&plant);
+    let (mut first, mut highest) = (None, 0.0f64);
+    let steps = 10_000;
+    let adaptive = simulate(&plant, &mut c, steps, [0.0; 6], |k, q, qd, c| {
+        let [q_d, qd_d, _] = desired(k as f64 * DT);
+        let s = DVector::from_fn(6, |j, _| qd[j] - qd_d[j] + gains.kp * (q[j] - q_d[j]));
+        let mass = dynamics::crba(&plant, &mut d, q).unwrap();
+        let v = 0.5 * s.dot(&(mass * &s)) + parameter_energy(c.payload_parameters(), &truth, gamma);
+        first.get_or_insert(v);
+        highest = highest.max(v);
+    });
+    let first = first.unwrap();
+    assert!(
+        highest <= 1.01 * first,
+        "V rose from {first:e} to {highest:e}"
+    );
+    let (m, _) = c.payload_estimate();
+    let mut fixed = slotine_li(nominal(), 0.0, 0.0);
+    let frozen = simulate(&plant, &mut fixed, steps, [0.0; 6], |_, _, _, _| {});
+    println!("mass estimate {m}, RMS joint error adaptive {adaptive:e}, fixed {frozen:e}");
+    assert!(
+        (m - 2.0).abs() < 0.5 * (0.2f64 - 2.0).abs(),
+        "mass estimate {m}"
+    );
+    assert!(
+        adaptive < 0.5 * frozen,
+        "adaptive {adaptive:e}, fixed {frozen:e}"
+    );
+}
+
+/// The pseudo-inertia of `pi` and its smallest eigenvalue (Wensing et al. 2018).
+fn smallest_pseudo_inertia_eigenvalue(pi: &[f64; 10]) -> f64 {
+    let inertia = Matrix3::new(
+        pi[4], pi[5], pi[7], pi[5], pi[6], pi[8], pi[7], pi[8], pi[9],
+    );
+    let mut j = nalgebra::Matrix4::zeros();
+    j.fixed_view_mut::<3, 3>(0, 0)
+        .copy_from(&(Matrix3::identity() * (0.5 * inertia.trace()) - inertia));
+    for k in 0..3 {
+        j[(k, 3)] = pi[1 + k];
+        j[(3, k)] = pi[1 + k];
+    }
+    j[(3, 3)] = pi[0];
+    j.symmetric_eigen().eigenvalues.min()
+}
+
+#[test]
+fn the_projection_is_the_nearest_physical_payload() {
+    let body = RigidInertia {
+        mass: 1.5,
+        com: Vector3::new(0.02, -0.01, 0.06),
+        inertia_about_com: Matrix3::new(3e-3, 2e-4, 0.0, 2e-4, 2e-3, 1e-4, 0.0, 1e-4, 4e-3),
+    };
+    let physical = body.to_dynamic_parameters();
+    let mut same = physical;
+    project_to_physical(&mut same);
+    assert_eq!(same, physical);
+    // a negative principal moment, a triangle-inequality violation, a negative mass
+    let bad = [
+        RigidInertia {
+            inertia_about_com: Matrix3::from_diagonal(&Vector3::new(3e-3, -1e-3, 2e-3)),
+            ..body
+        }
+        .to_dynamic_parameters(),
+        RigidInertia {
+            inertia_about_com: Matrix3::from_diagonal(&Vector3::new(1e-3, 1e-3, 5e-3)),
+            ..body
+        }
+        .to_dynamic_parameters(),
+        {
+            let mut p = physical;
+            p[0] = -0.3;
+            p
+        },
+    ];
+    // candidates to beat: physical payloads around the bad ones
+    let candidates: Vec<[f64; 10]> = (0..40)
+        .map(|k| {
+            let t = k as f64;
+            RigidInertia {
+                mass: 0.05 + 0.05 * t,
+                com: Vector3::new(0.02 * (t * 0.7).sin(), -0.01, 0.06 * (t * 0.3).cos()),
+                inertia_about_com: Matrix3::from_diagonal(&Vector3::new(
+                    2e-3 + 1e-4 * t,
+                    1e-3 + 5e-5 * t,
+                    2.5e-3,
+                )),
+            }
+            .to_dynamic_parameters()
+        })
+        .collect();
+    let distance = |a: &[f64; 10], b: &[f64; 10]| {
+        let d: [f64; 10] = std::array::from_fn(|c| a[c] - b[c]);
+        parameter_energy(&d, &[0.0; 10], 1.0)
+    };
+    for original in bad {
+        assert!(smallest_pseudo_inertia_eigenvalue(&original) < 0.0);
+        let mut projected = original;
+        project_to_physical(&mut projected);
+        assert!(
+            smallest_pseudo_inertia_eigenvalue(&projected) > -1e-12,
+            "{projected:?}"
+        );
+        assert!(projected[0] >= 0.0);
+        let nearest = distance(&projected, &original);
+        for c in &candidates {
+            assert!(nearest <= distance(c, &original) + 1e-15);
+        }
+    }
+}
+
+#[test]
+fn baseline_parameters_are_checked() {
+    let gains = BacksteppingGains::default();
+    let bound = (gains.kp + gains.kd) * (gains.kd * gains.kp + 1.0);
+    let invalid = |r: Result<(), ControllerError>, name: &str| {
+        assert!(
+            matches!(r, Err(ControllerError::InvalidParameter { what, .. }) if what == name),
+            "{name}: {r:?}"
+        );
+    };
+    let pid = |ki, dt| ComputedTorquePid::new(nominal(), gains, ki, dt).map(|_| ());
+    invalid(pid(-1.0, DT), "ki");
+    invalid(pid(f64::NAN, DT), "ki");
+    invalid(pid(bound, DT), "ki");
+    pid(0.99 * bound, DT).unwrap();
+    invalid(pid(10.0, 0.0), "dt");
+    let observer = |k, dt| MomentumObserver::new(nominal(), gains, k, dt).map(|_| ());
+    invalid(observer(-1.0, DT), "observer_gain");
+    invalid(observer(1.01 / DT, DT), "observer_gain");
+    observer(1.0 / DT, DT).unwrap();
+    invalid(observer(10.0, f64::INFINITY), "dt");
+    let adaptive = |payload, friction| {
+        SlotineLi::new(nominal(), gains, AdaptationGains { payload, friction }, DT).map(|_| ())
+    };
+    invalid(adaptive(-1.0, 0.0), "adaptation_gain");
+    invalid(adaptive(0.0, f64::NAN), "friction_adaptation_gain");
+    adaptive(0.0, 0.0).unwrap();
+    let bad_gains = BacksteppingGains { kp: -1.0, kd: 1.0 };
+    assert!(ComputedTorquePid::new(nominal(), bad_gains, 0.0, DT).is_err());
+    assert!(MomentumObserver::new(nominal(), bad_gains, 0.0, DT).is_err());
+}
