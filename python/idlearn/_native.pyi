@@ -38,7 +38,8 @@ __all__ = [
 __version__: Final[str]
 
 CONTROLLERS: Final[tuple[str, ...]]
-"""Controller names: backstepping, learned, and the ablations frozen, scratch, offset-only."""
+"""Controller names: backstepping, learned, the ablations frozen, scratch, offset-only, and the
+model-based baselines pid, adaptive, observer."""
 PAPER_DT: Final[float]
 """The paper's control step, 5 s / 1540 steps."""
 PAPER_STEPS: Final[int]
@@ -62,6 +63,10 @@ class _Parameters(TypedDict):
     sgd_steps: int
     net_input: _NetInput
     offset_target: _NetInput
+    ki: float
+    observer_gain: float
+    adaptation_gain: float
+    friction_adaptation_gain: float
 
 class _Tuning(TypedDict, total=False):
     """The keyword-only controller parameters of ``run_case``, ``bench`` and ``Controller``; one
@@ -76,6 +81,10 @@ class _Tuning(TypedDict, total=False):
     sgd_steps: int | None
     net_input: _NetInput | None
     offset_target: _NetInput | None
+    ki: float | None
+    observer_gain: float | None
+    adaptation_gain: float | None
+    friction_adaptation_gain: float | None
 
 class Error(Exception):
     """Base class of every error idlearn raises."""
@@ -244,10 +253,12 @@ class _Telemetry(TypedDict):
     qdd_reference: _F64
     offset: _F64 | None
     prediction: _F64 | None
+    payload_estimate: _F64 | None
 
 @final
 class Controller:
-    """A joint-torque controller: backstepping, learned, or an ablation."""
+    """A joint-torque controller: backstepping, learned, an ablation, or a model-based baseline
+    (pid, adaptive, observer)."""
 
     def __new__(
         cls,
@@ -346,6 +357,8 @@ class Run:
     def p_actual(self) -> _F64: ...
     @property
     def payload_mass(self) -> _F64: ...
+    @property
+    def payload_estimate(self) -> _F64 | None: ...
 
 @final
 class Report:

@@ -275,11 +275,15 @@ ARRAY_ROWS = [
     Bad("quintic inf target", lambda c: idlearn.Quintic(Z, INF3), idlearn.InputError, r"target\[3\] = inf is not finite"),
     Bad("quintic target too short", lambda c: idlearn.Quintic(Z, Z[:3]), idlearn.InputError, "target has shape"),
     Bad("quintic zero duration", lambda c: idlearn.Quintic(Z, Z, duration=0.0), idlearn.InputError, "duration"),
+    Bad("negative ki", lambda c: idlearn.run_case(2, "pid", ki=-1.0), idlearn.InputError, r"ki = -1 is out of range"),
+    Bad("unstable ki", lambda c: idlearn.run_case(2, "pid", kp=1.0, kd=1.0, ki=10.0), idlearn.InputError, r"ki = 10 .*unstable"),
+    Bad("observer gain past 1/dt", lambda c: idlearn.run_case(2, "observer", observer_gain=1e3), idlearn.InputError, r"observer_gain = 1000"),
+    Bad("NaN adaptation gain", lambda c: idlearn.run_case(2, "adaptive", adaptation_gain=float("nan")), idlearn.InputError, r"adaptation_gain = NaN"),
     Bad(
         "unknown controller",
-        lambda c: idlearn.run_case(1, "pid"),
+        lambda c: idlearn.run_case(1, "mpc"),
         idlearn.InputError,
-        "unknown controller `pid` .*backstepping, learned",
+        "unknown controller `mpc` .*backstepping, learned.*pid, adaptive, observer",
     ),
 ]
 

@@ -32,6 +32,10 @@ TUNED: dict[str, Any] = {
     "sgd_steps": 2,
     "net_input": "desired",
     "offset_target": "desired",
+    "ki": 100.0,  # below the stability bound (kp + kd)(kd kp + 1) = 250
+    "observer_gain": 30.0,
+    "adaptation_gain": 10.0,
+    "friction_adaptation_gain": 0.5,
 }
 
 

@@ -9,9 +9,9 @@ use cli_support::{assert_exit_code, run, stderr};
 
 #[test]
 fn unknown_controller_is_a_usage_error_naming_it() {
-    let o = run(&["run", "--case", "1", "--controller", "pid"]);
+    let o = run(&["run", "--case", "1", "--controller", "mpc"]);
     assert_exit_code(&o, 2);
-    assert!(stderr(&o).contains("pid"), "{}", stderr(&o));
+    assert!(stderr(&o).contains("mpc"), "{}", stderr(&o));
     assert!(
         stderr(&o).contains("backstepping"),
         "lists the valid names: {}",

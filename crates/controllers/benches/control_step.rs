@@ -1,14 +1,15 @@
-//! One control step of each controller, without the plant: backstepping (eq. 14) and the
+//! One control step of each controller, without the plant: backstepping (eq. 14), the
 //! learned controller (predict + offset + online update, eqs. 8, 12, 13) with a Table I bank,
-//! its nets on the bench's thread alone and on two threads.
+//! its nets on the bench's thread alone and on two threads, and the model-based baselines
+//! (PID, momentum observer, Slotine–Li) at their default gains.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use idlearn_controllers::{
-    Backstepping, BacksteppingGains, Controller, LearnedConfig, LearnedController, OnlineMode,
-    Reference,
+    AdaptationGains, Backstepping, BacksteppingGains, ComputedTorquePid, Controller, LearnedConfig,
+    LearnedController, MomentumObserver, OnlineMode, Reference, SlotineLi,
 };
 use nn::{Bank, BankConfig, Normalizer};
 use rand::{Rng, SeedableRng};
@@ -67,6 +68,35 @@ fn control_step(c: &mut Criterion) {
             step(&mut backstepping, black_box(&states[i]), &mut tau);
         })
     });
+
+    let gains = BacksteppingGains::default();
+    let dt = 5.0 / 1540.0;
+    let adaptation = AdaptationGains {
+        payload: 100.0,
+        friction: 30.0,
+    };
+    let baselines: [(&str, Box<dyn Controller>); 3] = [
+        (
+            "pid_step",
+            Box::new(ComputedTorquePid::new(model.clone(), gains, 2000.0, dt).unwrap()),
+        ),
+        (
+            "observer_step",
+            Box::new(MomentumObserver::new(model.clone(), gains, 300.0, dt).unwrap()),
+        ),
+        (
+            "adaptive_step",
+            Box::new(SlotineLi::new(model.clone(), gains, adaptation, dt).unwrap()),
+        ),
+    ];
+    for (name, mut controller) in baselines {
+        c.bench_function(name, |b| {
+            b.iter(|| {
+                i = (i + 1) % states.len();
+                step(controller.as_mut(), black_box(&states[i]), &mut tau);
+            })
+        });
+    }
 
     // weights do not change the cost; the default online update does
     let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();

@@ -10,12 +10,14 @@
 
 use controllers::seed::{self, Stream};
 use controllers::{
-    Backstepping, Case, Controller, LearnedConfig, LearnedController, OnlineMode, Quintic,
-    TrackingMetrics, TrajectorySampler, WorkspaceCheck,
+    Backstepping, Case, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
+    MomentumObserver, OnlineMode, Quintic, SlotineLi, TrackingMetrics, TrajectorySampler,
+    WorkspaceCheck,
 };
 use dynamics::Model;
 use rand_chacha::ChaCha8Rng;
 
+use crate::PayloadTracking;
 use crate::record::{RunRecord, StepLog};
 use crate::{ControllerKind, Episode, HarnessError, NamedCase, RunOptions};
 
@@ -51,7 +53,9 @@ impl Harness {
             options.steps,
         )?
         .holding(&options.hold_joints)?;
-        options.params.validate(model.nq())?;
+        options
+            .params
+            .validate(model.nq(), options.duration / options.steps as f64)?;
         LearnedConfig {
             net_threads: options.net_threads,
             ..options.params.learned_config()
@@ -127,8 +131,38 @@ impl Harness {
         let mut nominal = self.model.clone();
         nominal.set_payload(case.case.controller_payload())?;
         let params = &self.options.params;
-        if kind == ControllerKind::Backstepping {
-            return Ok(Box::new(Backstepping::new(nominal, params.gains())?));
+        let dt = self.options.duration / self.options.steps as f64;
+        match kind {
+            ControllerKind::Backstepping => {
+                return Ok(Box::new(Backstepping::new(nominal, params.gains())?));
+            }
+            ControllerKind::Pid => {
+                return Ok(Box::new(ComputedTorquePid::new(
+                    nominal,
+                    params.gains(),
+                    params.ki,
+                    dt,
+                )?));
+            }
+            ControllerKind::Observer => {
+                return Ok(Box::new(MomentumObserver::new(
+                    nominal,
+                    params.gains(),
+                    params.observer_gain,
+                    dt,
+                )?));
+            }
+            ControllerKind::Adaptive => {
+                // every joint but the last (the UR5's wrist 3, which Table I gives no net
+                // either): see `controllers::adaptive` for why the lightest joint cannot adapt
+                let nq = nominal.nq();
+                let joints: Vec<usize> = (0..nq.saturating_sub(1)).collect();
+                return Ok(Box::new(
+                    SlotineLi::new(nominal, params.gains(), params.adaptation_gains(), dt)?
+                        .adapting_joints(&joints)?,
+                ));
+            }
+            _ => {}
         }
         let config = LearnedConfig {
             seed: seed::derive_seed(
@@ -152,7 +186,11 @@ impl Harness {
                 LearnedController::new(Some(bank()?), &nominal, OnlineMode::Frozen, config)?
             }
             ControllerKind::Scratch => LearnedController::from_scratch(&bank()?, &nominal, config)?,
-            ControllerKind::OffsetOnly | ControllerKind::Backstepping => {
+            ControllerKind::OffsetOnly
+            | ControllerKind::Backstepping
+            | ControllerKind::Pid
+            | ControllerKind::Observer
+            | ControllerKind::Adaptive => {
                 LearnedController::new(None, &nominal, OnlineMode::Frozen, config)?
             }
         };
@@ -181,10 +219,12 @@ impl Harness {
             )
         });
         let mut saturated_steps = 0;
+        let mut payload = PayloadWatch::default();
         let metrics = self.simulate(&case.case, trajectory, controller.as_mut(), |view| {
             if view.episode.state().any_saturated() {
                 saturated_steps += 1;
             }
+            payload.push(view);
             if let Some(l) = step_log.as_mut() {
                 record(l, view);
             }
@@ -208,6 +248,7 @@ impl Harness {
             target,
             metrics,
             saturated_steps,
+            payload_estimate: payload.finish(),
             log: step_log,
         })
     }
@@ -267,8 +308,44 @@ fn record(l: &mut StepLog, v: &StepView<'_>) {
         Some(f) => l.prediction.extend_from_slice(f),
         None => l.prediction.extend(std::iter::repeat_n(0.0, nq)),
     }
+    if let Some(estimate) = telemetry.payload_estimate {
+        l.payload_estimate.extend_from_slice(estimate);
+    }
     l.p_desired.extend_from_slice(v.episode.p_desired());
     l.p_actual.extend_from_slice(&v.episode.p_actual());
     l.payload_mass.push(v.episode.payload_mass());
     debug_assert_eq!(l.q.len(), l.time.len() * nq);
+}
+
+/// Follows an adaptive controller's payload mass estimate against the mass the plant carries.
+#[derive(Default)]
+struct PayloadWatch {
+    /// The last estimate and carried mass.
+    last: Option<(f64, f64)>,
+    /// The time after the last step whose estimate was off by more than the tolerance.
+    settled_from: f64,
+}
+
+impl PayloadWatch {
+    fn push(&mut self, view: &StepView<'_>) {
+        let Some(estimate) = view.controller.telemetry().payload_estimate else {
+            return;
+        };
+        let carried = view.episode.payload_mass();
+        self.last = Some((estimate[0], carried));
+        if !PayloadTracking::within_tolerance(estimate[0], carried) {
+            self.settled_from = view.episode.state().time;
+        }
+    }
+
+    fn finish(self) -> Option<PayloadTracking> {
+        let (final_mass, carried_mass) = self.last?;
+        let settled_after = PayloadTracking::within_tolerance(final_mass, carried_mass)
+            .then_some(self.settled_from);
+        Some(PayloadTracking {
+            final_mass,
+            carried_mass,
+            settled_after,
+        })
+    }
 }

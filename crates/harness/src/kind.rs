@@ -22,16 +22,25 @@ pub enum ControllerKind {
     Scratch,
     /// Ablation: no network at all, the offset `w` alone (paper eqs. 12–13 with `f = 0`).
     OffsetOnly,
+    /// Beyond the paper: computed torque on the nominal model with a PID outer loop.
+    Pid,
+    /// Beyond the paper: Slotine–Li adaptive control of the payload and the joint friction.
+    Adaptive,
+    /// Beyond the paper: computed torque with a generalised-momentum disturbance observer.
+    Observer,
 }
 
 impl ControllerKind {
     /// Every kind, in table order.
-    pub const ALL: [ControllerKind; 5] = [
+    pub const ALL: [ControllerKind; 8] = [
         ControllerKind::Backstepping,
         ControllerKind::Learned,
         ControllerKind::Frozen,
         ControllerKind::Scratch,
         ControllerKind::OffsetOnly,
+        ControllerKind::Pid,
+        ControllerKind::Adaptive,
+        ControllerKind::Observer,
     ];
 
     /// The name used on the command line and in result files.
@@ -42,6 +51,9 @@ impl ControllerKind {
             ControllerKind::Frozen => "frozen",
             ControllerKind::Scratch => "scratch",
             ControllerKind::OffsetOnly => "offset-only",
+            ControllerKind::Pid => "pid",
+            ControllerKind::Adaptive => "adaptive",
+            ControllerKind::Observer => "observer",
         }
     }
 
@@ -55,7 +67,18 @@ impl ControllerKind {
 
     /// Whether this kind has the offset `w` of paper eq. 12.
     pub fn has_offset(self) -> bool {
-        self != ControllerKind::Backstepping
+        matches!(
+            self,
+            ControllerKind::Learned
+                | ControllerKind::Frozen
+                | ControllerKind::Scratch
+                | ControllerKind::OffsetOnly
+        )
+    }
+
+    /// Whether this kind estimates the payload (its estimate is logged).
+    pub fn estimates_payload(self) -> bool {
+        self == ControllerKind::Adaptive
     }
 
     /// The index its learner's random stream is derived with.
@@ -66,6 +89,9 @@ impl ControllerKind {
             ControllerKind::Frozen => 2,
             ControllerKind::Scratch => 3,
             ControllerKind::OffsetOnly => 4,
+            ControllerKind::Pid => 5,
+            ControllerKind::Adaptive => 6,
+            ControllerKind::Observer => 7,
         }
     }
 }

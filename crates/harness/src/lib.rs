@@ -54,5 +54,5 @@ pub use error::HarnessError;
 pub use kind::ControllerKind;
 pub use options::RunOptions;
 pub use params::ControllerParams;
-pub use record::{RunRecord, StepLog};
+pub use record::{PayloadTracking, RunRecord, StepLog};
 pub use setup::{LogTo, LoggedRun, Setup};

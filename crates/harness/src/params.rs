@@ -2,7 +2,10 @@
 //! keywords, the result files and the MCAP metadata all take their names, defaults and checks
 //! from.
 
-use controllers::{Acceleration, BacksteppingGains, LearnedConfig};
+use controllers::{
+    Acceleration, AdaptationGains, BacksteppingGains, ComputedTorquePid, LearnedConfig,
+    MomentumObserver, SlotineLi,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::HarnessError;
@@ -43,7 +46,26 @@ pub struct ControllerParams {
     /// the outer loop) or `desired` (`qdd_d`, eq. 12 as written).
     #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().offset_target, value_name = "TARGET"))]
     pub offset_target: Acceleration,
+    /// The PID controller's integral gain `Ki` (1/s³), on top of the `Kp`, `Kd` loop; stable
+    /// below `(Kp + Kd)·(Kd·Kp + 1)`.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().ki, value_name = "GAIN"))]
+    pub ki: f64,
+    /// The momentum observer's gain `K_O` (1/s), the bandwidth of its disturbance estimate.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().observer_gain, value_name = "GAIN"))]
+    pub observer_gain: f64,
+    /// The adaptive controller's payload adaptation gain `γ` (kg·s²/m²).
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().adaptation_gain, value_name = "GAIN"))]
+    pub adaptation_gain: f64,
+    /// The adaptive controller's friction adaptation gain `γ_f`.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().friction_adaptation_gain, value_name = "GAIN"))]
+    pub friction_adaptation_gain: f64,
 }
+
+/// The model-based baselines' own gains, chosen on seed 1 (`docs/baselines.md`).
+const DEFAULT_KI: f64 = 2000.0;
+const DEFAULT_OBSERVER_GAIN: f64 = 300.0;
+const DEFAULT_ADAPTATION_GAIN: f64 = 100.0;
+const DEFAULT_FRICTION_ADAPTATION_GAIN: f64 = 30.0;
 
 impl Default for ControllerParams {
     fn default() -> ControllerParams {
@@ -59,6 +81,10 @@ impl Default for ControllerParams {
             sgd_steps: learned.sgd_steps,
             net_input: learned.net_input,
             offset_target: learned.offset_target,
+            ki: DEFAULT_KI,
+            observer_gain: DEFAULT_OBSERVER_GAIN,
+            adaptation_gain: DEFAULT_ADAPTATION_GAIN,
+            friction_adaptation_gain: DEFAULT_FRICTION_ADAPTATION_GAIN,
         }
     }
 }
@@ -88,9 +114,23 @@ impl ControllerParams {
         }
     }
 
-    /// Checks every range for a model of `nq` joints; the error names the parameter.
-    pub fn validate(&self, nq: usize) -> Result<(), HarnessError> {
-        Ok(self.learned_config().validate(nq)?)
+    /// The adaptive controller's gains.
+    pub fn adaptation_gains(&self) -> AdaptationGains {
+        AdaptationGains {
+            payload: self.adaptation_gain,
+            friction: self.friction_adaptation_gain,
+        }
+    }
+
+    /// Checks every range for a model of `nq` joints controlled every `dt` seconds; the error
+    /// names the parameter. (`ki`'s stability bound depends on `kp` and `kd`, which the other
+    /// controllers may use at any value: the PID controller checks it when it is built.)
+    pub fn validate(&self, nq: usize, dt: f64) -> Result<(), HarnessError> {
+        self.learned_config().validate(nq)?;
+        ComputedTorquePid::check_integral_gain(self.ki)?;
+        MomentumObserver::check_parameters(self.gains(), self.observer_gain, dt)?;
+        SlotineLi::check_parameters(self.gains(), self.adaptation_gains(), dt)?;
+        Ok(())
     }
 
     /// The parameters as a table, in declaration order (the names are the keys).
@@ -170,7 +210,11 @@ mod tests {
                 "draws",
                 "sgd_steps",
                 "net_input",
-                "offset_target"
+                "offset_target",
+                "ki",
+                "observer_gain",
+                "adaptation_gain",
+                "friction_adaptation_gain"
             ]
         );
     }
@@ -210,8 +254,38 @@ mod tests {
     fn a_non_finite_gain_passes_the_type_check_and_fails_validation() {
         let mut p = ControllerParams::default();
         p.set("kp", toml::Value::Float(f64::NAN)).unwrap();
-        assert!(p.validate(6).is_err());
-        assert!(ControllerParams::default().validate(6).is_ok());
+        assert!(p.validate(6, 1e-3).is_err());
+        assert!(ControllerParams::default().validate(6, 1e-3).is_ok());
+    }
+
+    #[test]
+    fn the_baselines_gains_are_validated_with_the_control_period() {
+        let dt = 1e-3;
+        for (name, value) in [
+            ("ki", -1.0),
+            ("ki", f64::INFINITY),
+            ("observer_gain", 1.5 / dt),
+            ("adaptation_gain", f64::NAN),
+            ("friction_adaptation_gain", -2.0),
+        ] {
+            let mut p = ControllerParams::default();
+            p.set(name, toml::Value::Float(value)).unwrap();
+            let err = p.validate(6, dt).unwrap_err();
+            assert!(err.to_string().contains(name), "{name}: {err}");
+        }
+        // the observer bound depends on the period: 1.5/dt passes at half the period
+        let p = ControllerParams {
+            observer_gain: 1.5 / dt,
+            ..ControllerParams::default()
+        };
+        p.validate(6, dt / 2.0).unwrap();
+        assert_eq!(
+            p.adaptation_gains(),
+            AdaptationGains {
+                payload: p.adaptation_gain,
+                friction: p.friction_adaptation_gain
+            }
+        );
     }
 
     #[test]
@@ -226,6 +300,7 @@ mod tests {
             sgd_steps: 7,
             net_input: Acceleration::Desired,
             offset_target: Acceleration::Desired,
+            ..ControllerParams::default()
         };
         let c = p.learned_config();
         assert_eq!(c.gains, p.gains());

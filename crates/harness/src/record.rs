@@ -47,6 +47,9 @@ pub struct StepLog {
     pub offset: Vec<f64>,
     /// The network's prediction `f(q, qd, qdd_ref)` (N·m); zeros where there is none.
     pub prediction: Vec<f64>,
+    /// An adaptive controller's payload estimate after step `k`'s update: mass (kg) and
+    /// centre of mass in the tool frame (m), `steps × 4`; empty for other controllers.
+    pub payload_estimate: Vec<f64>,
     /// `FK(q_desired)`, tool origin in the world (m), `steps × 3`.
     pub p_desired: Vec<f64>,
     /// The plant's tool origin in the world (m), `steps × 3`.
@@ -77,6 +80,7 @@ impl StepLog {
             saturated: Vec::with_capacity(steps * nq),
             offset: joint(),
             prediction: joint(),
+            payload_estimate: Vec::new(),
             p_desired: point(),
             p_actual: point(),
             payload_mass: Vec::with_capacity(steps),
@@ -111,6 +115,32 @@ pub struct RunRecord {
     pub metrics: TrackingMetrics,
     /// Steps on which at least one joint saturated.
     pub saturated_steps: usize,
+    /// How an adaptive controller's payload estimate followed the payload; `None` for others.
+    pub payload_estimate: Option<PayloadTracking>,
     /// Per-step signals, when asked for.
     pub log: Option<StepLog>,
+}
+
+/// How an adaptive controller's payload mass estimate followed the mass the plant carried.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PayloadTracking {
+    /// The estimate after the last step (kg).
+    pub final_mass: f64,
+    /// The mass the plant carried in the last step (kg).
+    pub carried_mass: f64,
+    /// The time (s) from which the estimate stayed within [`PayloadTracking::TOLERANCE`] of
+    /// the carried mass to the end; `None` if it ended outside.
+    pub settled_after: Option<f64>,
+}
+
+impl PayloadTracking {
+    /// The relative tolerance of "the estimate matches": 5 % of the carried mass, or of the
+    /// nominal payload ([`controllers::NOMINAL_PAYLOAD_MASS`]) while the plant carries less.
+    pub const TOLERANCE: f64 = 0.05;
+
+    /// Whether `estimate` (kg) matches `carried` (kg) within [`PayloadTracking::TOLERANCE`].
+    pub fn within_tolerance(estimate: f64, carried: f64) -> bool {
+        (estimate - carried).abs()
+            <= Self::TOLERANCE * carried.max(controllers::NOMINAL_PAYLOAD_MASS)
+    }
 }

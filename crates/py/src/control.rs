@@ -307,6 +307,10 @@ impl PyController {
         dict.set_item("qdd_reference", convert::vector(py, t.qdd_reference))?;
         dict.set_item("offset", t.offset.map(|w| convert::vector(py, w)))?;
         dict.set_item("prediction", t.prediction.map(|f| convert::vector(py, f)))?;
+        dict.set_item(
+            "payload_estimate",
+            t.payload_estimate.map(|e| convert::vector(py, e)),
+        )?;
         Ok(dict)
     }
 

@@ -169,6 +169,10 @@ pub struct PyRun {
     p_actual: Py<PyArray2<f64>>,
     #[pyo3(get)]
     payload_mass: Py<PyArray1<f64>>,
+    /// The adaptive controller's payload estimate per step, `(steps, 4)`: mass (kg) and centre
+    /// of mass in the tool frame (m); `None` for other controllers.
+    #[pyo3(get)]
+    payload_estimate: Option<Py<PyArray2<f64>>>,
 }
 
 impl PyRun {
@@ -218,6 +222,11 @@ impl PyRun {
             p_desired: points(log.p_desired)?,
             p_actual: points(log.p_actual)?,
             payload_mass: convert::vector(py, &log.payload_mass).unbind(),
+            payload_estimate: if log.payload_estimate.is_empty() {
+                None
+            } else {
+                Some(convert::rows(py, steps, 4, log.payload_estimate)?.unbind())
+            },
         })
     }
 }

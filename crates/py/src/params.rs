@@ -32,8 +32,12 @@ pub(crate) fn controller_params(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
             .set(&key, to_toml(&value, &key)?)
             .map_err(error::harness)?;
     }
-    // the ranges, before any work; a 6-joint arm is what every binding drives
-    params.validate(6).map_err(error::harness)?;
+    // the ranges, before any work; a 6-joint arm at the paper's period is what every binding
+    // drives
+    let paper = RunOptions::default();
+    params
+        .validate(6, paper.duration / paper.steps as f64)
+        .map_err(error::harness)?;
     Ok(params)
 }
 

@@ -34,7 +34,9 @@ pub struct BenchArgs {
     seed: u64,
     /// Controllers, comma-separated: backstepping (paper eq. 14), learned (eqs. 7-13), and the
     /// ablations frozen (offline model, no online update), scratch (online learning from
-    /// f = 0), offset-only (the offset w alone) [default: backstepping,learned].
+    /// f = 0), offset-only (the offset w alone), and the model-based baselines pid (computed
+    /// torque + PID), adaptive (Slotine-Li) and observer (momentum observer)
+    /// [default: backstepping,learned].
     #[arg(long, value_delimiter = ',', value_parser = parse_controller, value_name = "CONTROLLERS")]
     controllers: Option<Vec<ControllerKind>>,
     /// Worker threads (0: one per core).

@@ -24,7 +24,8 @@ pub struct RunArgs {
     /// `<assets>/cases/`, or a path to a case `.toml` file.
     #[arg(long, value_name = "CASE")]
     case: String,
-    /// Controller: backstepping, learned, frozen, scratch or offset-only.
+    /// Controller: backstepping, learned, frozen, scratch, offset-only, pid, adaptive or
+    /// observer.
     #[arg(long, value_parser = parse_controller, value_name = "CONTROLLER")]
     controller: ControllerKind,
     /// Master seed, as in `idlearn bench --seed`.

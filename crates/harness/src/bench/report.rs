@@ -9,6 +9,7 @@ use serde::Serialize;
 
 use super::paper::{PaperRow, paper_row};
 use crate::output::{pretty_json, write_atomic};
+use crate::record::PayloadTracking;
 use crate::{ControllerKind, ControllerParams, HarnessError, RunRecord};
 
 /// How a run ended.
@@ -69,6 +70,9 @@ pub struct RunRow {
     /// Target configuration (rad); JSON only.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub target: Vec<f64>,
+    /// An adaptive controller's payload estimate at the end and when it settled; JSON only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub payload_estimate: Option<PayloadTracking>,
 }
 
 impl RunRow {
@@ -90,6 +94,7 @@ impl RunRow {
             saturated_steps: record.saturated_steps,
             start: record.start.clone(),
             target: record.target.clone(),
+            payload_estimate: record.payload_estimate,
         }
     }
 
@@ -118,6 +123,7 @@ impl RunRow {
             saturated_steps: 0,
             start: Vec::new(),
             target: Vec::new(),
+            payload_estimate: None,
         }
     }
 
@@ -150,6 +156,22 @@ pub struct ControllerReport {
     /// This controller against backstepping on the same trajectories, when backstepping ran
     /// too.
     pub against_backstepping: Option<Paired>,
+    /// How an adaptive controller's payload mass estimate ended, over its finished runs.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub payload_estimate: Option<PayloadSummary>,
+}
+
+/// An adaptive controller's payload mass estimates over the trajectories of a case.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PayloadSummary {
+    /// Runs that ended within [`PayloadTracking::TOLERANCE`] of the carried mass.
+    pub matched: usize,
+    /// Finished runs with an estimate.
+    pub runs: usize,
+    /// The final estimates (kg).
+    pub final_mass: Summary,
+    /// When the matched runs settled for good (s).
+    pub settled_after: Option<Summary>,
 }
 
 /// A paired comparison of one controller's RMS tool errors with backstepping's, trajectory by
@@ -267,6 +289,7 @@ pub(crate) fn case_report(
             runs_with_saturation: mine.iter().filter(|r| r.saturated_steps > 0).count(),
             improvement_percent: None,
             against_backstepping: None,
+            payload_estimate: payload_summary(&mine),
         }
     };
     let mut controllers: Vec<ControllerReport> = kinds.iter().map(|k| stats(*k)).collect();
@@ -291,6 +314,19 @@ pub(crate) fn case_report(
         controllers,
         paper: paper_row(name),
     }
+}
+
+/// The payload estimates of `rows` (finished runs of one controller), if it estimates one.
+fn payload_summary(rows: &[&RunRow]) -> Option<PayloadSummary> {
+    let tracked: Vec<PayloadTracking> = rows.iter().filter_map(|r| r.payload_estimate).collect();
+    let final_mass = Summary::of(&tracked.iter().map(|t| t.final_mass).collect::<Vec<_>>())?;
+    let settled: Vec<f64> = tracked.iter().filter_map(|t| t.settled_after).collect();
+    Some(PayloadSummary {
+        matched: settled.len(),
+        runs: tracked.len(),
+        final_mass,
+        settled_after: Summary::of(&settled),
+    })
 }
 
 /// `kind` against backstepping on the trajectories of `case` where both finished.

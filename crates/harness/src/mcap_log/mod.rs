@@ -11,6 +11,7 @@
 //! | `/controller/saturation` | `idlearn.TorqueSaturation` | one per step |
 //! | `/controller/offset` | `idlearn.JointVector` | one per step, learned controllers only (`w`) |
 //! | `/controller/prediction` | `idlearn.JointVector` | one per step, learned controllers only (`f`) |
+//! | `/controller/payload_estimate` | `idlearn.PayloadEstimate` | one per step, adaptive controller only |
 //! | `/payload` | `idlearn.PayloadEvent` | one at the start, one per pick / release |
 //! | `/tf` | `foxglove.FrameTransforms` | one per step: every URDF joint's parent-from-child pose |
 //!
@@ -57,6 +58,8 @@ pub mod topics {
     pub const OFFSET: &str = "/controller/offset";
     /// The learned controller's network prediction `f(q, qd, qdd_ref; W)`.
     pub const PREDICTION: &str = "/controller/prediction";
+    /// The adaptive controller's payload estimate.
+    pub const PAYLOAD_ESTIMATE: &str = "/controller/payload_estimate";
     /// Payload pick / release events.
     pub const PAYLOAD: &str = "/payload";
     /// Link poses for Foxglove's 3D panel.
@@ -114,6 +117,7 @@ mod tests {
             tool_actual: [1.0, 2.0, 3.0],
             offset: None,
             prediction: None,
+            payload_estimate: None,
             payload_mass: 0.0,
         }
     }

@@ -6,7 +6,8 @@ use std::path::{Path, PathBuf};
 
 use super::schemas::{
     self, FrameTransformMsg, FrameTransformsMsg, JointStateMsg, JointTargetMsg, JointVectorMsg,
-    PayloadEventMsg, Quat, SaturationMsg, StringMsg, Time, ToolTrackingMsg, Vec3,
+    PayloadEstimateMsg, PayloadEventMsg, Quat, SaturationMsg, StringMsg, Time, ToolTrackingMsg,
+    Vec3,
 };
 use super::writer::McapFile;
 use super::{LogError, RUN_END_METADATA, RUN_METADATA, UrdfTree, topics};
@@ -78,6 +79,9 @@ pub struct Step<'a> {
     pub offset: Option<&'a [f64]>,
     /// Network prediction of the learned controller (N·m).
     pub prediction: Option<&'a [f64]>,
+    /// The adaptive controller's payload estimate: mass (kg), centre of mass in the tool
+    /// frame (m).
+    pub payload_estimate: Option<[f64; 4]>,
     /// Payload mass held at the tool during this step (kg).
     pub payload_mass: f64,
 }
@@ -104,6 +108,7 @@ struct Channels {
     joint_targets: Option<u16>,
     offset: Option<u16>,
     prediction: Option<u16>,
+    payload_estimate: Option<u16>,
 }
 
 /// Writes one run's MCAP log; see the module docs for the layout and the finishing rule.
@@ -190,6 +195,7 @@ impl RunLogger {
             joint_targets: None,
             offset: None,
             prediction: None,
+            payload_estimate: None,
         };
         Ok(RunLogger {
             file,
@@ -357,6 +363,21 @@ impl RunLogger {
             file.put(id, topic, seq, log_time, &msg)?;
         }
 
+        if let Some([mass, x, y, z]) = s.payload_estimate {
+            let id = match self.channels.payload_estimate {
+                Some(id) => id,
+                None => *self.channels.payload_estimate.insert(
+                    file.add_channel(topics::PAYLOAD_ESTIMATE, schemas::payload_estimate())?,
+                ),
+            };
+            let msg = PayloadEstimateMsg {
+                timestamp,
+                mass,
+                center_of_mass: Vec3 { x, y, z },
+            };
+            file.put(id, topics::PAYLOAD_ESTIMATE, seq, log_time, &msg)?;
+        }
+
         let transforms: Vec<FrameTransformMsg<'_>> = (0..self.tree.len())
             .map(|i| {
                 let (parent, child) = self.tree.edge(i);
@@ -487,6 +508,10 @@ pub fn write_run_log(
         check_len(what, v, steps * width)?;
     }
     check_len("log.saturated", &log.saturated, steps * nq)?;
+    let estimates = record.controller.estimates_payload();
+    if estimates {
+        check_len("log.payload_estimate", &log.payload_estimate, steps * 4)?;
+    }
     let mut logger = RunLogger::create(path, meta, robot)?;
     let has_offset = record.controller.has_offset();
     let has_network = record.controller.needs_bank();
@@ -513,6 +538,10 @@ pub fn write_run_log(
             tool_actual: point(&log.p_actual, k),
             offset: has_offset.then(|| row(&log.offset, nq, k)),
             prediction: has_network.then(|| row(&log.prediction, nq, k)),
+            payload_estimate: estimates.then(|| {
+                let e = row(&log.payload_estimate, 4, k);
+                [e[0], e[1], e[2], e[3]]
+            }),
             payload_mass: log.payload_mass[k],
         })?;
     }

@@ -98,6 +98,14 @@ pub struct JointVectorMsg<'a> {
     pub(super) value: &'a [f64],
 }
 
+/// `/controller/payload_estimate` (`idlearn.PayloadEstimate`).
+#[derive(Debug, Serialize)]
+pub struct PayloadEstimateMsg {
+    pub(super) timestamp: Time,
+    pub(super) mass: f64,
+    pub(super) center_of_mass: Vec3,
+}
+
 /// `/controller/saturation` (`idlearn.TorqueSaturation`).
 #[derive(Debug, Serialize)]
 pub struct SaturationMsg<'a> {
@@ -235,6 +243,20 @@ pub fn joint_vector() -> (&'static str, Value) {
         "value": number_array("one value per joint (N m)"),
     });
     (name, object(name, "A per-joint torque vector", props))
+}
+
+/// Schema name and JSON Schema of `/controller/payload_estimate`.
+pub fn payload_estimate() -> (&'static str, Value) {
+    let name = "idlearn.PayloadEstimate";
+    let props = json!({
+        "timestamp": time_schema(),
+        "mass": {"type": "number", "description": "estimated payload mass (kg)"},
+        "center_of_mass": vector3("foxglove.Vector3", "estimated centre of mass in the tool frame (m)"),
+    });
+    (
+        name,
+        object(name, "An adaptive controller's payload estimate", props),
+    )
 }
 
 /// Schema name and JSON Schema of `/controller/saturation`.
