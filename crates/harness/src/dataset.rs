@@ -2,10 +2,10 @@
 //! reads: one safetensors file with four float64 tensors `q`, `qd`, `qdd`, `tau`, each `[N, nq]`
 //! (row `i` is one sample `(q, qd, qdd_a) → tau_applied`), and a string metadata map.
 
-use std::collections::{BTreeMap, HashMap};
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use safetensors::tensor::{Dtype, SafeTensors, TensorView};
+use safetensors::tensor::{Dtype, SafeTensors};
 
 use crate::HarnessError;
 
@@ -74,21 +74,37 @@ impl Dataset {
         self.tau.extend_from_slice(&other.tau);
     }
 
-    /// The file contents: little-endian float64 tensors and the metadata.
+    /// The file contents: little-endian float64 tensors and the metadata, the same bytes for
+    /// the same data (the header's keys sorted; the `safetensors` crate's writer orders the
+    /// metadata by a randomly seeded hash map).
     pub fn to_safetensors(&self) -> Result<Vec<u8>, HarnessError> {
-        let bytes: Vec<Vec<u8>> = [&self.q, &self.qd, &self.qdd, &self.tau]
+        let shape = [self.len(), self.nq];
+        let mut header = BTreeMap::new();
+        header.insert("__metadata__".to_owned(), serde_json::json!(self.metadata));
+        let mut offset = 0;
+        for (name, values) in TENSORS
             .iter()
-            .map(|v| v.iter().flat_map(|x| x.to_le_bytes()).collect())
-            .collect();
-        let shape = vec![self.len(), self.nq];
-        let views = TENSORS
-            .iter()
-            .zip(&bytes)
-            .map(|(name, data)| Ok((*name, TensorView::new(Dtype::F64, shape.clone(), data)?)))
-            .collect::<Result<Vec<_>, safetensors::SafeTensorError>>()
-            .map_err(|e| memory_error(e.to_string()))?;
-        let metadata: HashMap<String, String> = self.metadata.clone().into_iter().collect();
-        safetensors::serialize(views, Some(metadata)).map_err(|e| memory_error(e.to_string()))
+            .zip([&self.q, &self.qd, &self.qdd, &self.tau])
+        {
+            let end = offset + 8 * values.len();
+            header.insert(
+                (*name).to_owned(),
+                serde_json::json!({"dtype": "F64", "shape": shape, "data_offsets": [offset, end]}),
+            );
+            offset = end;
+        }
+        let mut text = serde_json::to_string(&header).map_err(|e| memory_error(e.to_string()))?;
+        // the data start 8-byte aligned, the header padded with spaces as the format allows
+        while text.len() % 8 != 0 {
+            text.push(' ');
+        }
+        let mut bytes = Vec::with_capacity(8 + text.len() + offset);
+        bytes.extend_from_slice(&(text.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(text.as_bytes());
+        for values in [&self.q, &self.qd, &self.qdd, &self.tau] {
+            bytes.extend(values.iter().flat_map(|x| x.to_le_bytes()));
+        }
+        Ok(bytes)
     }
 
     /// Parses a file written by [`Dataset::to_safetensors`] (or any file with the same layout).

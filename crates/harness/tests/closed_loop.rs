@@ -143,8 +143,9 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
         .unwrap();
     assert_ne!(a.q, other.q);
 
-    // round trip through the file format
+    // round trip through the file format, the same bytes for the same data
     let bytes = a.to_safetensors().unwrap();
+    assert_eq!(bytes, b.to_safetensors().unwrap());
     let back = Dataset::from_safetensors(&bytes, std::path::Path::new("mem")).unwrap();
     assert_eq!(back, a);
     assert_eq!(back.metadata["samples"], "3080");
