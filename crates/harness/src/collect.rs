@@ -29,6 +29,10 @@ pub struct CollectOptions {
     /// Standard deviation `σ` of the acceleration dither (rad/s²); 0, the paper's collection,
     /// by default.
     pub dither: f64,
+    /// Keep every `stride`-th control step of each trajectory (1: every step, the paper's).
+    /// Steps 3 ms apart on one path are nearly the same sample; a stride spends the same number
+    /// of samples on more paths.
+    pub stride: usize,
     /// Worker threads; 0 is one per core. The dataset does not depend on it.
     pub threads: usize,
 }
@@ -41,6 +45,7 @@ impl CollectOptions {
             trajectories: 65,
             case: assets.case(&CaseSpec::Number(1))?.case,
             dither: 0.0,
+            stride: 1,
             threads: 0,
         })
     }
@@ -53,6 +58,15 @@ impl Harness {
     /// the torque the plant applied. Trajectories run in parallel (rayon) and are concatenated in
     /// index order, so the result does not depend on the thread count.
     pub fn collect(&self, options: &CollectOptions) -> Result<Dataset, HarnessError> {
+        if options.stride == 0 {
+            return Err(HarnessError::Controller(
+                ControllerError::InvalidParameter {
+                    what: "stride",
+                    value: 0.0,
+                    reason: "keep every stride-th step, stride >= 1",
+                },
+            ));
+        }
         let nq = self.model().nq();
         let steps = self.options().steps;
         let pool = rayon::ThreadPoolBuilder::new()
@@ -84,8 +98,13 @@ impl Harness {
                     scale: inertia.iter().map(|m| m * options.dither).collect(),
                     rng: seed::rng(options.seed, Stream::Dither, &[i]),
                 };
-                let mut chunk = Dataset::with_capacity(nq, steps);
+                let mut chunk = Dataset::with_capacity(nq, steps.div_ceil(options.stride));
+                let mut step = 0;
                 self.simulate(&options.case, trajectory, &mut controller, |v| {
+                    step += 1;
+                    if (step - 1) % options.stride != 0 {
+                        return;
+                    }
                     let state = v.episode.state();
                     chunk.push(
                         v.q_before,
@@ -112,6 +131,7 @@ impl Harness {
             ("dither", options.dither.to_string()),
             ("trajectories", options.trajectories.to_string()),
             ("steps_per_trajectory", steps.to_string()),
+            ("stride", options.stride.to_string()),
             ("samples", dataset.len().to_string()),
             ("dt", format!("{:e}", o.duration / steps as f64)),
             ("duration", o.duration.to_string()),

@@ -43,6 +43,10 @@ pub struct CollectArgs {
     /// Backstepping's `Kd` (1/s) while collecting.
     #[arg(long, default_value_t = ControllerParams::default().kd, value_name = "GAIN")]
     kd: f64,
+    /// Keep every N-th control step of each trajectory (1: every step, the paper's); spends the
+    /// same samples on more trajectories.
+    #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
+    stride: usize,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
@@ -62,6 +66,7 @@ pub fn collect(assets: Assets, args: &CollectArgs, interrupt: &Interrupt) -> any
         trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,
         case: case.case.clone(),
         dither: args.dither,
+        stride: args.stride,
         threads: args.threads,
     };
     eprintln!(
