@@ -18,6 +18,7 @@ torch = pytest.importorskip("torch")
 safetensors_numpy = pytest.importorskip("safetensors.numpy")
 
 from idlearn.training import Bank, StackedBank, TrainConfig, load_bank, sha256_file, train  # noqa: E402
+from idlearn.training.dataset import Dataset  # noqa: E402
 from idlearn.training.synthetic import generate  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -48,7 +49,7 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
     dataset = directory / "data.safetensors"
     generate(4000, seed=1).save(dataset)
     weights = directory / "bank.safetensors"
-    config = TrainConfig(epochs=3, batch_size=128, seed=2, hidden=(32, 32), threads=1)
+    config = TrainConfig(epochs=3, batch_size=128, seed=2, hidden=(32, 32), threads=1, split="row")
     train(dataset, weights, config=config, log=open("/dev/null", "w"))
     return weights
 
@@ -166,7 +167,8 @@ def test_stacked_adam_steps_equal_separate_nets(trained: Path) -> None:
 def test_trainer_is_deterministic_and_its_manifest_describes_the_run(tmp_path: Path) -> None:
     dataset = tmp_path / "data.safetensors"
     generate(2000, seed=4).save(dataset)
-    config = TrainConfig(epochs=4, batch_size=64, seed=5, hidden=(16, 16), threads=1)
+    # rows of one long path held out at random: the loss the old trainer reported
+    config = TrainConfig(epochs=4, batch_size=64, seed=5, hidden=(16, 16), threads=1, split="row")
     sink = open("/dev/null", "w")
     first = train(dataset, tmp_path / "a.safetensors", config=config, log=sink)
     second = train(dataset, tmp_path / "b.safetensors", config=config, log=sink)
@@ -186,5 +188,57 @@ def test_trainer_is_deterministic_and_its_manifest_describes_the_run(tmp_path: P
     std = bank.get_buffer("output_std").numpy()
     assert np.all(std > 0)
     other = train(dataset, tmp_path / "c.safetensors", config=TrainConfig(epochs=4, batch_size=64, seed=6,
-                                                                           hidden=(16, 16), threads=1), log=sink)
+                                                                           hidden=(16, 16), threads=1, split="row"),
+                  log=sink)
     assert other["weights"]["sha256"] != first["weights"]["sha256"]
+
+
+def test_trajectory_split_holds_out_whole_trajectories_and_keeps_the_best_epoch(tmp_path: Path) -> None:
+    dataset, unseen = tmp_path / "data.safetensors", tmp_path / "test.safetensors"
+    generate(3000, seed=4, trajectories=30).save(dataset)
+    generate(600, seed=9, trajectories=6).save(unseen)
+    sink = open("/dev/null", "w")
+    config = TrainConfig(epochs=6, batch_size=64, seed=5, hidden=(16, 16), threads=1, lr=3e-2, patience=2)
+    manifest = train(dataset, tmp_path / "w.safetensors", config=config, log=sink, test_path=unseen)
+    split = manifest["split"]
+    assert split["kind"] == "trajectory" and split["rows_per_trajectory"] == 100
+    held = split["validation_trajectories"]
+    assert len(held) == 3 and manifest["n_val"] == 300 and manifest["n_train"] == 2700
+    # the kept weights are the best validation epoch's: re-evaluate them on the held-out
+    # trajectories (rebuilt from the recorded indices) and on the test set
+    data = generate(3000, seed=4, trajectories=30)
+    rows = np.concatenate([np.arange(t * 100, (t + 1) * 100) for t in held])
+    bank, _ = load_bank(tmp_path / "w.safetensors")
+    layout = bank.layout
+
+    def loss(d: Dataset, index: np.ndarray) -> float:
+        x = torch.from_numpy(layout.features(d)[index])
+        y = bank.normalize_output(torch.from_numpy(layout.targets(d)[index]))
+        with torch.no_grad():
+            return float(((bank(bank.normalize_input(x)) - y) ** 2).mean(dim=0).mean())
+
+    best = manifest["best_epoch"]
+    assert manifest["val_loss"][best - 1] == min(v for v in manifest["val_loss"])
+    assert loss(data, rows) == pytest.approx(manifest["val_loss"][best - 1], rel=1e-5)
+    per_trajectory = split["validation_loss_per_trajectory"]
+    assert [t for t, _ in per_trajectory] == held
+    for t, value in per_trajectory:
+        assert loss(data, np.arange(t * 100, (t + 1) * 100)) == pytest.approx(value, rel=1e-5)
+    test = generate(600, seed=9, trajectories=6)
+    assert loss(test, np.arange(600)) == pytest.approx(manifest["test_loss"][best - 1], rel=1e-5)
+    assert manifest["test"]["n_samples"] == 600
+    # patience: stopped once 2 epochs passed without a lower validation loss, or ran them all
+    ran = manifest["epochs_run"]
+    assert ran == len(manifest["val_loss"]) and (ran == 6 or ran - best == 2)
+    with pytest.raises(ValueError, match="trajectories"):
+        train(_without_trajectories(tmp_path), tmp_path / "x.safetensors",
+              config=TrainConfig(epochs=1, hidden=(4,), threads=1), log=sink)
+
+
+def _without_trajectories(tmp_path: Path) -> Path:
+    """A dataset whose metadata does not say how many trajectories it holds."""
+    data = generate(200, seed=1)
+    del data.metadata["trajectories"]
+    path = tmp_path / "bare.safetensors"
+    data.save(path)
+    return path

@@ -24,6 +24,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--nets", type=int, default=defaults.n_nets, help="nets for joints 0..NETS-1 (5 or 6)")
     parser.add_argument("--threads", type=int, help="torch threads (default: torch's choice)")
     parser.add_argument("--no-fused-adam", action="store_true", help="use Adam's default single-tensor kernel")
+    parser.add_argument("--split", choices=("trajectory", "row"), default=defaults.split,
+                        help="hold out whole trajectories (default) or rows at random")
+    parser.add_argument("--patience", type=int, default=defaults.patience,
+                        help="stop after N epochs without a lower validation loss (0: never stop early)")
+    parser.add_argument("--test", type=Path, help="an independent dataset (another seed) whose loss is recorded")
     args = parser.parse_args(argv)
     config = TrainConfig(
         epochs=args.epochs,
@@ -35,8 +40,10 @@ def main(argv: list[str] | None = None) -> None:
         n_nets=args.nets,
         threads=args.threads,
         fused_adam=not args.no_fused_adam,
+        split=args.split,
+        patience=args.patience or None,
     )
-    train(args.dataset, args.out, args.manifest, config)
+    train(args.dataset, args.out, args.manifest, config, test_path=args.test)
 
 
 if __name__ == "__main__":

@@ -36,23 +36,33 @@ def inverse_dynamics(
     return tau
 
 
-def generate(n_samples: int, seed: int = 0, dt: float = 5.0 / 1540) -> Dataset:
-    """``n_samples`` samples along random multi-sine joint trajectories sampled every ``dt``."""
+def generate(n_samples: int, seed: int = 0, dt: float = 5.0 / 1540, trajectories: int = 1) -> Dataset:
+    """``n_samples`` samples along ``trajectories`` random multi-sine joint trajectories of
+    equal length (each its own amplitudes, frequencies and phases), sampled every ``dt`` and
+    stored one after the other, as a collection stores its trajectories."""
+    if trajectories < 1 or n_samples % trajectories:
+        raise ValueError(f"{trajectories} trajectories do not divide {n_samples} samples")
     rng = np.random.default_rng(seed)
-    t = np.arange(n_samples)[:, None] * dt
-    q = np.zeros((n_samples, N_JOINTS))
-    qd = np.zeros_like(q)
-    qdd = np.zeros_like(q)
-    for _ in range(3):
-        amplitude = rng.uniform(0.2, 1.0, N_JOINTS)
-        omega = rng.uniform(0.2, 2.0, N_JOINTS)
-        phase = rng.uniform(0.0, 2.0 * np.pi, N_JOINTS)
-        s = np.sin(omega * t + phase)
-        c = np.cos(omega * t + phase)
-        q += amplitude * s
-        qd += amplitude * omega * c
-        qdd -= amplitude * omega**2 * s
-    metadata = {"generator": "idlearn.training.synthetic", "seed": str(seed), "dt": repr(dt)}
+    length = n_samples // trajectories
+    t = np.arange(length)[:, None] * dt
+    parts = []
+    for _ in range(trajectories):
+        q = np.zeros((length, N_JOINTS))
+        qd = np.zeros_like(q)
+        qdd = np.zeros_like(q)
+        for _ in range(3):
+            amplitude = rng.uniform(0.2, 1.0, N_JOINTS)
+            omega = rng.uniform(0.2, 2.0, N_JOINTS)
+            phase = rng.uniform(0.0, 2.0 * np.pi, N_JOINTS)
+            s = np.sin(omega * t + phase)
+            c = np.cos(omega * t + phase)
+            q += amplitude * s
+            qd += amplitude * omega * c
+            qdd -= amplitude * omega**2 * s
+        parts.append((q, qd, qdd))
+    q, qd, qdd = (np.concatenate([p[k] for p in parts]) for k in range(3))
+    metadata = {"generator": "idlearn.training.synthetic", "seed": str(seed), "dt": repr(dt),
+                "trajectories": str(trajectories)}
     return Dataset(q, qd, qdd, inverse_dynamics(q, qd, qdd), metadata)
 
 
@@ -62,8 +72,9 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("out", type=Path)
     parser.add_argument("--samples", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--trajectories", type=int, default=1)
     args = parser.parse_args(argv)
-    generate(args.samples, args.seed).save(args.out)
+    generate(args.samples, args.seed, trajectories=args.trajectories).save(args.out)
 
 
 if __name__ == "__main__":
