@@ -208,3 +208,26 @@ fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
             .fold(0.0, f64::max);
     assert!(worst_q < 0.1, "largest joint deviation {worst_q:e} rad");
 }
+
+#[test]
+fn a_stride_keeps_every_nth_step_of_the_same_collection() {
+    let h = harness();
+    let every = CollectOptions {
+        trajectories: 2,
+        ..CollectOptions::paper(&common::assets(), 6).unwrap()
+    };
+    let all = h.collect(&every).unwrap();
+    let strided = h
+        .collect(&CollectOptions {
+            stride: 7,
+            ..every.clone()
+        })
+        .unwrap();
+    assert_eq!(strided.len(), 2 * 220);
+    assert_eq!(strided.metadata["stride"], "7");
+    for (k, row) in (0..2 * 1540).filter(|i| (i % 1540) % 7 == 0).enumerate() {
+        assert_eq!(strided.q[6 * k..6 * k + 6], all.q[6 * row..6 * row + 6]);
+        assert_eq!(strided.tau[6 * k..6 * k + 6], all.tau[6 * row..6 * row + 6]);
+    }
+    assert!(h.collect(&CollectOptions { stride: 0, ..every }).is_err());
+}
