@@ -1,6 +1,6 @@
-//! The learned controller with the shipped Table I model (`assets/weights/`): the model's
-//! recorded validation loss on fresh data, tracking on case 1, the benefit of online learning,
-//! and determinism.
+//! The learned controller with the shipped Table I model (`assets/weights/`): its recorded
+//! losses on held-out trajectories and on an independent test set, reproduced in Rust,
+//! tracking on case 1, the benefit of online learning, and determinism.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 mod common;
@@ -18,33 +18,30 @@ fn shipped() -> Harness {
 }
 
 /// Mean over the nets of the mean squared standardised torque error, per trajectory, as the
-/// trainer defines its validation loss (`idlearn.training.train`: per-net MSE of
-/// `(tau − output_mean) / output_std`, averaged over nets), on `trajectories` collected as
-/// `collection` was but from `seed`.
-fn loss_per_trajectory(
-    collection: &TrainingCollection,
-    seed: u64,
-    trajectories: usize,
-) -> Vec<f64> {
+/// trainer defines its losses (`idlearn.training.train`: per-net MSE of
+/// `(tau − output_mean) / output_std`, averaged over nets), on the first `trajectories` of
+/// `collection` (collection trajectory `i` depends only on the seed and `i`).
+fn loss_per_trajectory(collection: &Collection, trajectories: usize) -> Vec<f64> {
     let h = common::shipped(collection.options.clone());
     let bank = h.bank().unwrap();
     let data = h
         .collect(&CollectOptions {
-            seed,
+            seed: collection.seed,
             trajectories,
             dither: collection.dither,
+            stride: collection.stride,
             case: collection.case.clone(),
-            ..CollectOptions::paper(&common::assets(), seed).unwrap()
+            ..CollectOptions::paper(&common::assets(), collection.seed).unwrap()
         })
         .unwrap();
-    let steps = h.options().steps;
+    let rows = data.len() / trajectories;
     let mut work = nn::BankData::new(bank, 1);
     let (mut x, mut f) = (vec![0.0; bank.n_inputs()], vec![0.0; bank.n_nets()]);
     let std = bank.normalizer().output_std();
     (0..trajectories)
         .map(|t| {
             let mut sum = 0.0;
-            for i in t * steps..(t + 1) * steps {
+            for i in t * rows..(t + 1) * rows {
                 let row = |v: &[f64]| v[i * 6..(i + 1) * 6].to_vec();
                 bank.config()
                     .assemble_input(&row(&data.q), &row(&data.qd), &row(&data.qdd), &mut x)
@@ -55,101 +52,107 @@ fn loss_per_trajectory(
                     sum += e * e;
                 }
             }
-            sum / (steps * bank.n_nets()) as f64
+            sum / (rows * bank.n_nets()) as f64
         })
         .collect()
 }
 
-/// How the shipped model's training data was collected, and its last recorded validation loss,
-/// from its manifest.
-struct TrainingCollection {
+/// How a dataset of the manifest was collected, from its metadata.
+struct Collection {
     seed: u64,
     dither: f64,
+    stride: usize,
+    trajectories: usize,
     case: Case,
     options: RunOptions,
-    recorded_loss: f64,
 }
 
-fn training_collection() -> TrainingCollection {
-    let manifest: serde_json::Value = serde_json::from_str(
-        &std::fs::read_to_string(harness::repository_assets_dir().join("weights/ur5_table1.json"))
-            .unwrap(),
-    )
-    .unwrap();
-    let recorded_loss = manifest["val_loss"]
-        .as_array()
-        .unwrap()
-        .last()
-        .unwrap()
-        .as_f64()
-        .unwrap();
-    let metadata = &manifest["dataset"]["metadata"];
-    let field = |key: &str| metadata[key].as_str();
-    // Datasets made before `kp`, `kd` and `hold_joints` were recorded on their own name the
-    // gains only in the controller's description and held no joint.
-    let described = field("controller").unwrap();
-    let described_gain = |name: &str| -> f64 {
-        let after = &described[described.find(&format!("{name} = ")).unwrap() + name.len() + 3..];
-        after.split(',').next().unwrap().trim().parse().unwrap()
-    };
+fn collection(metadata: &serde_json::Value) -> Collection {
+    let field = |key: &str| metadata[key].as_str().unwrap();
     let mut options = RunOptions::default();
-    options.params.kp = field("kp").map_or_else(|| described_gain("kp"), |v| v.parse().unwrap());
-    options.params.kd = field("kd").map_or_else(|| described_gain("kd"), |v| v.parse().unwrap());
-    options.hold_joints = field("hold_joints").map_or_else(Vec::new, |v| {
-        v.split(',')
-            .filter(|j| !j.is_empty())
-            .map(|j| j.parse().unwrap())
-            .collect()
-    });
-    TrainingCollection {
-        seed: field("seed").unwrap().parse().unwrap(),
-        dither: field("dither").unwrap_or("0").parse().unwrap(),
-        case: Case::from_toml_str(field("case_toml").unwrap(), "the manifest").unwrap(),
+    options.params.kp = field("kp").parse().unwrap();
+    options.params.kd = field("kd").parse().unwrap();
+    options.hold_joints = field("hold_joints")
+        .split(',')
+        .filter(|j| !j.is_empty())
+        .map(|j| j.parse().unwrap())
+        .collect();
+    Collection {
+        seed: field("seed").parse().unwrap(),
+        dither: field("dither").parse().unwrap(),
+        stride: field("stride").parse().unwrap(),
+        trajectories: field("trajectories").parse().unwrap(),
+        case: Case::from_toml_str(field("case_toml"), "the manifest").unwrap(),
         options,
-        recorded_loss,
     }
 }
 
-#[test]
-fn shipped_weights_reach_their_recorded_validation_loss() {
-    // The trainer's validation split is 10 % of the rows of the training trajectories. Here the
-    // same trajectories are generated afresh (collection trajectory i depends only on the seed
-    // and i, so the first 16 of the 65 are regenerated exactly) and the loss is evaluated in Rust
-    // on all their rows, 90 % of which the model trained on. Tolerance: a factor 2, the spread
-    // of the trainer's own epoch-to-epoch losses over its last 10 epochs (Adam at a constant
-    // 1e-3 keeps moving: validation 3.3e-4 to 5.2e-4, training 2.4e-4 to 4.0e-4).
-    let collection = training_collection();
-    let recorded = collection.recorded_loss;
-    let s = Summary::of(&loss_per_trajectory(&collection, collection.seed, 16)).unwrap();
-    println!(
-        "regenerated training trajectories: loss {:.3e} (recorded validation {recorded:.3e})",
-        s.mean
-    );
-    assert!(
-        s.mean < 2.0 * recorded && s.mean > 0.5 * recorded,
-        "loss {:e} vs {recorded:e}",
-        s.mean
-    );
+fn manifest() -> serde_json::Value {
+    let path = harness::repository_assets_dir().join("weights/ur5_table1.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// The recorded loss of the kept (best) epoch in history `key`.
+fn at_best_epoch(manifest: &serde_json::Value, key: &str) -> f64 {
+    let best = manifest["best_epoch"].as_u64().unwrap() as usize;
+    manifest[key][best - 1].as_f64().unwrap()
 }
 
 #[test]
-fn shipped_weights_predict_trajectories_they_never_saw() {
-    // The offline model's job is to carry the dynamics on new motions, so the loss that matters
-    // is on trajectories of another collection seed. Measured with the shipped model: 0.10 ±
-    // 0.02 (standardised MSE, 4 trajectories); a model trained without the acceleration dither
-    // scored 0.23, and the zero predictor (the output mean) scores about 1. The bound keeps a
-    // factor 2 over the measurement.
-    let collection = training_collection();
-    let fresh = Summary::of(&loss_per_trajectory(&collection, collection.seed + 1000, 4)).unwrap();
-    println!(
-        "fresh trajectories: loss {:.3e} ± {:.1e}",
-        fresh.mean, fresh.std
-    );
+fn shipped_weights_reach_their_recorded_held_out_trajectory_losses() {
+    // The trainer holds out whole trajectories and records each one's loss with the kept
+    // weights. The held-out trajectories among the first 60 are regenerated here (same seed,
+    // dither, stride, case, gains and held joints) and evaluated in Rust: the same rows and
+    // weights, so only float summation order differs (1e-4 relative allowed).
+    let manifest = manifest();
+    let training = collection(&manifest["dataset"]["metadata"]);
+    assert_eq!(manifest["split"]["kind"], "trajectory");
+    let first = 60.min(training.trajectories);
+    let losses = loss_per_trajectory(&training, first);
+    let mut checked = 0;
+    for entry in manifest["split"]["validation_loss_per_trajectory"]
+        .as_array()
+        .unwrap()
+    {
+        let (t, recorded) = (
+            entry[0].as_u64().unwrap() as usize,
+            entry[1].as_f64().unwrap(),
+        );
+        if t < first {
+            let got = losses[t];
+            assert!(
+                (got - recorded).abs() <= 1e-4 * recorded,
+                "trajectory {t}: {got:e} vs recorded {recorded:e}"
+            );
+            checked += 1;
+        }
+    }
     assert!(
-        fresh.mean < 0.2,
-        "loss on unseen trajectories {:e}",
-        fresh.mean
+        checked >= 3,
+        "only {checked} held-out trajectories among the first {first}"
     );
+    // and the held-out loss itself is small: measured 4e-3 for the shipped model, against
+    // 0.12 for the paper's collection (65 whole trajectories, assets/weights/README.md)
+    let held_out = at_best_epoch(&manifest, "val_loss");
+    assert!(held_out < 0.01, "held-out trajectory loss {held_out:e}");
+}
+
+#[test]
+fn shipped_weights_predict_the_independent_test_set() {
+    // The offline model's job is to carry the dynamics on new motions: the manifest's test set
+    // is another seed's collection under the benchmark's setup. Regenerated here, its loss
+    // equals the recorded one, and is below 0.01 (the paper-faithful model: about 0.1).
+    let manifest = manifest();
+    let test = collection(&manifest["test"]["metadata"]);
+    let losses = loss_per_trajectory(&test, test.trajectories);
+    let mean = Summary::of(&losses).unwrap().mean;
+    let recorded = at_best_epoch(&manifest, "test_loss");
+    println!("test set: loss {mean:.3e} (recorded {recorded:.3e})");
+    assert!(
+        (mean - recorded).abs() <= 1e-4 * recorded,
+        "{mean:e} vs {recorded:e}"
+    );
+    assert!(mean < 0.01, "loss on unseen trajectories {mean:e}");
 }
 
 #[test]
