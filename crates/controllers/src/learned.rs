@@ -129,7 +129,7 @@ pub struct LearnedConfig {
     pub draws: usize,
     /// SGD steps per control step; default 1.
     pub sgd_steps: usize,
-    /// SGD learning rate on the standardised torque loss; default 4e-3.
+    /// SGD learning rate on the standardised torque loss; default 2e-3.
     pub learning_rate: f64,
     /// The acceleration the network is evaluated at; default [`Acceleration::Reference`].
     pub net_input: Acceleration,
@@ -156,7 +156,7 @@ impl Default for LearnedConfig {
             window: 200,
             draws: 0,
             sgd_steps: 1,
-            learning_rate: 4e-3,
+            learning_rate: 2e-3,
             net_input: Acceleration::Reference,
             offset_target: Acceleration::Reference,
             seed: 0,
