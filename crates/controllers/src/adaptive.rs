@@ -359,20 +359,10 @@ impl Controller for SlotineLi {
         Ok(())
     }
 
-    fn observe(
-        &mut self,
-        _qdd_measured: &[f64],
-        _tau_applied: &[f64],
-    ) -> Result<(), ControllerError> {
-        Ok(())
-    }
-
     fn telemetry(&self) -> Telemetry<'_> {
         Telemetry {
-            qdd_reference: &self.qdd_r,
-            offset: None,
-            prediction: None,
             payload_estimate: Some(&self.estimate),
+            ..Telemetry::reference_only(&self.qdd_r)
         }
     }
 }

@@ -123,20 +123,7 @@ impl Controller for Backstepping {
         Ok(())
     }
 
-    fn observe(
-        &mut self,
-        _qdd_measured: &[f64],
-        _tau_applied: &[f64],
-    ) -> Result<(), ControllerError> {
-        Ok(())
-    }
-
     fn telemetry(&self) -> Telemetry<'_> {
-        Telemetry {
-            qdd_reference: &self.qdd_ref,
-            offset: None,
-            prediction: None,
-            payload_estimate: None,
-        }
+        Telemetry::reference_only(&self.qdd_ref)
     }
 }

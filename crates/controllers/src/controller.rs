@@ -34,6 +34,18 @@ pub struct Telemetry<'a> {
     pub payload_estimate: Option<&'a [f64; 4]>,
 }
 
+impl<'a> Telemetry<'a> {
+    /// The telemetry of a controller that exposes only its reference acceleration.
+    pub fn reference_only(qdd_reference: &'a [f64]) -> Telemetry<'a> {
+        Telemetry {
+            qdd_reference,
+            offset: None,
+            prediction: None,
+            payload_estimate: None,
+        }
+    }
+}
+
 /// A joint-torque controller driven one step at a time; implementations do not allocate per step.
 pub trait Controller: Send {
     /// Number of joints.
@@ -49,9 +61,15 @@ pub trait Controller: Send {
     ) -> Result<(), ControllerError>;
 
     /// Reports the outcome of the last command: the measured acceleration over the step (rad/s²)
-    /// and the torque the plant applied (N·m). Controllers that do not learn ignore it.
-    fn observe(&mut self, qdd_measured: &[f64], tau_applied: &[f64])
-    -> Result<(), ControllerError>;
+    /// and the torque the plant applied (N·m). Controllers that do not learn or observe keep
+    /// the default, which ignores it.
+    fn observe(
+        &mut self,
+        _qdd_measured: &[f64],
+        _tau_applied: &[f64],
+    ) -> Result<(), ControllerError> {
+        Ok(())
+    }
 
     /// Internal signals of the last [`Controller::torque`] call.
     fn telemetry(&self) -> Telemetry<'_>;

@@ -162,11 +162,6 @@ impl Controller for MomentumObserver {
     }
 
     fn telemetry(&self) -> Telemetry<'_> {
-        Telemetry {
-            qdd_reference: &self.qdd_ref,
-            offset: None,
-            prediction: None,
-            payload_estimate: None,
-        }
+        Telemetry::reference_only(&self.qdd_ref)
     }
 }

@@ -134,20 +134,7 @@ impl Controller for ComputedTorquePid {
         Ok(())
     }
 
-    fn observe(
-        &mut self,
-        _qdd_measured: &[f64],
-        _tau_applied: &[f64],
-    ) -> Result<(), ControllerError> {
-        Ok(())
-    }
-
     fn telemetry(&self) -> Telemetry<'_> {
-        Telemetry {
-            qdd_reference: &self.qdd_command,
-            offset: None,
-            prediction: None,
-            payload_estimate: None,
-        }
+        Telemetry::reference_only(&self.qdd_command)
     }
 }
