@@ -185,6 +185,22 @@ fn a_joint_saturated_in_the_direction_of_its_error_does_not_wind_up() {
     }
     assert_eq!(pid.integral()[3], 0.0);
     assert!((pid.integral()[1] - 5.0 * 1e-3 * DT).abs() < 1e-15);
+    // saturated against its error (1 mrad ahead but 40 rad/s too slow, so the command is at
+    // its positive limit while the error is negative): integrating unwinds, so it integrates
+    let model = nominal();
+    let mut pid = ComputedTorquePid::new(model, BacksteppingGains::default(), 300.0, DT).unwrap();
+    let [mut q_d, qd_d, qdd_d] = desired(0.0);
+    let q = q_d;
+    q_d[3] -= 1e-3;
+    let mut qd = qd_d;
+    qd[3] -= 40.0;
+    let tau = command(&mut pid, &q, &qd, &[q_d, qd_d, qdd_d]);
+    assert!(tau[3] > effort, "{tau:?}");
+    assert!(
+        (pid.integral()[3] + 1e-3 * DT).abs() < 1e-15,
+        "{:?}",
+        pid.integral()
+    );
 }
 
 #[test]
@@ -207,6 +223,7 @@ fn the_observer_residual_is_a_first_order_estimate_of_the_disturbance() {
                 // r(t) = (1 − exp(−K_O t))·d for an exact model (wrist 3's 1e-4 N·m is
                 // within the discretisation's noise, so it is left out)
                 let expected = 1.0 - (-(k as f64) * k_o * DT).exp();
+                assert_eq!(o.disturbance().len(), 6);
                 for (j, (r, d)) in o.disturbance().iter().zip(disturbance).enumerate().take(5) {
                     assert!(
                         (r / d - expected).abs() < 0.02,
@@ -433,7 +450,12 @@ fn baseline_parameters_are_checked() {
     invalid(pid(-1.0, DT), "ki");
     invalid(pid(f64::NAN, DT), "ki");
     invalid(pid(bound, DT), "ki");
-    pid(0.99 * bound, DT).unwrap();
+    // the bound is (Kp + Kd)·(Kd·Kp + 1) exactly: just below it is accepted
+    pid(bound * (1.0 - 1e-12), DT).unwrap();
+    // with no PD loop at all, no integral gain is stable, but Ki = 0 (backstepping) is
+    let no_pd = BacksteppingGains { kp: 0.0, kd: 0.0 };
+    ComputedTorquePid::new(nominal(), no_pd, 0.0, DT).unwrap();
+    assert!(ComputedTorquePid::new(nominal(), no_pd, 1e-9, DT).is_err());
     invalid(pid(10.0, 0.0), "dt");
     let observer = |k, dt| MomentumObserver::new(nominal(), gains, k, dt).map(|_| ());
     invalid(observer(-1.0, DT), "observer_gain");
