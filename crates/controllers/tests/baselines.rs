@@ -472,3 +472,41 @@ fn baseline_parameters_are_checked() {
     assert!(ComputedTorquePid::new(nominal(), bad_gains, 0.0, DT).is_err());
     assert!(MomentumObserver::new(nominal(), bad_gains, 0.0, DT).is_err());
 }
+
+#[test]
+fn joints_left_out_of_the_adaptation_keep_the_nominal_model() {
+    // adapting on no joint is the controller with zero adaptation gains, step for step; the
+    // telemetry reports the estimate the accessor does
+    let plant = ur5_with(heavy());
+    let mut none = slotine_li(nominal(), 100.0, 30.0)
+        .adapting_joints(&[])
+        .unwrap();
+    let mut fixed = slotine_li(nominal(), 0.0, 0.0);
+    let mut torques = (Vec::new(), Vec::new());
+    simulate(&plant, &mut none, 200, [0.0; 6], |_, q, qd, c| {
+        torques
+            .0
+            .push((q.to_vec(), qd.to_vec(), c.payload_parameters().to_vec()));
+    });
+    simulate(&plant, &mut fixed, 200, [0.0; 6], |_, q, qd, c| {
+        torques
+            .1
+            .push((q.to_vec(), qd.to_vec(), c.payload_parameters().to_vec()));
+    });
+    assert_eq!(torques.0, torques.1);
+    let mut all_but_wrist_3 = slotine_li(nominal(), 100.0, 30.0)
+        .adapting_joints(&[0, 1, 2, 3, 4])
+        .unwrap();
+    simulate(&plant, &mut all_but_wrist_3, 200, [0.0; 6], |_, _, _, _| {});
+    let (mass, com) = all_but_wrist_3.payload_estimate();
+    assert!(mass > 0.5, "the other joints still adapt: {mass}");
+    let telemetry = all_but_wrist_3.telemetry();
+    assert_eq!(
+        telemetry.payload_estimate,
+        Some(&[mass, com[0], com[1], com[2]])
+    );
+    assert!(matches!(
+        slotine_li(nominal(), 1.0, 1.0).adapting_joints(&[6]),
+        Err(ControllerError::InvalidParameter { .. })
+    ));
+}
