@@ -91,8 +91,8 @@ pub struct SlotineLi {
     coulomb: Vec<f64>,
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
-    s: Vec<f64>,
-    s_vec: DVector<f64>,
+    /// The sliding variable `s = q̃̇ + Λ·q̃`.
+    s: DVector<f64>,
     damping: DVector<f64>,
     tau_model: DVector<f64>,
     /// `[mass, c_x, c_y, c_z]` of the estimate, centre of mass in the tool frame.
@@ -140,8 +140,7 @@ impl SlotineLi {
             coulomb: vec![0.0; nq],
             qd_r: vec![0.0; nq],
             qdd_r: vec![0.0; nq],
-            s: vec![0.0; nq],
-            s_vec: DVector::zeros(nq),
+            s: DVector::zeros(nq),
             damping: DVector::zeros(nq),
             tau_model: DVector::zeros(nq),
             estimate: [0.0; 4],
@@ -303,7 +302,6 @@ impl Controller for SlotineLi {
             self.qd_r[j] = reference.qd[j] - lambda * e;
             self.qdd_r[j] = reference.qdd[j] - lambda * e_dot;
             self.s[j] = e_dot + lambda * e;
-            self.s_vec[j] = self.s[j];
         }
         let d = &mut self.data;
         let y = dynamics::slotine_li_regressor(&self.bare, d, q, qd, &self.qd_r, &self.qdd_r)?;
@@ -339,7 +337,7 @@ impl Controller for SlotineLi {
             .viscous
             .iter_mut()
             .zip(self.coulomb.iter_mut())
-            .zip(&self.s)
+            .zip(self.s.iter())
             .zip(&self.qd_r)
             .zip(&self.adapted)
             .filter(|(_, adapted)| **adapted)
@@ -351,7 +349,7 @@ impl Controller for SlotineLi {
         project_to_physical(&mut self.payload);
         // K_D(q)·s = Kd·M̂(q)·s
         let mass = dynamics::crba(&self.nominal, d, q)?;
-        self.damping.gemv(self.gains.kd, mass, &self.s_vec, 0.0);
+        self.damping.gemv(self.gains.kd, mass, &self.s, 0.0);
         for (t, k) in tau.iter_mut().zip(self.damping.iter()) {
             *t -= k;
         }

@@ -132,39 +132,12 @@ impl Harness {
         nominal.set_payload(case.case.controller_payload())?;
         let params = &self.options.params;
         let dt = self.options.duration / self.options.steps as f64;
-        match kind {
-            ControllerKind::Backstepping => {
-                return Ok(Box::new(Backstepping::new(nominal, params.gains())?));
-            }
-            ControllerKind::Pid => {
-                return Ok(Box::new(ComputedTorquePid::new(
-                    nominal,
-                    params.gains(),
-                    params.ki,
-                    dt,
-                )?));
-            }
-            ControllerKind::Observer => {
-                return Ok(Box::new(MomentumObserver::new(
-                    nominal,
-                    params.gains(),
-                    params.observer_gain,
-                    dt,
-                )?));
-            }
-            ControllerKind::Adaptive => {
-                // every joint but the last (the UR5's wrist 3, which Table I gives no net
-                // either): see `controllers::adaptive` for why the lightest joint cannot adapt
-                let nq = nominal.nq();
-                let joints: Vec<usize> = (0..nq.saturating_sub(1)).collect();
-                return Ok(Box::new(
-                    SlotineLi::new(nominal, params.gains(), params.adaptation_gains(), dt)?
-                        .adapting_joints(&joints)?,
-                ));
-            }
-            _ => {}
-        }
-        let config = LearnedConfig {
+        let bank = || {
+            self.bank.clone().ok_or(HarnessError::NoBank {
+                controller: kind.name(),
+            })
+        };
+        let learned = || LearnedConfig {
             seed: seed::derive_seed(
                 seed,
                 Stream::OnlineLearning,
@@ -173,28 +146,53 @@ impl Harness {
             net_threads: self.options.net_threads,
             ..params.learned_config()
         };
-        let bank = || {
-            self.bank.clone().ok_or(HarnessError::NoBank {
-                controller: kind.name(),
-            })
-        };
-        let controller = match kind {
-            ControllerKind::Learned => {
-                LearnedController::new(Some(bank()?), &nominal, OnlineMode::Online, config)?
+        Ok(match kind {
+            ControllerKind::Backstepping => Box::new(Backstepping::new(nominal, params.gains())?),
+            ControllerKind::Pid => Box::new(ComputedTorquePid::new(
+                nominal,
+                params.gains(),
+                params.ki,
+                dt,
+            )?),
+            ControllerKind::Observer => Box::new(MomentumObserver::new(
+                nominal,
+                params.gains(),
+                params.observer_gain,
+                dt,
+            )?),
+            ControllerKind::Adaptive => {
+                // every joint but the last (the UR5's wrist 3, which Table I gives no net
+                // either): see `controllers::adaptive` for why the lightest joint cannot adapt
+                let joints: Vec<usize> = (0..nominal.nq().saturating_sub(1)).collect();
+                Box::new(
+                    SlotineLi::new(nominal, params.gains(), params.adaptation_gains(), dt)?
+                        .adapting_joints(&joints)?,
+                )
             }
-            ControllerKind::Frozen => {
-                LearnedController::new(Some(bank()?), &nominal, OnlineMode::Frozen, config)?
-            }
-            ControllerKind::Scratch => LearnedController::from_scratch(&bank()?, &nominal, config)?,
-            ControllerKind::OffsetOnly
-            | ControllerKind::Backstepping
-            | ControllerKind::Pid
-            | ControllerKind::Observer
-            | ControllerKind::Adaptive => {
-                LearnedController::new(None, &nominal, OnlineMode::Frozen, config)?
-            }
-        };
-        Ok(Box::new(controller))
+            ControllerKind::Learned => Box::new(LearnedController::new(
+                Some(bank()?),
+                &nominal,
+                OnlineMode::Online,
+                learned(),
+            )?),
+            ControllerKind::Frozen => Box::new(LearnedController::new(
+                Some(bank()?),
+                &nominal,
+                OnlineMode::Frozen,
+                learned(),
+            )?),
+            ControllerKind::Scratch => Box::new(LearnedController::from_scratch(
+                &bank()?,
+                &nominal,
+                learned(),
+            )?),
+            ControllerKind::OffsetOnly => Box::new(LearnedController::new(
+                None,
+                &nominal,
+                OnlineMode::Frozen,
+                learned(),
+            )?),
+        })
     }
 
     /// Runs trajectory `index` of `case` under controller `kind`, keeping the per-step signals
