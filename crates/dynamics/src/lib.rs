@@ -31,6 +31,7 @@
 mod coriolis;
 mod crba;
 mod data;
+mod description;
 mod energy;
 mod error;
 mod forward_dynamics;

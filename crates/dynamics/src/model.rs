@@ -8,13 +8,15 @@
 use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Unit, Vector3};
+use serde::{Deserialize, Serialize};
 
+use crate::description::ModelDescription;
 use crate::error::DynamicsError;
 use crate::joint::JointModel;
 use crate::spatial::{SpatialInertia, Transform};
 
 /// How a joint moves along (or about) its axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub enum JointKind {
     /// Rotation about the axis (URDF `revolute` and `continuous`), `q` in radians.
     Revolute,
@@ -24,7 +26,7 @@ pub enum JointKind {
 
 /// Position, velocity and effort limits of one joint, as the URDF `<limit>` gives them.
 /// A `continuous` joint has infinite position limits.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct JointLimits {
     /// Lower position limit (rad or m).
     pub lower: f64,
@@ -37,7 +39,7 @@ pub struct JointLimits {
 }
 
 /// Mass, centre of mass and rotational inertia of a rigid body, in the body's own frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RigidInertia {
     /// Mass (kg), positive.
     pub mass: f64,
@@ -49,7 +51,7 @@ pub struct RigidInertia {
 }
 
 /// A payload rigidly held at the tool frame.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Payload {
     /// Mass (kg); zero means no payload.
     pub mass: f64,
@@ -60,7 +62,7 @@ pub struct Payload {
 }
 
 /// One moving body and the joint that connects it to its parent.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Body {
     /// Name of the URDF joint that moves this body.
     pub joint_name: String,
@@ -87,7 +89,7 @@ pub struct Body {
 }
 
 /// A frame rigidly attached to a body (e.g. `tool0`).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Frame {
     /// Name of the URDF link that defines the frame.
     pub name: String,
@@ -159,7 +161,12 @@ impl Payload {
 
 /// A kinematic tree of 1-DoF bodies with its inertial parameters, a tool frame, gravity and a
 /// payload: everything the algorithms read and never write.
-#[derive(Debug, Clone)]
+///
+/// It serialises as what defines it (name, bodies, tool frame, gravity, payload) and
+/// deserialises through [`Model::new`], so a stored model is checked like a built one and its
+/// derived quantities are recomputed bit for bit.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(into = "ModelDescription", try_from = "ModelDescription")]
 pub struct Model {
     name: String,
     bodies: Vec<Body>,

@@ -5,7 +5,7 @@ use nalgebra::{DVector, Isometry3};
 /// The plant's state after the latest [`crate::Plant::step`] (or [`crate::Plant::reset`]).
 /// Every joint-space vector has length `nq`, in the model's joint order; all of it is
 /// allocated once, when the plant is built.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct State {
     /// Joint positions `q` (nq; rad or m). Revolute angles are unwrapped (not reduced to ±π).
     pub q: DVector<f64>,

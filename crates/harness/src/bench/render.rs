@@ -180,7 +180,7 @@ impl Report {
             .cases
             .iter()
             .map(|case| {
-                let mut row = vec![case.case.clone(), case.friction_model.to_owned()];
+                let mut row = vec![case.case.clone(), case.friction_model.clone()];
                 for c in &case.controllers {
                     row.extend([
                         mean_std(c),

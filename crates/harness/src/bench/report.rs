@@ -5,7 +5,7 @@ use std::path::Path;
 
 use controllers::statistics::{Wilcoxon, wilcoxon};
 use controllers::{Summary, improvement_percent};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use super::paper::{PaperRow, paper_row};
 use crate::output::{pretty_json, write_atomic};
@@ -13,7 +13,7 @@ use crate::record::PayloadTracking;
 use crate::{ControllerKind, ControllerParams, HarnessError, RunRecord};
 
 /// How a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum RunOutcome {
     /// Every step ran.
@@ -33,7 +33,7 @@ impl RunOutcome {
 }
 
 /// One row of `runs.csv` / `runs.json`: one trajectory under one controller.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunRow {
     /// Case name.
     pub case: String,
@@ -49,7 +49,7 @@ pub struct RunRow {
     /// left out of the statistics, which count it separately.
     pub status: RunOutcome,
     /// What happened, for a diverged run.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
     /// RMS over time of the tool position error (m): the Table III quantity.
     pub rms_tool_error: f64,
@@ -65,13 +65,13 @@ pub struct RunRow {
     /// Steps with at least one joint at its effort limit.
     pub saturated_steps: usize,
     /// Start configuration (rad); JSON only.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub start: Vec<f64>,
     /// Target configuration (rad); JSON only.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub target: Vec<f64>,
     /// An adaptive controller's payload estimate at the end and when it settled; JSON only.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload_estimate: Option<PayloadTracking>,
 }
 
@@ -133,7 +133,7 @@ impl RunRow {
 }
 
 /// Statistics of one controller on one case.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ControllerReport {
     /// Controller.
     pub controller: ControllerKind,
@@ -157,12 +157,12 @@ pub struct ControllerReport {
     /// too.
     pub against_backstepping: Option<Paired>,
     /// How an adaptive controller's payload mass estimate ended, over its finished runs.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload_estimate: Option<PayloadSummary>,
 }
 
 /// An adaptive controller's payload mass estimates over the trajectories of a case.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PayloadSummary {
     /// Runs that ended within [`PayloadTracking::TOLERANCE`] of the carried mass.
     pub matched: usize,
@@ -176,7 +176,7 @@ pub struct PayloadSummary {
 
 /// A paired comparison of one controller's RMS tool errors with backstepping's, trajectory by
 /// trajectory (the runs where neither diverged).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Paired {
     /// Trajectories both finished.
     pub n: usize,
@@ -187,14 +187,14 @@ pub struct Paired {
 }
 
 /// One case of the table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CaseReport {
     /// Case name.
     pub case: String,
     /// Its one-line description.
     pub description: String,
     /// How its friction acts (`coulomb` or `paper`).
-    pub friction_model: &'static str,
+    pub friction_model: String,
     /// One entry per controller, in the plan's order.
     pub controllers: Vec<ControllerReport>,
     /// The paper's figures, for cases 1 to 5.
@@ -202,7 +202,7 @@ pub struct CaseReport {
 }
 
 /// Whether every planned run finished.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum BenchStatus {
     /// Every run finished.
@@ -212,7 +212,7 @@ pub enum BenchStatus {
 }
 
 /// The statistics and settings of a benchmark: `summary.json`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReportSummary {
     /// `complete` or `interrupted`.
     pub status: BenchStatus,
@@ -241,7 +241,7 @@ pub struct ReportSummary {
 }
 
 /// A benchmark's result: every run's row, in plan order, and the statistics.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
     /// One row per run that finished (diverged ones included), in plan order.
     pub runs: Vec<RunRow>,
@@ -310,7 +310,7 @@ pub(crate) fn case_report(
     CaseReport {
         case: name.to_owned(),
         description: case.description.clone(),
-        friction_model: case.friction_model.name(),
+        friction_model: case.friction_model.name().to_owned(),
         controllers,
         paper: paper_row(name),
     }

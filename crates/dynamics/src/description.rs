@@ -1,0 +1,44 @@
+//! What a [`Model`] is made of, as it is stored: the serialised form of a model.
+//!
+//! Only the defining data is stored; the joint models, spatial inertias and tool transform are
+//! derived again by [`Model::new`], which also checks the data, so a stored model that was
+//! edited into an invalid one is refused with the error a URDF would get.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::DynamicsError;
+use crate::model::{Body, Frame, Model, Payload};
+
+/// The serialised form of a [`Model`].
+#[derive(Serialize, Deserialize)]
+pub(crate) struct ModelDescription {
+    name: String,
+    bodies: Vec<Body>,
+    tool: Frame,
+    gravity: Vector3<f64>,
+    payload: Payload,
+}
+
+impl From<Model> for ModelDescription {
+    fn from(model: Model) -> Self {
+        ModelDescription {
+            name: model.name().to_owned(),
+            bodies: model.bodies().to_vec(),
+            tool: model.tool().clone(),
+            gravity: model.gravity(),
+            payload: *model.payload(),
+        }
+    }
+}
+
+impl TryFrom<ModelDescription> for Model {
+    type Error = DynamicsError;
+
+    fn try_from(d: ModelDescription) -> Result<Model, DynamicsError> {
+        let mut model = Model::new(d.name, d.bodies, d.tool)?;
+        model.set_gravity(d.gravity)?;
+        model.set_payload(d.payload)?;
+        Ok(model)
+    }
+}
