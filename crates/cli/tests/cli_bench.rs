@@ -123,3 +123,56 @@ fn results_are_byte_identical_with_one_and_two_threads_and_on_a_repeated_run() {
     let md = std::fs::read_to_string(one.join("table3.md")).unwrap();
     assert!(md.contains("| case5 |"), "{md}");
 }
+
+/// `--params FILE` sets what its lines name, and a flag given on the command line overrides the
+/// file: the result files equal those of the same values given as flags alone.
+#[test]
+fn a_parameter_file_under_command_line_flags_equals_the_flags_alone() {
+    let dir = scratch_dir("cli_bench_params");
+    let file = dir.join("params.toml");
+    std::fs::write(
+        &file,
+        "learning_rate = 0.001\noffset_rate = 0.3\nwindow = 7\n",
+    )
+    .unwrap();
+    let bench_with = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "bench",
+            "--cases",
+            "2",
+            "--trajectories",
+            "2",
+            "--controllers",
+            "learned",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        run_ok(&args);
+        std::fs::read(out.join("runs.json")).unwrap()
+    };
+    let from_file = bench_with(
+        &dir.join("file"),
+        &["--params", file.to_str().unwrap(), "--offset-rate", "0.2"],
+    );
+    let from_flags = bench_with(
+        &dir.join("flags"),
+        &[
+            "--learning-rate",
+            "0.001",
+            "--offset-rate",
+            "0.2",
+            "--window",
+            "7",
+        ],
+    );
+    let defaults = bench_with(&dir.join("defaults"), &[]);
+    assert!(from_file == from_flags, "the file and the flags disagree");
+    assert!(from_file != defaults, "the file changed nothing");
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("file/summary.json")).unwrap()).unwrap();
+    let params = &summary["parameters"];
+    assert_eq!(params["learning_rate"], 0.001);
+    assert_eq!(params["offset_rate"], 0.2);
+    assert_eq!(params["window"], 7);
+}

@@ -40,6 +40,14 @@ pub enum HarnessError {
         /// The underlying I/O error.
         source: std::io::Error,
     },
+    /// A parameter file is not a TOML table of known parameters with values of their types.
+    #[error("parameter file {path}: {message}")]
+    ParameterFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
     /// An output file or folder cannot be used (a folder where a file is to go, ...).
     #[error("output {path}: {reason}")]
     Output {

@@ -2,6 +2,8 @@
 //! keywords, the result files and the MCAP metadata all take their names, defaults and checks
 //! from.
 
+use std::path::Path;
+
 use controllers::{
     Acceleration, AdaptationGains, BacksteppingGains, ComputedTorquePid, LearnedConfig,
     MomentumObserver, SlotineLi,
@@ -174,6 +176,41 @@ impl ControllerParams {
         Ok(())
     }
 
+    /// The parameters of a parameter file's text (`idlearn bench --params FILE`): a TOML table
+    /// of `name = value` lines over the defaults. Unknown names and values of the wrong type
+    /// are errors; ranges are checked by [`ControllerParams::validate`].
+    pub fn from_toml_text(text: &str) -> Result<ControllerParams, HarnessError> {
+        let table: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
+                    name: "file".to_owned(),
+                    message: e.message().to_owned(),
+                })?;
+        let mut params = ControllerParams::default();
+        for (name, value) in table {
+            params.set(&name, value)?;
+        }
+        Ok(params)
+    }
+
+    /// The parameters of the parameter file at `path`; the error names the file.
+    pub fn read(path: &Path) -> Result<ControllerParams, HarnessError> {
+        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+            path: path.to_owned(),
+            source,
+        })?;
+        Self::from_toml_text(&text).map_err(|e| HarnessError::ParameterFile {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Every parameter as a parameter file's text, in declaration order: what
+    /// [`ControllerParams::from_toml_text`] reads back to the same values.
+    pub fn to_toml_text(&self) -> String {
+        self.to_table().to_string()
+    }
+
     /// The parameters as `(name, value)` text pairs, for metadata records.
     pub fn to_strings(&self) -> Vec<(String, String)> {
         self.to_table()
@@ -216,6 +253,36 @@ mod tests {
                 "adaptation_gain",
                 "friction_adaptation_gain"
             ]
+        );
+    }
+
+    #[test]
+    fn a_parameter_file_reads_back_every_value_and_keeps_the_defaults_it_leaves_out() {
+        let p = ControllerParams {
+            // not a short decimal: the text must still be exact
+            learning_rate: 0.1 + 0.2,
+            window: 11,
+            net_input: Acceleration::Desired,
+            ki: 1234.5,
+            ..ControllerParams::default()
+        };
+        let text = p.to_toml_text();
+        assert_eq!(ControllerParams::from_toml_text(&text).unwrap(), p);
+        assert!(
+            text.lines().count() >= ControllerParams::names().len(),
+            "{text}"
+        );
+        let partial = ControllerParams::from_toml_text("window = 3\n").unwrap();
+        assert_eq!(
+            partial,
+            ControllerParams {
+                window: 3,
+                ..ControllerParams::default()
+            }
+        );
+        assert_eq!(
+            ControllerParams::from_toml_text("").unwrap(),
+            ControllerParams::default()
         );
     }
 

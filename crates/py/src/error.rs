@@ -176,6 +176,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         E::UnknownController { .. }
         | E::UnknownParameter { .. }
         | E::InvalidParameter { .. }
+        | E::ParameterFile { .. }
         | E::EmptyPlan { .. }
         | E::Output { .. } => Class::Input,
         E::UnknownCase { .. } => Class::Case,

@@ -55,10 +55,15 @@ pub struct BenchArgs {
     #[command(flatten)]
     paths: super::TrajectoryArgs,
     #[command(flatten)]
-    params: ControllerParams,
+    pub(super) params: super::ParamArgs,
 }
 
-pub fn bench(assets: Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+pub fn bench(
+    assets: Assets,
+    args: &BenchArgs,
+    params: ControllerParams,
+    interrupt: &Interrupt,
+) -> anyhow::Result<()> {
     let default = BenchPlan::default();
     let plan = BenchPlan {
         cases: args.cases.as_ref().map_or(default.cases, |specs| {
@@ -71,8 +76,7 @@ pub fn bench(assets: Assets, args: &BenchArgs, interrupt: &Interrupt) -> anyhow:
     let bench = Bench::new(
         assets,
         plan,
-        args.paths
-            .apply(RunOptions::with_params(args.params.clone())),
+        args.paths.apply(RunOptions::with_params(params)),
         args.weights.as_deref(),
     )?;
     // fail on an unusable output folder before hours of work, not after

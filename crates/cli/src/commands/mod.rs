@@ -9,8 +9,10 @@ mod run;
 
 use std::path::PathBuf;
 
-use clap::{Args, Parser, Subcommand};
-use harness::{Assets, ControllerKind};
+use anyhow::Context;
+use clap::parser::ValueSource;
+use clap::{ArgMatches, Args, Parser, Subcommand};
+use harness::{Assets, ControllerKind, ControllerParams};
 
 pub use interrupt::Interrupt;
 
@@ -46,14 +48,52 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
 }
 
-/// Runs the chosen command.
-pub fn dispatch(cli: Cli, interrupt: &Interrupt) -> anyhow::Result<()> {
+/// Runs the chosen command; `matches` are the parsed arguments `cli` was made from (they tell
+/// a flag given on the command line from its default).
+pub fn dispatch(cli: Cli, matches: &ArgMatches, interrupt: &Interrupt) -> anyhow::Result<()> {
     let assets = Assets::locate(cli.common.assets.as_deref())?;
+    let sub = |name: &str| matches.subcommand_matches(name).unwrap_or(matches);
     match cli.command {
-        Command::Bench(args) => bench::bench(assets, &args, interrupt),
-        Command::Run(args) => run::run(assets, &args, interrupt),
+        Command::Bench(args) => {
+            let params = args.params.resolve(sub("bench"))?;
+            bench::bench(assets, &args, params, interrupt)
+        }
+        Command::Run(args) => {
+            let params = args.params.resolve(sub("run"))?;
+            run::run(assets, &args, params, interrupt)
+        }
         Command::Collect(args) => collect::collect(assets, &args, interrupt),
         Command::Calibrate(args) => calibrate::calibrate(assets, &args),
+    }
+}
+
+/// The controller parameters of `bench` and `run`: a parameter file, and a flag per parameter.
+#[derive(Debug, Args)]
+struct ParamArgs {
+    /// A parameter file (TOML, `name = value` per line, as `idlearn.sweep` writes its best
+    /// configuration): its values replace the defaults, and a parameter flag given on the
+    /// command line replaces the file's value.
+    #[arg(long = "params", value_name = "FILE")]
+    file: Option<PathBuf>,
+    #[command(flatten)]
+    flags: ControllerParams,
+}
+
+impl ParamArgs {
+    /// The parameters: the file's (or the defaults) under the flags `matches` says were given.
+    fn resolve(&self, matches: &ArgMatches) -> anyhow::Result<ControllerParams> {
+        let Some(path) = &self.file else {
+            return Ok(self.flags.clone());
+        };
+        let mut params = ControllerParams::read(path)?;
+        for (name, value) in self.flags.to_table() {
+            if matches.value_source(&name) == Some(ValueSource::CommandLine) {
+                params
+                    .set(&name, value)
+                    .with_context(|| format!("--{}", name.replace('_', "-")))?;
+            }
+        }
+        Ok(params)
     }
 }
 

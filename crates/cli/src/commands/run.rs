@@ -47,14 +47,19 @@ pub struct RunArgs {
     #[command(flatten)]
     paths: super::TrajectoryArgs,
     #[command(flatten)]
-    params: ControllerParams,
+    pub(super) params: super::ParamArgs,
 }
 
-pub fn run(assets: Assets, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+pub fn run(
+    assets: Assets,
+    args: &RunArgs,
+    params: ControllerParams,
+    interrupt: &Interrupt,
+) -> anyhow::Result<()> {
     let case = assets.case(&CaseSpec::parse(&args.case))?;
     let options = args.paths.apply(RunOptions {
         net_threads: args.net_threads,
-        ..RunOptions::with_params(args.params.clone())
+        ..RunOptions::with_params(params)
     });
     let setup = Setup::new(assets, options, &[args.controller], args.weights.as_deref())?;
     let stop = || interrupt.is_raised();

@@ -186,6 +186,7 @@ mod arrays;
 mod cases;
 mod divergence;
 mod outputs;
+mod params;
 mod urdf;
 mod weights;
 
