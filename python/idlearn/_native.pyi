@@ -30,6 +30,8 @@ __all__ = [
     "bench",
     "case",
     "default_parameters",
+    "parameters_toml",
+    "read_parameters",
     "run_case",
     "sample_trajectory",
     "__version__",
@@ -114,6 +116,8 @@ class CaseError(Error):
 class Model:
     """Rigid-body model of a serial arm built from a URDF (spatial vectors [angular; linear])."""
 
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
     @staticmethod
     def ur5(*, assets: _StrPath | None = None) -> Model: ...
     @staticmethod
@@ -163,6 +167,8 @@ class Model:
 @final
 class State:
     """A snapshot of the plant's state after a step or reset."""
+
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
     @property
     def q(self) -> _F64: ...
@@ -231,6 +237,8 @@ class Plant:
 class Quintic:
     """A joint-space quintic with zero velocity and acceleration at both ends."""
 
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
     def __new__(
         cls, start: _ArrayLike, target: _ArrayLike, duration: float = ..., steps: int = ...
     ) -> Quintic: ...
@@ -292,6 +300,8 @@ class Controller:
 @final
 class Run:
     """One closed-loop run: metrics and per-step arrays (row k: after control step k)."""
+
+    def __reduce__(self) -> tuple[Any, ...]: ...
 
     @property
     def case(self) -> str: ...
@@ -364,6 +374,8 @@ class Run:
 class Report:
     """A benchmark's result, as ``idlearn bench`` writes it."""
 
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
     @property
     def runs(self) -> list[dict[str, Any]]: ...
     @property
@@ -435,6 +447,9 @@ class _CaseInfo(TypedDict):
     events: list[tuple[int, _PayloadSpec]]
 
 def default_parameters() -> _Parameters: ...
+def parameters_toml(**params: Unpack[_Tuning]) -> str: ...
+def read_parameters(path: _StrPath) -> _Parameters: ...
+def _unpickle(class_: str, state: bytes) -> Any: ...
 def run_case(
     case: _CaseSpec,
     controller: str,

@@ -16,7 +16,7 @@ type Array2<'py> = Bound<'py, PyArray2<f64>>;
 
 /// A joint-space quintic from `start` to `target` with zero velocity and acceleration at both
 /// ends (the minimum-jerk profile), `steps` control steps over `duration` seconds.
-#[pyclass(module = "idlearn._native", name = "Quintic", frozen)]
+#[pyclass(module = "idlearn", name = "Quintic", frozen)]
 pub struct PyQuintic {
     pub(crate) quintic: controllers::Quintic,
 }
@@ -39,6 +39,28 @@ impl PyQuintic {
                 .map(|quintic| Self { quintic })
                 .map_err(error::controller)
         })
+    }
+
+    /// Pickles as the constructor call that rebuilds it: `Quintic(start, target, duration,
+    /// steps)`, the same coefficients bit for bit.
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> (
+        Bound<'py, pyo3::types::PyType>,
+        (Array1<'py>, Array1<'py>, f64, usize),
+    ) {
+        let py = slf.py();
+        let quintic = &slf.get().quintic;
+        (
+            slf.get_type(),
+            (
+                convert::vector(py, quintic.start()),
+                convert::vector(py, quintic.target()),
+                quintic.duration(),
+                quintic.steps(),
+            ),
+        )
     }
 
     /// `(nq,)` start configuration (rad).
@@ -154,7 +176,7 @@ struct Driven {
 /// A joint-torque controller driven one step at a time: `torque(...)` with the measured state
 /// and the desired motion, then `observe(...)` with the measured acceleration and the applied
 /// torque (what the learned controller trains on, paper eq. 8).
-#[pyclass(module = "idlearn._native", name = "Controller")]
+#[pyclass(module = "idlearn", name = "Controller")]
 pub struct PyController {
     /// The controller is `Send` but not `Sync`; the mutex makes the Python object shareable.
     inner: Mutex<Driven>,

@@ -159,6 +159,16 @@ pub(crate) fn rows<'py>(
     Ok(PyArray2::from_owned_array(py, array))
 }
 
+/// `array`, marked read-only (`array.flags.writeable = False`): for the arrays of an immutable
+/// result, which must stay equal to the data it pickles.
+pub(crate) fn read_only<T>(array: Bound<'_, T>) -> PyResult<Py<T>> {
+    array
+        .as_any()
+        .getattr("flags")?
+        .setattr("writeable", false)?;
+    Ok(array.unbind())
+}
+
 /// The 4x4 homogeneous matrix of a rigid transform.
 pub(crate) fn pose<'py>(py: Python<'py>, iso: &Isometry3<f64>) -> Bound<'py, PyArray2<f64>> {
     matrix(py, &iso.to_homogeneous())

@@ -89,7 +89,7 @@ pub(crate) fn case_and_setup(
 
 /// The result of one closed-loop run: the Table III metrics and every per-step signal as numpy
 /// arrays, row `k` being control step `k` (state *after* the step, desired motion at that time).
-#[pyclass(module = "idlearn._native", name = "Run", frozen)]
+#[pyclass(module = "idlearn", name = "Run", frozen)]
 pub struct PyRun {
     /// Case name.
     #[pyo3(get)]
@@ -173,20 +173,25 @@ pub struct PyRun {
     /// of mass in the tool frame (m); `None` for other controllers.
     #[pyo3(get)]
     payload_estimate: Option<Py<PyArray2<f64>>>,
+    /// What the arrays were made from, which is what pickles (the arrays are read-only, so the
+    /// two cannot drift apart).
+    record: RunRecord,
 }
 
 impl PyRun {
-    fn from_record(
+    pub(crate) fn from_record(
         py: Python<'_>,
         record: RunRecord,
         log_status: Option<String>,
     ) -> PyResult<Self> {
+        let stored = record.clone();
         let log = record
             .log
             .ok_or_else(|| error::Error::new_err("internal error: the run kept no step log"))?;
         let (steps, nq) = (log.steps(), log.nq);
-        let joints = |v: Vec<f64>| convert::rows(py, steps, nq, v).map(Bound::unbind);
-        let points = |v: Vec<f64>| convert::rows(py, steps, 3, v).map(Bound::unbind);
+        let joints = |v: Vec<f64>| convert::rows(py, steps, nq, v).and_then(convert::read_only);
+        let points = |v: Vec<f64>| convert::rows(py, steps, 3, v).and_then(convert::read_only);
+        let vector = |v: &[f64]| convert::read_only(convert::vector(py, v));
         let saturated = numpy::ndarray::Array2::from_shape_vec((steps, nq), log.saturated)
             .map_err(|e| error::Error::new_err(format!("internal shape error: {e}")))?;
         Ok(Self {
@@ -204,9 +209,9 @@ impl PyRun {
             steps,
             payload_events: log.payload_events,
             log_status,
-            start: convert::vector(py, &record.start).unbind(),
-            target: convert::vector(py, &record.target).unbind(),
-            time: convert::vector(py, &log.time).unbind(),
+            start: vector(&record.start)?,
+            target: vector(&record.target)?,
+            time: vector(&log.time)?,
             q: joints(log.q)?,
             qd: joints(log.qd)?,
             qdd: joints(log.qdd)?,
@@ -216,23 +221,33 @@ impl PyRun {
             qdd_reference: joints(log.qdd_reference)?,
             tau_command: joints(log.tau_command)?,
             tau_applied: joints(log.tau_applied)?,
-            saturated: PyArray2::from_owned_array(py, saturated).unbind(),
+            saturated: convert::read_only(PyArray2::from_owned_array(py, saturated))?,
             offset: joints(log.offset)?,
             prediction: joints(log.prediction)?,
             p_desired: points(log.p_desired)?,
             p_actual: points(log.p_actual)?,
-            payload_mass: convert::vector(py, &log.payload_mass).unbind(),
+            payload_mass: vector(&log.payload_mass)?,
             payload_estimate: if log.payload_estimate.is_empty() {
                 None
             } else {
-                Some(convert::rows(py, steps, 4, log.payload_estimate)?.unbind())
+                Some(convert::read_only(convert::rows(
+                    py,
+                    steps,
+                    4,
+                    log.payload_estimate,
+                )?)?)
             },
+            record: stored,
         })
     }
 }
 
 #[pymethods]
 impl PyRun {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
+        crate::pickle::reduce(py, "Run", &(&self.record, &self.log_status))
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Run(case={:?}, controller={:?}, seed={}, trajectory={}, rms_tool_error={:.3e})",
@@ -359,13 +374,23 @@ pub(crate) fn case<'py>(
 
 /// A benchmark's result, as `idlearn bench` writes it: `runs` (one dict per run, `runs.json`),
 /// `summary` (the statistics and settings, `summary.json`), and the table as text.
-#[pyclass(module = "idlearn._native", name = "Report", frozen)]
+#[pyclass(module = "idlearn", name = "Report", frozen)]
 pub struct PyReport {
     report: Report,
 }
 
+impl From<Report> for PyReport {
+    fn from(report: Report) -> Self {
+        Self { report }
+    }
+}
+
 #[pymethods]
 impl PyReport {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
+        crate::pickle::reduce(py, "Report", &self.report)
+    }
+
     /// One dict per run, in plan order, as in `runs.json` (a diverged run has `status`
     /// `"diverged"`, its `error`, and `None` metrics).
     #[getter]
@@ -501,7 +526,7 @@ pub(crate) fn bench(
 /// One trajectory of a case on the plant, stepped by the caller (the Gymnasium environment's
 /// engine): the case's payload schedule, the desired motion and the tool error, exactly as in
 /// `run_case`. Trajectory `trajectory` of `case` under `seed`, the plant at rest on its start.
-#[pyclass(module = "idlearn._native", name = "Episode")]
+#[pyclass(module = "idlearn", name = "Episode")]
 pub struct PyEpisode {
     episode: harness::Episode,
 }

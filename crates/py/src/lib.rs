@@ -10,6 +10,7 @@ mod error;
 mod harness;
 mod model;
 mod params;
+mod pickle;
 mod plant;
 
 use pyo3::prelude::*;
@@ -31,6 +32,10 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(harness::sample_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(harness::case, m)?)?;
     m.add_function(wrap_pyfunction!(params::default_parameters, m)?)?;
+    m.add_function(wrap_pyfunction!(params::parameters_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(params::read_parameters, m)?)?;
+    // private (not in `__all__`): only pickle calls it
+    m.setattr("_unpickle", wrap_pyfunction!(pickle::_unpickle, m)?)?;
     m.add(
         "CONTROLLERS",
         pyo3::types::PyTuple::new(m.py(), harness::controller_names())?,

@@ -11,7 +11,7 @@ use crate::error::{self, guard};
 /// Rigid-body model of a serial arm built from a URDF, with Pinocchio-style algorithms.
 /// Spatial quantities are `[angular; linear]`; poses are 4x4 homogeneous matrices in the world
 /// (root link) frame.
-#[pyclass(module = "idlearn._native", name = "Model")]
+#[pyclass(module = "idlearn", name = "Model")]
 pub struct PyModel {
     pub(crate) model: dynamics::Model,
     data: dynamics::Data,
@@ -67,6 +67,10 @@ impl PyModel {
 
 #[pymethods]
 impl PyModel {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
+        crate::pickle::reduce(py, "Model", &self.model)
+    }
+
     /// The UR5 of the assets folder (`assets/ur5/ur5.urdf`, or the copy built into idlearn when
     /// there is no repository), tool frame `tool0`: the model every run uses.
     #[staticmethod]

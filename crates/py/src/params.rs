@@ -32,13 +32,17 @@ pub(crate) fn controller_params(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<
             .set(&key, to_toml(&value, &key)?)
             .map_err(error::harness)?;
     }
-    // the ranges, before any work; a 6-joint arm at the paper's period is what every binding
-    // drives
+    validate(&params)?;
+    Ok(params)
+}
+
+/// Checks the ranges, before any work; a 6-joint arm at the paper's period is what every
+/// binding drives.
+fn validate(params: &ControllerParams) -> PyResult<()> {
     let paper = RunOptions::default();
     params
         .validate(6, paper.duration / paper.steps as f64)
-        .map_err(error::harness)?;
-    Ok(params)
+        .map_err(error::harness)
 }
 
 /// [`RunOptions`] with the parameters of `kwargs`, the trajectories holding `hold_joints`
@@ -87,4 +91,22 @@ pub(crate) fn params_dict<'py>(
 #[pyfunction]
 pub(crate) fn default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     params_dict(py, &ControllerParams::default())
+}
+
+/// The parameters given (over the defaults, checked as `bench` checks them) as a parameter
+/// file's text, which `idlearn bench --params FILE` and `read_parameters` read back.
+#[pyfunction]
+#[pyo3(signature = (**params))]
+pub(crate) fn parameters_toml(params: Option<&Bound<'_, PyDict>>) -> PyResult<String> {
+    Ok(controller_params(params)?.to_toml_text())
+}
+
+/// The parameters of a parameter file (`idlearn bench --params FILE`) as a dict of every
+/// parameter, the file's values over the defaults; a file with an unknown name, a value of the
+/// wrong type or out of range raises `InputError`.
+#[pyfunction]
+pub(crate) fn read_parameters(py: Python<'_>, path: PathBuf) -> PyResult<Bound<'_, PyDict>> {
+    let params = ControllerParams::read(&path).map_err(error::harness)?;
+    validate(&params)?;
+    params_dict(py, &params)
 }

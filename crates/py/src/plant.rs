@@ -10,7 +10,7 @@ use crate::error::{self, guard, input_error};
 use crate::model::{PyModel, payload_from_args};
 
 /// The plant's state after a step or reset (a snapshot: later steps do not change it).
-#[pyclass(module = "idlearn._native", name = "State", frozen)]
+#[pyclass(module = "idlearn", name = "State", frozen)]
 pub struct PyState {
     state: sim::State,
 }
@@ -23,6 +23,10 @@ impl From<sim::State> for PyState {
 
 #[pymethods]
 impl PyState {
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
+        crate::pickle::reduce(py, "State", &self.state)
+    }
+
     /// `(nq,)` joint positions (rad).
     #[getter]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
@@ -89,7 +93,7 @@ impl PyState {
 
 /// The simulated arm (Rapier reduced-coordinate multibody) built from a `Model`: torque input
 /// clamped to the effort limits, joint Coulomb friction and viscous damping, payload at the tool.
-#[pyclass(module = "idlearn._native", name = "Plant")]
+#[pyclass(module = "idlearn", name = "Plant")]
 pub struct PyPlant {
     plant: sim::Plant,
     /// `(nq,)` scratch for joint-space arguments, so a step does not allocate to read them.
