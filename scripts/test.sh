@@ -1,14 +1,15 @@
 #!/usr/bin/env bash
 # The project's whole test suite: lint gates, Rust tests, the Python package and pytest.
 # Installs what it needs by itself (a venv under .venv with the test requirements, PyTorch
-# included for the parity tests, and the package built by `maturin develop`).
+# included for the parity tests, Ray for the sweep tests, and the package built by
+# `maturin develop`).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 step() { printf '\n== %s\n' "$*"; }
 
 step "python environment (.venv)"
-bash scripts/setup-venv.sh torch
+bash scripts/setup-venv.sh torch sweep
 export PATH="$root/.venv/bin:$PATH"
 
 step "cargo fmt --check"

@@ -1,0 +1,67 @@
+"""``python -m idlearn.sweep``: run a study.
+
+    python -m idlearn.sweep STUDY.toml --out DIR [--workers N] [--address local|auto|ray://...]
+
+Exit codes: 0 success, 1 an idlearn error, 2 a usage error, 130 interrupted (the finished
+chunks are kept; the same command resumes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from collections.abc import Sequence
+
+from .. import _native
+from .engine import run_study
+from .study import Chunk
+
+COMMANDS = ("run",)
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="python -m idlearn.sweep",
+                                     description="Parameter studies over the benchmark.")
+    commands = parser.add_subparsers(dest="command", required=True)
+    engine = argparse.ArgumentParser(add_help=False)
+    engine.add_argument("--workers", type=int, metavar="N",
+                        help="local worker threads, or the CPUs of a local Ray instance "
+                        "(default: one per core)")
+    engine.add_argument("--address", metavar="ADDRESS",
+                        help="run on Ray: `local` (start one here), `auto` (the running "
+                        "cluster) or ray://host:10001")
+    run = commands.add_parser("run", parents=[engine], help="run a study (the default command)")
+    run.add_argument("study", help="the study's TOML file")
+    run.add_argument("--out", required=True, metavar="DIR", help="the study's output folder")
+    return parser
+
+
+def _progress(chunk: Chunk, done: int, total: int) -> None:
+    print(f"[{done}/{total}] configuration {chunk.configuration}, case {chunk.case}, "
+          f"seed {chunk.seed}", file=sys.stderr, flush=True)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    if args and args[0] not in COMMANDS and not args[0].startswith("-"):
+        args.insert(0, "run")
+    parsed = _parser().parse_args(args)
+    try:
+        start = time.perf_counter()
+        result = run_study(parsed.study, parsed.out, workers=parsed.workers,
+                           address=parsed.address, progress=_progress)
+        print(f"{result.chunks_run} chunks run, {result.chunks_resumed} resumed, in "
+              f"{time.perf_counter() - start:.1f} s: {result.runs}, {result.summary}")
+    except KeyboardInterrupt:
+        print("interrupted: the finished chunks are kept; run the same command to resume",
+              file=sys.stderr)
+        return 130
+    except (_native.Error, ValueError, TypeError) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

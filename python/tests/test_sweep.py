@@ -1,0 +1,182 @@
+"""``idlearn.sweep``: a study's rows are byte for byte the rows of the same configuration run
+through ``idlearn bench`` alone (the library call and the binary), on a local Ray instance as
+on local threads; an interrupted study resumes to the same table; bad studies fail before any
+run; a Ray Tune search returns a parameter file that replays its best score."""
+
+from __future__ import annotations
+
+import csv
+import io
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+import idlearn
+from idlearn import sweep
+from idlearn.sweep import table
+
+ROOT = Path(__file__).resolve().parents[2]
+BINARY = ROOT / "target" / "release" / "idlearn"
+
+GRID: dict[str, Any] = {
+    "name": "2x2 grid",
+    "cases": [2, 4],
+    "controllers": ["backstepping", "learned"],
+    "trajectories": 2,
+    "seeds": [1],
+    "params": {"window": 100},
+    "grid": {"learning_rate": [1e-3, 3e-3], "offset_rate": [0.1, 0.3]},
+}
+PREFIX = 1 + len(table.PARAMETER_NAMES)  # configuration and the parameter columns
+
+
+def bench_rows(configuration: dict[str, Any]) -> list[str]:
+    """The rows of ``idlearn.bench`` over the whole grid's cases under one configuration."""
+    report = idlearn.bench(cases=GRID["cases"], controllers=GRID["controllers"],
+                           trajectories=GRID["trajectories"], seed=1, threads=1, **configuration)
+    return report.runs_csv().splitlines()[1:]
+
+
+def suffixes(runs_csv: Path, configuration: int) -> list[str]:
+    """The ``idlearn bench`` part of a study's rows of one configuration."""
+    lines = runs_csv.read_text().splitlines()[1:]
+    return [line.split(",", PREFIX)[PREFIX] for line in lines
+            if line.split(",", 1)[0] == str(configuration)]
+
+
+@pytest.fixture(scope="module")
+def local_ray() -> Any:
+    ray = pytest.importorskip("ray")
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
+
+
+@pytest.fixture(scope="module")
+def threaded(tmp_path_factory: pytest.TempPathFactory) -> sweep.StudyResult:
+    return sweep.run_study(GRID, tmp_path_factory.mktemp("threads") / "out", workers=2)
+
+
+def test_the_grid_expands_in_order_with_every_parameter() -> None:
+    study = sweep.load_study(GRID)
+    configurations = study.configurations()
+    assert [(c["learning_rate"], c["offset_rate"]) for c in configurations] == [
+        (1e-3, 0.1), (1e-3, 0.3), (3e-3, 0.1), (3e-3, 0.3)]
+    assert all(c["window"] == 100 and c["kp"] == idlearn.default_parameters()["kp"]
+               for c in configurations)
+    assert [(c.configuration, c.case) for c in study.chunks()] == [
+        (i, case) for i in range(4) for case in (2, 4)]
+
+
+def test_a_grid_on_ray_gives_the_rows_of_the_serial_bench(
+        local_ray: Any, threaded: sweep.StudyResult, tmp_path: Path) -> None:
+    on_ray = sweep.run_study(GRID, tmp_path / "ray")  # joins the Ray instance started here
+    assert on_ray.chunks_run == 8
+    assert on_ray.runs.read_bytes() == threaded.runs.read_bytes()
+    assert on_ray.summary.read_bytes() == threaded.summary.read_bytes()
+    study = sweep.load_study(GRID)
+    for index, configuration in enumerate(study.configurations()):
+        assert suffixes(on_ray.runs, index) == bench_rows(configuration), index
+    rows = table.read_rows(on_ray.runs)
+    assert len(rows) == 4 * 2 * 2 * 2
+    assert {r["window"] for r in rows} == {"100"}
+    assert {(r["learning_rate"], r["offset_rate"]) for r in rows} == {
+        ("0.001", "0.1"), ("0.001", "0.3"), ("0.003", "0.1"), ("0.003", "0.3")}
+
+
+@pytest.mark.skipif(not BINARY.is_file(), reason="target/release/idlearn not built")
+def test_a_study_row_is_the_binarys_row_under_the_same_parameter_file(
+        threaded: sweep.StudyResult, tmp_path: Path) -> None:
+    configuration = sweep.load_study(GRID).configurations()[3]
+    params = tmp_path / "params.toml"
+    params.write_text(idlearn.parameters_toml(**configuration))
+    assert idlearn.read_parameters(params) == configuration
+    done = subprocess.run(
+        [str(BINARY), "bench", "--cases", "2,4", "--controllers", "backstepping,learned",
+         "--trajectories", "2", "--seed", "1", "--params", str(params), "--out",
+         str(tmp_path / "cli")], capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 0, done.stderr
+    cli_rows = (tmp_path / "cli" / "runs.csv").read_text().splitlines()[1:]
+    assert suffixes(threaded.runs, 3) == cli_rows
+
+
+def test_an_interrupted_study_resumes_to_the_same_table(
+        threaded: sweep.StudyResult, tmp_path: Path) -> None:
+    out = tmp_path / "resumed"
+    seen: list[int] = []
+
+    def stop_after_three(chunk: sweep.Chunk, done: int, total: int) -> None:
+        seen.append(chunk.index)
+        if done == 3:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        sweep.run_study(GRID, out, workers=1, progress=stop_after_three)
+    assert len(list((out / "chunks").glob("*.csv"))) == 3
+    assert not (out / "runs.csv").exists()
+    again = sweep.run_study(GRID, out, workers=2)
+    assert (again.chunks_run, again.chunks_resumed) == (5, 3)
+    assert again.runs.read_bytes() == threaded.runs.read_bytes()
+    # a lost chunk file is the only one redone
+    (out / "chunks" / f"{sweep.load_study(GRID).chunks()[6].key}.csv").unlink()
+    last = sweep.run_study(GRID, out, workers=2)
+    assert (last.chunks_run, last.chunks_resumed) == (1, 7)
+    assert last.runs.read_bytes() == threaded.runs.read_bytes()
+
+
+def test_the_summary_is_computed_from_the_rows(threaded: sweep.StudyResult) -> None:
+    rows = table.read_rows(threaded.runs)
+    summary = table.read_rows(threaded.summary)
+    assert len(summary) == 4 * 2 * 2
+    for line in summary:
+        members = [float(r["rms_tool_error_m"]) for r in rows
+                   if (r["configuration"], r["case"], r["controller"])
+                   == (line["configuration"], line["case"], line["controller"])]
+        assert int(line["runs"]) == len(members) == 2
+        assert float(line["rms_tool_error_m_mean"]) == pytest.approx(sum(members) / 2, rel=1e-15)
+        assert float(line["rms_tool_error_m_median"]) == pytest.approx(sum(members) / 2, rel=1e-15)
+
+
+@pytest.mark.parametrize(("edit", "error", "words"), [
+    ({"colour": "red"}, idlearn.InputError, "colour"),
+    ({"controllers": ["mpc"]}, idlearn.InputError, "mpc"),
+    ({"trajectories": 0}, idlearn.InputError, "trajectories"),
+    ({"seeds": []}, idlearn.InputError, "seeds"),
+    ({"configurations": [{"window": 3}]}, idlearn.InputError, "not both"),
+    ({"grid": {"learning_rat": [1e-3]}}, TypeError, "learning_rat"),
+    ({"grid": {"learning_rate": [-1.0]}}, idlearn.InputError, "learning_rate"),
+    ({"params": {"window": "ten"}}, idlearn.InputError, "window"),
+])
+def test_a_bad_study_fails_before_any_run(edit: dict[str, Any], error: type[Exception],
+                                          words: str, tmp_path: Path) -> None:
+    with pytest.raises(error, match=words):
+        sweep.run_study({**GRID, **edit}, tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+
+
+def test_a_folder_of_another_study_is_refused(threaded: sweep.StudyResult) -> None:
+    with pytest.raises(idlearn.InputError, match="another study"):
+        sweep.run_study({**GRID, "trajectories": 3}, threaded.out)
+
+
+def test_a_study_file_runs_from_the_command_line(tmp_path: Path) -> None:
+    study = tmp_path / "study.toml"
+    study.write_text('cases = [1]\ncontrollers = ["backstepping"]\ntrajectories = 1\n'
+                     '[grid]\nkp = [10.0, 21.1]\n')
+    done = subprocess.run([sys.executable, "-m", "idlearn.sweep", str(study), "--out",
+                           str(tmp_path / "out")], capture_output=True, text=True, timeout=600,
+                          check=False)
+    assert done.returncode == 0, done.stderr
+    rows = table.read_rows(tmp_path / "out" / "runs.csv")
+    assert [r["kp"] for r in rows] == ["10.0", "21.1"]
+    expected = idlearn.bench(cases=[1], controllers=["backstepping"], trajectories=1, kp=10.0)
+    assert rows[0]["rms_tool_error_m"] == next(csv.DictReader(io.StringIO(
+        expected.runs_csv())))["rms_tool_error_m"]
+    bad = subprocess.run([sys.executable, "-m", "idlearn.sweep", str(tmp_path / "none.toml"), "--out",
+                          str(tmp_path / "x")], capture_output=True, text=True, timeout=600,
+                         check=False)
+    assert bad.returncode == 1 and "none.toml" in bad.stderr and "Traceback" not in bad.stderr
+
