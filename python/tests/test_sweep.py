@@ -17,6 +17,7 @@ import pytest
 import idlearn
 from idlearn import sweep
 from idlearn.sweep import table
+from idlearn.sweep.tune import evaluate
 
 ROOT = Path(__file__).resolve().parents[2]
 BINARY = ROOT / "target" / "release" / "idlearn"
@@ -179,4 +180,25 @@ def test_a_study_file_runs_from_the_command_line(tmp_path: Path) -> None:
                           str(tmp_path / "x")], capture_output=True, text=True, timeout=600,
                          check=False)
     assert bad.returncode == 1 and "none.toml" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_a_tune_search_writes_a_parameter_file_that_replays_its_best_score(
+        local_ray: Any, tmp_path: Path) -> None:
+    study = {
+        "cases": [2], "controllers": ["learned"], "trajectories": 1, "seeds": [1],
+        "search": {"samples": 2, "seed": 3,
+                   "space": {"learning_rate": {"loguniform": [5e-4, 8e-3]},
+                             "window": {"choice": [50, 200]}}},
+    }
+    found = sweep.tune(study, tmp_path / "tune")
+    trials = table.read_rows(found.trials)
+    assert len(trials) == 3
+    assert sum(t["is_base"] == "True" for t in trials) == 1
+    assert found.best_score == float(trials[0]["score"]) <= found.base_score
+    replayed = idlearn.read_parameters(found.best_file)
+    assert replayed == found.best
+    again, _ = evaluate(sweep.load_study(study).to_dict(), replayed)
+    assert again == found.best_score
+    base, _ = evaluate(sweep.load_study(study).to_dict(), idlearn.default_parameters())
+    assert base == found.base_score
 

@@ -1,6 +1,7 @@
-"""``python -m idlearn.sweep``: run a study.
+"""``python -m idlearn.sweep``: run a study, or tune.
 
     python -m idlearn.sweep STUDY.toml --out DIR [--workers N] [--address local|auto|ray://...]
+    python -m idlearn.sweep tune STUDY.toml --out DIR [--samples N] [--workers N] [--address ...]
 
 Exit codes: 0 success, 1 an idlearn error, 2 a usage error, 130 interrupted (the finished
 chunks are kept; the same command resumes).
@@ -17,7 +18,7 @@ from .. import _native
 from .engine import run_study
 from .study import Chunk
 
-COMMANDS = ("run",)
+COMMANDS = ("run", "tune")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -34,6 +35,10 @@ def _parser() -> argparse.ArgumentParser:
     run = commands.add_parser("run", parents=[engine], help="run a study (the default command)")
     run.add_argument("study", help="the study's TOML file")
     run.add_argument("--out", required=True, metavar="DIR", help="the study's output folder")
+    tune = commands.add_parser("tune", parents=[engine], help="Ray Tune search of [search]")
+    tune.add_argument("study", help="the study's TOML file, with a [search] table")
+    tune.add_argument("--out", required=True, metavar="DIR")
+    tune.add_argument("--samples", type=int, metavar="N", help="override [search] samples")
     return parser
 
 
@@ -48,11 +53,19 @@ def main(argv: Sequence[str] | None = None) -> int:
         args.insert(0, "run")
     parsed = _parser().parse_args(args)
     try:
-        start = time.perf_counter()
-        result = run_study(parsed.study, parsed.out, workers=parsed.workers,
-                           address=parsed.address, progress=_progress)
-        print(f"{result.chunks_run} chunks run, {result.chunks_resumed} resumed, in "
-              f"{time.perf_counter() - start:.1f} s: {result.runs}, {result.summary}")
+        if parsed.command == "run":
+            start = time.perf_counter()
+            result = run_study(parsed.study, parsed.out, workers=parsed.workers,
+                               address=parsed.address, progress=_progress)
+            print(f"{result.chunks_run} chunks run, {result.chunks_resumed} resumed, in "
+                  f"{time.perf_counter() - start:.1f} s: {result.runs}, {result.summary}")
+        elif parsed.command == "tune":
+            from .tune import tune
+
+            found = tune(parsed.study, parsed.out, samples=parsed.samples,
+                         address=parsed.address, workers=parsed.workers)
+            print(f"best score {found.best_score:.4e} (base configuration {found.base_score:.4e})"
+                  f": {found.best_file}; every trial: {found.trials}")
     except KeyboardInterrupt:
         print("interrupted: the finished chunks are kept; run the same command to resume",
               file=sys.stderr)
