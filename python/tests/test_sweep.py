@@ -202,3 +202,18 @@ def test_a_tune_search_writes_a_parameter_file_that_replays_its_best_score(
     base, _ = evaluate(sweep.load_study(study).to_dict(), idlearn.default_parameters())
     assert base == found.base_score
 
+
+def test_the_summary_plot_has_one_panel_per_value(threaded: sweep.StudyResult,
+                                                  tmp_path: Path) -> None:
+    pytest.importorskip("matplotlib")
+    from matplotlib import image
+
+    from idlearn.sweep.plot import plot_summary
+
+    path = plot_summary(threaded.out, "learning_rate", "offset_rate", tmp_path / "grid.png")
+    pixels = image.imread(path)
+    assert pixels.shape[:2] == (round(3.6 * 110), round(2 * 4.2 * 110))
+    single = plot_summary(threaded.out, "learning_rate", None, tmp_path / "one.png")
+    assert image.imread(single).shape[1] == round(4.2 * 110)
+    with pytest.raises(ValueError, match="colour"):
+        plot_summary(threaded.out, "colour")

@@ -2,10 +2,12 @@
 × seeds (:mod:`idlearn.sweep.study`), run on this machine or on a Ray cluster
 (:func:`run_study`), with results streamed to one table per study that an interrupted study
 resumes (:mod:`idlearn.sweep.table`); a Ray Tune search over the controller parameters
-(:func:`tune`).
+(:func:`tune`); and a figure of a study's summary (:func:`idlearn.sweep.plot.plot_summary`,
+needs matplotlib).
 
 Command line: ``python -m idlearn.sweep STUDY.toml --out DIR [--workers N] [--address ...]``,
-``python -m idlearn.sweep tune STUDY.toml --out DIR``. Ray is an optional extra: ``pip install 'idlearn[sweep]'``.
+``python -m idlearn.sweep tune STUDY.toml --out DIR``, ``python -m idlearn.sweep plot DIR --x
+learning_rate --panel offset_rate``. Ray is an optional extra: ``pip install 'idlearn[sweep]'``.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
-"""``python -m idlearn.sweep``: run a study, or tune.
+"""``python -m idlearn.sweep``: run a study, tune, or plot a study's summary.
 
     python -m idlearn.sweep STUDY.toml --out DIR [--workers N] [--address local|auto|ray://...]
     python -m idlearn.sweep tune STUDY.toml --out DIR [--samples N] [--workers N] [--address ...]
+    python -m idlearn.sweep plot DIR --x PARAM [--panel PARAM] [--png FILE]
 
 Exit codes: 0 success, 1 an idlearn error, 2 a usage error, 130 interrupted (the finished
 chunks are kept; the same command resumes).
@@ -18,7 +19,7 @@ from .. import _native
 from .engine import run_study
 from .study import Chunk
 
-COMMANDS = ("run", "tune")
+COMMANDS = ("run", "tune", "plot")
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -39,6 +40,11 @@ def _parser() -> argparse.ArgumentParser:
     tune.add_argument("study", help="the study's TOML file, with a [search] table")
     tune.add_argument("--out", required=True, metavar="DIR")
     tune.add_argument("--samples", type=int, metavar="N", help="override [search] samples")
+    plot = commands.add_parser("plot", help="plot a study's summary.csv")
+    plot.add_argument("out", metavar="DIR", help="the study's output folder")
+    plot.add_argument("--x", required=True, metavar="PARAM", help="the horizontal axis")
+    plot.add_argument("--panel", metavar="PARAM", help="one panel per value of this parameter")
+    plot.add_argument("--png", metavar="FILE", help="default: DIR/summary.png")
     return parser
 
 
@@ -66,6 +72,10 @@ def main(argv: Sequence[str] | None = None) -> int:
                          address=parsed.address, workers=parsed.workers)
             print(f"best score {found.best_score:.4e} (base configuration {found.base_score:.4e})"
                   f": {found.best_file}; every trial: {found.trials}")
+        else:
+            from .plot import plot_summary
+
+            print(plot_summary(parsed.out, parsed.x, parsed.panel, parsed.png))
     except KeyboardInterrupt:
         print("interrupted: the finished chunks are kept; run the same command to resume",
               file=sys.stderr)
