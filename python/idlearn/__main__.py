@@ -60,6 +60,9 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--hold-joints", type=_joints, metavar="JOINTS",
                        help="joints (0-based, comma-separated) the trajectories hold still, or none "
                        "(default: 5, wrist 3, as in the paper)")
+    bench.add_argument("--params", type=Path, metavar="FILE",
+                       help="a parameter file (name = value lines); a parameter flag given "
+                       "beside it wins")
     for name, default in _native.default_parameters().items():
         kind = type(default) if isinstance(default, (int, float)) else str
         bench.add_argument(f"--{name.replace('_', '-')}", dest=name, type=kind, metavar=name.upper(),
@@ -69,11 +72,13 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    params = {name: getattr(args, name) for name in _native.default_parameters()}
+    flags = {name: getattr(args, name) for name in _native.default_parameters()}
     if args.trajectories is not None and args.trajectories < 1:
         print("error: --trajectories must be at least 1", file=sys.stderr)
         return 2
     try:
+        params = dict(_native.read_parameters(args.params)) if args.params is not None else {}
+        params.update({name: value for name, value in flags.items() if value is not None})
         report = _native.bench(
             cases=args.cases,
             controllers=args.controllers,

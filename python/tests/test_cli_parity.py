@@ -115,3 +115,20 @@ def test_module_takes_the_binarys_bench_options() -> None:
     module = subprocess.run([sys.executable, "-m", "idlearn", "bench", "--help"],
                             capture_output=True, text=True, timeout=60, check=True)
     assert option_names(module.stdout) == option_names(cli("bench", "--help"))
+
+
+def test_a_parameter_file_under_a_flag_is_the_same_for_the_module_and_the_binary(
+        tmp_path: Path) -> None:
+    params = tmp_path / "params.toml"
+    params.write_text("learning_rate = 0.001\noffset_rate = 0.3\nwindow = 7\n")
+    options = ["--cases", "2", "--controllers", "learned", "--trajectories", "1", "--params",
+               str(params), "--offset-rate", "0.2"]
+    cli("bench", *options, "--out", str(tmp_path / "binary"))
+    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out",
+                             str(tmp_path / "module")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert module.returncode == 0, module.stderr
+    expected = (tmp_path / "binary" / "summary.json").read_bytes()
+    assert (tmp_path / "module" / "summary.json").read_bytes() == expected
+    recorded = json.loads(expected)["parameters"]
+    assert (recorded["learning_rate"], recorded["offset_rate"], recorded["window"]) == (1e-3, 0.2, 7)
