@@ -156,6 +156,13 @@ fn args(list: &[&str]) -> Vec<String> {
     list.iter().map(|s| (*s).to_owned()).collect()
 }
 
+/// `idlearn bench` on one trajectory of case 1, then `extra`.
+fn quick_bench(extra: &[&str]) -> Vec<String> {
+    let mut a = args(&["bench", "--cases", "1", "--trajectories", "1"]);
+    a.extend(args(extra));
+    a
+}
+
 fn text(path: &Path) -> String {
     path.to_str().unwrap().to_owned()
 }

@@ -11,17 +11,8 @@ fn unwritable_output_paths_fail_before_the_work_and_leave_no_file() {
     let existing = dir.join("a-folder");
     std::fs::create_dir(&existing).unwrap();
     let under = |name: &str| text(&blocker.join(name));
-    let quick_bench = [
-        "bench",
-        "--cases",
-        "1",
-        "--trajectories",
-        "1",
-        "--controllers",
-        "backstepping",
-    ];
     let bench = |extra: &[&str]| {
-        let mut a = args(&quick_bench);
+        let mut a = quick_bench(&["--controllers", "backstepping"]);
         a.extend(args(extra));
         a
     };

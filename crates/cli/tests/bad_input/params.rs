@@ -67,17 +67,7 @@ fn bad_parameter_files_are_typed_errors_naming_the_file_and_the_key() {
         .into_iter()
         .map(|(name, file, names)| BadCall {
             name: Box::leak(name.into_boxed_str()),
-            args: args(&[
-                "bench",
-                "--cases",
-                "1",
-                "--trajectories",
-                "1",
-                "--params",
-                &file,
-                "--out",
-                &out,
-            ]),
+            args: quick_bench(&["--params", &file, "--out", &out]),
             names,
             clean: Some(work.clone()),
         })

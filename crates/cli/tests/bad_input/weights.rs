@@ -237,12 +237,7 @@ fn bad_weights_files_fail_the_cli_before_any_output() {
                 },
                 BadCall {
                     name: row.name,
-                    args: args(&[
-                        "bench",
-                        "--cases",
-                        "1",
-                        "--trajectories",
-                        "1",
+                    args: quick_bench(&[
                         "--controllers",
                         "backstepping,learned",
                         "--weights",
