@@ -114,8 +114,9 @@ impl PyPlant {
     /// Builds the plant from `model` (its payload included). Unset arguments take the plant's
     /// defaults: `dt` = `PAPER_DT`, 4 `substeps`, the URDF `<dynamics>` `friction` and `damping`
     /// per joint, `friction_model` `"coulomb"` (or `"paper"`: each step's friction bound is
-    /// `max(friction, |tau| / 3)`), 16 `friction_iterations`, `max_speed` = 50 rad/s (the
-    /// divergence bound).
+    /// `max(friction, |tau| / 3)`), 16 `friction_iterations`, and the divergence guard at 16 ×
+    /// each joint's URDF velocity limit (`max_speed` sets one bound for every joint instead;
+    /// `inf` disables it).
     #[new]
     #[pyo3(signature = (model, dt = None, substeps = None, friction = None, damping = None, friction_iterations = None, max_speed = None, friction_model = None))]
     #[expect(
@@ -157,7 +158,7 @@ impl PyPlant {
             friction_model,
             damping: per_joint(damping, "damping")?,
             friction_iterations: friction_iterations.unwrap_or(defaults.friction_iterations),
-            max_speed: max_speed.unwrap_or(defaults.max_speed),
+            speed_guard: max_speed.map_or(defaults.speed_guard, sim::SpeedGuard::Uniform),
         };
         let plant = guard(|| sim::Plant::new(&model.model, config).map_err(error::sim))?;
         Ok(Self {

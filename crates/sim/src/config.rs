@@ -3,6 +3,8 @@
 
 use dynamics::FrictionModel;
 
+use crate::SpeedGuard;
+
 /// Step length of the paper's experiments: a 5 s trajectory in 1540 control steps.
 pub const PAPER_DT: f64 = 5.0 / 1540.0;
 
@@ -31,10 +33,9 @@ pub struct PlantConfig {
     /// joint held below its friction threshold creeps at about 1e-2 rad/s, with 16 at about
     /// 1e-7 rad/s. Default 16.
     pub friction_iterations: usize,
-    /// Divergence bound on every joint speed |qd_i| (rad/s or m/s): a step that ends above it is
-    /// an error. Default 50 rad/s, sixteen times the UR5's rated 3.15 rad/s;
-    /// `f64::INFINITY` disables the bound (non-finite states are still errors).
-    pub max_speed: f64,
+    /// The divergence bound on each joint speed |qd_i|: a step that ends above it is an error.
+    /// Default [`SpeedGuard::DEFAULT_MARGIN`] × each joint's URDF velocity limit.
+    pub speed_guard: SpeedGuard,
 }
 
 impl Default for PlantConfig {
@@ -46,7 +47,7 @@ impl Default for PlantConfig {
             friction: None,
             friction_model: FrictionModel::Coulomb,
             damping: None,
-            max_speed: 50.0,
+            speed_guard: SpeedGuard::default(),
         }
     }
 }

@@ -53,7 +53,7 @@ pub enum SimError {
         reason: &'static str,
     },
     /// The state became non-finite or a joint speed exceeded the configured bound on this step.
-    #[error("diverged at step {step}: joint `{joint}` has {quantity} = {value}")]
+    #[error("diverged at step {step}: joint `{joint}` has {quantity} = {value}, beyond {limit}")]
     Diverged {
         /// The step index at which the state went bad.
         step: u64,
@@ -63,6 +63,8 @@ pub enum SimError {
         quantity: &'static str,
         /// The offending value.
         value: f64,
+        /// What it exceeded: `a finite value`, or the speed guard and where it comes from.
+        limit: String,
     },
     /// The plant diverged earlier; it must be [`crate::Plant::reset`] before it steps again.
     #[error("the plant diverged at step {step}; reset it before stepping")]

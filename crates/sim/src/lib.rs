@@ -36,10 +36,12 @@ mod config;
 mod convert;
 mod error;
 mod plant;
+mod speed_guard;
 mod state;
 
 pub use config::{PAPER_DT, PlantConfig};
 pub use dynamics::FrictionModel;
 pub use error::SimError;
 pub use plant::Plant;
+pub use speed_guard::SpeedGuard;
 pub use state::State;

@@ -56,7 +56,8 @@ pub struct Plant {
     /// Owns the payload: validates it and folds it into the tool body's inertia.
     model: Model,
     dt: f64,
-    max_speed: f64,
+    /// Each joint's speed bound and where it comes from (the divergence guard).
+    speed_bounds: Vec<(f64, String)>,
     /// The configured friction values (Coulomb torques, or thresholds of the paper's rule).
     friction: Vec<f64>,
     friction_model: FrictionModel,
@@ -112,12 +113,7 @@ impl Plant {
                 value: 0.0,
             });
         }
-        if config.max_speed.is_nan() || config.max_speed <= 0.0 {
-            return Err(SimError::InvalidConfig {
-                what: "max_speed",
-                value: config.max_speed,
-            });
-        }
+        let speed_bounds = config.speed_guard.bounds(model)?;
         let joint_names: Vec<String> = model.joint_names().map(str::to_owned).collect();
         let friction = match &config.friction {
             Some(f) => f.clone(),
@@ -212,7 +208,7 @@ impl Plant {
             joint_names,
             model: model.clone(),
             dt: config.dt,
-            max_speed: config.max_speed,
+            speed_bounds,
             friction,
             friction_model: config.friction_model,
             state: State::zeros(nq),
@@ -359,7 +355,7 @@ impl Plant {
     ///
     /// # Errors
     /// [`SimError::SizeMismatch`] / [`SimError::NonFinite`] for a bad `tau` (nothing is stepped);
-    /// [`SimError::Diverged`] if the new state is non-finite or a speed exceeds `max_speed`;
+    /// [`SimError::Diverged`] if the new state is non-finite or a speed exceeds its guard;
     /// [`Plant::state`] then shows the offending state, and further steps give
     /// [`SimError::ResetRequired`] until a [`Plant::reset`].
     pub fn step(&mut self, tau: &[f64]) -> Result<&State, SimError> {
@@ -479,27 +475,43 @@ impl Plant {
     }
 
     fn check_divergence(&mut self) -> Result<(), SimError> {
-        let bad = |quantity: &'static str, values: &DVector<f64>, bound: f64| {
+        let not_finite = |quantity: &'static str, values: &DVector<f64>| {
             values
                 .iter()
-                .enumerate()
-                .find(|(_, v)| v.is_nan() || v.abs() > bound)
-                .map(|(i, &v)| (quantity, i, v))
+                .position(|v| !v.is_finite())
+                .map(|i| (quantity, i, false))
         };
-        let found =
-            bad("q", &self.state.q, f64::MAX).or_else(|| bad("qd", &self.state.qd, self.max_speed));
-        match found {
-            None => Ok(()),
-            Some((quantity, i, value)) => {
-                self.diverged_at = Some(self.state.step);
-                Err(SimError::Diverged {
-                    step: self.state.step,
-                    joint: self.joint_names[i].clone(),
-                    quantity,
-                    value,
-                })
-            }
-        }
+        let too_fast = || {
+            self.state
+                .qd
+                .iter()
+                .zip(&self.speed_bounds)
+                .position(|(v, (bound, _))| v.abs() > *bound)
+                .map(|i| ("qd", i, true))
+        };
+        let found = not_finite("q", &self.state.q)
+            .or_else(|| not_finite("qd", &self.state.qd))
+            .or_else(too_fast);
+        let Some((quantity, i, speed)) = found else {
+            return Ok(());
+        };
+        self.diverged_at = Some(self.state.step);
+        let value = if quantity == "q" {
+            self.state.q[i]
+        } else {
+            self.state.qd[i]
+        };
+        Err(SimError::Diverged {
+            step: self.state.step,
+            joint: self.joint_names[i].clone(),
+            quantity,
+            value,
+            limit: if speed {
+                self.speed_bounds[i].1.clone()
+            } else {
+                "a finite value".to_owned()
+            },
+        })
     }
 }
 

@@ -7,7 +7,7 @@ mod common;
 use common::ur5;
 use dynamics::{Data, Model};
 use nalgebra::DVector;
-use sim::{Plant, PlantConfig};
+use sim::{Plant, PlantConfig, SpeedGuard};
 
 /// Kinetic energy `½ qdᵀ M(q) qd` (CRBA) plus potential energy `−Σ m_i g·c_i` of the
 /// world-frame centres of mass (forward kinematics), both from the dynamics crate.
@@ -34,7 +34,7 @@ fn swing_energy_error(q0: &[f64; 6], substeps: usize) -> f64 {
     // light wrists whip around fast in a free swing; that is the motion, not a divergence
     let config = PlantConfig {
         substeps,
-        max_speed: f64::INFINITY,
+        speed_guard: SpeedGuard::Uniform(f64::INFINITY),
         ..PlantConfig::frictionless(6)
     };
     let mut plant = Plant::new(&model, config).unwrap();

@@ -5,7 +5,7 @@ mod common;
 
 use common::{rng, uniform, ur5};
 use dynamics::Data;
-use sim::{Plant, PlantConfig, SimError};
+use sim::{Plant, PlantConfig, SimError, SpeedGuard};
 
 #[test]
 fn torques_beyond_the_effort_limit_are_clamped_and_reported() {
@@ -14,7 +14,7 @@ fn torques_beyond_the_effort_limit_are_clamped_and_reported() {
     // 28 N·m on the light wrist is far beyond any speed bound after one step; not the subject here
     let config = PlantConfig {
         substeps: 1,
-        max_speed: f64::INFINITY,
+        speed_guard: SpeedGuard::Uniform(f64::INFINITY),
         ..PlantConfig::frictionless(6)
     };
     let mut plant = Plant::new(&model, config).unwrap();
@@ -126,7 +126,15 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
             ..PlantConfig::default()
         },
         PlantConfig {
-            max_speed: -1.0,
+            speed_guard: SpeedGuard::Uniform(-1.0),
+            ..PlantConfig::default()
+        },
+        PlantConfig {
+            speed_guard: SpeedGuard::VelocityLimits { margin: f64::NAN },
+            ..PlantConfig::default()
+        },
+        PlantConfig {
+            speed_guard: SpeedGuard::VelocityLimits { margin: 0.0 },
             ..PlantConfig::default()
         },
     ] {
@@ -159,7 +167,7 @@ fn divergence_is_an_error_on_the_step_it_happens() {
     let mut bounded = Plant::new(
         &model,
         PlantConfig {
-            max_speed: bound,
+            speed_guard: SpeedGuard::Uniform(bound),
             ..PlantConfig::frictionless(6)
         },
     )
@@ -191,6 +199,60 @@ fn divergence_is_an_error_on_the_step_it_happens() {
     );
     bounded.reset(&q0, &[0.0; 6]).unwrap();
     assert!(bounded.step(&[0.0; 6]).is_ok());
+}
+
+/// The default guard is each joint's own URDF velocity limit times the margin, and the error
+/// names the joint, the bound and the limit it comes from: a wrist rated at a tenth of the
+/// others' speed trips first, on the step its speed first passes 16 × its own limit.
+#[test]
+fn the_default_guard_scales_each_joints_urdf_velocity_limit() {
+    // wrist 2's limit is the fifth `velocity` attribute in the chain order
+    let xml = common::ur5_xml();
+    let (at, _) = xml.match_indices("velocity=\"3.15\"").nth(4).unwrap();
+    let edited = format!("{}velocity=\"0.315\"{}", &xml[..at], &xml[at + 15..]);
+    let model = dynamics::Model::from_urdf_str(&edited, "tool0").unwrap();
+    let limits: Vec<f64> = model.bodies().iter().map(|b| b.limits.velocity).collect();
+    assert_eq!(limits, [3.15, 3.15, 3.15, 3.15, 0.315, 3.15]);
+    let bound = SpeedGuard::DEFAULT_MARGIN * 0.315;
+    let q0 = [0.0, -0.3, 0.2, 0.0, 0.5, 0.0];
+    let mut guarded = Plant::new(&model, PlantConfig::frictionless(6)).unwrap();
+    let mut free = Plant::new(
+        &model,
+        PlantConfig {
+            speed_guard: SpeedGuard::Uniform(f64::INFINITY),
+            ..PlantConfig::frictionless(6)
+        },
+    )
+    .unwrap();
+    guarded.reset(&q0, &[0.0; 6]).unwrap();
+    free.reset(&q0, &[0.0; 6]).unwrap();
+    let first_over = (1..=1540u64)
+        .find(|_| {
+            let qd = &free.step(&[0.0; 6]).unwrap().qd;
+            qd.iter()
+                .zip(&limits)
+                .any(|(v, l)| v.abs() > SpeedGuard::DEFAULT_MARGIN * l)
+        })
+        .expect("the free swing passes a guard");
+    let err = (1..=1540u64)
+        .find_map(|_| guarded.step(&[0.0; 6]).err())
+        .unwrap();
+    let SimError::Diverged {
+        step, joint, value, ..
+    } = &err
+    else {
+        panic!("expected Diverged, got {err:?}");
+    };
+    assert_eq!((*step, joint.as_str()), (first_over, "wrist_2_joint"));
+    assert!(value.abs() > bound && value.abs() < 50.0, "{value}");
+    let message = err.to_string();
+    for words in [
+        "wrist_2_joint",
+        &format!("{bound}"),
+        "16 × its URDF velocity limit 0.315",
+    ] {
+        assert!(message.contains(words), "`{words}` not in `{message}`");
+    }
 }
 
 fn run(plant: &mut Plant, seed: u64) -> Vec<sim::State> {

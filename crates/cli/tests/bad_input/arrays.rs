@@ -234,7 +234,7 @@ fn torques_far_past_the_limits_are_clamped_and_reported() {
         &model,
         PlantConfig {
             substeps: 1,
-            max_speed: f64::INFINITY,
+            speed_guard: sim::SpeedGuard::Uniform(f64::INFINITY),
             ..PlantConfig::default()
         },
     )

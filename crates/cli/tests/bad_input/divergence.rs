@@ -22,7 +22,12 @@ fn a_diverging_simulation_is_a_typed_error_until_reset() {
             name: "speed bound passed",
             input: push_hard,
             variant: variant!(SimError::Diverged { quantity: "qd", value, .. } if value.abs() > 1.0),
-            names: &["diverged at step", "joint `", "qd = "],
+            names: &[
+                "diverged at step",
+                "joint `",
+                "qd = ",
+                "beyond the divergence guard max_speed = 1",
+            ],
         },
         Bad {
             name: "stepping after the divergence",
@@ -37,7 +42,7 @@ fn a_diverging_simulation_is_a_typed_error_until_reset() {
     ];
     expect_rejections(&rows, |f| {
         let config = PlantConfig {
-            max_speed: 1.0,
+            speed_guard: sim::SpeedGuard::Uniform(1.0),
             ..PlantConfig::default()
         };
         f(&mut Plant::new(&ur5(), config).unwrap())

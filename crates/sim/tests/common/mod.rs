@@ -9,10 +9,15 @@ use nalgebra::{DVector, Isometry3, Matrix3, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
+/// The repository's UR5 URDF.
+pub fn ur5_xml() -> String {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/ur5/ur5.urdf");
+    std::fs::read_to_string(path).expect("UR5 URDF reads")
+}
+
 /// The UR5 built from the repository's URDF, tool frame `tool0`.
 pub fn ur5() -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../assets/ur5/ur5.urdf");
-    Model::from_urdf_file(&path, "tool0").expect("UR5 URDF loads")
+    Model::from_urdf_str(&ur5_xml(), "tool0").expect("UR5 URDF loads")
 }
 
 pub fn rng(seed: u64) -> ChaCha8Rng {
