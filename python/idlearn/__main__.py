@@ -12,6 +12,7 @@ import argparse
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from . import _native
 
@@ -77,7 +78,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("error: --trajectories must be at least 1", file=sys.stderr)
         return 2
     try:
-        params = dict(_native.read_parameters(args.params)) if args.params is not None else {}
+        params: dict[str, Any] = (dict(_native.read_parameters(args.params))
+                                  if args.params is not None else {})
         params.update({name: value for name, value in flags.items() if value is not None})
         report = _native.bench(
             cases=args.cases,
