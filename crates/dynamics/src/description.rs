@@ -8,6 +8,7 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 
 use crate::error::DynamicsError;
+use crate::locked::LockedJoint;
 use crate::model::{Body, Frame, Model, Payload};
 
 /// The serialised form of a [`Model`].
@@ -18,6 +19,8 @@ pub(crate) struct ModelDescription {
     tool: Frame,
     gravity: Vector3<f64>,
     payload: Payload,
+    #[serde(default)]
+    locked: Vec<LockedJoint>,
 }
 
 impl From<Model> for ModelDescription {
@@ -28,6 +31,7 @@ impl From<Model> for ModelDescription {
             tool: model.tool().clone(),
             gravity: model.gravity(),
             payload: *model.payload(),
+            locked: model.locked_joints().to_vec(),
         }
     }
 }
@@ -39,6 +43,6 @@ impl TryFrom<ModelDescription> for Model {
         let mut model = Model::new(d.name, d.bodies, d.tool)?;
         model.set_gravity(d.gravity)?;
         model.set_payload(d.payload)?;
-        Ok(model)
+        Ok(model.with_locked(d.locked))
     }
 }

@@ -81,6 +81,22 @@ pub enum DynamicsError {
         /// Its URDF type.
         kind: String,
     },
+    /// A joint to lock, or the master a `<mimic>` names, is not a joint of the URDF.
+    #[error("no joint `{name}` in the URDF ({what})")]
+    UnknownJoint {
+        /// The name given.
+        name: String,
+        /// Where it was named.
+        what: String,
+    },
+    /// A joint cannot be locked: it is not movable, or it is a mimic joint (its master is).
+    #[error("cannot lock joint `{joint}`: {reason}")]
+    CannotLock {
+        /// The joint.
+        joint: String,
+        /// Why not.
+        reason: String,
+    },
     /// A moving body (its link plus every link fixed to it) has zero total mass.
     #[error("moving body `{link}` has no mass (no <inertial> on it or on its fixed children)")]
     MasslessBody {

@@ -39,6 +39,7 @@ mod friction;
 mod jacobian;
 mod joint;
 mod kinematics;
+mod locked;
 mod model;
 mod parameters;
 mod regressor;
@@ -56,6 +57,7 @@ pub use forward_dynamics::forward_dynamics;
 pub use friction::FrictionModel;
 pub use jacobian::tool_jacobian;
 pub use kinematics::forward_kinematics;
+pub use locked::{LockReason, LockedJoint};
 pub use model::{
     Body, DEFAULT_GRAVITY, Frame, JointKind, JointLimits, Model, Payload, RigidInertia,
 };

@@ -13,6 +13,7 @@ use serde::{Deserialize, Serialize};
 use crate::description::ModelDescription;
 use crate::error::DynamicsError;
 use crate::joint::JointModel;
+use crate::locked::LockedJoint;
 use crate::spatial::{SpatialInertia, Transform};
 
 /// How a joint moves along (or about) its axis.
@@ -173,6 +174,8 @@ pub struct Model {
     tool: Frame,
     gravity: Vector3<f64>,
     payload: Payload,
+    /// URDF joints held fixed (mimic joints, and those the caller locked), in file order.
+    locked: Vec<LockedJoint>,
     /// Per-body joint models (same order as `bodies`).
     pub(crate) joints: Vec<JointModel>,
     /// Per-body spatial inertia in the body frame, payload folded into the tool's body.
@@ -220,6 +223,7 @@ impl Model {
             tool,
             gravity: DEFAULT_GRAVITY,
             payload: Payload::none(),
+            locked: Vec::new(),
             joints,
             inertias: Vec::new(),
             body_from_tool,
@@ -238,20 +242,32 @@ impl Model {
         path: impl AsRef<Path>,
         tool_frame: &str,
     ) -> Result<Model, DynamicsError> {
+        Model::from_urdf_file_locking(path, tool_frame, &[])
+    }
+
+    /// [`Model::from_urdf_file`] with the joints of `locks` held at their positions; see
+    /// [`Model::from_urdf_str_locking`].
+    pub fn from_urdf_file_locking(
+        path: impl AsRef<Path>,
+        tool_frame: &str,
+        locks: &[(String, f64)],
+    ) -> Result<Model, DynamicsError> {
         let path = path.as_ref();
         let xml = std::fs::read_to_string(path).map_err(|source| DynamicsError::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        Model::from_urdf_str(&xml, tool_frame)
+        Model::from_urdf_str_locking(&xml, tool_frame, locks)
     }
 
     /// Builds the model from URDF text; `tool_frame` names the link that becomes
     /// [`Model::tool`]. Rules, as in Pinocchio's `buildModel` for a fixed base:
     /// - the single parentless link is the fixed world (links fixed to it are ignored);
     /// - `revolute`/`continuous` joints are revolute, `prismatic` prismatic; `floating`,
-    ///   `planar`, `spherical` and mimic joints are [`DynamicsError::UnsupportedJoint`], and a
-    ///   type name URDF does not know is [`DynamicsError::MalformedUrdf`];
+    ///   `planar` and `spherical` joints are [`DynamicsError::UnsupportedJoint`], and a type
+    ///   name URDF does not know is [`DynamicsError::MalformedUrdf`];
+    /// - a `<mimic>` joint is locked where the relation puts it with its master at 0 (its
+    ///   `offset`), listed in [`Model::locked_joints`] with a [`LockedJoint::warning`];
     /// - a link on a `fixed` joint is merged into its nearest moving ancestor (inertia added,
     ///   placement folded into the next joint's `parent_from_joint`);
     /// - a link without `<inertial>` (or with mass 0 and zero inertia) is massless, which is
@@ -261,7 +277,32 @@ impl Model {
     ///   `<limit>`, infinite effort and velocity limits; no `<dynamics>` means zero friction
     ///   and damping.
     pub fn from_urdf_str(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
-        crate::urdf::build(xml, tool_frame)
+        crate::urdf::build(xml, tool_frame, &[])
+    }
+
+    /// [`Model::from_urdf_str`] with each joint of `locks` (name, position in rad or m) held
+    /// at its position: a fixed joint to the dynamics, its displacement folded into the
+    /// placement (Pinocchio's `buildReducedModel`). A mimic joint of a locked master is held
+    /// at `multiplier · q_master + offset`. A name the URDF does not have is
+    /// [`DynamicsError::UnknownJoint`]; a fixed or mimic joint, [`DynamicsError::CannotLock`].
+    pub fn from_urdf_str_locking(
+        xml: &str,
+        tool_frame: &str,
+        locks: &[(String, f64)],
+    ) -> Result<Model, DynamicsError> {
+        crate::urdf::build(xml, tool_frame, locks)
+    }
+
+    /// The URDF joints this model holds fixed, in file order: mimic joints and those the
+    /// caller locked.
+    pub fn locked_joints(&self) -> &[LockedJoint] {
+        &self.locked
+    }
+
+    /// This model, recording `locked` as its locked joints (the URDF builder's last step).
+    pub(crate) fn with_locked(mut self, locked: Vec<LockedJoint>) -> Model {
+        self.locked = locked;
+        self
     }
 
     /// The robot name (URDF `<robot name>`).

@@ -4,8 +4,11 @@
 //! - the single parentless link is the fixed world; everything rigidly attached to it is ignored
 //!   by the dynamics;
 //! - `revolute` and `continuous` joints become [`JointKind::Revolute`], `prismatic` joints
-//!   [`JointKind::Prismatic`]; `floating`, `planar`, `spherical` and `mimic` joints are rejected
+//!   [`JointKind::Prismatic`]; `floating`, `planar` and `spherical` joints are rejected
 //!   ([`DynamicsError::UnsupportedJoint`]), and so is a type string URDF does not define;
+//! - a locked joint (one the caller names, and every `<mimic>` joint, see [`crate::LockedJoint`])
+//!   is a fixed joint whose placement includes its displacement at the locked position,
+//!   `origin · exp(axis · q)`, as Pinocchio's `buildReducedModel` composes it;
 //! - a link attached by a `fixed` joint is merged into its nearest moving ancestor: its inertia is
 //!   added (parallel-axis theorem) and the placements of fixed joints are folded into the next
 //!   moving joint's `parent_from_joint`;
@@ -26,6 +29,7 @@ use std::collections::HashMap;
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::DynamicsError;
+use crate::locked::{LockReason, LockedJoint};
 use crate::model::{
     Body, Frame, JointKind, JointLimits, Model, RigidInertia, check_finite, check_inertia,
 };
@@ -34,8 +38,13 @@ use crate::model::{
 /// geometry, mesh); extensions such as `<gazebo>` or `<transmission>` blocks add a few.
 const MAX_NESTING: usize = 64;
 
-/// Parses `xml` and builds the model; see the module docs for the rules.
-pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError> {
+/// Parses `xml` and builds the model with the joints of `locks` held at their positions; see
+/// the module docs for the rules.
+pub(crate) fn build(
+    xml: &str,
+    tool_frame: &str,
+    locks: &[(String, f64)],
+) -> Result<Model, DynamicsError> {
     check_nesting(xml)?;
     let robot = urdf_rs::read_from_string(xml).map_err(|e| match unknown_joint_type(xml) {
         // the parser's message for an unknown type names the type but not the joint
@@ -88,6 +97,12 @@ pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError>
         parent_joint[child] = Some(j);
         children[parent].push(j);
     }
+
+    let locked = locked_joints(&robot, &joint_names, locks)?;
+    let lock_of: HashMap<&str, f64> = locked
+        .iter()
+        .map(|l| (l.name.as_str(), l.position))
+        .collect();
 
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&l| parent_joint[l].is_none())
@@ -142,12 +157,10 @@ pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError>
                 });
             }
         };
-        if joint.mimic.is_some() {
-            return Err(DynamicsError::UnsupportedJoint {
-                joint: joint.name.clone(),
-                kind: "mimic".into(),
-            });
-        }
+        let (kind, body_from_joint) = match (kind, lock_of.get(joint.name.as_str())) {
+            (Some(kind), Some(&q)) => (None, body_from_joint * displacement(joint, kind, q)?),
+            unlocked => (unlocked.0, body_from_joint),
+        };
         let link_inertia = inertia(&robot.links[child])?;
         let child_placement = match kind {
             None => {
@@ -204,7 +217,116 @@ pub(crate) fn build(xml: &str, tool_frame: &str) -> Result<Model, DynamicsError>
             });
         }
     };
-    Model::new(robot.name.clone(), bodies, tool)
+    Ok(Model::new(robot.name.clone(), bodies, tool)?.with_locked(locked))
+}
+
+/// The joints to hold fixed and where, in file order: those of `locks` (movable, not mimic,
+/// finite positions) and every `<mimic>` joint, at `multiplier · q_master + offset` with its
+/// master's locked position or 0.
+fn locked_joints(
+    robot: &urdf_rs::Robot,
+    joint_names: &HashMap<&str, usize>,
+    locks: &[(String, f64)],
+) -> Result<Vec<LockedJoint>, DynamicsError> {
+    use urdf_rs::JointType as T;
+    let movable =
+        |j: &urdf_rs::Joint| matches!(j.joint_type, T::Revolute | T::Continuous | T::Prismatic);
+    let mut requested = HashMap::new();
+    for (name, q) in locks {
+        let joint = joint_names
+            .get(name.as_str())
+            .map(|&j| &robot.joints[j])
+            .ok_or_else(|| DynamicsError::UnknownJoint {
+                name: name.clone(),
+                what: "a joint to lock".into(),
+            })?;
+        let refuse = |reason: String| DynamicsError::CannotLock {
+            joint: name.clone(),
+            reason,
+        };
+        if !movable(joint) {
+            return Err(refuse(
+                format!(
+                    "it is a {:?} joint, not revolute, continuous or prismatic",
+                    joint.joint_type
+                )
+                .to_lowercase(),
+            ));
+        }
+        if let Some(m) = &joint.mimic {
+            return Err(refuse(format!(
+                "it mimics `{}`; lock that joint instead",
+                m.joint
+            )));
+        }
+        check_finite(&format!("lock position of joint `{name}`"), &[*q])?;
+        requested.insert(name.as_str(), *q);
+    }
+    let mut locked = Vec::new();
+    for joint in &robot.joints {
+        if let Some(m) = &joint.mimic {
+            if !joint_names.contains_key(m.joint.as_str()) {
+                return Err(DynamicsError::UnknownJoint {
+                    name: m.joint.clone(),
+                    what: format!("the master of mimic joint `{}`", joint.name),
+                });
+            }
+            if !movable(joint) {
+                continue;
+            }
+            let master = requested.get(m.joint.as_str()).copied();
+            let position =
+                m.multiplier.unwrap_or(1.0) * master.unwrap_or(0.0) + m.offset.unwrap_or(0.0);
+            check_finite(
+                &format!("mimic joint `{}` position", joint.name),
+                &[position],
+            )?;
+            locked.push(LockedJoint {
+                name: joint.name.clone(),
+                position,
+                reason: LockReason::Mimic {
+                    master: m.joint.clone(),
+                    master_locked: master.is_some(),
+                },
+            });
+        } else if let Some(&position) = requested.get(joint.name.as_str()) {
+            locked.push(LockedJoint {
+                name: joint.name.clone(),
+                position,
+                reason: LockReason::Requested,
+            });
+        }
+    }
+    Ok(locked)
+}
+
+/// The joint frame's displacement at position `q`: a rotation by `q` about the axis
+/// (revolute) or a translation by `q` along it (prismatic).
+fn displacement(
+    joint: &urdf_rs::Joint,
+    kind: JointKind,
+    q: f64,
+) -> Result<Isometry3<f64>, DynamicsError> {
+    let axis = unit_axis(joint)?;
+    Ok(match kind {
+        JointKind::Revolute => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&axis, q),
+        ),
+        JointKind::Prismatic => Isometry3::from_parts(
+            Translation3::from(axis.into_inner() * q),
+            UnitQuaternion::identity(),
+        ),
+    })
+}
+
+/// The joint's axis, normalised; a non-finite or zero axis is an error.
+fn unit_axis(joint: &urdf_rs::Joint) -> Result<Unit<Vector3<f64>>, DynamicsError> {
+    check_finite(&format!("joint `{}` axis", joint.name), &joint.axis.xyz.0)?;
+    Unit::try_new(Vector3::from(joint.axis.xyz.0), 1e-12).ok_or_else(|| DynamicsError::BadAxis {
+        joint: joint.name.clone(),
+        axis: joint.axis.xyz.0,
+    })
 }
 
 /// Rejects XML nested deeper than [`MAX_NESTING`]. urdf-rs 0.10 parses the text into a RustyXML
@@ -242,12 +364,7 @@ fn moving_body(
     parent_from_joint: Isometry3<f64>,
     inertia: RigidInertia,
 ) -> Result<Body, DynamicsError> {
-    let a = Vector3::from(joint.axis.xyz.0);
-    check_finite(&format!("joint `{}` axis", joint.name), &joint.axis.xyz.0)?;
-    let axis = Unit::try_new(a, 1e-12).ok_or_else(|| DynamicsError::BadAxis {
-        joint: joint.name.clone(),
-        axis: joint.axis.xyz.0,
-    })?;
+    let axis = unit_axis(joint)?;
     let l = &joint.limit;
     let unlimited = |x: f64| if x == 0.0 { f64::INFINITY } else { x };
     let limits = if joint.joint_type == urdf_rs::JointType::Continuous {

@@ -114,15 +114,18 @@ fn unsupported_joint_types() {
             &format!(r#"name="j2" type="{kind}""#),
         );
         assert!(
-            matches!(r, Err(DynamicsError::UnsupportedJoint { ref kind, .. }) if kind != "mimic"),
+            matches!(r, Err(DynamicsError::UnsupportedJoint { kind: ref k, .. }) if k == kind),
             "{kind}"
         );
     }
-    let r = edit(
+    // a mimic joint is not refused but locked (crates/dynamics/tests/locked.rs)
+    let m = edit(
         r#"<axis xyz="0 1 0"/>"#,
         r#"<axis xyz="0 1 0"/><mimic joint="j1"/>"#,
-    );
-    assert!(matches!(r, Err(DynamicsError::UnsupportedJoint { .. })));
+    )
+    .unwrap();
+    let names: Vec<&str> = m.locked_joints().iter().map(|l| l.name.as_str()).collect();
+    assert_eq!((m.nq(), names), (1, vec!["j2"]));
 }
 
 #[test]
