@@ -20,7 +20,27 @@ pub struct PyModel {
     x: Vec<f64>,
 }
 
+/// `lock=` as the builder takes it (sorted by name: the order does not matter to it).
+fn lock_list(lock: Option<std::collections::BTreeMap<String, f64>>) -> Vec<(String, f64)> {
+    lock.unwrap_or_default().into_iter().collect()
+}
+
 impl PyModel {
+    /// The model, after a `UserWarning` for each lock that changes what the URDF meant.
+    fn warned(py: Python<'_>, model: dynamics::Model) -> PyResult<Self> {
+        for warning in model.locked_joints().iter().filter_map(|l| l.warning()) {
+            let text = std::ffi::CString::new(warning)
+                .map_err(|e| error::Error::new_err(e.to_string()))?;
+            PyErr::warn(
+                py,
+                &py.get_type::<pyo3::exceptions::PyUserWarning>(),
+                &text,
+                1,
+            )?;
+        }
+        Ok(Self::wrap(model))
+    }
+
     pub(crate) fn wrap(model: dynamics::Model) -> Self {
         let nq = model.nq();
         let data = dynamics::Data::new(&model);
@@ -85,26 +105,56 @@ impl PyModel {
         })
     }
 
-    /// Builds a model from a URDF file; `tool` names the link used as the tool frame.
+    /// Builds a model from a URDF file; `tool` names the link used as the tool frame, `lock`
+    /// maps joint names to the positions they are held at (fixed joints to the dynamics, as
+    /// Pinocchio's `buildReducedModel`). A `<mimic>` joint is locked too, and a `UserWarning`
+    /// names it when its master still moves.
     #[staticmethod]
-    #[pyo3(signature = (path, tool = "tool0"))]
-    fn from_urdf(path: std::path::PathBuf, tool: &str) -> PyResult<Self> {
-        guard(|| {
-            dynamics::Model::from_urdf_file(&path, tool)
-                .map(Self::wrap)
-                .map_err(error::dynamics)
-        })
+    #[pyo3(signature = (path, tool = "tool0", lock = None))]
+    fn from_urdf(
+        py: Python<'_>,
+        path: std::path::PathBuf,
+        tool: &str,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Self> {
+        let locks = lock_list(lock);
+        let model = guard(|| {
+            dynamics::Model::from_urdf_file_locking(&path, tool, &locks).map_err(error::dynamics)
+        })?;
+        Self::warned(py, model)
     }
 
-    /// Builds a model from URDF text.
+    /// Builds a model from URDF text; `tool` and `lock` as for `from_urdf`.
     #[staticmethod]
-    #[pyo3(signature = (xml, tool = "tool0"))]
-    fn from_urdf_string(xml: &str, tool: &str) -> PyResult<Self> {
-        guard(|| {
-            dynamics::Model::from_urdf_str(xml, tool)
-                .map(Self::wrap)
-                .map_err(error::dynamics)
-        })
+    #[pyo3(signature = (xml, tool = "tool0", lock = None))]
+    fn from_urdf_string(
+        py: Python<'_>,
+        xml: &str,
+        tool: &str,
+        lock: Option<std::collections::BTreeMap<String, f64>>,
+    ) -> PyResult<Self> {
+        let locks = lock_list(lock);
+        let model = guard(|| {
+            dynamics::Model::from_urdf_str_locking(xml, tool, &locks).map_err(error::dynamics)
+        })?;
+        Self::warned(py, model)
+    }
+
+    /// The URDF joints held fixed, in file order: `(name, position, master)`, `master` being
+    /// the joint a mimic joint follows (`None` for a joint locked by `lock=`).
+    #[getter]
+    fn locked_joints(&self) -> Vec<(String, f64, Option<String>)> {
+        self.model
+            .locked_joints()
+            .iter()
+            .map(|l| {
+                let master = match &l.reason {
+                    dynamics::LockReason::Mimic { master, .. } => Some(master.clone()),
+                    dynamics::LockReason::Requested => None,
+                };
+                (l.name.clone(), l.position, master)
+            })
+            .collect()
     }
 
     /// Robot name from the URDF.
