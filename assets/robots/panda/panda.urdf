@@ -1,5 +1,5 @@
 <?xml version="1.0"?>
-<!-- The Franka Emika Panda with its hand, from example-robot-data 6.0.0 (franka_ros, Apache-2.0, see LICENSE), mesh geometry removed by python/tools/gen_panda_urdf.py. -->
+<!-- The Franka Emika Panda with its hand, from example-robot-data 6.0.0 (franka_ros, Apache-2.0, see LICENSE); mesh geometry removed by python/tools/strip_urdf_meshes.py. -->
 <robot name="panda">
   <link name="panda_link0">
     <inertial>

@@ -1,0 +1,87 @@
+"""Every shipped robot (``assets/ur5``, ``assets/robots/ur10``, ``assets/robots/panda`` with its
+fingers locked) matches Pinocchio's model of the same URDF (RNEA, mass matrix and gravity to
+1e-10), and on the Rapier plant, backstepping with the exact model (paper eq. 14) tracks a
+short quintic to under 1 mm at the tool."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+import idlearn
+
+pin = pytest.importorskip("pinocchio")
+
+ASSETS = Path(__file__).resolve().parents[2] / "assets"
+ROBOTS: dict[str, tuple[Path, str, dict[str, float]]] = {
+    "ur5": (ASSETS / "ur5" / "ur5.urdf", "tool0", {}),
+    "ur10": (ASSETS / "robots" / "ur10" / "ur10.urdf", "tool0", {}),
+    "panda": (ASSETS / "robots" / "panda" / "panda.urdf", "panda_hand_tcp",
+              {"panda_finger_joint1": 0.02}),
+}
+TOL = 1e-10
+
+
+def reference(urdf: Path, lock: dict[str, float]) -> Any:
+    """Pinocchio's model of ``urdf``, with the ``lock`` joints (and the Panda's mimic finger,
+    which follows finger 1) locked by ``buildReducedModel``."""
+    full = pin.buildModelFromUrdf(str(urdf))
+    locked = dict(lock)
+    if "panda_finger_joint1" in lock:
+        locked["panda_finger_joint2"] = lock["panda_finger_joint1"]
+    if not locked:
+        return full
+    q = pin.neutral(full)
+    for name, value in locked.items():
+        q[full.joints[full.getJointId(name)].idx_q] = value
+    return pin.buildReducedModel(full, [full.getJointId(n) for n in locked], q)
+
+
+def load(name: str) -> idlearn.Model:
+    urdf, tool, lock = ROBOTS[name]
+    return idlearn.Model.from_urdf(urdf, tool=tool, lock=lock)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_the_robot_matches_pinocchio(name: str) -> None:
+    urdf, _, lock = ROBOTS[name]
+    model = load(name)
+    ref = reference(urdf, lock)
+    data = ref.createData()
+    assert model.joint_names == [str(n) for n in ref.names[1:]]
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        q, qd, qdd = (rng.uniform(-2, 2, model.nq) for _ in range(3))
+        np.testing.assert_allclose(model.rnea(q, qd, qdd), pin.rnea(ref, data, q, qd, qdd),
+                                   atol=TOL, rtol=0)
+        upper = np.triu(pin.crba(ref, data, q))
+        np.testing.assert_allclose(model.mass_matrix(q), upper + np.triu(upper, 1).T,
+                                   atol=TOL, rtol=0)
+        np.testing.assert_allclose(model.gravity(q), pin.computeGeneralizedGravity(ref, data, q),
+                                   atol=TOL, rtol=0)
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_backstepping_with_the_exact_model_tracks_a_short_quintic(name: str) -> None:
+    model = load(name)
+    lower, upper = model.position_limits[:, 0], model.position_limits[:, 1]
+    middle = np.where(np.isfinite(lower + upper), (lower + upper) / 2, 0.0)
+    span = np.where(np.isfinite(upper - lower), (upper - lower) / 2, np.pi)
+    start = middle + 0.2 * span * np.linspace(-1, 1, model.nq)
+    target = middle - 0.2 * span * np.linspace(1, -1, model.nq) ** 3
+    quintic = idlearn.Quintic(start, target, duration=1.0, steps=308)
+    plant = idlearn.Plant(model, friction=np.zeros(model.nq), damping=np.zeros(model.nq))
+    controller = idlearn.Controller.backstepping(model)
+    state = plant.reset(start)
+    errors = []
+    for k in range(quintic.steps):
+        q_d, qd_d, qdd_d = quintic.sample(k * quintic.dt)
+        tau = controller.torque(state.q, state.qd, q_d, qd_d, qdd_d)
+        state = plant.step(tau)
+        desired = model.fk(quintic.sample((k + 1) * quintic.dt)[0])[:3, 3]
+        errors.append(np.linalg.norm(desired - state.tool_position))
+    assert not np.allclose(start, target)
+    assert max(errors) < 1e-3, f"{name}: max tool error {max(errors):.2e} m"
