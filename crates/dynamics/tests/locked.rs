@@ -179,3 +179,21 @@ fn a_lock_that_cannot_be_done_is_a_typed_error_naming_the_joint() {
         "{err}"
     );
 }
+
+/// The mimic relation `q = multiplier · q_master + offset`, with the master free (at 0) and
+/// locked.
+#[test]
+fn a_mimic_joint_follows_its_multiplier_and_offset() {
+    let xml = panda_xml().replace(
+        "<mimic joint=\"panda_finger_joint1\" />",
+        "<mimic joint=\"panda_finger_joint1\" multiplier=\"2\" offset=\"0.005\" />",
+    );
+    let position = |locks: &[(String, f64)]| {
+        let model = Model::from_urdf_str_locking(&xml, TOOL, locks).unwrap();
+        let finger = model.locked_joints().last().unwrap().clone();
+        assert_eq!(finger.name, "panda_finger_joint2");
+        finger.position
+    };
+    assert_eq!(position(&[]), 0.005);
+    assert!((position(&[lock("panda_finger_joint1", 0.01)]) - 0.025).abs() < 1e-15);
+}
