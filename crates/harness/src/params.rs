@@ -287,6 +287,28 @@ mod tests {
     }
 
     #[test]
+    fn read_takes_a_file_and_names_it_when_it_cannot() {
+        let dir = std::env::temp_dir().join(format!("idlearn-params-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = dir.join("p.toml");
+        std::fs::write(&file, "window = 9\n").unwrap();
+        assert_eq!(ControllerParams::read(&file).unwrap().window, 9);
+        std::fs::write(&file, "window = \"nine\"\n").unwrap();
+        let err = ControllerParams::read(&file).unwrap_err();
+        assert!(
+            matches!(err, HarnessError::ParameterFile { .. }) && err.to_string().contains("p.toml"),
+            "{err}"
+        );
+        let missing = dir.join("none.toml");
+        let err = ControllerParams::read(&missing).unwrap_err();
+        assert!(
+            matches!(err, HarnessError::Io { ref path, .. } if *path == missing),
+            "{err}"
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn set_converts_like_a_toml_file_and_names_the_parameter() {
         let mut p = ControllerParams::default();
         p.set("kp", toml::Value::Integer(4)).unwrap();
