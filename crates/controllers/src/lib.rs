@@ -44,4 +44,7 @@ pub use learned::{Acceleration, LearnedConfig, LearnedController, OnlineMode};
 pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_percent};
 pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;
-pub use trajectory::{JointBox, Quintic, TrajectorySampler, WorkspaceCheck, WorkspaceMargins};
+pub use trajectory::{
+    JointBox, LimitsCheck, PathCheck, PathLimits, Quintic, Rejection, TrajectorySampler,
+    WorkspaceCheck, WorkspaceMargins,
+};

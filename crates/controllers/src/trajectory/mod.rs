@@ -22,10 +22,14 @@
 //! - joint speed and acceleration: the quintic's peaks (closed form, [`Quintic::peak_speed`],
 //!   [`Quintic::peak_acceleration`]) at most 80 % of the URDF velocity limit and at most 4 rad/s².
 
+mod check;
+mod limits_check;
 mod quintic;
 mod sampler;
 mod workspace;
 
+pub use check::PathCheck;
+pub use limits_check::{LimitsCheck, PathLimits, Rejection};
 pub use quintic::Quintic;
 pub use sampler::{JointBox, TrajectorySampler};
 pub use workspace::{WorkspaceCheck, WorkspaceMargins, WorkspaceMeasures};

@@ -4,7 +4,7 @@
 use dynamics::Model;
 use rand::Rng;
 
-use super::{PAPER_DURATION, PAPER_STEPS, Quintic, WorkspaceCheck, WorkspaceMargins};
+use super::{PAPER_DURATION, PAPER_STEPS, PathCheck, Quintic, WorkspaceCheck, WorkspaceMargins};
 use crate::error::ControllerError;
 
 /// The joint-space box start and target points are drawn from (rad), uniform per joint.
@@ -28,10 +28,11 @@ impl Default for JointBox {
     }
 }
 
-/// Draws random quintics whose whole path passes a [`WorkspaceCheck`] (rejection sampling).
+/// Draws random quintics whose whole path passes a [`PathCheck`] (rejection sampling): the
+/// UR5's [`WorkspaceCheck`] by default, or any arm's [`crate::LimitsCheck`].
 #[derive(Debug, Clone)]
-pub struct TrajectorySampler {
-    check: WorkspaceCheck,
+pub struct TrajectorySampler<C: PathCheck = WorkspaceCheck> {
+    check: C,
     joint_box: JointBox,
     duration: f64,
     steps: usize,
@@ -40,17 +41,17 @@ pub struct TrajectorySampler {
     hold_joints: Vec<usize>,
 }
 
-impl TrajectorySampler {
+impl<C: PathCheck> TrajectorySampler<C> {
     /// Default cap on rejected candidates before [`ControllerError::NoValidTrajectory`].
     pub const DEFAULT_MAX_ATTEMPTS: usize = 100_000;
 
     /// A sampler of `duration`-second, `steps`-step quintics in `joint_box`, checked by `check`.
     pub fn new(
-        check: WorkspaceCheck,
+        check: C,
         joint_box: JointBox,
         duration: f64,
         steps: usize,
-    ) -> Result<TrajectorySampler, ControllerError> {
+    ) -> Result<TrajectorySampler<C>, ControllerError> {
         let nq = check.model().nq();
         for (what, len) in [
             ("joint_box.lower", joint_box.lower.len()),
@@ -88,7 +89,10 @@ impl TrajectorySampler {
     /// The same sampler with the joints `hold_joints` held at their (random) start angle: the
     /// paper's training data hold wrist 3 ("the acceleration values of sixth joints ... were
     /// mostly zero", §IV-C), and Table I gives it no net.
-    pub fn holding(mut self, hold_joints: &[usize]) -> Result<TrajectorySampler, ControllerError> {
+    pub fn holding(
+        mut self,
+        hold_joints: &[usize],
+    ) -> Result<TrajectorySampler<C>, ControllerError> {
         let nq = self.joint_box.lower.len();
         if let Some(&j) = hold_joints.iter().find(|&&j| j >= nq) {
             return Err(ControllerError::InvalidParameter {
@@ -101,18 +105,8 @@ impl TrajectorySampler {
         Ok(self)
     }
 
-    /// The paper's set-up on `model`: default box and margins, 5 s, 1540 steps.
-    pub fn paper(model: &Model) -> Result<TrajectorySampler, ControllerError> {
-        TrajectorySampler::new(
-            WorkspaceCheck::new(model, WorkspaceMargins::default())?,
-            JointBox::default(),
-            PAPER_DURATION,
-            PAPER_STEPS,
-        )
-    }
-
     /// The checker (for re-checking or measuring a path).
-    pub fn check_mut(&mut self) -> &mut WorkspaceCheck {
+    pub fn check_mut(&mut self) -> &mut C {
         &mut self.check
     }
 
@@ -144,5 +138,38 @@ impl TrajectorySampler {
         for (j, qj) in q.iter_mut().enumerate() {
             *qj = rng.random_range(self.joint_box.lower[j]..self.joint_box.upper[j]);
         }
+    }
+}
+
+impl TrajectorySampler {
+    /// The paper's set-up on `model`: default box and margins, 5 s, 1540 steps.
+    pub fn paper(model: &Model) -> Result<TrajectorySampler, ControllerError> {
+        TrajectorySampler::new(
+            WorkspaceCheck::new(model, WorkspaceMargins::default())?,
+            JointBox::default(),
+            PAPER_DURATION,
+            PAPER_STEPS,
+        )
+    }
+}
+
+impl JointBox {
+    /// Each joint's URDF range, or `[−π, π]` where it is unbounded: the box of any arm's
+    /// [`crate::LimitsCheck`] sampler.
+    pub fn of_limits(model: &Model) -> JointBox {
+        use std::f64::consts::PI;
+        let (lower, upper) = model
+            .bodies()
+            .iter()
+            .map(|b| {
+                let (lo, hi) = (b.limits.lower, b.limits.upper);
+                if (hi - lo).is_finite() {
+                    (lo, hi)
+                } else {
+                    (-PI, PI)
+                }
+            })
+            .unzip();
+        JointBox { lower, upper }
     }
 }

@@ -3,7 +3,7 @@
 
 use dynamics::{Data, Model};
 
-use super::Quintic;
+use super::{PathCheck, Quintic};
 use crate::error::ControllerError;
 
 /// Distances kept from the singularities and the workspace boundary; see the module docs.
@@ -178,5 +178,19 @@ impl WorkspaceCheck {
         }
         self.q = q;
         Ok(ok)
+    }
+}
+
+impl PathCheck for WorkspaceCheck {
+    fn model(&self) -> &Model {
+        WorkspaceCheck::model(self)
+    }
+
+    fn configuration_ok(&mut self, q: &[f64]) -> Result<bool, ControllerError> {
+        WorkspaceCheck::configuration_ok(self, q)
+    }
+
+    fn path_ok(&mut self, path: &Quintic) -> Result<bool, ControllerError> {
+        WorkspaceCheck::path_ok(self, path)
     }
 }
