@@ -187,3 +187,39 @@ fn each_kind_of_rejection_is_reported() {
         .is_err()
     );
 }
+
+/// The margins reach every joint with a finite range, one starting at 0 included (the Panda's
+/// finger, here left free), and the path's last point is checked even with two checks.
+#[test]
+fn a_finger_at_its_zero_limit_and_a_singular_end_point_are_rejected() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets");
+    let panda =
+        Model::from_urdf_file(format!("{dir}/robots/panda/panda.urdf"), "panda_hand_tcp").unwrap();
+    let limits = PathLimits::default();
+    let mut check = LimitsCheck::new(&panda, limits.clone()).unwrap();
+    assert_eq!(check.limits(), &limits);
+    let mut q = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8, 0.02];
+    assert_eq!(check.configuration_rejection(&q).unwrap(), None);
+    q[7] = 0.0005; // within 5 % of the finger's [0, 0.04] m
+    assert!(matches!(
+        check.configuration_rejection(&q).unwrap(),
+        Some(Rejection::NearJointLimit { joint: 7, .. })
+    ));
+
+    let ur5 = robot("ur5");
+    let mut ends_only = LimitsCheck::new(
+        &ur5,
+        PathLimits {
+            path_checks: 2,
+            ..PathLimits::default()
+        },
+    )
+    .unwrap();
+    let fine = [0.3, -1.2, 1.4, -1.0, 1.2, 0.2];
+    let singular = [0.3, -1.2, 1.4, -1.0, 0.0, 0.2];
+    let into_singularity = Quintic::new(&fine, &singular, 5.0, 1540).unwrap();
+    assert!(matches!(
+        ends_only.path_rejection(&into_singularity).unwrap(),
+        Some(Rejection::NearSingularity { .. })
+    ));
+}
