@@ -197,7 +197,14 @@ fn a_finger_at_its_zero_limit_and_a_singular_end_point_are_rejected() {
         Model::from_urdf_file(format!("{dir}/robots/panda/panda.urdf"), "panda_hand_tcp").unwrap();
     let limits = PathLimits::default();
     let mut check = LimitsCheck::new(&panda, limits.clone()).unwrap();
-    assert_eq!(check.limits(), &limits);
+    let strict = PathLimits {
+        path_checks: 7,
+        ..PathLimits::default()
+    };
+    assert_eq!(
+        LimitsCheck::new(&panda, strict.clone()).unwrap().limits(),
+        &strict
+    );
     let mut q = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8, 0.02];
     assert_eq!(check.configuration_rejection(&q).unwrap(), None);
     q[7] = 0.0005; // within 5 % of the finger's [0, 0.04] m
