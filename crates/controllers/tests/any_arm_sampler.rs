@@ -156,36 +156,26 @@ fn each_kind_of_rejection_is_reported() {
         weak.path_rejection(&slow).unwrap(),
         Some(Rejection::TooMuchEffort { joint: 1, .. })
     ));
-    assert!(
-        LimitsCheck::new(
-            &ur5,
-            PathLimits {
-                path_checks: 1,
-                ..PathLimits::default()
-            }
-        )
-        .is_err()
-    );
-    assert!(
-        LimitsCheck::new(
-            &ur5,
-            PathLimits {
-                max_speed_fraction: 0.0,
-                ..PathLimits::default()
-            }
-        )
-        .is_err()
-    );
-    assert!(
-        LimitsCheck::new(
-            &ur5,
-            PathLimits {
-                joint_margin: f64::NAN,
-                ..PathLimits::default()
-            }
-        )
-        .is_err()
-    );
+    let bad = [
+        PathLimits {
+            path_checks: 1,
+            ..PathLimits::default()
+        },
+        PathLimits {
+            max_speed_fraction: 0.0,
+            ..PathLimits::default()
+        },
+        PathLimits {
+            joint_margin: f64::NAN,
+            ..PathLimits::default()
+        },
+    ];
+    for limits in bad {
+        assert!(
+            LimitsCheck::new(&ur5, limits.clone()).is_err(),
+            "{limits:?}"
+        );
+    }
 }
 
 /// The margins reach every joint with a finite range, one starting at 0 included (the Panda's
