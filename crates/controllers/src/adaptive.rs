@@ -39,8 +39,8 @@
 //! the closed-loop test.) The update is explicit Euler over the control period, followed by
 //! that projection and by clamping the friction estimates at zero.
 
-use dynamics::{Data, Model, RigidInertia};
-use nalgebra::{DVector, Isometry3, Matrix3, Matrix4, Point3, SMatrix, SVector, Vector3};
+use dynamics::{Data, InertialParameters, Model, RigidInertia};
+use nalgebra::{DVector, Isometry3, Matrix3, Matrix4, Point3, SMatrix, SVector};
 
 use crate::backstepping::BacksteppingGains;
 use crate::controller::{Controller, Reference, Telemetry, check_period, check_torque_args};
@@ -224,16 +224,15 @@ impl SlotineLi {
 /// The scaled pseudo-inertia `J_ℓ(π) = D·J(π)·D` of the module docs, linear in `π`.
 pub fn scaled_pseudo_inertia(pi: &[f64; PAYLOAD_PARAMETERS]) -> Matrix4<f64> {
     let l = PARAMETER_LENGTH;
-    let about_origin = Matrix3::new(
-        pi[4], pi[5], pi[7], pi[5], pi[6], pi[8], pi[7], pi[8], pi[9],
-    );
+    let p = InertialParameters::from_vector(pi);
+    let about_origin = p.inertia_about_origin;
     let sigma = Matrix3::identity() * (0.5 * about_origin.trace()) - about_origin;
-    let h = Vector3::new(pi[1], pi[2], pi[3]) / l;
+    let h = p.first_moment / l;
     let mut j = Matrix4::zeros();
     j.fixed_view_mut::<3, 3>(0, 0).copy_from(&(sigma / (l * l)));
     j.fixed_view_mut::<3, 1>(0, 3).copy_from(&h);
     j.fixed_view_mut::<1, 3>(3, 0).copy_from(&h.transpose());
-    j[(3, 3)] = pi[0];
+    j[(3, 3)] = p.mass;
     j
 }
 
@@ -242,20 +241,12 @@ pub fn scaled_pseudo_inertia(pi: &[f64; PAYLOAD_PARAMETERS]) -> Matrix4<f64> {
 fn from_scaled_pseudo_inertia(j: &Matrix4<f64>) -> [f64; PAYLOAD_PARAMETERS] {
     let l = PARAMETER_LENGTH;
     let sigma: Matrix3<f64> = j.fixed_view::<3, 3>(0, 0) * (l * l);
-    let i = Matrix3::identity() * sigma.trace() - sigma;
-    let h = j.fixed_view::<3, 1>(0, 3) * l;
-    [
-        j[(3, 3)],
-        h[0],
-        h[1],
-        h[2],
-        i[(0, 0)],
-        i[(0, 1)],
-        i[(1, 1)],
-        i[(0, 2)],
-        i[(1, 2)],
-        i[(2, 2)],
-    ]
+    InertialParameters {
+        mass: j[(3, 3)],
+        first_moment: j.fixed_view::<3, 1>(0, 3) * l,
+        inertia_about_origin: Matrix3::identity() * sigma.trace() - sigma,
+    }
+    .to_vector()
 }
 
 /// `P⁻¹`, `P` the Gram matrix of `π ↦ J_ℓ(π)` in the Frobenius product

@@ -61,7 +61,7 @@ pub use locked::{LockReason, LockedJoint};
 pub use model::{
     Body, DEFAULT_GRAVITY, Frame, JointKind, JointLimits, Model, Payload, RigidInertia,
 };
-pub use parameters::dynamic_parameters;
+pub use parameters::{InertialParameters, dynamic_parameters};
 pub use regressor::{
     PARAMETERS_PER_BODY, joint_torque_regressor, slotine_li_regressor, slotine_li_torque,
 };

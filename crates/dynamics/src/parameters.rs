@@ -10,18 +10,38 @@ use nalgebra::{DVector, Matrix3, Vector3};
 use crate::model::{Model, RigidInertia};
 use crate::regressor::PARAMETERS_PER_BODY;
 
-impl RigidInertia {
-    /// The ten parameters of this inertia, in the frame it is expressed in.
-    pub fn to_dynamic_parameters(&self) -> [f64; PARAMETERS_PER_BODY] {
-        let (m, c) = (self.mass, self.com);
-        let about_origin =
-            self.inertia_about_com + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m;
-        let i = about_origin;
+/// The ten parameters by what they are: the vector `π` of Pinocchio's order unpacked, so that
+/// the order is written in one place.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct InertialParameters {
+    /// `m` (kg).
+    pub mass: f64,
+    /// `m c` (kg·m).
+    pub first_moment: Vector3<f64>,
+    /// `I` about the frame's origin (kg·m²).
+    pub inertia_about_origin: Matrix3<f64>,
+}
+
+impl InertialParameters {
+    /// `π` unpacked.
+    pub fn from_vector(pi: &[f64; PARAMETERS_PER_BODY]) -> InertialParameters {
+        InertialParameters {
+            mass: pi[0],
+            first_moment: Vector3::new(pi[1], pi[2], pi[3]),
+            inertia_about_origin: Matrix3::new(
+                pi[4], pi[5], pi[7], pi[5], pi[6], pi[8], pi[7], pi[8], pi[9],
+            ),
+        }
+    }
+
+    /// `π`, packed in Pinocchio's order (the upper triangle of the inertia).
+    pub fn to_vector(&self) -> [f64; PARAMETERS_PER_BODY] {
+        let (h, i) = (self.first_moment, self.inertia_about_origin);
         [
-            m,
-            m * c.x,
-            m * c.y,
-            m * c.z,
+            self.mass,
+            h.x,
+            h.y,
+            h.z,
             i[(0, 0)],
             i[(0, 1)],
             i[(1, 1)],
@@ -30,24 +50,36 @@ impl RigidInertia {
             i[(2, 2)],
         ]
     }
+}
+
+impl RigidInertia {
+    /// The ten parameters of this inertia, in the frame it is expressed in.
+    pub fn to_dynamic_parameters(&self) -> [f64; PARAMETERS_PER_BODY] {
+        let (m, c) = (self.mass, self.com);
+        InertialParameters {
+            mass: m,
+            first_moment: c * m,
+            inertia_about_origin: self.inertia_about_com
+                + (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m,
+        }
+        .to_vector()
+    }
 
     /// The inertia with parameters `pi` (see [`RigidInertia::to_dynamic_parameters`]); a zero
     /// mass puts the centre of mass at the origin. No consistency check: a parameter vector
     /// need not be a physical body.
     pub fn from_dynamic_parameters(pi: &[f64; PARAMETERS_PER_BODY]) -> RigidInertia {
-        let m = pi[0];
+        let p = InertialParameters::from_vector(pi);
+        let m = p.mass;
         let c = if m != 0.0 {
-            Vector3::new(pi[1], pi[2], pi[3]) / m
+            p.first_moment / m
         } else {
             Vector3::zeros()
         };
-        let about_origin = Matrix3::new(
-            pi[4], pi[5], pi[7], pi[5], pi[6], pi[8], pi[7], pi[8], pi[9],
-        );
         RigidInertia {
             mass: m,
             com: c,
-            inertia_about_com: about_origin
+            inertia_about_com: p.inertia_about_origin
                 - (Matrix3::identity() * c.dot(&c) - c * c.transpose()) * m,
         }
     }
