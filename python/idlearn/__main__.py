@@ -58,9 +58,11 @@ def _parser() -> argparse.ArgumentParser:
     bench.add_argument("--mcap", type=Path, metavar="DIR", help="also write an MCAP log of every run here")
     bench.add_argument("--weights", type=Path, metavar="FILE", help="weights of the learned controllers")
     bench.add_argument("--assets", type=Path, metavar="DIR", help="the assets folder")
+    bench.add_argument("--robot", type=Path, metavar="NAME|FILE",
+                       help="a robot name (ur10 is <assets>/robots/ur10.toml) or a robot file (default: ur5)")
     bench.add_argument("--hold-joints", type=_joints, metavar="JOINTS",
                        help="joints (0-based, comma-separated) the trajectories hold still, or none "
-                       "(default: 5, wrist 3, as in the paper)")
+                       "(default: the robot file's; the UR5's 5, wrist 3, as in the paper)")
     bench.add_argument("--params", type=Path, metavar="FILE",
                        help="a parameter file (name = value lines); a parameter flag given "
                        "beside it wins")
@@ -89,6 +91,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             threads=args.threads,
             weights=args.weights,
             assets=args.assets,
+            robot=args.robot,
             mcap=args.mcap,
             hold_joints=args.hold_joints,
             **params,

@@ -121,6 +121,8 @@ class Model:
     @staticmethod
     def ur5(*, assets: _StrPath | None = None) -> Model: ...
     @staticmethod
+    def robot(robot: _StrPath | None = None, *, assets: _StrPath | None = None) -> Model: ...
+    @staticmethod
     def from_urdf(path: _StrPath, tool: str = "tool0", lock: dict[str, float] | None = None) -> Model: ...
     @staticmethod
     def from_urdf_string(xml: str, tool: str = "tool0", lock: dict[str, float] | None = None) -> Model: ...
@@ -280,6 +282,7 @@ class Controller:
         weights: _StrPath | None = None,
         net_threads: int | None = None,
         assets: _StrPath | None = None,
+        robot: _StrPath | None = None,
         **params: Unpack[_Tuning],
     ) -> Controller: ...
     @staticmethod
@@ -408,6 +411,7 @@ class Episode:
         trajectory: int = 0,
         *,
         assets: _StrPath | None = None,
+        robot: _StrPath | None = None,
         hold_joints: Sequence[int] | None = None,
     ) -> Episode: ...
     @property
@@ -461,6 +465,7 @@ def run_case(
     weights: _StrPath | None = None,
     net_threads: int | None = None,
     assets: _StrPath | None = None,
+    robot: _StrPath | None = None,
     mcap: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
     **params: Unpack[_Tuning],
@@ -471,9 +476,12 @@ def sample_trajectory(
     trajectory: int = 0,
     *,
     assets: _StrPath | None = None,
+    robot: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
 ) -> Quintic: ...
-def case(spec: _CaseSpec | None = None, *, assets: _StrPath | None = None) -> _CaseInfo: ...
+def case(
+    spec: _CaseSpec | None = None, *, assets: _StrPath | None = None, robot: _StrPath | None = None
+) -> _CaseInfo: ...
 def bench(
     cases: Sequence[_CaseSpec] | None = None,
     controllers: Sequence[str] | None = None,
@@ -483,6 +491,7 @@ def bench(
     *,
     weights: _StrPath | None = None,
     assets: _StrPath | None = None,
+    robot: _StrPath | None = None,
     mcap: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
     **params: Unpack[_Tuning],

@@ -107,6 +107,25 @@ def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
     assert module.stdout.rsplit("results written to", 1)[0] == table
 
 
+def test_bench_on_another_arm_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
+    options = ["--robot", "panda", "--cases", "1,3", "--controllers", "backstepping,offset-only",
+               "--trajectories", "2", "--seed", "4"]
+    cli("bench", *options, "--out", str(tmp_path / "binary"))
+    report = idlearn.bench(cases=[1, 3], controllers=["backstepping", "offset-only"], trajectories=2,
+                           seed=4, robot="panda")
+    report.write(tmp_path / "bench")
+    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert module.returncode == 0, module.stderr
+    for name in RESULT_FILES:
+        expected = (tmp_path / "binary" / name).read_bytes()
+        assert (tmp_path / "bench" / name).read_bytes() == expected, name
+        assert (tmp_path / "module" / name).read_bytes() == expected, name
+    summary = report.summary
+    assert summary["robot"] == "panda" and summary["hold_joints"] == [6]
+    assert len(report.runs[0]["start"]) == 7
+
+
 def option_names(help_text: str) -> set[str]:
     return set(re.findall(r"(?<![\w-])--[a-z][a-z-]*", help_text)) - {"--help", "--version"}
 

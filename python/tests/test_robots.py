@@ -85,3 +85,48 @@ def test_backstepping_with_the_exact_model_tracks_a_short_quintic(name: str) -> 
         errors.append(np.linalg.norm(desired - state.tool_position))
     assert not np.allclose(start, target)
     assert max(errors) < 1e-3, f"{name}: max tool error {max(errors):.2e} m"
+
+
+JOINT_SCALE = {"ur5": [3.0, 3.0, 2.0, 1.0, 1.0, 1.0], "ur10": [6.0, 6.0, 4.0, 2.0, 2.0, 2.0],
+               "panda": [1.5, 1.5, 1.5, 1.5, 0.5, 0.5, 0.5]}
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_a_robot_file_gives_the_model_of_its_urdf(name: str) -> None:
+    from_file, by_hand = idlearn.Model.robot(name), load(name)
+    assert from_file.joint_names == by_hand.joint_names
+    rng = np.random.default_rng(3)
+    q, qd, qdd = (rng.uniform(-1, 1, by_hand.nq) for _ in range(3))
+    np.testing.assert_array_equal(from_file.rnea(q, qd, qdd), by_hand.rnea(q, qd, qdd))
+    np.testing.assert_array_equal(from_file.fk(q), by_hand.fk(q))
+
+
+@pytest.mark.parametrize("name", list(ROBOTS))
+def test_a_cases_one_friction_value_spreads_by_the_arms_joint_scale(name: str) -> None:
+    scale = np.array(JOINT_SCALE[name])
+    case = idlearn.case(4, robot=name)
+    np.testing.assert_array_equal(case["friction"], 0.173 * scale)
+    np.testing.assert_array_equal(case["damping"], 0.5 * scale)
+
+
+def test_runs_on_another_arm_move_its_joints_but_the_held_one() -> None:
+    run = idlearn.run_case(1, "backstepping", seed=2, robot="panda")
+    assert run.q.shape == (1540, 7) and len(run.joint_names) == 7
+    assert run.rms_tool_error < 1e-3
+    moved = np.abs(run.target - run.start) > 1e-9
+    assert moved.tolist() == [True] * 6 + [False]
+    episode = idlearn.Episode(1, seed=2, robot="panda")
+    np.testing.assert_array_equal(episode.state.q, run.start)
+    assert idlearn.sample_trajectory(2, 1, robot="panda").start.tolist() == run.start.tolist()
+
+
+def test_inputs_that_do_not_fit_the_arm_name_the_robot_and_the_field() -> None:
+    harsh = ASSETS / "cases" / "harsh" / "case4.toml"
+    with pytest.raises(idlearn.InputError, match=r"robot `panda` has 7 joints, but case `case4` .* friction gives 6"):
+        idlearn.run_case(harsh, "backstepping", robot="panda")
+    with pytest.raises(idlearn.InputError, match="robot `panda` has 7 joints"):
+        idlearn.bench(cases=[harsh], controllers=["backstepping"], trajectories=1, robot="panda")
+    with pytest.raises(idlearn.ModelError, match=r"unknown robot `ur3`.*available: panda, ur10, ur5"):
+        idlearn.Model.robot("ur3")
+    with pytest.raises(idlearn.InputError, match="hold_joints"):
+        idlearn.run_case(1, "backstepping", robot="ur10", hold_joints=[6])

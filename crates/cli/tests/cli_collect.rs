@@ -7,7 +7,7 @@
 mod cli_support;
 
 use cli_support::{run_ok, scratch_dir};
-use harness::{Assets, CollectOptions, Dataset, RunOptions, Setup};
+use harness::{Assets, CollectOptions, Dataset, RobotSpec, RunOptions, Setup};
 
 #[test]
 fn collect_writes_the_library_dataset_whatever_the_threads() {
@@ -25,7 +25,8 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             "--out",
             path.to_str().unwrap(),
         ]);
-        assert!(String::from_utf8_lossy(&o.stdout).contains("4620 samples"));
+        // the UR5 file's recipe: every 10th of 1540 steps
+        assert!(String::from_utf8_lossy(&o.stdout).contains("462 samples"));
     }
     assert_eq!(
         Dataset::read(&one).unwrap(),
@@ -34,17 +35,24 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
     );
 
     let assets = Assets::locate(None).unwrap();
-    let setup = Setup::new(assets.clone(), RunOptions::default(), &[], None).unwrap();
+    let robot = assets.robot(&RobotSpec::default()).unwrap();
+    let recipe = robot.file.collect.clone();
+    assert_eq!((recipe.stride, recipe.dither), (10, 2.0));
+    let paper = CollectOptions::paper(&assets, &robot, 5).unwrap();
+    let setup = Setup::new(assets.clone(), robot, RunOptions::default(), &[], None).unwrap();
     let expected = setup
-        .harness()
         .collect(&CollectOptions {
             trajectories: 3,
-            ..CollectOptions::paper(&assets, 5).unwrap()
+            stride: recipe.stride,
+            dither: recipe.dither,
+            ..paper
         })
         .unwrap();
     let got = Dataset::read(&one).unwrap();
-    assert_eq!(got.len(), 3 * 1540);
+    assert_eq!(got.len(), 3 * 154);
     assert_eq!(got, expected);
     assert_eq!(got.metadata["seed"], "5");
+    assert_eq!(got.metadata["robot"], "ur5");
+    assert_eq!(got.metadata["net_joints"], "0,1,2,3,4");
     assert!(!dir.join("one.safetensors.tmp").exists());
 }

@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::process::Output;
 
 use cli_support::{McapLog, read_mcap, run_ok, scratch_dir};
-use harness::{Assets, CaseSpec, ControllerKind, RunOptions, RunRecord, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, RunRecord, Setup};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use serde_json::Value;
 
@@ -27,8 +27,11 @@ const PER_STEP: [&str; 7] = [
 /// The same run through the library, with its per-step signals.
 fn library_run(case_number: u64, kind: ControllerKind, seed: u64, trajectory: u64) -> RunRecord {
     let assets = Assets::locate(None).unwrap();
-    let case = assets.case(&CaseSpec::Number(case_number)).unwrap();
-    let setup = Setup::new(assets, RunOptions::default(), &[kind], None).unwrap();
+    let robot = assets.robot(&RobotSpec::default()).unwrap();
+    let case = robot
+        .fit_case(assets.case(&CaseSpec::Number(case_number)).unwrap())
+        .unwrap();
+    let setup = Setup::new(assets, robot, RunOptions::default(), &[kind], None).unwrap();
     setup
         .harness()
         .run_trajectory(&case, kind, seed, trajectory, true)

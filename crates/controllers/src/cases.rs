@@ -9,9 +9,10 @@
 //! name = "my case"
 //! description = "2 kg held 5 cm in front of the flange"
 //! controller_knows_payload = false
-//! friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]      # Coulomb, N·m
+//! friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]      # Coulomb, N·m, per joint
 //! friction_model = "coulomb"                      # optional: or "paper", max(friction, |tau|/3)
-//! damping = [1.5, 1.5, 1.0, 0.5, 0.5, 0.5]        # viscous, N·m·s/rad
+//! damping = 0.5                                   # viscous, N·m·s/rad: one value, which the
+//!                                                 # robot file's joint_scale multiplies
 //!
 //! [payload]
 //! mass = 2.0
@@ -29,6 +30,7 @@ use dynamics::{FrictionModel, Payload};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::JointValues;
 use crate::error::ControllerError;
 
 /// The payload the controllers assume when the case's payload is unknown to them, and the one
@@ -121,15 +123,17 @@ pub struct Case {
     /// Whether backstepping models the true initial payload; if not, it assumes
     /// [`NOMINAL_PAYLOAD_MASS`] at the tool origin. It never learns of events.
     pub controller_knows_payload: bool,
-    /// Friction per joint (N·m), non-negative: the Coulomb friction torque, or the threshold
-    /// of the paper's rule (see [`Case::friction_model`]).
-    pub friction: Vec<f64>,
+    /// Friction (N·m), non-negative, per joint or one value for every joint (which a robot
+    /// file's `joint_scale` multiplies): the Coulomb friction torque, or the threshold of the
+    /// paper's rule (see [`Case::friction_model`]).
+    pub friction: JointValues,
     /// How `friction` acts: `"coulomb"` (constant friction, the default) or `"paper"` (the
     /// paper's §IV-D rule, `max(threshold, |tau|/3)`, [`dynamics::FrictionModel`]).
     #[serde(default, with = "friction_model_name")]
     pub friction_model: FrictionModel,
-    /// Viscous damping per joint (N·m·s/rad), non-negative.
-    pub damping: Vec<f64>,
+    /// Viscous damping (N·m·s/rad), non-negative, per joint or one value for every joint (as
+    /// [`Case::friction`]).
+    pub damping: JointValues,
     /// Payload changes, in increasing step order.
     #[serde(default)]
     pub events: Vec<PayloadEvent>,
@@ -164,15 +168,22 @@ impl Case {
         };
         self.payload.validate(&self.name)?;
         for (what, values) in [("friction", &self.friction), ("damping", &self.damping)] {
-            if let Some(v) = values.iter().find(|v| !(v.is_finite() && **v >= 0.0)) {
+            if let Some(v) = values
+                .as_slice()
+                .iter()
+                .find(|v| !(v.is_finite() && **v >= 0.0))
+            {
                 return Err(invalid(format!("{what} {v} must be finite and >= 0")));
             }
         }
-        if self.friction.len() != self.damping.len() {
+        if let (JointValues::PerJoint(f), JointValues::PerJoint(d)) =
+            (&self.friction, &self.damping)
+            && f.len() != d.len()
+        {
             return Err(invalid(format!(
                 "friction has {} entries, damping {}",
-                self.friction.len(),
-                self.damping.len()
+                f.len(),
+                d.len()
             )));
         }
         for pair in self.events.windows(2) {
@@ -189,16 +200,21 @@ impl Case {
         Ok(())
     }
 
-    /// Checks that friction and damping have one entry per joint of a `nq`-joint model.
+    /// Checks that friction and damping fit a `nq`-joint model (one value, or one per joint).
     pub fn check_nq(&self, nq: usize) -> Result<(), ControllerError> {
-        if self.friction.len() != nq {
-            return Err(ControllerError::SizeMismatch {
-                what: "case friction",
-                expected: nq,
-                got: self.friction.len(),
-            });
-        }
+        self.friction_of(nq)?;
+        self.damping_of(nq)?;
         Ok(())
+    }
+
+    /// The friction of each of `nq` joints (N·m).
+    pub fn friction_of(&self, nq: usize) -> Result<Vec<f64>, ControllerError> {
+        self.friction.expand(nq, "case friction")
+    }
+
+    /// The damping of each of `nq` joints (N·m·s/rad).
+    pub fn damping_of(&self, nq: usize) -> Result<Vec<f64>, ControllerError> {
+        self.damping.expand(nq, "case damping")
     }
 
     /// The payload the backstepping controller models.
@@ -268,15 +284,9 @@ mod tests {
         assert_eq!(masses, [0.2, 2.0, 0.4, 2.0, 0.2]);
         let known: Vec<bool> = cases.iter().map(|c| c.controller_knows_payload).collect();
         assert_eq!(known, [true, false, false, false, false]);
-        let has_friction: Vec<bool> = cases
-            .iter()
-            .map(|c| c.friction.iter().any(|f| *f > 0.0))
-            .collect();
+        let has_friction: Vec<bool> = cases.iter().map(|c| c.friction.any_positive()).collect();
         assert_eq!(has_friction, [false, false, true, true, true]);
-        let has_damping: Vec<bool> = cases
-            .iter()
-            .map(|c| c.damping.iter().any(|f| *f > 0.0))
-            .collect();
+        let has_damping: Vec<bool> = cases.iter().map(|c| c.damping.any_positive()).collect();
         assert_eq!(has_damping, [false, false, false, true, true]);
         for c in &cases {
             c.check_nq(6).unwrap();

@@ -3,13 +3,24 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use harness::{Assets, CaseSpec, ControllerKind, RunOptions, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, Setup};
 use std::hint::black_box;
 
 fn whole_case(c: &mut Criterion) {
     let assets = Assets::locate(None).unwrap();
-    let case = assets.case(&CaseSpec::Number(1)).unwrap();
-    let setup = |options| Setup::new(assets.clone(), options, &[ControllerKind::Learned], None);
+    let robot = assets.robot(&RobotSpec::default()).unwrap();
+    let case = robot
+        .fit_case(assets.case(&CaseSpec::Number(1)).unwrap())
+        .unwrap();
+    let setup = |options| {
+        Setup::new(
+            assets.clone(),
+            robot.clone(),
+            options,
+            &[ControllerKind::Learned],
+            None,
+        )
+    };
     let mut group = c.benchmark_group("closed_loop_case1");
     group.sample_size(10);
     let one = setup(RunOptions::default()).unwrap();

@@ -8,15 +8,19 @@
 
 use std::time::Instant;
 
-use harness::{Assets, CaseSpec, ControllerKind, RunOptions, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, Setup};
 
 const TRAJECTORIES: u64 = 4;
 
 fn main() {
     let assets = Assets::locate(None).unwrap();
-    let case = assets.case(&CaseSpec::Number(5)).unwrap();
+    let robot = assets.robot(&RobotSpec::default()).unwrap();
+    let case = robot
+        .fit_case(assets.case(&CaseSpec::Number(5)).unwrap())
+        .unwrap();
     let setup = Setup::new(
         assets,
+        robot,
         RunOptions::default(),
         &[ControllerKind::Learned],
         None,

@@ -4,27 +4,21 @@
 //! into the library. Both front ends resolve everything here, so an edited case file reaches
 //! `idlearn bench` and `idlearn.bench()` alike without a rebuild.
 
-use std::borrow::Cow;
 use std::path::{Path, PathBuf};
-
-use dynamics::Model;
-use sha2::{Digest, Sha256};
 
 use crate::HarnessError;
 use crate::case_spec::{CaseSpec, NamedCase};
+use crate::robot::{DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, ShippedWeights};
 
-/// The tool frame every metric refers to.
-pub const TOOL_FRAME: &str = "tool0";
-
-/// The URDF inside an assets folder.
-const URDF_FILE: &str = "ur5/ur5.urdf";
+/// The robot files' folder inside an assets folder.
+const ROBOTS_DIR: &str = "robots";
 /// The case files' folder inside an assets folder.
 const CASES_DIR: &str = "cases";
-/// The shipped Table I model inside an assets folder.
-const WEIGHTS_FILE: &str = "weights/ur5_table1.safetensors";
 
 /// The repository's files, compiled in for installations without the repository.
 mod embedded {
+    /// The default robot's file, URDF and weights.
+    pub const ROBOT: &str = include_str!("../../../assets/robots/ur5.toml");
     pub const URDF: &str = include_str!("../../../assets/ur5/ur5.urdf");
     pub const CASES: [(&str, &str); 5] = [
         ("case1", include_str!("../../../assets/cases/case1.toml")),
@@ -44,37 +38,10 @@ pub fn repository_assets_dir() -> PathBuf {
 /// Where assets are read from.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Assets {
-    /// A folder with `ur5/ur5.urdf`, `cases/*.toml` and `weights/ur5_table1.safetensors`.
+    /// A folder with `robots/*.toml` (and the URDFs and weights they name) and `cases/*.toml`.
     Dir(PathBuf),
     /// The repository's files as they were when the library was built.
     Embedded,
-}
-
-/// The robot: its model (tool frame [`TOOL_FRAME`], no payload) and the URDF text it came from.
-#[derive(Debug, Clone)]
-pub struct Robot {
-    /// The rigid-body model.
-    pub model: Model,
-    /// The URDF text (logged on `/robot_description`).
-    pub urdf: String,
-    /// Where the URDF came from, for messages.
-    pub origin: String,
-}
-
-/// A weights file's bytes and where they came from.
-#[derive(Debug, Clone)]
-pub struct WeightsFile {
-    /// The safetensors bytes.
-    pub bytes: Cow<'static, [u8]>,
-    /// The file, or `embedded ...`.
-    pub origin: String,
-}
-
-impl WeightsFile {
-    /// SHA-256 of the bytes, in lower-case hex.
-    pub fn sha256(&self) -> String {
-        format!("{:x}", Sha256::digest(&self.bytes))
-    }
 }
 
 impl Assets {
@@ -115,54 +82,71 @@ impl Assets {
         }
     }
 
-    /// The robot model and its URDF text.
-    pub fn robot(&self) -> Result<Robot, HarnessError> {
-        let (urdf, origin) = match self {
-            Assets::Dir(d) => {
-                let path = d.join(URDF_FILE);
-                let text = std::fs::read_to_string(&path).map_err(|source| HarnessError::Io {
-                    path: path.clone(),
-                    source,
-                })?;
-                (text, path.display().to_string())
+    /// The robot `spec` names: `robots/<name>.toml` of the folder, or a robot file anywhere
+    /// (its URDF and weights paths relative to it); embedded, the UR5 only.
+    pub fn robot(&self, spec: &RobotSpec) -> Result<Robot, HarnessError> {
+        let path = match (spec, self) {
+            (RobotSpec::Path(p), _) => p.clone(),
+            (RobotSpec::Name(name), Assets::Dir(d)) => {
+                d.join(ROBOTS_DIR).join(format!("{name}.toml"))
             }
-            Assets::Embedded => (embedded::URDF.to_owned(), "embedded ur5.urdf".to_owned()),
+            (RobotSpec::Name(name), Assets::Embedded) if name == DEFAULT_ROBOT => {
+                let origin = format!("embedded {DEFAULT_ROBOT}.toml");
+                let file = robot_file(embedded::ROBOT, &origin)?;
+                return Robot::new(
+                    file,
+                    origin,
+                    embedded::URDF.to_owned(),
+                    "embedded ur5.urdf".to_owned(),
+                    Some(ShippedWeights::Embedded(
+                        embedded::WEIGHTS,
+                        "ur5_table1.safetensors",
+                    )),
+                );
+            }
+            (RobotSpec::Name(name), Assets::Embedded) => {
+                return Err(HarnessError::UnknownRobot {
+                    spec: spec.to_string(),
+                    looked_for: format!("no embedded {name}.toml (and no assets folder)"),
+                    available: self.available_robots(),
+                });
+            }
         };
-        let model =
-            Model::from_urdf_str(&urdf, TOOL_FRAME).map_err(|source| HarnessError::Robot {
-                origin: origin.clone(),
+        if !path.is_file() {
+            return Err(HarnessError::UnknownRobot {
+                spec: spec.to_string(),
+                looked_for: format!("no file {}", path.display()),
+                available: self.available_robots(),
+            });
+        }
+        let read = |path: &Path| {
+            std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+                path: path.to_owned(),
                 source,
-            })?;
-        Ok(Robot {
-            model,
-            urdf,
-            origin,
-        })
-    }
-
-    /// The weights at `path`, or the shipped Table I model when `None`; an unreadable file is
-    /// a [`HarnessError::Weights`] naming it.
-    pub fn weights(&self, path: Option<&Path>) -> Result<WeightsFile, HarnessError> {
-        let read = |path: PathBuf| {
-            let bytes = std::fs::read(&path).map_err(|source| HarnessError::Weights {
-                origin: path.display().to_string(),
-                source: Box::new(HarnessError::Io {
-                    path: path.clone(),
-                    source,
-                }),
-            })?;
-            Ok(WeightsFile {
-                bytes: Cow::Owned(bytes),
-                origin: path.display().to_string(),
             })
         };
-        match (path, self) {
-            (Some(p), _) => read(p.to_owned()),
-            (None, Assets::Dir(d)) => read(d.join(WEIGHTS_FILE)),
-            (None, Assets::Embedded) => Ok(WeightsFile {
-                bytes: Cow::Borrowed(embedded::WEIGHTS),
-                origin: "embedded ur5_table1.safetensors".to_owned(),
-            }),
+        let origin = path.display().to_string();
+        let file = robot_file(&read(&path)?, &origin)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        // `robots/../ur5/ur5.urdf` as `ur5/ur5.urdf` in messages, where the file exists
+        let resolve = |p: &Path| {
+            let joined = dir.join(p);
+            joined.canonicalize().unwrap_or(joined)
+        };
+        let urdf_path = resolve(&file.urdf);
+        let urdf = read(&urdf_path)?;
+        let weights = file
+            .weights
+            .as_deref()
+            .map(|w| ShippedWeights::File(resolve(w)));
+        Robot::new(file, origin, urdf, urdf_path.display().to_string(), weights)
+    }
+
+    /// The names of the robot files there are (`panda, ur10, ur5`), or `none`.
+    pub fn available_robots(&self) -> String {
+        match self {
+            Assets::Dir(d) => toml_stems(&d.join(ROBOTS_DIR)),
+            Assets::Embedded => DEFAULT_ROBOT.to_owned(),
         }
     }
 
@@ -207,31 +191,45 @@ impl Assets {
 
     /// The names of the cases there are (`case1, ...`), or `none`.
     pub fn available_cases(&self) -> String {
-        let mut names: Vec<String> = match self {
-            Assets::Dir(d) => std::fs::read_dir(d.join(CASES_DIR))
-                .map(|dir| {
-                    dir.filter_map(Result::ok)
-                        .filter_map(|e| {
-                            let p = e.path();
-                            if p.extension()? != "toml" {
-                                return None;
-                            }
-                            Some(p.file_stem()?.to_string_lossy().into_owned())
-                        })
-                        .collect()
-                })
-                .unwrap_or_default(),
+        match self {
+            Assets::Dir(d) => toml_stems(&d.join(CASES_DIR)),
             Assets::Embedded => embedded::CASES
                 .iter()
-                .map(|(n, _)| (*n).to_owned())
-                .collect(),
-        };
-        names.sort();
-        if names.is_empty() {
-            "none".to_owned()
-        } else {
-            names.join(", ")
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", "),
         }
+    }
+}
+
+/// The robot file `text`, parsed; `origin` names it in errors.
+fn robot_file(text: &str, origin: &str) -> Result<RobotFile, HarnessError> {
+    toml::from_str(text).map_err(|e| HarnessError::RobotFile {
+        origin: origin.to_owned(),
+        message: e.to_string(),
+    })
+}
+
+/// The sorted stems of the `.toml` files in `dir`, comma-separated, or `none`.
+fn toml_stems(dir: &Path) -> String {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .map(|dir| {
+            dir.filter_map(Result::ok)
+                .filter_map(|e| {
+                    let p = e.path();
+                    if p.extension()? != "toml" {
+                        return None;
+                    }
+                    Some(p.file_stem()?.to_string_lossy().into_owned())
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    names.sort();
+    if names.is_empty() {
+        "none".to_owned()
+    } else {
+        names.join(", ")
     }
 }
 
@@ -245,15 +243,17 @@ mod tests {
         let dir = Assets::locate(None).unwrap();
         assert!(dir.dir().is_some(), "tests run from the repository");
         let embedded = Assets::Embedded;
-        assert_eq!(dir.robot().unwrap().urdf, embedded.robot().unwrap().urdf);
+        let ur5 = RobotSpec::default();
+        let (a, b) = (dir.robot(&ur5).unwrap(), embedded.robot(&ur5).unwrap());
+        assert_eq!((&a.urdf, &a.file), (&b.urdf, &b.file));
         for n in 1..=5 {
             let spec = CaseSpec::Number(n);
             let (a, b) = (dir.case(&spec).unwrap(), embedded.case(&spec).unwrap());
             assert_eq!((a.case, a.id), (b.case, b.id));
         }
         assert_eq!(
-            dir.weights(None).unwrap().sha256(),
-            embedded.weights(None).unwrap().sha256()
+            a.weights(None).unwrap().sha256(),
+            b.weights(None).unwrap().sha256()
         );
         assert_eq!(dir.available_cases(), embedded.available_cases());
     }

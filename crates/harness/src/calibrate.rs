@@ -5,9 +5,10 @@
 //! then predictions:
 //! 1. **Gains** on case 2 (a 2 kg payload unknown to the controller, no friction):
 //!    `Kp = Kd = g`, with `g` such that backstepping's mean RMS tool error is the paper's 30 mm;
-//! 2. **friction** on case 3 (0.4 kg unknown, friction), with those gains: the friction per
-//!    joint is `s · [3, 3, 2, 1, 1, 1]` N·m (the shape of the harsh set, `assets/cases/harsh/`:
-//!    the shoulder and elbow joints carry three times the wrists'), with `s` such that the mean
+//! 2. **friction** on case 3 (0.4 kg unknown, friction), with those gains: the case's one
+//!    friction value `s` N·m, which the robot file's `joint_scale` spreads over the joints (the
+//!    UR5's `[3, 3, 2, 1, 1, 1]`, the shape of the harsh set, `assets/cases/harsh/`: the
+//!    shoulder and elbow joints carry three times the wrists'), with `s` such that the mean
 //!    is the paper's 6 mm, for each [`FrictionModel`]. The paper's rule alone,
 //!    `max(threshold, |tau|/3)` at zero threshold, may already exceed 6 mm; then no threshold
 //!    reaches it and it is reported so.
@@ -18,13 +19,11 @@
 //! value is then rounded to three significant digits and evaluated once more, so that the
 //! case files hold round numbers whose errors are recorded.
 
+use controllers::JointValues;
 use dynamics::FrictionModel;
 
 use crate::bench::{Bench, BenchPlan, Execution};
-use crate::{Assets, CaseSpec, ControllerKind, HarnessError, RunOptions};
-
-/// The friction shape the scale multiplies (N·m per joint), the harsh set's magnitudes.
-pub const FRICTION_SHAPE: [f64; 6] = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0];
+use crate::{Assets, CaseSpec, ControllerKind, ControllerParams, HarnessError, Robot};
 
 /// The paper's Table III backstepping means the calibration aims at (m).
 pub const CASE_2_TARGET: f64 = 0.030;
@@ -73,7 +72,8 @@ pub struct Evaluation {
 pub struct FrictionFit {
     /// The model.
     pub model: FrictionModel,
-    /// The scale of [`FRICTION_SHAPE`] that reaches the target, if one does.
+    /// The case's one friction value (N·m, times the robot's `joint_scale` per joint) that
+    /// reaches the target, if one does.
     pub scale: Option<f64>,
     /// Its mean error (m), or the error at scale 0 when no scale reaches the target.
     pub mean: f64,
@@ -94,16 +94,11 @@ pub struct Calibration {
 
 impl Calibration {
     /// The friction model the calibrated cases use: the first that reaches case 3's target
-    /// (Coulomb, the plant's default, before the paper's rule), with its per-joint values.
-    pub fn chosen_friction(&self) -> Option<(FrictionModel, Vec<f64>)> {
-        self.friction.iter().find_map(|fit| {
-            fit.scale.map(|s| {
-                (
-                    fit.model,
-                    FRICTION_SHAPE.iter().map(|f| round3(f * s)).collect(),
-                )
-            })
-        })
+    /// (Coulomb, the plant's default, before the paper's rule), with its friction value.
+    pub fn chosen_friction(&self) -> Option<(FrictionModel, f64)> {
+        self.friction
+            .iter()
+            .find_map(|fit| fit.scale.map(|s| (fit.model, s)))
     }
 }
 
@@ -117,10 +112,11 @@ pub fn round3(x: f64) -> f64 {
     (x * factor).round() / factor
 }
 
-/// Runs the calibration on the cases of `assets`, reporting each evaluation to `report` as
-/// it is made.
+/// Runs the calibration on the cases of `assets` and `robot`, reporting each evaluation to
+/// `report` as it is made.
 pub fn calibrate(
     assets: &Assets,
+    robot: &Robot,
     plan: &CalibrationPlan,
     report: &mut dyn FnMut(&Evaluation),
 ) -> Result<Calibration, HarnessError> {
@@ -132,11 +128,12 @@ pub fn calibrate(
     let case_2 = assets.case(&CaseSpec::Number(2))?.case;
     let case_3 = assets.case(&CaseSpec::Number(3))?.case;
 
-    let gain_error = |g: f64| {
-        let mut options = RunOptions::default();
-        (options.params.kp, options.params.kd) = (g, g);
-        mean_error(assets, &case_2, options, plan)
+    let gains = |g: f64| ControllerParams {
+        kp: g,
+        kd: g,
+        ..ControllerParams::default()
     };
+    let gain_error = |g: f64| mean_error(assets, robot, &case_2, gains(g), plan);
     let gain = solve(
         "gain",
         &gain_error,
@@ -159,11 +156,9 @@ pub fn calibrate(
     for model in FrictionModel::ALL {
         let error = |s: f64| {
             let mut case = case_3.clone();
-            case.friction = FRICTION_SHAPE.iter().map(|f| f * s).collect();
+            case.friction = JointValues::All(s);
             case.friction_model = model;
-            let mut options = RunOptions::default();
-            (options.params.kp, options.params.kd) = (gain, gain);
-            mean_error(assets, &case, options, plan)
+            mean_error(assets, robot, &case, gains(gain), plan)
         };
         let what = format!("{} friction scale", model.name());
         let floor = error(0.0)?;
@@ -214,22 +209,24 @@ pub fn calibrate(
 }
 
 /// Backstepping's mean RMS tool error on `case` (its own trajectories: the case keeps its
-/// name) under `options`.
+/// name) on `robot` with `params`.
 fn mean_error(
     assets: &Assets,
+    robot: &Robot,
     case: &controllers::Case,
-    options: RunOptions,
+    params: ControllerParams,
     plan: &CalibrationPlan,
 ) -> Result<f64, HarnessError> {
     let bench = Bench::new(
         assets.clone(),
+        robot.clone(),
         BenchPlan {
             cases: vec![CaseSpec::Inline(Box::new(case.clone()))],
             controllers: vec![ControllerKind::Backstepping],
             trajectories: plan.trajectories,
             seed: plan.seed,
         },
-        options,
+        robot.run_options(params),
         None,
     )?;
     let report = bench.run(&Execution {
@@ -297,10 +294,11 @@ fn solve(
     Ok(Some(round3((0.5 * (a + b)).exp())))
 }
 
-/// Viscous damping of cases 4 and 5 (N·m·s/rad), not calibrated: the paper's case 4 differs
-/// from case 2 by friction and damping together, so no case isolates it. At the 1–2 rad/s of
-/// a fast quintic these give 1–3 N·m.
-const DAMPING: [f64; 6] = [1.5, 1.5, 1.0, 0.5, 0.5, 0.5];
+/// Viscous damping of cases 4 and 5 (N·m·s/rad, times the robot's `joint_scale`: the UR5's
+/// `[1.5, 1.5, 1, 0.5, 0.5, 0.5]`), not calibrated: the paper's case 4 differs from case 2 by
+/// friction and damping together, so no case isolates it. At the 1–2 rad/s of a fast quintic
+/// these give 1–3 N·m.
+const DAMPING: f64 = 0.5;
 
 /// The five case files of the calibrated setup, `(file name, text)`: what `idlearn calibrate
 /// --write DIR` writes and `assets/cases/` ships.
@@ -311,29 +309,20 @@ pub fn case_files(calibration: &Calibration) -> Result<Vec<(String, String)>, Ha
             .ok_or_else(|| HarnessError::Calibration {
                 reason: "no friction model reaches case 3's target".to_owned(),
             })?;
-    let vector = |v: &[f64]| {
-        let items: Vec<String> = v.iter().map(|x| format!("{x:?}")).collect();
-        format!("[{}]", items.join(", "))
-    };
-    let none = vector(&[0.0; 6]);
+    let none = "0.0";
     let header = format!(
         "# Generated by `idlearn calibrate` (seed 1, 50 trajectories; see docs/calibration.md):\n\
          # backstepping's gains Kp = Kd = {g:?} put case 2 at the paper's 30 mm, and the friction\n\
-         # {s:?} * [3, 3, 2, 1, 1, 1] N·m puts case 3 at its 6 mm. Regenerate with\n\
-         # `idlearn calibrate --write assets/cases`; copy a file to make a case of your own.\n",
+         # {friction:?} N·m puts case 3 at its 6 mm. One value of friction or damping is multiplied\n\
+         # per joint by the robot file's joint_scale (the UR5's [3, 3, 2, 1, 1, 1]), so every\n\
+         # robot runs these files. Regenerate with `idlearn calibrate --write assets/cases`;\n\
+         # copy a file to make a case of your own.\n",
         g = calibration.gain,
-        s = calibration
-            .friction
-            .iter()
-            .find(|f| f.model == model)
-            .and_then(|f| f.scale)
-            .unwrap_or(0.0),
     );
     let friction_lines = |with: bool| {
         if with {
             format!(
-                "friction = {}  # N·m\nfriction_model = \"{}\"\n",
-                vector(&friction),
+                "friction = {friction:?}  # N·m, times joint_scale\nfriction_model = \"{}\"\n",
                 model.name()
             )
         } else {
@@ -352,12 +341,12 @@ pub fn case_files(calibration: &Calibration) -> Result<Vec<(String, String)>, Ha
             format!("case{n}.toml"),
             format!(
                 "# Paper Table II, case {n}: {what}\n{header}\nname = \"case{n}\"\ndescription = \"{description}\"\n\
-                 controller_knows_payload = {knows}\n{}damping = {}  # N·m·s/rad\n\n[payload]\nmass = {payload}  # kg\n{rest}",
+                 controller_knows_payload = {knows}\n{}damping = {}  # N·m·s/rad, times joint_scale\n\n[payload]\nmass = {payload}  # kg\n{rest}",
                 friction_lines(friction),
                 if damping {
-                    vector(&DAMPING)
+                    format!("{DAMPING:?}")
                 } else {
-                    none.clone()
+                    none.to_owned()
                 },
             ),
         )
@@ -418,8 +407,32 @@ pub fn case_files(calibration: &Calibration) -> Result<Vec<(String, String)>, Ha
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_generated_case_files_are_the_shipped_ones() {
+        let calibration = Calibration {
+            gain: 21.1,
+            case_2_mean: 0.03,
+            friction: vec![FrictionFit {
+                model: FrictionModel::Coulomb,
+                scale: Some(0.173),
+                mean: 0.006,
+            }],
+            evaluations: Vec::new(),
+        };
+        let assets = Assets::locate(None).unwrap();
+        let files = case_files(&calibration).unwrap();
+        assert_eq!(files.len(), 5);
+        for (n, (name, text)) in (1..).zip(&files) {
+            assert_eq!(name, &format!("case{n}.toml"));
+            let generated = controllers::Case::from_toml_str(text, name).unwrap();
+            let shipped = assets.case(&CaseSpec::Number(n)).unwrap().case;
+            assert_eq!(generated, shipped, "{name}");
+        }
+    }
 
     #[test]
     fn rounding_keeps_three_significant_digits() {

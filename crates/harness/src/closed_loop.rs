@@ -12,12 +12,12 @@ use controllers::seed::{self, Stream};
 use controllers::{
     Backstepping, Case, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
     MomentumObserver, OnlineMode, Quintic, SlotineLi, TrackingMetrics, TrajectorySampler,
-    WorkspaceCheck,
 };
 use dynamics::Model;
 use rand_chacha::ChaCha8Rng;
 
 use crate::PayloadTracking;
+use crate::path_test::AnyCheck;
 use crate::record::{RunRecord, StepLog};
 use crate::{ControllerKind, Episode, HarnessError, NamedCase, RunOptions};
 
@@ -46,18 +46,13 @@ impl Harness {
     /// A harness on `model` (the URDF model without payload) without a network bank; checks
     /// the options.
     pub fn new(model: Model, options: RunOptions) -> Result<Harness, HarnessError> {
-        TrajectorySampler::new(
-            WorkspaceCheck::new(&model, options.margins.clone())?,
-            options.joint_box.clone(),
-            options.duration,
-            options.steps,
-        )?
-        .holding(&options.hold_joints)?;
+        Self::sampler(&model, &options)?;
         options
             .params
             .validate(model.nq(), options.duration / options.steps as f64)?;
         LearnedConfig {
             net_threads: options.net_threads,
+            offset_reference_q: options.offset_reference_q.clone(),
             ..options.params.learned_config()
         }
         .validate(model.nq())?;
@@ -99,14 +94,21 @@ impl Harness {
 
     /// A quintic drawn with the harness's box and margins from `rng`.
     pub(crate) fn sample_trajectory(&self, mut rng: ChaCha8Rng) -> Result<Quintic, HarnessError> {
-        let mut sampler = TrajectorySampler::new(
-            WorkspaceCheck::new(&self.model, self.options.margins.clone())?,
-            self.options.joint_box.clone(),
-            self.options.duration,
-            self.options.steps,
+        Ok(Self::sampler(&self.model, &self.options)?.sample(&mut rng)?)
+    }
+
+    /// The sampler of `options`' trajectories on `model`.
+    fn sampler(
+        model: &Model,
+        options: &RunOptions,
+    ) -> Result<TrajectorySampler<AnyCheck>, HarnessError> {
+        Ok(TrajectorySampler::new(
+            options.path_test.check(model)?,
+            options.joint_box.clone(),
+            options.duration,
+            options.steps,
         )?
-        .holding(&self.options.hold_joints)?;
-        Ok(sampler.sample(&mut rng)?)
+        .holding(&options.hold_joints)?)
     }
 
     /// The episode of trajectory `index` of `case` under `seed`: the plant at rest on its start.
@@ -144,6 +146,7 @@ impl Harness {
                 &[case.id, index, kind.stream_index()],
             ),
             net_threads: self.options.net_threads,
+            offset_reference_q: self.options.offset_reference_q.clone(),
             ..params.learned_config()
         };
         Ok(match kind {

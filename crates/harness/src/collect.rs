@@ -13,7 +13,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::{Assets, CaseSpec, Dataset, Harness, HarnessError};
+use crate::{Assets, CaseSpec, Dataset, Harness, HarnessError, Robot};
 
 /// What to collect.
 #[derive(Debug, Clone)]
@@ -38,12 +38,16 @@ pub struct CollectOptions {
 }
 
 impl CollectOptions {
-    /// The paper's collection: case 1 of `assets`, 65 trajectories, with `seed`.
-    pub fn paper(assets: &Assets, seed: u64) -> Result<CollectOptions, HarnessError> {
+    /// The paper's collection: case 1 of `assets` on `robot`, 65 trajectories, with `seed`.
+    pub fn paper(
+        assets: &Assets,
+        robot: &Robot,
+        seed: u64,
+    ) -> Result<CollectOptions, HarnessError> {
         Ok(CollectOptions {
             seed,
             trajectories: 65,
-            case: assets.case(&CaseSpec::Number(1))?.case,
+            case: robot.fit_case(assets.case(&CaseSpec::Number(1))?)?.case,
             dither: 0.0,
             stride: 1,
             threads: 0,

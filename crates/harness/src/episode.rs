@@ -38,15 +38,14 @@ impl Episode {
         substeps: usize,
     ) -> Result<Episode, HarnessError> {
         let nq = model.nq();
-        case.check_nq(nq)?;
         let mut plant = Plant::new(
             model,
             PlantConfig {
                 dt: trajectory.dt(),
                 substeps,
-                friction: Some(case.friction.clone()),
+                friction: Some(case.friction_of(nq)?),
                 friction_model: case.friction_model,
-                damping: Some(case.damping.clone()),
+                damping: Some(case.damping_of(nq)?),
                 ..PlantConfig::default()
             },
         )?;

@@ -57,7 +57,9 @@ pub enum HarnessError {
         reason: String,
     },
     /// An assets folder given explicitly does not exist.
-    #[error("assets folder {path} does not exist (pass the folder with ur5/, cases/ and weights/)")]
+    #[error(
+        "assets folder {path} does not exist (pass the folder with robots/, cases/ and weights/)"
+    )]
     AssetsNotFound {
         /// The folder asked for.
         path: PathBuf,
@@ -71,6 +73,58 @@ pub enum HarnessError {
         looked_for: String,
         /// The cases there are.
         available: String,
+    },
+    /// A robot named by name has no file (or no embedded copy).
+    #[error("unknown robot `{spec}`: {looked_for} (available: {available})")]
+    UnknownRobot {
+        /// The robot as given.
+        spec: String,
+        /// Where it was looked for.
+        looked_for: String,
+        /// The robots there are.
+        available: String,
+    },
+    /// A robot file is not a TOML table of the known fields with values of their types.
+    #[error("robot file {origin}: {message}")]
+    RobotFile {
+        /// The file (or `embedded ...`).
+        origin: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A robot file whose values do not fit its arm.
+    #[error("robot `{robot}` ({origin}): {reason}")]
+    InvalidRobot {
+        /// The robot's name.
+        robot: String,
+        /// The robot file.
+        origin: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A per-joint list (of a case or a robot file) of the wrong length for the robot.
+    #[error(
+        "robot `{robot}` has {expected} joints, but {field} gives {got} values (give one value for every joint, or one per joint)"
+    )]
+    JointCount {
+        /// The robot's name.
+        robot: String,
+        /// The list: the case or robot file and its field.
+        field: String,
+        /// The robot's joint count.
+        expected: usize,
+        /// The list's length.
+        got: usize,
+    },
+    /// A learned controller on a robot that ships no weights, with none given.
+    #[error(
+        "robot `{robot}` ({origin}) ships no weights; train a model (see the README) and pass it as weights"
+    )]
+    NoWeights {
+        /// The robot's name.
+        robot: String,
+        /// The robot file.
+        origin: String,
     },
     /// A dataset file is not the safetensors layout [`crate::Dataset`] writes.
     #[error("dataset {path}: {message}")]

@@ -3,8 +3,9 @@
 //! controllers ([`controllers`]), and that both front ends, the `idlearn` binary and the Python
 //! bindings, call.
 //!
-//! - [`Assets`] and [`CaseSpec`]: where the robot, the cases and the shipped weights come from,
-//!   and how a case is named;
+//! - [`Assets`], [`RobotSpec`] and [`CaseSpec`]: where the robots (a robot file each,
+//!   [`RobotFile`]), the cases and the shipped weights come from, and how they are named;
+//!   [`Robot`] fits a case to its arm and gives its [`RunOptions`];
 //! - [`ControllerKind`], [`ControllerParams`], [`RunOptions`]: which controller, with which
 //!   parameters;
 //! - [`Episode`] and [`Harness`]: the closed loop, one control step or one whole trajectory at a
@@ -17,11 +18,13 @@
 //! - [`output`]: result files written atomically.
 //!
 //! ```no_run
-//! use harness::{Assets, CaseSpec, ControllerKind, RunOptions, Setup};
+//! use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RobotSpec, Setup};
 //! # fn main() -> Result<(), harness::HarnessError> {
 //! let assets = Assets::locate(None)?;
-//! let case = assets.case(&CaseSpec::Number(2))?;
-//! let setup = Setup::new(assets, RunOptions::default(), &[ControllerKind::Learned], None)?;
+//! let robot = assets.robot(&RobotSpec::parse("ur10"))?;
+//! let options = robot.run_options(ControllerParams::default());
+//! let setup = Setup::new(assets, robot, options, &[ControllerKind::Learned], None)?;
+//! let case = setup.case(&CaseSpec::Number(2))?;
 //! let run = setup.harness().run_trajectory(&case, ControllerKind::Learned, 7, 0, false)?;
 //! println!("RMS tool error {:.2e} m", run.metrics.rms_tool_error);
 //! # Ok(()) }
@@ -41,10 +44,12 @@ pub mod mcap_log;
 mod options;
 pub mod output;
 mod params;
+mod path_test;
 mod record;
+mod robot;
 mod setup;
 
-pub use assets::{Assets, Robot, TOOL_FRAME, WeightsFile, repository_assets_dir};
+pub use assets::{Assets, repository_assets_dir};
 pub use case_spec::{CaseSpec, NamedCase, case_id};
 pub use closed_loop::Harness;
 pub use collect::CollectOptions;
@@ -54,5 +59,9 @@ pub use error::HarnessError;
 pub use kind::ControllerKind;
 pub use options::RunOptions;
 pub use params::ControllerParams;
+pub use path_test::{AnyCheck, PathTest};
 pub use record::{PayloadTracking, RunRecord, StepLog};
+pub use robot::{
+    CollectSettings, DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, TrajectorySettings, WeightsFile,
+};
 pub use setup::{LogTo, LoggedRun, Setup};

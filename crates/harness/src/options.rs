@@ -3,7 +3,7 @@
 use controllers::{JointBox, WorkspaceMargins};
 use sim::PlantConfig;
 
-use crate::ControllerParams;
+use crate::{ControllerParams, PathTest};
 
 /// The UR5's wrist 3, which the paper's trajectories leave still.
 const WRIST_3: usize = 5;
@@ -24,11 +24,14 @@ pub struct RunOptions {
     pub net_threads: usize,
     /// Joint box start and target points are drawn from.
     pub joint_box: JointBox,
-    /// Singularity and workspace margins of the trajectories.
-    pub margins: WorkspaceMargins,
+    /// The test every trajectory passes (the UR5's workspace by default).
+    pub path_test: PathTest,
     /// Joints the trajectories hold at their start angle (0-based); default `[5]`, wrist 3, as
     /// in the paper, whose training data left it still and whose Table I gives it no net.
     pub hold_joints: Vec<usize>,
+    /// The pose of the nominal mass-matrix diagonal that scales the offset's rate
+    /// ([`controllers::LearnedConfig::offset_reference_q`]); the UR5's by default.
+    pub offset_reference_q: Vec<f64>,
 }
 
 impl Default for RunOptions {
@@ -40,8 +43,9 @@ impl Default for RunOptions {
             params: ControllerParams::default(),
             net_threads: 1,
             joint_box: JointBox::default(),
-            margins: WorkspaceMargins::default(),
+            path_test: PathTest::Ur5Workspace(WorkspaceMargins::default()),
             hold_joints: vec![WRIST_3],
+            offset_reference_q: controllers::LearnedConfig::default().offset_reference_q,
         }
     }
 }

@@ -100,8 +100,8 @@ impl ControllerParams {
         }
     }
 
-    /// The learned controller's configuration with these parameters; its seed and thread count
-    /// are the defaults, set per run by the harness.
+    /// The learned controller's configuration with these parameters; its seed, thread count
+    /// and reference pose are the defaults, set per run by the harness.
     pub fn learned_config(&self) -> LearnedConfig {
         LearnedConfig {
             gains: self.gains(),
@@ -128,7 +128,12 @@ impl ControllerParams {
     /// names the parameter. (`ki`'s stability bound depends on `kp` and `kd`, which the other
     /// controllers may use at any value: the PID controller checks it when it is built.)
     pub fn validate(&self, nq: usize, dt: f64) -> Result<(), HarnessError> {
-        self.learned_config().validate(nq)?;
+        // the reference pose is the robot's (RunOptions), not a parameter
+        LearnedConfig {
+            offset_reference_q: vec![0.0; nq],
+            ..self.learned_config()
+        }
+        .validate(nq)?;
         ComputedTorquePid::check_integral_gain(self.ki)?;
         MomentumObserver::check_parameters(self.gains(), self.observer_gain, dt)?;
         SlotineLi::check_parameters(self.gains(), self.adaptation_gains(), dt)?;

@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use crate::assets::Robot;
 use crate::mcap_log::{self, RunMetadata, RunStatus};
 use crate::{
-    Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, RunOptions, RunRecord,
+    Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, Robot, RunOptions,
+    RunRecord,
 };
 
 /// The assets, the robot, the closed-loop [`Harness`] with its options, and the network bank
@@ -37,18 +37,19 @@ pub struct LoggedRun {
 }
 
 impl Setup {
-    /// The robot of `assets` under `options`; the network bank (`weights`, or the shipped Table I
-    /// model) is loaded when one of `kinds` needs it.
+    /// `robot` (loaded from `assets`, which also give the cases) under `options` (usually
+    /// [`Robot::run_options`]); the network bank (`weights`, or the robot's shipped model) is
+    /// loaded when one of `kinds` needs it.
     pub fn new(
         assets: Assets,
+        robot: Robot,
         options: RunOptions,
         kinds: &[ControllerKind],
         weights: Option<&Path>,
     ) -> Result<Setup, HarnessError> {
-        let robot = assets.robot()?;
         let harness = Harness::new(robot.model.clone(), options)?;
         let (harness, weights_sha256) = if kinds.iter().any(|k| k.needs_bank()) {
-            let file = assets.weights(weights)?;
+            let file = robot.weights(weights)?;
             let in_file = |source: HarnessError| HarnessError::Weights {
                 origin: file.origin.clone(),
                 source: Box::new(source),
@@ -89,9 +90,24 @@ impl Setup {
         self.weights_sha256.as_deref()
     }
 
-    /// The case `spec` names, from the assets.
+    /// The case `spec` names, from the assets, fitted to the robot ([`Robot::fit_case`]).
     pub fn case(&self, spec: &CaseSpec) -> Result<NamedCase, HarnessError> {
-        self.assets.case(spec)
+        self.robot.fit_case(self.assets.case(spec)?)
+    }
+
+    /// The data collection of `options` on the robot ([`Harness::collect`]); the dataset's
+    /// metadata also names the robot and its net joints, which `python -m idlearn.training`
+    /// builds the nets from.
+    pub fn collect(&self, options: &crate::CollectOptions) -> Result<crate::Dataset, HarnessError> {
+        let mut dataset = self.harness.collect(options)?;
+        let joints = |j: &[usize]| j.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
+        for (key, value) in [
+            ("robot", self.robot.name().to_owned()),
+            ("net_joints", joints(&self.robot.file.net_joints)),
+        ] {
+            dataset.metadata.insert(key.to_owned(), value);
+        }
+        Ok(dataset)
     }
 
     /// Runs trajectory `trajectory` of `case` under `kind`, keeping the per-step signals if
@@ -161,6 +177,8 @@ impl Setup {
                 record.metrics.rms_tool_error.to_string(),
             ),
             ("friction_model", case.case.friction_model.name().to_owned()),
+            ("robot", self.robot.name().to_owned()),
+            ("robot_file", self.robot.file_origin.clone()),
             ("hold_joints", format!("{:?}", options.hold_joints)),
         ]
         .into_iter()

@@ -49,7 +49,14 @@ fn the_baselines_bench_is_the_same_on_one_and_two_threads() {
         trajectories: 2,
         seed: 4,
     };
-    let bench = Bench::new(common::assets(), plan, RunOptions::default(), None).unwrap();
+    let bench = Bench::new(
+        common::assets(),
+        common::ur5(),
+        plan,
+        RunOptions::default(),
+        None,
+    )
+    .unwrap();
     let run = |threads| {
         bench
             .run(&Execution {
@@ -76,6 +83,7 @@ fn the_baselines_bench_is_the_same_on_one_and_two_threads() {
 fn the_payload_estimate_is_in_the_record_the_summary_and_the_log() {
     let setup = Setup::new(
         common::assets(),
+        common::ur5(),
         RunOptions::default(),
         &[ControllerKind::Adaptive],
         None,

@@ -129,7 +129,7 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
     let h = harness();
     let options = CollectOptions {
         trajectories: 2,
-        ..CollectOptions::paper(&common::assets(), 4).unwrap()
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 4).unwrap()
     };
     let a = h.collect(&options).unwrap();
     let b = h.collect(&options).unwrap();
@@ -182,7 +182,7 @@ fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
     let h = harness();
     let plain = CollectOptions {
         trajectories: 2,
-        ..CollectOptions::paper(&common::assets(), 6).unwrap()
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
     };
     let sigma = 2.0;
     let dithered = CollectOptions {
@@ -214,7 +214,7 @@ fn a_stride_keeps_every_nth_step_of_the_same_collection() {
     let h = harness();
     let every = CollectOptions {
         trajectories: 2,
-        ..CollectOptions::paper(&common::assets(), 6).unwrap()
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
     };
     let all = h.collect(&every).unwrap();
     let strided = h

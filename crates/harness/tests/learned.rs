@@ -31,7 +31,7 @@ fn loss_per_trajectory(collection: &Collection, trajectories: usize) -> Vec<f64>
             dither: collection.dither,
             stride: collection.stride,
             case: collection.case.clone(),
-            ..CollectOptions::paper(&common::assets(), collection.seed).unwrap()
+            ..CollectOptions::paper(&common::assets(), &common::ur5(), collection.seed).unwrap()
         })
         .unwrap();
     let rows = data.len() / trajectories;

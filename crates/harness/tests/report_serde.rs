@@ -16,7 +16,14 @@ fn a_report_with_a_diverged_run_round_trips_through_cbor() {
         trajectories: 2,
         seed: 3,
     };
-    let bench = Bench::new(common::assets(), plan, RunOptions::default(), None).unwrap();
+    let bench = Bench::new(
+        common::assets(),
+        common::ur5(),
+        plan,
+        RunOptions::default(),
+        None,
+    )
+    .unwrap();
     let mut report = bench.run(&Execution::default()).unwrap();
     report.runs.push(RunRow::diverged(
         "case2",

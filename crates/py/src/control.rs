@@ -213,9 +213,9 @@ impl PyController {
     /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`, `draws`,
     /// `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever the kind.
     /// `net_threads` is the number of threads the network bank of a learned kind runs on (see
-    /// `run_case`); `assets` the assets folder.
+    /// `run_case`); `assets` the assets folder, `robot` the robot (as in `run_case`).
     #[new]
-    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, **params))]
+    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, robot = None, **params))]
     #[expect(
         clippy::too_many_arguments,
         reason = "the arguments of the Python class `Controller`"
@@ -228,12 +228,14 @@ impl PyController {
         weights: Option<std::path::PathBuf>,
         net_threads: Option<&Bound<'_, PyAny>>,
         assets: Option<std::path::PathBuf>,
+        robot: Option<std::path::PathBuf>,
         params: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         let kind = crate::harness::controller_kind(kind)?;
-        let options = crate::params::run_options(params, net_threads, None)?;
+        let target = crate::params::assets_and_robot(assets, robot)?;
+        let options = crate::params::run_options(&target.1, params, net_threads, None)?;
         let (case, setup) =
-            crate::harness::case_and_setup(case, assets, options, &[kind], weights.as_deref())?;
+            crate::harness::case_and_setup(case, target, options, &[kind], weights.as_deref())?;
         let controller = guard(|| {
             setup
                 .harness()

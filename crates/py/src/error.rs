@@ -169,15 +169,18 @@ fn harness_class(err: &harness::HarnessError) -> Class {
     use harness::HarnessError as E;
     match err {
         E::Dynamics(inner) => dynamics_class(inner),
-        E::Robot { .. } => Class::Model,
+        E::Robot { .. } | E::UnknownRobot { .. } | E::RobotFile { .. } | E::InvalidRobot { .. } => {
+            Class::Model
+        }
         E::Sim(inner) => sim_class(inner),
         E::Controller(inner) => controller_class(inner),
-        E::Nn(_) | E::NoBank { .. } | E::Weights { .. } => Class::Weights,
+        E::Nn(_) | E::NoBank { .. } | E::NoWeights { .. } | E::Weights { .. } => Class::Weights,
         E::UnknownController { .. }
         | E::UnknownParameter { .. }
         | E::InvalidParameter { .. }
         | E::ParameterFile { .. }
         | E::EmptyPlan { .. }
+        | E::JointCount { .. }
         | E::Output { .. } => Class::Input,
         E::UnknownCase { .. } => Class::Case,
         E::EpisodeFinished { .. } => Class::Sim,

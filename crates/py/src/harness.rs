@@ -5,7 +5,7 @@
 use std::path::PathBuf;
 
 use harness::bench::{Bench, BenchPlan, Execution, Report};
-use harness::{Assets, CaseSpec, ControllerKind, NamedCase, RunOptions, RunRecord, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, NamedCase, Robot, RunOptions, RunRecord, Setup};
 use numpy::{PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -62,28 +62,33 @@ pub(crate) fn case_spec(spec: Option<&Bound<'_, PyAny>>) -> PyResult<CaseSpec> {
     )))
 }
 
-/// The case `spec` names in `assets`.
+/// The case `spec` names in `assets`, fitted to `robot`.
 pub(crate) fn resolve_case(
     assets: &Assets,
+    robot: &Robot,
     spec: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<NamedCase> {
     let spec = case_spec(spec)?;
-    guard(|| assets.case(&spec).map_err(error::harness))
+    guard(|| {
+        assets
+            .case(&spec)
+            .and_then(|case| robot.fit_case(case))
+            .map_err(error::harness)
+    })
 }
 
-/// The case `spec` names in the assets folder `assets` (default: the repository's or the
-/// built-in copies), and the setup on those assets with `options`, loading the network bank
-/// (`weights`, default the shipped model) when one of `kinds` needs it.
+/// The case `spec` names in `assets` on `robot`, and the setup with `options`, loading the
+/// network bank (`weights`, default the robot's shipped model) when one of `kinds` needs it.
 pub(crate) fn case_and_setup(
     spec: Option<&Bound<'_, PyAny>>,
-    assets: Option<PathBuf>,
+    (assets, robot): (Assets, Robot),
     options: RunOptions,
     kinds: &[ControllerKind],
     weights: Option<&std::path::Path>,
 ) -> PyResult<(NamedCase, Setup)> {
-    let assets = params::assets(assets)?;
-    let case = resolve_case(&assets, spec)?;
-    let setup = guard(|| Setup::new(assets, options, kinds, weights).map_err(error::harness))?;
+    let case = resolve_case(&assets, &robot, spec)?;
+    let setup =
+        guard(|| Setup::new(assets, robot, options, kinds, weights).map_err(error::harness))?;
     Ok((case, setup))
 }
 
@@ -264,9 +269,10 @@ impl PyRun {
 /// or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`) spreads a
 /// learned controller's nets over that many threads, this one included: the same numbers,
 /// faster on free cores, each extra thread spinning while it waits for the next step.
-/// `assets` is `--assets`. The GIL is released while it runs.
+/// `assets` is `--assets`, `robot` `--robot` (a name or a robot file; the UR5 by default). The
+/// GIL is released while it runs.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, mcap = None, hold_joints = None, **params))]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, robot = None, mcap = None, hold_joints = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `run_case`"
@@ -280,13 +286,15 @@ pub(crate) fn run_case(
     weights: Option<PathBuf>,
     net_threads: Option<&Bound<'_, PyAny>>,
     assets: Option<PathBuf>,
+    robot: Option<PathBuf>,
     mcap: Option<PathBuf>,
     hold_joints: Option<Vec<usize>>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
-    let options = params::run_options(params, net_threads, hold_joints)?;
-    let (case, setup) = case_and_setup(Some(case), assets, options, &[kind], weights.as_deref())?;
+    let target = params::assets_and_robot(assets, robot)?;
+    let options = params::run_options(&target.1, params, net_threads, hold_joints)?;
+    let (case, setup) = case_and_setup(Some(case), target, options, &[kind], weights.as_deref())?;
     let never = || false;
     let log = mcap
         .as_deref()
@@ -312,17 +320,19 @@ pub(crate) fn run_case(
 /// The trajectory `run_case(case, ..., seed, trajectory)` follows (the same for every
 /// controller).
 #[pyfunction]
-#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None, hold_joints = None))]
+#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None, robot = None, hold_joints = None))]
 pub(crate) fn sample_trajectory(
     py: Python<'_>,
     seed: u64,
     case: Option<&Bound<'_, PyAny>>,
     trajectory: u64,
     assets: Option<PathBuf>,
+    robot: Option<PathBuf>,
     hold_joints: Option<Vec<usize>>,
 ) -> PyResult<PyQuintic> {
-    let options = params::run_options(None, None, hold_joints)?;
-    let (case, setup) = case_and_setup(case, assets, options, &[], None)?;
+    let target = params::assets_and_robot(assets, robot)?;
+    let options = params::run_options(&target.1, None, None, hold_joints)?;
+    let (case, setup) = case_and_setup(case, target, options, &[], None)?;
     py.detach(|| {
         guard(|| {
             setup
@@ -336,16 +346,18 @@ pub(crate) fn sample_trajectory(
 
 /// A case's parameters as a dict: `name`, `description`, `id`, `origin` (the file it was read
 /// from), `payload` (`mass`, `com_in_tool`, `inertia_diagonal`), `controller_knows_payload`,
-/// `friction`, `damping`, `events` (list of `(step, payload)`), and `controller_payload_mass`
-/// (what backstepping assumes).
+/// `friction`, `damping` (per joint of `robot`, the UR5 by default), `events` (list of
+/// `(step, payload)`), and `controller_payload_mass` (what backstepping assumes).
 #[pyfunction]
-#[pyo3(signature = (spec = None, *, assets = None))]
+#[pyo3(signature = (spec = None, *, assets = None, robot = None))]
 pub(crate) fn case<'py>(
     py: Python<'py>,
     spec: Option<&Bound<'py, PyAny>>,
     assets: Option<PathBuf>,
+    robot: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let NamedCase { case, id, origin } = resolve_case(&params::assets(assets)?, spec)?;
+    let (assets, robot) = params::assets_and_robot(assets, robot)?;
+    let NamedCase { case, id, origin } = resolve_case(&assets, &robot, spec)?;
     let payload = |p: &controllers::PayloadSpec| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("mass", p.mass)?;
@@ -361,9 +373,9 @@ pub(crate) fn case<'py>(
     dict.set_item("payload", payload(&case.payload)?)?;
     dict.set_item("controller_knows_payload", case.controller_knows_payload)?;
     dict.set_item("controller_payload_mass", case.controller_payload().mass)?;
-    dict.set_item("friction", convert::vector(py, &case.friction))?;
+    dict.set_item("friction", convert::vector(py, case.friction.as_slice()))?;
     dict.set_item("friction_model", case.friction_model.name())?;
-    dict.set_item("damping", convert::vector(py, &case.damping))?;
+    dict.set_item("damping", convert::vector(py, case.damping.as_slice()))?;
     let events = PyList::empty(py);
     for e in &case.events {
         events.append((e.step, payload(&e.payload)?))?;
@@ -464,10 +476,10 @@ impl PyReport {
 /// report): every case × controller × trajectory, in parallel on `threads` workers (0 = one per
 /// core), with the GIL released. `cases`, `controllers`, `trajectories` and `seed` left `None`
 /// are the paper's (cases 1–5, backstepping and learned, 50, 0). The keyword-only controller
-/// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`.
-/// Returns a `Report`.
+/// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`,
+/// `robot` `--robot`. Returns a `Report`.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, mcap = None, hold_joints = None, **params))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, robot = None, mcap = None, hold_joints = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `bench`"
@@ -481,11 +493,13 @@ pub(crate) fn bench(
     threads: usize,
     weights: Option<PathBuf>,
     assets: Option<PathBuf>,
+    robot: Option<PathBuf>,
     mcap: Option<PathBuf>,
     hold_joints: Option<Vec<usize>>,
     params: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
-    let options = params::run_options(params, None, hold_joints)?;
+    let (assets, robot) = params::assets_and_robot(assets, robot)?;
+    let options = params::run_options(&robot, params, None, hold_joints)?;
     let default = BenchPlan::default();
     let plan = BenchPlan {
         cases: match cases {
@@ -505,9 +519,10 @@ pub(crate) fn bench(
         trajectories: trajectories.unwrap_or(default.trajectories),
         seed: seed.unwrap_or(default.seed),
     };
-    let assets = params::assets(assets)?;
     let bench = py.detach(|| {
-        guard(|| Bench::new(assets, plan, options, weights.as_deref()).map_err(error::harness))
+        guard(|| {
+            Bench::new(assets, robot, plan, options, weights.as_deref()).map_err(error::harness)
+        })
     })?;
     let report = py.detach(|| {
         guard(|| {
@@ -534,16 +549,18 @@ pub struct PyEpisode {
 #[pymethods]
 impl PyEpisode {
     #[new]
-    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None, hold_joints = None))]
+    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None, robot = None, hold_joints = None))]
     fn new(
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
         assets: Option<PathBuf>,
+        robot: Option<PathBuf>,
         hold_joints: Option<Vec<usize>>,
     ) -> PyResult<Self> {
-        let options = params::run_options(None, None, hold_joints)?;
-        let (case, setup) = case_and_setup(case, assets, options, &[], None)?;
+        let target = params::assets_and_robot(assets, robot)?;
+        let options = params::run_options(&target.1, None, None, hold_joints)?;
+        let (case, setup) = case_and_setup(case, target, options, &[], None)?;
         guard(|| {
             setup
                 .harness()

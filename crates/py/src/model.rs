@@ -92,17 +92,24 @@ impl PyModel {
     }
 
     /// The UR5 of the assets folder (`assets/ur5/ur5.urdf`, or the copy built into idlearn when
-    /// there is no repository), tool frame `tool0`: the model every run uses.
+    /// there is no repository), tool frame `tool0`: the model every run uses by default.
     #[staticmethod]
     #[pyo3(signature = (*, assets = None))]
     fn ur5(assets: Option<std::path::PathBuf>) -> PyResult<Self> {
-        let assets = crate::params::assets(assets)?;
-        guard(|| {
-            assets
-                .robot()
-                .map(|robot| Self::wrap(robot.model))
-                .map_err(error::harness)
-        })
+        Self::robot(None, assets)
+    }
+
+    /// The model of a robot file (`robot`: a name in the assets folder's `robots/`, e.g.
+    /// `"ur10"`, or a robot file's path; the UR5 by default), with its tool frame and locks:
+    /// the model `run_case(robot=...)` and `bench(robot=...)` run.
+    #[staticmethod]
+    #[pyo3(signature = (robot = None, *, assets = None))]
+    fn robot(
+        robot: Option<std::path::PathBuf>,
+        assets: Option<std::path::PathBuf>,
+    ) -> PyResult<Self> {
+        let (_, robot) = crate::params::assets_and_robot(assets, robot)?;
+        Ok(Self::wrap(robot.model))
     }
 
     /// Builds a model from a URDF file; `tool` names the link used as the tool frame, `lock`

@@ -1,10 +1,10 @@
 //! The keyword arguments every binding shares: the controller parameters (`kp`, ...,
-//! `net_input`, named and checked by `harness::ControllerParams`), `net_threads`, and the
-//! `assets` folder.
+//! `net_input`, named and checked by `harness::ControllerParams`), `net_threads`, the `assets`
+//! folder and the `robot`.
 
 use std::path::PathBuf;
 
-use harness::{Assets, ControllerParams, RunOptions};
+use harness::{Assets, ControllerParams, Robot, RobotSpec, RunOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -49,11 +49,12 @@ fn validate(params: &ControllerParams) -> PyResult<()> {
 /// (default: wrist 3) and the learned controller's nets on `net_threads` threads (default 1,
 /// changes no number).
 pub(crate) fn run_options(
+    robot: &Robot,
     kwargs: Option<&Bound<'_, PyDict>>,
     net_threads: Option<&Bound<'_, PyAny>>,
     hold_joints: Option<Vec<usize>>,
 ) -> PyResult<RunOptions> {
-    let mut options = RunOptions::with_params(controller_params(kwargs)?);
+    let mut options = robot.run_options(controller_params(kwargs)?);
     if let Some(joints) = hold_joints {
         options.hold_joints = joints;
     }
@@ -72,6 +73,20 @@ pub(crate) fn run_options(
 /// The assets folder a binding's `assets=` names, or the default one.
 pub(crate) fn assets(dir: Option<PathBuf>) -> PyResult<Assets> {
     Assets::locate(dir.as_deref()).map_err(error::harness)
+}
+
+/// The assets folder of `assets=` and the robot of `robot=` (a name in its `robots/`, or a
+/// robot file's path; the UR5 by default), as `--assets` and `--robot` give them.
+pub(crate) fn assets_and_robot(
+    dir: Option<PathBuf>,
+    robot: Option<PathBuf>,
+) -> PyResult<(Assets, Robot)> {
+    let assets = assets(dir)?;
+    let spec = robot.map_or_else(RobotSpec::default, |r| {
+        RobotSpec::parse(&r.to_string_lossy())
+    });
+    let robot = crate::error::guard(|| assets.robot(&spec).map_err(error::harness))?;
+    Ok((assets, robot))
 }
 
 /// `params` as a dict under the keyword names, as `summary.json` records them.

@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::Args;
 use harness::bench::{Bench, BenchPlan, Execution};
-use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RunOptions, output};
+use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, Robot, output};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{Interrupt, parse_controller};
@@ -49,7 +49,8 @@ pub struct BenchArgs {
     /// `<case>-<controller>-<trajectory>.mcap` (500 files of about 1.5 MB for the default benchmark).
     #[arg(long, value_name = "DIR")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
+    /// Weights of the learned controllers (default: the robot file's, the UR5's
+    /// `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
     #[command(flatten)]
@@ -60,6 +61,7 @@ pub struct BenchArgs {
 
 pub fn bench(
     assets: Assets,
+    robot: Robot,
     args: &BenchArgs,
     params: ControllerParams,
     interrupt: &Interrupt,
@@ -73,12 +75,8 @@ pub fn bench(
         trajectories: args.trajectories,
         seed: args.seed,
     };
-    let bench = Bench::new(
-        assets,
-        plan,
-        args.paths.apply(RunOptions::with_params(params)),
-        args.weights.as_deref(),
-    )?;
+    let options = args.paths.apply(robot.run_options(params));
+    let bench = Bench::new(assets, robot, plan, options, args.weights.as_deref())?;
     // fail on an unusable output folder before hours of work, not after
     output::prepare_dir(&args.out)?;
     let progress = Progress::new(bench.runs() as u64);

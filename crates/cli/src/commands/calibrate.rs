@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use harness::calibrate::{self, CalibrationPlan};
-use harness::{Assets, ControllerParams, output};
+use harness::{Assets, ControllerParams, Robot, output};
 
 /// Calibrate the paper's setup on seed 1: backstepping's gains (Kp = Kd) on case 2 to the
 /// paper's 30 mm, then the friction on case 3 to its 6 mm, for each friction model; print every
@@ -26,7 +26,7 @@ pub struct CalibrateArgs {
     write: Option<PathBuf>,
 }
 
-pub fn calibrate(assets: Assets, args: &CalibrateArgs) -> anyhow::Result<()> {
+pub fn calibrate(assets: Assets, robot: &Robot, args: &CalibrateArgs) -> anyhow::Result<()> {
     if let Some(dir) = &args.write {
         output::prepare_dir(dir)?;
     }
@@ -39,7 +39,7 @@ pub fn calibrate(assets: Assets, args: &CalibrateArgs) -> anyhow::Result<()> {
         "calibrating on seed {}, {} trajectories per evaluation (backstepping, mean RMS tool error)",
         plan.seed, plan.trajectories
     );
-    let result = calibrate::calibrate(&assets, &plan, &mut |e| {
+    let result = calibrate::calibrate(&assets, robot, &plan, &mut |e| {
         println!(
             "  {:<34} {:>10.4}: {:>8.3} mm (target {} mm)",
             e.what,
@@ -56,8 +56,9 @@ pub fn calibrate(assets: Assets, args: &CalibrateArgs) -> anyhow::Result<()> {
     for fit in &result.friction {
         match fit.scale {
             Some(s) => println!(
-                "friction {}: {s:?} * [3, 3, 2, 1, 1, 1] N·m (case 3: {:.2} mm, paper 6 mm)",
+                "friction {}: {s:?} N·m times joint_scale {:?} (case 3: {:.2} mm, paper 6 mm)",
                 fit.model.name(),
+                robot.file.joint_scale.as_slice(),
                 fit.mean * 1e3
             ),
             None => println!(

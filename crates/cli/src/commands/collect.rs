@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::Args;
 use harness::{
-    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, RunOptions, Setup, output,
+    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, Robot, Setup, output,
 };
 
 use super::Interrupt;
@@ -14,9 +14,11 @@ use super::Interrupt;
 /// Collect training data as the paper does: backstepping on the nominal analytic model tracks
 /// random quintics and every control step records (q, qd, measured qdd) → applied tau.
 ///
-/// The default, 65 trajectories × 1540 steps, gives 100,100 samples (the paper: "nearly
-/// 100,000"). The output is one safetensors file with float64 tensors q, qd, qdd, tau of shape
-/// [N, 6] and metadata (seed, case, controller, ...); it is deterministic in --seed whatever
+/// The defaults are the robot file's `[collect]` recipe, the one its shipped weights were
+/// trained on (the UR5's: 650 trajectories, every 10th step, dither 2: 100,100 samples; the
+/// paper's own is `--trajectories 65 --stride 1 --dither 0`, also "nearly 100,000"). The output
+/// is one safetensors file with float64 tensors q, qd, qdd, tau of shape [N, nq] and metadata
+/// (seed, robot, its net joints, case, controller, ...); it is deterministic in --seed whatever
 /// --threads is, and written atomically.
 #[derive(Debug, Args)]
 pub struct CollectArgs {
@@ -26,17 +28,18 @@ pub struct CollectArgs {
     /// Master seed of the trajectories.
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Number of trajectories.
-    #[arg(long, default_value_t = 65, value_parser = clap::value_parser!(u64).range(1..), value_name = "N")]
-    trajectories: u64,
+    /// Number of trajectories [default: the robot file's].
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..), value_name = "N")]
+    trajectories: Option<u64>,
     /// Operating conditions to collect under (a case number, name or `.toml` path); the paper
     /// collects under case 1's (0.2 kg known, no friction or damping).
     #[arg(long, default_value = "1", value_name = "CASE")]
     case: String,
     /// Standard deviation of a seeded acceleration dither added to the commanded torque
-    /// (rad/s², scaled by the nominal inertia of each joint); 0 is the paper's collection.
-    #[arg(long, default_value_t = 0.0, value_name = "RAD_PER_S2")]
-    dither: f64,
+    /// (rad/s², scaled by the nominal inertia of each joint); 0 is the paper's collection
+    /// [default: the robot file's].
+    #[arg(long, value_name = "RAD_PER_S2")]
+    dither: Option<f64>,
     /// Backstepping's `Kp` (1/s) while collecting.
     #[arg(long, default_value_t = ControllerParams::default().kp, value_name = "GAIN")]
     kp: f64,
@@ -44,9 +47,9 @@ pub struct CollectArgs {
     #[arg(long, default_value_t = ControllerParams::default().kd, value_name = "GAIN")]
     kd: f64,
     /// Keep every N-th control step of each trajectory (1: every step, the paper's); spends the
-    /// same samples on more trajectories.
-    #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
-    stride: usize,
+    /// same samples on more trajectories [default: the robot file's].
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
+    stride: Option<usize>,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
@@ -54,26 +57,46 @@ pub struct CollectArgs {
     paths: super::TrajectoryArgs,
 }
 
-pub fn collect(assets: Assets, args: &CollectArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
-    let case = assets.case(&CaseSpec::parse(&args.case))?;
-    let mut options = args.paths.apply(RunOptions::default());
-    options.params.kp = args.kp;
-    options.params.kd = args.kd;
-    let setup = Setup::new(assets, options, &[ControllerKind::Backstepping], None)?;
+pub fn collect(
+    assets: Assets,
+    robot: Robot,
+    args: &CollectArgs,
+    interrupt: &Interrupt,
+) -> anyhow::Result<()> {
+    let case = robot.fit_case(assets.case(&CaseSpec::parse(&args.case))?)?;
+    let recipe = robot.file.collect.clone();
+    let options = args.paths.apply(robot.run_options(ControllerParams {
+        kp: args.kp,
+        kd: args.kd,
+        ..ControllerParams::default()
+    }));
+    let setup = Setup::new(
+        assets,
+        robot,
+        options,
+        &[ControllerKind::Backstepping],
+        None,
+    )?;
     output::prepare_file(&args.out)?;
+    let trajectories = match args.trajectories {
+        Some(n) => usize::try_from(n).context("--trajectories is too large")?,
+        None => recipe.trajectories,
+    };
     let options = CollectOptions {
         seed: args.seed,
-        trajectories: usize::try_from(args.trajectories).context("--trajectories is too large")?,
+        trajectories,
         case: case.case.clone(),
-        dither: args.dither,
-        stride: args.stride,
+        dither: args.dither.unwrap_or(recipe.dither),
+        stride: args.stride.unwrap_or(recipe.stride),
         threads: args.threads,
     };
     eprintln!(
-        "collect: {} trajectories under {} ...",
-        args.trajectories, case.case.name
+        "collect: {} trajectories of the {} under {} ...",
+        trajectories,
+        setup.robot().name(),
+        case.case.name
     );
-    let dataset = setup.harness().collect(&options).with_context(|| {
+    let dataset = setup.collect(&options).with_context(|| {
         format!(
             "collecting under case `{}` ({})",
             case.case.name, case.origin

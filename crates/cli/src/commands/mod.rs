@@ -12,12 +12,13 @@ use std::path::PathBuf;
 use anyhow::Context;
 use clap::parser::ValueSource;
 use clap::{ArgMatches, Args, Parser, Subcommand};
-use harness::{Assets, ControllerKind, ControllerParams};
+use harness::{Assets, ControllerKind, ControllerParams, RobotSpec};
 
 pub use interrupt::Interrupt;
 
-/// Learned inverse dynamics for a UR5: the paper's Table III benchmark, single runs with MCAP
-/// logs, and the data collection for offline training.
+/// Learned inverse dynamics for a UR5 (or any serial arm from its URDF, `--robot`): the paper's
+/// Table III benchmark, single runs with MCAP logs, and the data collection for offline
+/// training.
 ///
 /// Start with `idlearn bench` (from the repository: `cargo run --release -p idlearn-cli --
 /// bench`): five cases × 50 trajectories × {backstepping, learned}, printed as Table III and
@@ -34,10 +35,16 @@ pub struct Cli {
 /// Options every command takes.
 #[derive(Debug, Args)]
 struct Common {
-    /// Folder with `ur5/ur5.urdf`, `cases/*.toml` and `weights/` (default: the repository's
-    /// `assets/`, found from where idlearn was built, or the copies built into idlearn).
+    /// Folder with `robots/*.toml` (with the URDFs and weights they name) and `cases/*.toml`
+    /// (default: the repository's `assets/`, found from where idlearn was built, or the UR5's
+    /// copies built into idlearn).
     #[arg(long, global = true, value_name = "DIR")]
     assets: Option<PathBuf>,
+    /// The robot: a name (`ur10` is `<assets>/robots/ur10.toml`) or a robot file's path; it
+    /// names the URDF, the tool frame, the joints with nets, the trajectories and the shipped
+    /// weights.
+    #[arg(long, global = true, default_value = harness::DEFAULT_ROBOT, value_name = "NAME|FILE")]
+    robot: String,
 }
 
 #[derive(Debug, Subcommand)]
@@ -52,18 +59,19 @@ enum Command {
 /// a flag given on the command line from its default).
 pub fn dispatch(cli: Cli, matches: &ArgMatches, interrupt: &Interrupt) -> anyhow::Result<()> {
     let assets = Assets::locate(cli.common.assets.as_deref())?;
+    let robot = assets.robot(&RobotSpec::parse(&cli.common.robot))?;
     let sub = |name: &str| matches.subcommand_matches(name).unwrap_or(matches);
     match cli.command {
         Command::Bench(args) => {
             let params = args.params.resolve(sub("bench"))?;
-            bench::bench(assets, &args, params, interrupt)
+            bench::bench(assets, robot, &args, params, interrupt)
         }
         Command::Run(args) => {
             let params = args.params.resolve(sub("run"))?;
-            run::run(assets, &args, params, interrupt)
+            run::run(assets, robot, &args, params, interrupt)
         }
-        Command::Collect(args) => collect::collect(assets, &args, interrupt),
-        Command::Calibrate(args) => calibrate::calibrate(assets, &args),
+        Command::Collect(args) => collect::collect(assets, robot, &args, interrupt),
+        Command::Calibrate(args) => calibrate::calibrate(assets, &robot, &args),
     }
 }
 
@@ -101,9 +109,9 @@ impl ParamArgs {
 #[derive(Debug, Clone, Args)]
 struct TrajectoryArgs {
     /// Joints (0-based, comma-separated) the trajectories hold at their start angle, or
-    /// `none`; wrist 3 by default, as in the paper.
-    #[arg(long, value_name = "JOINTS", default_value = "5", value_parser = parse_joints)]
-    hold_joints: HeldJoints,
+    /// `none` [default: the robot file's; the UR5's wrist 3, as in the paper].
+    #[arg(long, value_name = "JOINTS", value_parser = parse_joints)]
+    hold_joints: Option<HeldJoints>,
 }
 
 /// A parsed `--hold-joints` list.
@@ -125,9 +133,11 @@ fn parse_joints(s: &str) -> Result<HeldJoints, String> {
 }
 
 impl TrajectoryArgs {
-    /// `options` holding these joints.
+    /// `options` holding these joints, if given.
     fn apply(&self, mut options: harness::RunOptions) -> harness::RunOptions {
-        options.hold_joints = self.hold_joints.0.clone();
+        if let Some(HeldJoints(joints)) = &self.hold_joints {
+            options.hold_joints = joints.clone();
+        }
         options
     }
 }

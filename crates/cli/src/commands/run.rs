@@ -4,7 +4,9 @@ use std::path::PathBuf;
 
 use clap::Args;
 use harness::mcap_log::RunStatus;
-use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, RunOptions, Setup};
+use harness::{
+    Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, Robot, RunOptions, Setup,
+};
 
 use super::{Interrupt, parse_controller};
 
@@ -37,7 +39,8 @@ pub struct RunArgs {
     /// Write the full MCAP log of the run to this file.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers (default: `<assets>/weights/ur5_table1.safetensors`).
+    /// Weights of the learned controllers (default: the robot file's, the UR5's
+    /// `<assets>/weights/ur5_table1.safetensors`).
     #[arg(long, value_name = "FILE")]
     weights: Option<PathBuf>,
     /// Threads the learned controller's nets run on, this one included. The nets are
@@ -52,16 +55,23 @@ pub struct RunArgs {
 
 pub fn run(
     assets: Assets,
+    robot: Robot,
     args: &RunArgs,
     params: ControllerParams,
     interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
-    let case = assets.case(&CaseSpec::parse(&args.case))?;
+    let case = robot.fit_case(assets.case(&CaseSpec::parse(&args.case))?)?;
     let options = args.paths.apply(RunOptions {
         net_threads: args.net_threads,
-        ..RunOptions::with_params(params)
+        ..robot.run_options(params)
     });
-    let setup = Setup::new(assets, options, &[args.controller], args.weights.as_deref())?;
+    let setup = Setup::new(
+        assets,
+        robot,
+        options,
+        &[args.controller],
+        args.weights.as_deref(),
+    )?;
     let stop = || interrupt.is_raised();
     let log = args.mcap.as_deref().map(|path| LogTo { path, stop: &stop });
     let run = setup.run(

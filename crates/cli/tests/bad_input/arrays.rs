@@ -44,6 +44,7 @@ fn learned() -> Box<dyn controllers::Controller> {
     let case = assets.case(&CaseSpec::Number(1)).unwrap();
     let setup = Setup::new(
         assets,
+        ur5_robot(),
         RunOptions::default(),
         &[ControllerKind::Learned],
         None,

@@ -28,7 +28,7 @@ fn case_rows() -> Vec<CaseRow> {
         },
         Bad {
             name: "wrong value type",
-            input: ("friction = [", "friction = \"lots\"\nold_friction = ["),
+            input: ("friction = 0.173", "friction = \"lots\""),
             variant: variant!(ControllerError::MalformedCase { .. }),
             names: &["friction", "edited.toml"],
         },

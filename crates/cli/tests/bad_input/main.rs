@@ -23,7 +23,9 @@ use std::path::{Path, PathBuf};
 
 use controllers::{Backstepping, BacksteppingGains, Case, ControllerError, Quintic, Reference};
 use dynamics::{Data, DynamicsError, Model, Payload};
-use harness::{Assets, CaseSpec, ControllerKind, Harness, HarnessError, RunOptions, Setup};
+use harness::{
+    Assets, CaseSpec, ControllerKind, Harness, HarnessError, Robot, RobotSpec, RunOptions, Setup,
+};
 use nalgebra::Vector3;
 use nn::{Bank, BankConfig, NnError, Normalizer};
 use safetensors::tensor::TensorView;
@@ -175,9 +177,19 @@ fn ur5_urdf() -> String {
     std::fs::read_to_string(assets_dir().join("ur5/ur5.urdf")).unwrap()
 }
 
-fn ur5() -> Model {
-    Assets::locate(None).unwrap().robot().unwrap().model
+fn ur5_robot() -> Robot {
+    Assets::locate(None)
+        .unwrap()
+        .robot(&RobotSpec::default())
+        .unwrap()
 }
+
+fn ur5() -> Model {
+    ur5_robot().model
+}
+
+/// The tool frame of the UR5's robot file.
+const TOOL_FRAME: &str = "tool0";
 
 fn shipped_weights() -> Vec<u8> {
     std::fs::read(assets_dir().join("weights/ur5_table1.safetensors")).unwrap()
@@ -202,7 +214,7 @@ mod weights;
 #[test]
 fn the_unedited_inputs_are_accepted() {
     let urdf = ur5_urdf();
-    Model::from_urdf_str(&edit(&urdf, "", ""), harness::TOOL_FRAME).unwrap();
+    Model::from_urdf_str(&edit(&urdf, "", ""), TOOL_FRAME).unwrap();
     let dir = scratch_dir("bad_input_control");
     Case::from_file(cases::edited_case(&dir, ("", ""))).unwrap();
     let weights = dir.join("weights.safetensors");

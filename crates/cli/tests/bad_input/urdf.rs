@@ -125,7 +125,7 @@ fn urdf_rows() -> Vec<UrdfRow> {
 fn bad_urdfs_are_typed_model_errors() {
     let urdf = ur5_urdf();
     expect_rejections(&urdf_rows(), |bad| {
-        Model::from_urdf_str(&bad(&urdf), harness::TOOL_FRAME).map(|_| ())
+        Model::from_urdf_str(&bad(&urdf), TOOL_FRAME).map(|_| ())
     });
     let missing: Bad<PathBuf, DynamicsError> = Bad {
         name: "missing URDF file",
@@ -134,7 +134,7 @@ fn bad_urdfs_are_typed_model_errors() {
         names: &["/nonexistent/ur5.urdf"],
     };
     expect_rejections(&[missing], |path| {
-        Model::from_urdf_file(path, harness::TOOL_FRAME).map(|_| ())
+        Model::from_urdf_file(path, TOOL_FRAME).map(|_| ())
     });
 }
 
@@ -143,7 +143,13 @@ pub(crate) fn assets_with_urdf(dir: &Path, urdf: &str) -> PathBuf {
     let assets = dir.join("assets");
     std::fs::create_dir_all(assets.join("ur5")).unwrap();
     std::fs::create_dir_all(assets.join("cases")).unwrap();
+    std::fs::create_dir_all(assets.join("robots")).unwrap();
     std::fs::write(assets.join("ur5/ur5.urdf"), urdf).unwrap();
+    std::fs::copy(
+        assets_dir().join("robots/ur5.toml"),
+        assets.join("robots/ur5.toml"),
+    )
+    .unwrap();
     for n in 1..=5 {
         let name = format!("cases/case{n}.toml");
         std::fs::copy(assets_dir().join(&name), assets.join(&name)).unwrap();

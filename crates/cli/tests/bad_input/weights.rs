@@ -193,6 +193,7 @@ fn bad_weights_files_are_typed_errors() {
         let assets = Assets::locate(None)?;
         match Setup::new(
             assets,
+            ur5_robot(),
             RunOptions::default(),
             &[ControllerKind::Learned],
             Some(&paths[i]),

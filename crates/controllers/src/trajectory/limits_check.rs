@@ -8,7 +8,8 @@ use super::{PathCheck, Quintic};
 use crate::error::ControllerError;
 
 /// The margins of a [`LimitsCheck`].
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct PathLimits {
     /// Fraction of each finite joint range kept clear at both ends.
     pub joint_margin: f64,

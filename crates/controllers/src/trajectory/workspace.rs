@@ -7,7 +7,8 @@ use super::{PathCheck, Quintic};
 use crate::error::ControllerError;
 
 /// Distances kept from the singularities and the workspace boundary; see the module docs.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default, deny_unknown_fields)]
 pub struct WorkspaceMargins {
     /// Smallest allowed `|sin q5|` (wrist singularity).
     pub min_abs_sin_wrist: f64,

@@ -12,7 +12,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 
 use crate::setup::in_run;
-use crate::{Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, RunOptions, Setup};
+use crate::{Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, Robot, RunOptions, Setup};
 
 pub use paper::{PaperRow, paper_row};
 pub use report::{
@@ -96,11 +96,12 @@ fn dedup<T, K: PartialEq>(items: Vec<T>, key: impl Fn(&T) -> K) -> Vec<T> {
 }
 
 impl Bench {
-    /// Resolves the plan's cases in `assets` (a case named twice runs once), then loads the
-    /// robot and, when a learned controller is planned, the network bank (`weights`, or the
-    /// shipped model), with `options`.
+    /// Resolves the plan's cases in `assets` and fits them to `robot` (a case named twice runs
+    /// once), then loads, when a learned controller is planned, the network bank (`weights`,
+    /// or the robot's shipped model), with `options` (usually [`Robot::run_options`]).
     pub fn new(
         assets: Assets,
+        robot: Robot,
         mut plan: BenchPlan,
         options: RunOptions,
         weights: Option<&Path>,
@@ -117,11 +118,11 @@ impl Bench {
         let cases = plan
             .cases
             .iter()
-            .map(|spec| assets.case(spec))
+            .map(|spec| robot.fit_case(assets.case(spec)?))
             .collect::<Result<Vec<_>, _>>()?;
         let cases = dedup(cases, |c| c.case.name.clone());
         plan.controllers = dedup(plan.controllers, |k| *k);
-        let setup = Setup::new(assets, options, &plan.controllers, weights)?;
+        let setup = Setup::new(assets, robot, options, &plan.controllers, weights)?;
         Ok(Bench { setup, plan, cases })
     }
 
@@ -203,6 +204,7 @@ impl Bench {
             seed: self.plan.seed,
             trajectories: self.plan.trajectories,
             idlearn_version: env!("CARGO_PKG_VERSION").to_owned(),
+            robot: self.setup.robot().name().to_owned(),
             joint_names: self
                 .setup
                 .robot()

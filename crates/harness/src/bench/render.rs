@@ -211,8 +211,8 @@ impl Report {
     fn title(&self) -> String {
         let s = &self.summary;
         let mut t = format!(
-            "Table III: RMS tool-position error (mm) over {} trajectories per case (seed {}; mean ± sample std)",
-            s.trajectories, s.seed
+            "Table III: RMS tool-position error (mm) over {} trajectories per case (robot {}, seed {}; mean ± sample std)",
+            s.trajectories, s.robot, s.seed
         );
         if s.status != BenchStatus::Complete {
             let _ = write!(

@@ -226,6 +226,8 @@ pub struct ReportSummary {
     pub trajectories: u64,
     /// idlearn version.
     pub idlearn_version: String,
+    /// The robot's name (its robot file's `name`).
+    pub robot: String,
     /// Joint names, the order of every per-joint figure.
     pub joint_names: Vec<String>,
     /// Joints the trajectories hold at their start angle.

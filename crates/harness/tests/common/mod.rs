@@ -2,20 +2,34 @@
 //! harness with the shipped weights.
 #![allow(dead_code, clippy::unwrap_used)]
 
-use harness::{Assets, CaseSpec, ControllerKind, Harness, NamedCase, RunOptions, Setup};
+use harness::{
+    Assets, CaseSpec, ControllerKind, Harness, NamedCase, Robot, RobotSpec, RunOptions, Setup,
+};
 
 /// The repository's `assets/`.
 pub fn assets() -> Assets {
     Assets::locate(None).unwrap()
 }
 
-/// `assets/cases/case<n>.toml`.
+/// The repository's robot `name` (`assets/robots/<name>.toml`).
+pub fn robot(name: &str) -> Robot {
+    assets().robot(&RobotSpec::Name(name.to_owned())).unwrap()
+}
+
+/// The repository's UR5.
+pub fn ur5() -> Robot {
+    robot("ur5")
+}
+
+/// `assets/cases/case<n>.toml` on the UR5.
 pub fn case(n: u64) -> NamedCase {
-    assets().case(&CaseSpec::Number(n)).unwrap()
+    ur5()
+        .fit_case(assets().case(&CaseSpec::Number(n)).unwrap())
+        .unwrap()
 }
 
 /// The harness on the repository's UR5 with the shipped weights.
 pub fn shipped(options: RunOptions) -> Harness {
-    let setup = Setup::new(assets(), options, &[ControllerKind::Learned], None).unwrap();
+    let setup = Setup::new(assets(), ur5(), options, &[ControllerKind::Learned], None).unwrap();
     setup.harness().clone()
 }
