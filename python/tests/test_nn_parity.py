@@ -242,3 +242,41 @@ def _without_trajectories(tmp_path: Path) -> Path:
     path = tmp_path / "bare.safetensors"
     data.save(path)
     return path
+
+
+def test_a_seven_joint_arm_trains_its_robot_files_nets_end_to_end(parity_bin: Path, tmp_path: Path) -> None:
+    """`idlearn --robot panda collect` -> the trainer builds the Panda file's nets (q, qd of 7
+    joints, qdd of the 6 with a net: 20 inputs, 6 nets) -> Rust predicts what torch predicts and
+    the learned controller runs on the Panda from those weights."""
+    binary = ROOT / "target" / "release" / "idlearn"
+    if not binary.is_file():
+        pytest.skip("target/release/idlearn not built")
+    dataset = tmp_path / "panda.safetensors"
+    done = subprocess.run([str(binary), "--robot", "panda", "collect", "--trajectories", "4", "--out", str(dataset)],
+                          capture_output=True, text=True, timeout=300, check=False)
+    assert done.returncode == 0, done.stderr
+    weights = tmp_path / "bank.safetensors"
+    config = TrainConfig(epochs=2, batch_size=64, seed=3, hidden=(16, 16), threads=1, val_fraction=0.25)
+    manifest = train(dataset, weights, config=config, log=open("/dev/null", "w"))
+    bank, _ = load_bank(weights)
+    joints = range(7)
+    assert bank.layout.inputs == tuple([f"q{j}" for j in joints] + [f"qd{j}" for j in joints]
+                                       + [f"qdd{j}" for j in range(6)])
+    assert bank.layout.output_joints == (0, 1, 2, 3, 4, 5)
+    assert manifest["layout"]["output_joints"] == [0, 1, 2, 3, 4, 5]
+    x = random_inputs(bank, 200, seed=5)
+    safetensors_numpy.save_file({"input": x}, str(tmp_path / "x.safetensors"))
+    rust(parity_bin, "forward", weights, tmp_path / "x.safetensors", tmp_path / "tau.safetensors")
+    tau_rust = safetensors_numpy.load_file(str(tmp_path / "tau.safetensors"))["tau"]
+    with torch.no_grad():
+        tau_torch = bank.predict(torch.from_numpy(x)).numpy()
+    assert tau_rust.shape == (200, 6)
+    assert max_rel(tau_rust, tau_torch, float(bank.get_buffer("output_std").min())) < RTOL
+    import idlearn
+
+    run = idlearn.run_case(1, "frozen", robot="panda", weights=weights)
+    assert run.prediction.shape == (1540, 7)
+    assert np.all(run.prediction[:, 6] == 0) and np.all(np.abs(run.prediction[:, :6]).max(axis=0) > 0)
+    # the UR5 has six joints, so a bank that reads a seventh is refused there
+    with pytest.raises(idlearn.WeightsError):
+        idlearn.run_case(1, "frozen", weights=weights)

@@ -37,6 +37,28 @@ class BankLayout:
         inputs = [f"q{j}" for j in range(6)] + [f"qd{j}" for j in range(6)] + [f"qdd{j}" for j in range(5)]
         return BankLayout(tuple(inputs), tuple(range(n_nets)), hidden)
 
+    @staticmethod
+    def joint_space(n_joints: int, net_joints: tuple[int, ...],
+                    hidden: tuple[int, ...] = (200, 200, 200)) -> BankLayout:
+        """Table I's rule on any arm: ``q`` and ``qd`` of every joint and ``qdd`` of the joints
+        with a net, one net per joint in ``net_joints``; the UR5's joints 1-5 give Table I."""
+        inputs = ([f"q{j}" for j in range(n_joints)] + [f"qd{j}" for j in range(n_joints)]
+                  + [f"qdd{j}" for j in net_joints])
+        return BankLayout(tuple(inputs), tuple(net_joints), hidden)
+
+    @staticmethod
+    def of_dataset(data: Dataset, hidden: tuple[int, ...] = (200, 200, 200)) -> BankLayout:
+        """The layout the dataset's robot file asks for (its ``net_joints`` metadata, written by
+        ``idlearn collect``), or Table I for a dataset without it."""
+        names = data.metadata.get("net_joints")
+        if names is None:
+            return BankLayout.table_i(hidden)
+        net_joints = tuple(int(j) for j in names.split(",") if j)
+        n_joints = data.q.shape[1]
+        if not net_joints or any(not 0 <= j < n_joints for j in net_joints):
+            raise ValueError(f"the dataset's net_joints {names!r} do not fit its {n_joints} joints")
+        return BankLayout.joint_space(n_joints, net_joints, hidden)
+
     @property
     def widths(self) -> tuple[int, ...]:
         """``(n_inputs, hidden..., 1)`` of every net."""

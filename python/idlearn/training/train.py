@@ -37,7 +37,9 @@ class TrainConfig:
     seed: int = 0
     val_fraction: float = 0.1
     hidden: tuple[int, ...] = (200, 200, 200)
-    n_nets: int = 5
+    #: Nets for joints ``0..n_nets-1`` with Table I's 17 inputs; ``None``: the layout the
+    #: dataset's robot asks for (its ``net_joints`` metadata), Table I without it.
+    n_nets: int | None = None
     threads: int | None = None
     #: Adam's fused CPU kernel (same algorithm as the default single-tensor one, faster).
     fused_adam: bool = True
@@ -97,7 +99,8 @@ def train(
     torch.use_deterministic_algorithms(True)
 
     data = load_dataset(dataset_path)
-    layout = BankLayout.table_i(config.hidden, config.n_nets)
+    layout = (BankLayout.of_dataset(data, config.hidden) if config.n_nets is None
+              else BankLayout.table_i(config.hidden, config.n_nets))
     x = layout.features(data)
     y = layout.targets(data)
     n = len(data)
@@ -130,7 +133,7 @@ def train(
     for epoch in range(1, config.epochs + 1):
         epoch_start = time.perf_counter()
         permutation = torch.randperm(n_train, generator=generator)
-        sums = torch.zeros(config.n_nets, dtype=torch.float64)
+        sums = torch.zeros(len(layout.output_joints), dtype=torch.float64)
         for start_index in range(0, n_train, config.batch_size):
             batch = permutation[start_index:start_index + config.batch_size]
             # per-net MSELoss (mean over the batch), summed over the independent nets
