@@ -82,6 +82,63 @@ fn bench_runs_the_named_arm_as_the_library_does() {
 }
 
 #[test]
+fn the_robots_params_lie_under_a_parameter_file_and_the_flags() {
+    let dir = scratch_dir("cli_robots_params");
+    let robot = dir.join("slow.toml");
+    let text = std::fs::read_to_string(assets_dir().join("robots/ur10.toml"))
+        .unwrap()
+        .replace(
+            "ur10/ur10.urdf",
+            &format!("{}/robots/ur10/ur10.urdf", assets_dir().display()),
+        )
+        .replace(
+            "\n[trajectories]",
+            "[params]\noffset_rate = 0.05\nwindow = 7\n\n[trajectories]",
+        );
+    std::fs::write(&robot, text).unwrap();
+    let file = dir.join("p.toml");
+    std::fs::write(&file, "window = 9\nkd = 15.0\n").unwrap();
+    let parameters = |extra: &[&str], out: &str| {
+        let out = dir.join(out);
+        let mut args = vec![
+            "--robot",
+            robot.to_str().unwrap(),
+            "bench",
+            "--cases",
+            "1",
+            "--trajectories",
+            "1",
+            "--controllers",
+            "backstepping",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        run_ok(&args);
+        let summary: Value =
+            serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+        summary["parameters"].clone()
+    };
+    let p = parameters(&[], "robot");
+    assert_eq!(
+        (p["offset_rate"].as_f64(), p["window"].as_u64()),
+        (Some(0.05), Some(7))
+    );
+    let p = parameters(
+        &["--params", file.to_str().unwrap(), "--window", "11"],
+        "flags",
+    );
+    assert_eq!(
+        (
+            p["offset_rate"].as_f64(),
+            p["window"].as_u64(),
+            p["kd"].as_f64()
+        ),
+        (Some(0.05), Some(11), Some(15.0))
+    );
+}
+
+#[test]
 fn collect_writes_the_arms_nets_into_the_dataset() {
     let dir = scratch_dir("cli_robots_collect");
     let path = dir.join("panda.safetensors");

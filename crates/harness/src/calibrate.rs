@@ -131,7 +131,7 @@ pub fn calibrate(
     let gains = |g: f64| ControllerParams {
         kp: g,
         kd: g,
-        ..ControllerParams::default()
+        ..robot.params().clone()
     };
     let gain_error = |g: f64| mean_error(assets, robot, &case_2, gains(g), plan);
     let gain = solve(

@@ -185,29 +185,46 @@ impl ControllerParams {
     /// of `name = value` lines over the defaults. Unknown names and values of the wrong type
     /// are errors; ranges are checked by [`ControllerParams::validate`].
     pub fn from_toml_text(text: &str) -> Result<ControllerParams, HarnessError> {
+        ControllerParams::default().over_toml_text(text)
+    }
+
+    /// These parameters with the values of a parameter file's text replacing theirs.
+    pub fn over_toml_text(&self, text: &str) -> Result<ControllerParams, HarnessError> {
         let table: toml::Table =
             text.parse()
                 .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
                     name: "file".to_owned(),
                     message: e.message().to_owned(),
                 })?;
-        let mut params = ControllerParams::default();
+        self.over_table(&table)
+    }
+
+    /// These parameters with the values of `table` (`name = value`) replacing theirs.
+    pub fn over_table(&self, table: &toml::Table) -> Result<ControllerParams, HarnessError> {
+        let mut params = self.clone();
         for (name, value) in table {
-            params.set(&name, value)?;
+            params.set(name, value.clone())?;
         }
         Ok(params)
     }
 
     /// The parameters of the parameter file at `path`; the error names the file.
     pub fn read(path: &Path) -> Result<ControllerParams, HarnessError> {
+        ControllerParams::default().over_file(path)
+    }
+
+    /// These parameters with the values of the parameter file at `path` replacing theirs; the
+    /// error names the file.
+    pub fn over_file(&self, path: &Path) -> Result<ControllerParams, HarnessError> {
         let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
             path: path.to_owned(),
             source,
         })?;
-        Self::from_toml_text(&text).map_err(|e| HarnessError::ParameterFile {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })
+        self.over_toml_text(&text)
+            .map_err(|e| HarnessError::ParameterFile {
+                path: path.to_owned(),
+                message: e.to_string(),
+            })
     }
 
     /// Every parameter as a parameter file's text, in declaration order: what

@@ -109,6 +109,10 @@ pub struct RobotFile {
     /// joint by default).
     #[serde(default = "unit_scale")]
     pub joint_scale: JointValues,
+    /// Controller parameters of this arm (`name = value`, as a parameter file), over
+    /// [`ControllerParams::default`]'s; a parameter file and flags replace them in turn.
+    #[serde(default)]
+    pub params: toml::Table,
     /// Where trajectories are drawn and what they must pass.
     pub trajectories: TrajectorySettings,
     /// The collection recipe of the shipped weights.
@@ -205,6 +209,8 @@ pub struct Robot {
     pub origin: String,
     /// The per-joint [`RobotFile::joint_scale`].
     joint_scale: Vec<f64>,
+    /// [`RobotFile::params`] over the defaults.
+    params: ControllerParams,
     /// The shipped weights: a file, or the embedded copy.
     weights: Option<ShippedWeights>,
 }
@@ -257,6 +263,9 @@ impl Robot {
                 )));
             }
         }
+        let params = ControllerParams::default()
+            .over_table(&file.params)
+            .map_err(|e| invalid(format!("[params]: {e}")))?;
         if file.net_joints.is_empty() {
             return Err(invalid("net_joints names no joint".to_owned()));
         }
@@ -278,6 +287,7 @@ impl Robot {
             urdf,
             origin,
             joint_scale,
+            params,
             weights,
         })
     }
@@ -285,6 +295,11 @@ impl Robot {
     /// The robot's name.
     pub fn name(&self) -> &str {
         &self.file.name
+    }
+
+    /// The controller parameters of this arm: the defaults under its file's `[params]`.
+    pub fn params(&self) -> &ControllerParams {
+        &self.params
     }
 
     /// The joint box trajectories are drawn from.
@@ -298,7 +313,8 @@ impl Robot {
     }
 
     /// The run options of this robot (its joint box, path test, held joints and reference
-    /// pose) with `params`; the UR5's are [`RunOptions::default`]'s.
+    /// pose) with `params` (usually [`Robot::params`] under the user's); the UR5's are
+    /// [`RunOptions::default`]'s.
     pub fn run_options(&self, params: ControllerParams) -> RunOptions {
         let joint_box = self.joint_box();
         let middle = || {

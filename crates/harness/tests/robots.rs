@@ -296,6 +296,42 @@ fn robot_files_that_do_not_fit_their_arm_are_refused() {
 }
 
 #[test]
+fn a_robot_files_params_are_its_defaults() {
+    let text = ur5_text().replace(
+        "\n[trajectories]",
+        "[params]\noffset_rate = 0.05\nwindow = 7\n\n[trajectories]",
+    );
+    let robot = scratch_assets("params", "arm", &text)
+        .robot(&RobotSpec::Name("arm".to_owned()))
+        .unwrap();
+    let expected = ControllerParams {
+        offset_rate: 0.05,
+        window: 7,
+        ..ControllerParams::default()
+    };
+    assert_eq!(robot.params(), &expected);
+    assert_eq!(robot.run_options(robot.params().clone()).params, expected);
+    for (test, bad, says) in [
+        ("unknown", "nope = 1", "nope"),
+        ("type", "window = \"seven\"", "window"),
+    ] {
+        let text = ur5_text().replace(
+            "\n[trajectories]",
+            &format!("[params]\n{bad}\n\n[trajectories]"),
+        );
+        match scratch_assets(test, "arm", &text).robot(&RobotSpec::Name("arm".to_owned())) {
+            Err(HarnessError::InvalidRobot { reason, .. }) => {
+                assert!(
+                    reason.starts_with("[params]") && reason.contains(says),
+                    "{reason}"
+                )
+            }
+            other => panic!("{test}: {other:?}"),
+        }
+    }
+}
+
+#[test]
 fn unknown_robots_name_what_there_is() {
     let err = common::assets()
         .robot(&RobotSpec::Name("ur3".to_owned()))

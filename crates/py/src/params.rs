@@ -16,7 +16,14 @@ use crate::error::{self, input_error};
 /// `None` keeps its default. An unknown keyword is a `TypeError`, as for any Python function; a
 /// value of the wrong type or out of range an `InputError` naming the parameter.
 pub(crate) fn controller_params(kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<ControllerParams> {
-    let mut params = ControllerParams::default();
+    params_over(ControllerParams::default(), kwargs)
+}
+
+/// The parameters in `kwargs` over `base`, as [`controller_params`].
+fn params_over(
+    mut params: ControllerParams,
+    kwargs: Option<&Bound<'_, PyDict>>,
+) -> PyResult<ControllerParams> {
     for (key, value) in kwargs.into_iter().flat_map(|d| d.iter()) {
         let key: String = key.extract()?;
         if !ControllerParams::names().contains(&key) {
@@ -54,7 +61,7 @@ pub(crate) fn run_options(
     net_threads: Option<&Bound<'_, PyAny>>,
     hold_joints: Option<Vec<usize>>,
 ) -> PyResult<RunOptions> {
-    let mut options = robot.run_options(controller_params(kwargs)?);
+    let mut options = robot.run_options(params_over(robot.params().clone(), kwargs)?);
     if let Some(joints) = hold_joints {
         options.hold_joints = joints;
     }

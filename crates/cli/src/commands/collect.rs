@@ -40,12 +40,13 @@ pub struct CollectArgs {
     /// [default: the robot file's].
     #[arg(long, value_name = "RAD_PER_S2")]
     dither: Option<f64>,
-    /// Backstepping's `Kp` (1/s) while collecting.
-    #[arg(long, default_value_t = ControllerParams::default().kp, value_name = "GAIN")]
-    kp: f64,
-    /// Backstepping's `Kd` (1/s) while collecting.
-    #[arg(long, default_value_t = ControllerParams::default().kd, value_name = "GAIN")]
-    kd: f64,
+    /// Backstepping's `Kp` (1/s) while collecting [default: the robot's, 21.1 unless its file
+    /// says otherwise].
+    #[arg(long, value_name = "GAIN")]
+    kp: Option<f64>,
+    /// Backstepping's `Kd` (1/s) while collecting [default: the robot's, as `--kp`].
+    #[arg(long, value_name = "GAIN")]
+    kd: Option<f64>,
     /// Keep every N-th control step of each trajectory (1: every step, the paper's); spends the
     /// same samples on more trajectories [default: the robot file's].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
@@ -65,10 +66,11 @@ pub fn collect(
 ) -> anyhow::Result<()> {
     let case = robot.fit_case(assets.case(&CaseSpec::parse(&args.case))?)?;
     let recipe = robot.file.collect.clone();
+    let base = robot.params();
     let options = args.paths.apply(robot.run_options(ControllerParams {
-        kp: args.kp,
-        kd: args.kd,
-        ..ControllerParams::default()
+        kp: args.kp.unwrap_or(base.kp),
+        kd: args.kd.unwrap_or(base.kd),
+        ..base.clone()
     }));
     let setup = Setup::new(
         assets,

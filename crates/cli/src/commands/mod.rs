@@ -63,11 +63,11 @@ pub fn dispatch(cli: Cli, matches: &ArgMatches, interrupt: &Interrupt) -> anyhow
     let sub = |name: &str| matches.subcommand_matches(name).unwrap_or(matches);
     match cli.command {
         Command::Bench(args) => {
-            let params = args.params.resolve(sub("bench"))?;
+            let params = args.params.resolve(sub("bench"), robot.params())?;
             bench::bench(assets, robot, &args, params, interrupt)
         }
         Command::Run(args) => {
-            let params = args.params.resolve(sub("run"))?;
+            let params = args.params.resolve(sub("run"), robot.params())?;
             run::run(assets, robot, &args, params, interrupt)
         }
         Command::Collect(args) => collect::collect(assets, robot, &args, interrupt),
@@ -79,8 +79,8 @@ pub fn dispatch(cli: Cli, matches: &ArgMatches, interrupt: &Interrupt) -> anyhow
 #[derive(Debug, Args)]
 struct ParamArgs {
     /// A parameter file (TOML, `name = value` per line, as `idlearn.sweep` writes its best
-    /// configuration): its values replace the defaults, and a parameter flag given on the
-    /// command line replaces the file's value.
+    /// configuration): its values replace the robot's (the defaults under its file's
+    /// `[params]`), and a parameter flag given on the command line replaces the file's value.
     #[arg(long = "params", value_name = "FILE")]
     file: Option<PathBuf>,
     #[command(flatten)]
@@ -88,12 +88,17 @@ struct ParamArgs {
 }
 
 impl ParamArgs {
-    /// The parameters: the file's (or the defaults) under the flags `matches` says were given.
-    fn resolve(&self, matches: &ArgMatches) -> anyhow::Result<ControllerParams> {
-        let Some(path) = &self.file else {
-            return Ok(self.flags.clone());
+    /// The parameters: `base` (the robot's), under the file's values, under the flags
+    /// `matches` says were given on the command line.
+    fn resolve(
+        &self,
+        matches: &ArgMatches,
+        base: &ControllerParams,
+    ) -> anyhow::Result<ControllerParams> {
+        let mut params = match &self.file {
+            Some(path) => base.over_file(path)?,
+            None => base.clone(),
         };
-        let mut params = ControllerParams::read(path)?;
         for (name, value) in self.flags.to_table() {
             if matches.value_source(&name) == Some(ValueSource::CommandLine) {
                 params
