@@ -373,3 +373,62 @@ fn a_robot_without_weights_says_so_when_a_learned_controller_needs_them() {
         "{err}"
     );
 }
+
+/// The standardised MSE of `robot`'s shipped nets on its manifest's test set, regenerated (the
+/// trainer's test loss: per-net MSE of `(tau − output_mean) / output_std`, mean over nets).
+fn shipped_test_loss(name: &str) -> (f64, f64) {
+    let robot = common::robot(name);
+    let path = harness::repository_assets_dir().join(format!("weights/{name}.json"));
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    let meta = &manifest["test"]["metadata"];
+    let field = |key: &str| meta[key].as_str().unwrap().to_owned();
+    assert_eq!(field("robot"), name);
+    let options = robot.run_options(robot.params().clone());
+    let assets = common::assets();
+    let paper = harness::CollectOptions::paper(&assets, &robot, 0).unwrap();
+    let setup = Setup::new(assets, robot, options, &[ControllerKind::Learned], None).unwrap();
+    let data = setup
+        .collect(&harness::CollectOptions {
+            seed: field("seed").parse().unwrap(),
+            trajectories: field("trajectories").parse().unwrap(),
+            dither: field("dither").parse().unwrap(),
+            stride: field("stride").parse().unwrap(),
+            ..paper
+        })
+        .unwrap();
+    let bank = setup.harness().bank().unwrap();
+    let (nq, std) = (data.nq, bank.normalizer().output_std());
+    let mut work = nn::BankData::new(bank, 1);
+    let (mut x, mut f) = (vec![0.0; bank.n_inputs()], vec![0.0; bank.n_nets()]);
+    let mut sum = 0.0;
+    for i in 0..data.len() {
+        let row = |v: &[f64]| v[i * nq..(i + 1) * nq].to_vec();
+        bank.config()
+            .assemble_input(&row(&data.q), &row(&data.qd), &row(&data.qdd), &mut x)
+            .unwrap();
+        bank.predict(&mut work, &x, &mut f).unwrap();
+        for (k, &j) in bank.config().output_joints.iter().enumerate() {
+            let e = (f[k] - data.tau[i * nq + j]) / std[k];
+            sum += e * e;
+        }
+    }
+    let best = manifest["best_epoch"].as_u64().unwrap() as usize;
+    let recorded = manifest["test_loss"][best - 1].as_f64().unwrap();
+    (sum / (data.len() * bank.n_nets()) as f64, recorded)
+}
+
+#[test]
+fn the_shipped_ur10_and_panda_nets_predict_their_test_sets() {
+    // regenerated from the manifest's recipe, the test set gives the recorded loss (the same
+    // rows and weights, only the summation order differs), and the nets carry the dynamics:
+    // measured 1.6e-3 (UR10) and 1.2e-2 (Panda) against about 1 for predicting the mean
+    for (name, bound) in [("ur10", 5e-3), ("panda", 3e-2)] {
+        let (got, recorded) = shipped_test_loss(name);
+        assert!(
+            (got - recorded).abs() <= 1e-4 * recorded,
+            "{name}: {got:e} vs {recorded:e}"
+        );
+        assert!(recorded < bound, "{name}: test loss {recorded:e}");
+    }
+}
