@@ -77,6 +77,20 @@ def test_run_log_equals_run_case_arrays(tmp_path: Path) -> None:
 RESULT_FILES = ("runs.csv", "runs.json", "summary.json", "table3.md")
 
 
+def module_bench_matches(tmp_path: Path, options: list[str]) -> subprocess.CompletedProcess[str]:
+    """Runs `python -m idlearn bench OPTIONS --out tmp_path/module` and checks that its result
+    files, and those `idlearn.bench` wrote to `tmp_path/bench`, are the binary's
+    (`tmp_path/binary`) byte for byte."""
+    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
+                            capture_output=True, text=True, timeout=600, check=False)
+    assert module.returncode == 0, module.stderr
+    for name in RESULT_FILES:
+        expected = (tmp_path / "binary" / name).read_bytes()
+        assert (tmp_path / "bench" / name).read_bytes() == expected, name
+        assert (tmp_path / "module" / name).read_bytes() == expected, name
+    return module
+
+
 def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
     # a case whose 500 kg payload makes backstepping lose the arm, so the plan has diverged rows
     case2 = (ROOT / "assets" / "cases" / "case2.toml").read_text()
@@ -88,13 +102,7 @@ def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
     report = idlearn.bench(cases=[2, heavy], controllers=["backstepping", "offset-only", "learned"],
                            trajectories=2, seed=3, kd=12, hold_joints=[0, 5])
     report.write(tmp_path / "bench")
-    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
-                            capture_output=True, text=True, timeout=600, check=False)
-    assert module.returncode == 0, module.stderr
-    for name in RESULT_FILES:
-        expected = (tmp_path / "binary" / name).read_bytes()
-        assert (tmp_path / "bench" / name).read_bytes() == expected, name
-        assert (tmp_path / "module" / name).read_bytes() == expected, name
+    module = module_bench_matches(tmp_path, options)
     whole = json.loads(report.to_json())
     assert whole == {"runs": json.loads((tmp_path / "binary" / "runs.json").read_text()),
                      "summary": json.loads((tmp_path / "binary" / "summary.json").read_text())}
@@ -114,13 +122,7 @@ def test_bench_on_another_arm_is_the_binarys_byte_for_byte(tmp_path: Path) -> No
     report = idlearn.bench(cases=[1, 3], controllers=["backstepping", "offset-only"], trajectories=2,
                            seed=4, robot="panda")
     report.write(tmp_path / "bench")
-    module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out", str(tmp_path / "module")],
-                            capture_output=True, text=True, timeout=600, check=False)
-    assert module.returncode == 0, module.stderr
-    for name in RESULT_FILES:
-        expected = (tmp_path / "binary" / name).read_bytes()
-        assert (tmp_path / "bench" / name).read_bytes() == expected, name
-        assert (tmp_path / "module" / name).read_bytes() == expected, name
+    module_bench_matches(tmp_path, options)
     summary = report.summary
     assert summary["robot"] == "panda" and summary["hold_joints"] == [6]
     assert len(report.runs[0]["start"]) == 7

@@ -166,11 +166,15 @@ def test_case_parameters_round_trip() -> None:
         same = idlearn.case(spec)
         assert same["name"] == "case5"
         np.testing.assert_array_equal(same["friction"], info["friction"])
-    # the shipped file, read by Python's own TOML parser
-    with open(Path(__file__).resolve().parents[2] / "assets/cases/case5.toml", "rb") as f:
+    # the shipped files, read by Python's own TOML parser: the case's one friction and damping
+    # value, spread by the UR5 robot file's joint scale
+    assets = Path(__file__).resolve().parents[2] / "assets"
+    with open(assets / "cases/case5.toml", "rb") as f:
         toml = tomllib.load(f)
-    np.testing.assert_array_equal(info["friction"], toml["friction"])
-    np.testing.assert_array_equal(info["damping"], toml["damping"])
+    with open(assets / "robots/ur5.toml", "rb") as f:
+        scale = np.array(tomllib.load(f)["joint_scale"])
+    np.testing.assert_array_equal(info["friction"], toml["friction"] * scale)
+    np.testing.assert_array_equal(info["damping"], toml["damping"] * scale)
     assert info["payload"]["mass"] == toml["payload"]["mass"]
     assert [e["payload"]["mass"] for e in toml["events"]] == [p["mass"] for _, p in info["events"]]
 

@@ -66,17 +66,22 @@ def max_rel(a: np.ndarray, b: np.ndarray, floor: float) -> float:
     return float(np.max(np.abs(a - b) / np.maximum(np.abs(b), floor)))
 
 
-def test_rust_forward_equals_torch_forward(parity_bin: Path, trained: Path, tmp_path: Path) -> None:
-    bank, _ = load_bank(trained)
-    x = random_inputs(bank, 500, seed=3)
+def assert_rust_forward_is_torchs(parity_bin: Path, weights: Path, bank: Bank, x: np.ndarray, tmp_path: Path) -> None:
+    """The Rust bank of ``weights`` predicts what torch's ``bank`` predicts at ``x``."""
     safetensors_numpy.save_file({"input": x}, str(tmp_path / "x.safetensors"))
-    rust(parity_bin, "forward", trained, tmp_path / "x.safetensors", tmp_path / "tau.safetensors")
+    rust(parity_bin, "forward", weights, tmp_path / "x.safetensors", tmp_path / "tau.safetensors")
     tau_rust = safetensors_numpy.load_file(str(tmp_path / "tau.safetensors"))["tau"]
     with torch.no_grad():
         tau_torch = bank.predict(torch.from_numpy(x)).numpy()
+    assert tau_rust.shape == tau_torch.shape
     # relative to the torque, floored at the torque's scale (output_std) near zero crossings
     floor = float(bank.get_buffer("output_std").min())
     assert max_rel(tau_rust, tau_torch, floor) < RTOL
+
+
+def test_rust_forward_equals_torch_forward(parity_bin: Path, trained: Path, tmp_path: Path) -> None:
+    bank, _ = load_bank(trained)
+    assert_rust_forward_is_torchs(parity_bin, trained, bank, random_inputs(bank, 500, seed=3), tmp_path)
 
 
 def window(bank: Bank, batch: int, seed: int, path: Path) -> tuple[np.ndarray, np.ndarray]:
@@ -264,19 +269,15 @@ def test_a_seven_joint_arm_trains_its_robot_files_nets_end_to_end(parity_bin: Pa
                                        + [f"qdd{j}" for j in range(6)])
     assert bank.layout.output_joints == (0, 1, 2, 3, 4, 5)
     assert manifest["layout"]["output_joints"] == [0, 1, 2, 3, 4, 5]
-    x = random_inputs(bank, 200, seed=5)
-    safetensors_numpy.save_file({"input": x}, str(tmp_path / "x.safetensors"))
-    rust(parity_bin, "forward", weights, tmp_path / "x.safetensors", tmp_path / "tau.safetensors")
-    tau_rust = safetensors_numpy.load_file(str(tmp_path / "tau.safetensors"))["tau"]
-    with torch.no_grad():
-        tau_torch = bank.predict(torch.from_numpy(x)).numpy()
-    assert tau_rust.shape == (200, 6)
-    assert max_rel(tau_rust, tau_torch, float(bank.get_buffer("output_std").min())) < RTOL
+    assert_rust_forward_is_torchs(parity_bin, weights, bank, random_inputs(bank, 200, seed=5), tmp_path)
     import idlearn
 
-    run = idlearn.run_case(1, "frozen", robot="panda", weights=weights)
-    assert run.prediction.shape == (1540, 7)
-    assert np.all(run.prediction[:, 6] == 0) and np.all(np.abs(run.prediction[:, :6]).max(axis=0) > 0)
+    # the learned controller on the Panda from these nets: six joints predicted, the seventh's
+    # torque is the offset alone, zero before any step (a two-epoch model tracks nothing)
+    controller = idlearn.Controller("frozen", 1, robot="panda", weights=weights)
+    q = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+    tau = controller.torque(q, np.zeros(7), q, np.zeros(7), np.zeros(7))
+    assert tau.shape == (7,) and tau[6] == 0 and np.all(tau[:6] != 0)
     # the UR5 has six joints, so a bank that reads a seventh is refused there
     with pytest.raises(idlearn.WeightsError):
         idlearn.run_case(1, "frozen", weights=weights)

@@ -5,6 +5,8 @@
 
 mod cli_support;
 
+use std::path::Path;
+
 use cli_support::{assert_exit_code, run, run_ok, scratch_dir, stderr};
 use harness::bench::{Bench, BenchPlan, Execution};
 use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RobotSpec};
@@ -14,23 +16,56 @@ fn assets_dir() -> std::path::PathBuf {
     harness::repository_assets_dir().canonicalize().unwrap()
 }
 
-#[test]
-fn bench_runs_the_named_arm_as_the_library_does() {
-    let dir = scratch_dir("cli_robots_bench");
-    let out = dir.join("out");
-    let o = run_ok(&[
+/// `idlearn --robot ROBOT bench` of backstepping on `cases` × `trajectories` into `out`, with
+/// `extra` arguments.
+fn backstepping_bench(
+    robot: &str,
+    cases: &str,
+    trajectories: &str,
+    out: &Path,
+    extra: &[&str],
+) -> std::process::Output {
+    let mut args = vec![
         "--robot",
-        "panda",
+        robot,
         "bench",
         "--cases",
-        "1,3",
+        cases,
         "--trajectories",
-        "2",
+        trajectories,
         "--controllers",
         "backstepping",
         "--out",
         out.to_str().unwrap(),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    run(&args)
+}
+
+/// A copy of the shipped `robots/ur10.toml` in `dir` (its URDF path made absolute), with each
+/// `(from, to)` edit applied once.
+fn ur10_copy(dir: &Path, name: &str, edits: &[(&str, &str)]) -> std::path::PathBuf {
+    let mut text = std::fs::read_to_string(assets_dir().join("robots/ur10.toml"))
+        .unwrap()
+        .replace(
+            "\"ur10/ur10.urdf\"",
+            &format!("\"{}/robots/ur10/ur10.urdf\"", assets_dir().display()),
+        );
+    for (from, to) in edits {
+        assert!(text.contains(from), "{from}");
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn bench_runs_the_named_arm_as_the_library_does() {
+    let dir = scratch_dir("cli_robots_bench");
+    let out = dir.join("out");
+    let o = backstepping_bench("panda", "1,3", "2", &out, &[]);
+    assert_exit_code(&o, 0);
     assert!(
         String::from_utf8_lossy(&o.stdout).contains("(robot panda, seed 0;"),
         "{}",
@@ -62,19 +97,8 @@ fn bench_runs_the_named_arm_as_the_library_does() {
     // a robot file given by path is the same robot
     let by_path = dir.join("by_path");
     let panda = assets_dir().join("robots/panda.toml");
-    run_ok(&[
-        "--robot",
-        panda.to_str().unwrap(),
-        "bench",
-        "--cases",
-        "1,3",
-        "--trajectories",
-        "2",
-        "--controllers",
-        "backstepping",
-        "--out",
-        by_path.to_str().unwrap(),
-    ]);
+    let o = backstepping_bench(panda.to_str().unwrap(), "1,3", "2", &by_path, &[]);
+    assert_exit_code(&o, 0);
     assert_eq!(
         std::fs::read(by_path.join("runs.csv")).unwrap(),
         std::fs::read(out.join("runs.csv")).unwrap()
@@ -84,37 +108,22 @@ fn bench_runs_the_named_arm_as_the_library_does() {
 #[test]
 fn the_robots_params_lie_under_a_parameter_file_and_the_flags() {
     let dir = scratch_dir("cli_robots_params");
-    let robot = dir.join("slow.toml");
-    let text = std::fs::read_to_string(assets_dir().join("robots/ur10.toml"))
-        .unwrap()
-        .replace(
-            "ur10/ur10.urdf",
-            &format!("{}/robots/ur10/ur10.urdf", assets_dir().display()),
-        )
-        .replace(
+    let robot = ur10_copy(
+        &dir,
+        "slow.toml",
+        &[(
             "\n[trajectories]",
             "[params]\noffset_rate = 0.05\nwindow = 7\n\n[trajectories]",
-        );
-    std::fs::write(&robot, text).unwrap();
+        )],
+    );
     let file = dir.join("p.toml");
     std::fs::write(&file, "window = 9\nkd = 15.0\n").unwrap();
     let parameters = |extra: &[&str], out: &str| {
         let out = dir.join(out);
-        let mut args = vec![
-            "--robot",
-            robot.to_str().unwrap(),
-            "bench",
-            "--cases",
-            "1",
-            "--trajectories",
-            "1",
-            "--controllers",
-            "backstepping",
-            "--out",
-            out.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        run_ok(&args);
+        assert_exit_code(
+            &backstepping_bench(robot.to_str().unwrap(), "1", "1", &out, extra),
+            0,
+        );
         let summary: Value =
             serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
         summary["parameters"].clone()
@@ -163,21 +172,7 @@ fn arms_the_inputs_do_not_fit_are_refused_naming_robot_and_field() {
     let dir = scratch_dir("cli_robots_refused");
     let out = dir.join("out");
     let harsh = assets_dir().join("cases/harsh/case4.toml");
-    let bench = |robot: &str, case: &str| {
-        run(&[
-            "--robot",
-            robot,
-            "bench",
-            "--cases",
-            case,
-            "--trajectories",
-            "1",
-            "--controllers",
-            "backstepping",
-            "--out",
-            out.to_str().unwrap(),
-        ])
-    };
+    let bench = |robot: &str, case: &str| backstepping_bench(robot, case, "1", &out, &[]);
     for (robot, case, says) in [
         (
             "ur3",
@@ -214,18 +209,14 @@ fn arms_the_inputs_do_not_fit_are_refused_naming_robot_and_field() {
     }
     std::fs::remove_dir_all(&out).unwrap();
     // a shipped robot file whose joint list is one short, by path
-    let short = dir.join("short.toml");
-    let text = std::fs::read_to_string(assets_dir().join("robots/ur10.toml"))
-        .unwrap()
-        .replace(
-            "ur10/ur10.urdf",
-            &format!("{}/robots/ur10/ur10.urdf", assets_dir().display()),
-        )
-        .replace(
+    let short = ur10_copy(
+        &dir,
+        "short.toml",
+        &[(
             "[6.0, 6.0, 4.0, 2.0, 2.0, 2.0]",
             "[6.0, 6.0, 4.0, 2.0, 2.0]",
-        );
-    std::fs::write(&short, text).unwrap();
+        )],
+    );
     let o = bench(short.to_str().unwrap(), "1");
     assert_exit_code(&o, 1);
     let err = stderr(&o);
