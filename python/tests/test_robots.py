@@ -135,7 +135,7 @@ def test_inputs_that_do_not_fit_the_arm_name_the_robot_and_the_field() -> None:
 def test_a_robot_files_params_are_the_defaults_a_keyword_replaces(tmp_path: Path) -> None:
     text = (ASSETS / "robots" / "ur10.toml").read_text()
     text = text.replace('"ur10/ur10.urdf"', f'"{ASSETS}/robots/ur10/ur10.urdf"')
-    text = text.replace("\n[trajectories]", "[params]\noffset_rate = 0.05\n\n[trajectories]")
+    text = text.replace("[params]\n", "[params]\noffset_rate = 0.05\n")
     robot = tmp_path / "slow.toml"
     robot.write_text(text)
     kwargs: dict[str, Any] = {"cases": [1], "controllers": ["backstepping"], "trajectories": 1, "robot": robot}

@@ -111,10 +111,7 @@ fn the_robots_params_lie_under_a_parameter_file_and_the_flags() {
     let robot = ur10_copy(
         &dir,
         "slow.toml",
-        &[(
-            "\n[trajectories]",
-            "[params]\noffset_rate = 0.05\nwindow = 7\n\n[trajectories]",
-        )],
+        &[("[params]\n", "[params]\noffset_rate = 0.05\nwindow = 7\n")],
     );
     let file = dir.join("p.toml");
     std::fs::write(&file, "window = 9\nkd = 15.0\n").unwrap();
