@@ -28,8 +28,8 @@ const PER_STEP: [&str; 7] = [
 fn library_run(case_number: u64, kind: ControllerKind, seed: u64, trajectory: u64) -> RunRecord {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
-    let case = robot
-        .fit_case(assets.case(&CaseSpec::Number(case_number)).unwrap())
+    let case = assets
+        .case_on(&CaseSpec::Number(case_number), &robot)
         .unwrap();
     let setup = Setup::new(assets, robot, RunOptions::default(), &[kind], None).unwrap();
     setup

@@ -9,9 +9,7 @@ use std::hint::black_box;
 fn whole_case(c: &mut Criterion) {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
-    let case = robot
-        .fit_case(assets.case(&CaseSpec::Number(1)).unwrap())
-        .unwrap();
+    let case = assets.case_on(&CaseSpec::Number(1), &robot).unwrap();
     let setup = |options| {
         Setup::new(
             assets.clone(),

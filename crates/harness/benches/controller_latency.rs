@@ -15,9 +15,7 @@ const TRAJECTORIES: u64 = 4;
 fn main() {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
-    let case = robot
-        .fit_case(assets.case(&CaseSpec::Number(5)).unwrap())
-        .unwrap();
+    let case = assets.case_on(&CaseSpec::Number(5), &robot).unwrap();
     let setup = Setup::new(
         assets,
         robot,

@@ -177,6 +177,11 @@ impl Assets {
         }
     }
 
+    /// The case `spec` names, fitted to `robot` ([`Robot::fit_case`]): what every run uses.
+    pub fn case_on(&self, spec: &CaseSpec, robot: &Robot) -> Result<NamedCase, HarnessError> {
+        robot.fit_case(self.case(spec)?)
+    }
+
     fn case_file(&self, spec: &CaseSpec, path: &Path) -> Result<NamedCase, HarnessError> {
         if !path.is_file() {
             return Err(HarnessError::UnknownCase {

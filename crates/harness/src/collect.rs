@@ -47,7 +47,7 @@ impl CollectOptions {
         Ok(CollectOptions {
             seed,
             trajectories: 65,
-            case: robot.fit_case(assets.case(&CaseSpec::Number(1))?)?.case,
+            case: assets.case_on(&CaseSpec::Number(1), robot)?.case,
             dither: 0.0,
             stride: 1,
             threads: 0,

@@ -92,7 +92,7 @@ impl Setup {
 
     /// The case `spec` names, from the assets, fitted to the robot ([`Robot::fit_case`]).
     pub fn case(&self, spec: &CaseSpec) -> Result<NamedCase, HarnessError> {
-        self.robot.fit_case(self.assets.case(spec)?)
+        self.assets.case_on(spec, &self.robot)
     }
 
     /// The data collection of `options` on the robot ([`Harness::collect`]); the dataset's

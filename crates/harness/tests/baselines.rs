@@ -6,7 +6,7 @@
 
 mod common;
 
-use harness::bench::{Bench, BenchPlan, Execution};
+use harness::bench::{BenchPlan, Execution};
 use harness::mcap_log::topics;
 use harness::{CaseSpec, ControllerKind, LogTo, RunOptions, Setup};
 
@@ -49,14 +49,7 @@ fn the_baselines_bench_is_the_same_on_one_and_two_threads() {
         trajectories: 2,
         seed: 4,
     };
-    let bench = Bench::new(
-        common::assets(),
-        common::ur5(),
-        plan,
-        RunOptions::default(),
-        None,
-    )
-    .unwrap();
+    let bench = common::ur5_bench(plan);
     let run = |threads| {
         bench
             .run(&Execution {

@@ -5,8 +5,8 @@
 
 mod common;
 
-use harness::bench::{Bench, BenchPlan, Execution, Report, RunRow};
-use harness::{CaseSpec, ControllerKind, RunOptions};
+use harness::bench::{BenchPlan, Execution, Report, RunRow};
+use harness::{CaseSpec, ControllerKind};
 
 #[test]
 fn a_report_with_a_diverged_run_round_trips_through_cbor() {
@@ -16,14 +16,7 @@ fn a_report_with_a_diverged_run_round_trips_through_cbor() {
         trajectories: 2,
         seed: 3,
     };
-    let bench = Bench::new(
-        common::assets(),
-        common::ur5(),
-        plan,
-        RunOptions::default(),
-        None,
-    )
-    .unwrap();
+    let bench = common::ur5_bench(plan);
     let mut report = bench.run(&Execution::default()).unwrap();
     report.runs.push(RunRow::diverged(
         "case2",

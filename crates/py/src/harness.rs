@@ -69,12 +69,7 @@ pub(crate) fn resolve_case(
     spec: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<NamedCase> {
     let spec = case_spec(spec)?;
-    guard(|| {
-        assets
-            .case(&spec)
-            .and_then(|case| robot.fit_case(case))
-            .map_err(error::harness)
-    })
+    guard(|| assets.case_on(&spec, robot).map_err(error::harness))
 }
 
 /// The case `spec` names in `assets` on `robot`, and the setup with `options`, loading the

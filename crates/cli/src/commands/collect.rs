@@ -64,7 +64,7 @@ pub fn collect(
     args: &CollectArgs,
     interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
-    let case = robot.fit_case(assets.case(&CaseSpec::parse(&args.case))?)?;
+    let case = assets.case_on(&CaseSpec::parse(&args.case), &robot)?;
     let recipe = robot.file.collect.clone();
     let base = robot.params();
     let options = args.paths.apply(robot.run_options(ControllerParams {

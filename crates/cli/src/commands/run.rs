@@ -60,7 +60,7 @@ pub fn run(
     params: ControllerParams,
     interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
-    let case = robot.fit_case(assets.case(&CaseSpec::parse(&args.case))?)?;
+    let case = assets.case_on(&CaseSpec::parse(&args.case), &robot)?;
     let options = args.paths.apply(RunOptions {
         net_threads: args.net_threads,
         ..robot.run_options(params)

@@ -118,7 +118,7 @@ impl Bench {
         let cases = plan
             .cases
             .iter()
-            .map(|spec| robot.fit_case(assets.case(spec)?))
+            .map(|spec| assets.case_on(spec, &robot))
             .collect::<Result<Vec<_>, _>>()?;
         let cases = dedup(cases, |c| c.case.name.clone());
         plan.controllers = dedup(plan.controllers, |k| *k);

@@ -23,9 +23,12 @@ pub fn ur5() -> Robot {
 
 /// `assets/cases/case<n>.toml` on the UR5.
 pub fn case(n: u64) -> NamedCase {
-    ur5()
-        .fit_case(assets().case(&CaseSpec::Number(n)).unwrap())
-        .unwrap()
+    assets().case_on(&CaseSpec::Number(n), &ur5()).unwrap()
+}
+
+/// The benchmark of `plan` on the repository's UR5 at the default options.
+pub fn ur5_bench(plan: harness::bench::BenchPlan) -> harness::bench::Bench {
+    harness::bench::Bench::new(assets(), ur5(), plan, RunOptions::default(), None).unwrap()
 }
 
 /// The harness on the repository's UR5 with the shipped weights.
