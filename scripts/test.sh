@@ -15,12 +15,16 @@ export PATH="$root/.venv/bin:$PATH"
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
+# Every cargo step builds with the release profile, so the build scripts and proc macros that
+# clippy and rustdoc need are the ones the tests and the extension link (built once).
 step "cargo clippy (all targets, warnings are errors)"
-cargo clippy --workspace --all-targets --locked -- -D warnings
+cargo clippy --workspace --all-targets --release --locked -- -D warnings
 
 step "cargo doc (warnings are errors)"
-RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --locked
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps --release --locked
 
+# The whole workspace, the extension crate included: its dependencies' features (numpy's
+# turn on some of nalgebra's) are then the ones maturin builds with, so maturin reuses this build.
 step "cargo test"
 cargo test --workspace --release --locked
 

@@ -4,7 +4,7 @@ crates/nn/src/weights.rs, with the standard library only, so the fuzz seed and t
 test's expected prediction come from an implementation independent of the Rust writer.
 
 Run from this folder: python3 make_small_bank.py (prints the expected torques at the
-input mean, which tests/fuzz_regressions.rs in crates/nn checks).
+input mean, which tests/integration/fuzz_regressions.rs in crates/nn checks).
 """
 
 import json

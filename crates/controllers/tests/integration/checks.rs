@@ -1,0 +1,278 @@
+//! The checks the controllers crate makes of its inputs and its trajectories, each pinned by a
+//! case that passes just inside a limit and one that fails just outside it (the survivors of
+//! `cargo mutants` on this crate, where a number a user sees depends on them).
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use dynamics::Model;
+use idlearn_controllers::{
+    Acceleration, Backstepping, BacksteppingGains, Case, Controller, ControllerError,
+    LearnedConfig, LearnedController, OnlineMode, Quintic, Reference, WorkspaceCheck,
+    WorkspaceMargins,
+};
+
+fn ur5() -> Model {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
+    Model::from_urdf_file(path, "tool0").unwrap()
+}
+
+/// A configuration well inside every workspace margin (upper arm up, forearm horizontal).
+const SAFE: [f64; 6] = [0.3, -1.3, 1.6, -1.9, 1.3, 0.2];
+
+#[test]
+fn a_path_is_refused_past_the_speed_and_acceleration_limits_and_accepted_inside() {
+    let model = ur5();
+    let margins = WorkspaceMargins {
+        path_checks: 17,
+        ..WorkspaceMargins::default()
+    };
+    let mut check = WorkspaceCheck::new(&model, margins.clone()).unwrap();
+    assert_eq!(check.margins(), &margins);
+    assert!(check.configuration_ok(&SAFE).unwrap());
+    // joint 1 moves by `delta` in 5 s: the quintic's peak speed is 1.875·|Δ|/T and its peak
+    // acceleration 5.7735·|Δ|/T²
+    let with_delta = |delta: f64, duration: f64| {
+        let mut target = SAFE;
+        target[0] += delta;
+        Quintic::new(&SAFE, &target, duration, 200).unwrap()
+    };
+    let v_limit = margins.max_speed_fraction * model.bodies()[0].limits.velocity;
+    // the speed limit binds over a long path, the acceleration limit over a short one
+    let by_speed = v_limit * 20.0 / 1.875;
+    assert!(check.path_ok(&with_delta(0.99 * by_speed, 20.0)).unwrap());
+    assert!(!check.path_ok(&with_delta(1.01 * by_speed, 20.0)).unwrap());
+    let by_acceleration = margins.max_acceleration * 1.0 / 5.773_502_691_896_258;
+    assert!(
+        check
+            .path_ok(&with_delta(0.99 * by_acceleration, 1.0))
+            .unwrap()
+    );
+    assert!(
+        !check
+            .path_ok(&with_delta(1.01 * by_acceleration, 1.0))
+            .unwrap()
+    );
+    assert!(
+        !check
+            .path_ok(&with_delta(-1.01 * by_acceleration, 1.0))
+            .unwrap()
+    );
+}
+
+#[test]
+fn the_path_check_reaches_the_target() {
+    // wrist 2 ends just inside the wrist singularity margin (|sin q5| = 0.199996 < 0.2) but is
+    // outside it at every earlier check point: only the check at the target refuses the path
+    let model = ur5();
+    let margins = WorkspaceMargins::default();
+    let mut check = WorkspaceCheck::new(&model, margins.clone()).unwrap();
+    let mut target = SAFE;
+    target[4] = (0.999_98 * margins.min_abs_sin_wrist).asin();
+    let mut start = SAFE;
+    start[4] = 0.6;
+    let path = Quintic::new(&start, &target, 5.0, 200).unwrap();
+    let n = margins.path_checks;
+    let mut q = [0.0; 6];
+    path.position(5.0 * (n - 2) as f64 / (n - 1) as f64, &mut q)
+        .unwrap();
+    assert!(
+        check.configuration_ok(&q).unwrap(),
+        "the next-to-last point is fine: {q:?} {:?}",
+        check.measure(&q).unwrap()
+    );
+    assert!(!check.configuration_ok(&target).unwrap());
+    assert!(!check.path_ok(&path).unwrap());
+}
+
+#[test]
+fn controller_arguments_are_checked_for_length_and_finiteness() {
+    let mut controller = Backstepping::new(ur5(), BacksteppingGains::default()).unwrap();
+    let (q, z) = (SAFE, [0.0; 6]);
+    let mut tau = [0.0; 6];
+    let mut nan = SAFE;
+    nan[3] = f64::NAN;
+    let reference = |q: &'static [f64]| Reference {
+        q,
+        qd: &[0.0; 6],
+        qdd: &[0.0; 6],
+    };
+    let ok = Reference {
+        q: &SAFE,
+        qd: &z,
+        qdd: &z,
+    };
+    assert!(controller.torque(&q, &z, &ok, &mut tau).is_ok());
+    assert!(matches!(
+        controller.torque(&nan, &z, &ok, &mut tau),
+        Err(ControllerError::NonFinite {
+            what: "q",
+            index: 3
+        })
+    ));
+    assert!(matches!(
+        controller.torque(&q, &z[..5], &ok, &mut tau),
+        Err(ControllerError::SizeMismatch { what: "qd", .. })
+    ));
+    assert!(matches!(
+        controller.torque(&q, &z, &reference(&[0.0; 5]), &mut tau),
+        Err(ControllerError::SizeMismatch { what: "q_d", .. })
+    ));
+    assert!(matches!(
+        controller.torque(&q, &z, &ok, &mut [0.0; 7]),
+        Err(ControllerError::SizeMismatch { what: "tau", .. })
+    ));
+    let mut learned =
+        LearnedController::new(None, &ur5(), OnlineMode::Frozen, LearnedConfig::default()).unwrap();
+    learned.torque(&q, &z, &ok, &mut tau).unwrap();
+    assert!(matches!(
+        learned.observe(&[f64::INFINITY; 6], &z),
+        Err(ControllerError::NonFinite {
+            what: "qdd_measured",
+            index: 0
+        })
+    ));
+    assert!(matches!(
+        learned.observe(&z, &z[..2]),
+        Err(ControllerError::SizeMismatch {
+            what: "tau_applied",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn learned_parameters_are_checked_at_their_bounds() {
+    let nq = 6;
+    let with = |f: fn(&mut LearnedConfig)| {
+        let mut c = LearnedConfig::default();
+        f(&mut c);
+        c
+    };
+    for (name, config) in [
+        ("offset_rate", with(|c| c.offset_rate = 2.0)),
+        ("offset_rate", with(|c| c.offset_rate = -1e-9)),
+        ("offset_rate", with(|c| c.offset_rate = f64::NAN)),
+        ("learning_rate", with(|c| c.learning_rate = -1e-9)),
+        ("learning_rate", with(|c| c.learning_rate = f64::INFINITY)),
+        ("window", with(|c| c.window = 0)),
+        ("net_threads", with(|c| c.net_threads = 0)),
+        ("kp", with(|c| c.gains.kp = -1.0)),
+    ] {
+        assert!(
+            matches!(config.validate(nq), Err(ControllerError::InvalidParameter { what, .. }) if what == name),
+            "{name}"
+        );
+        assert!(LearnedController::new(None, &ur5(), OnlineMode::Frozen, config).is_err());
+    }
+    for config in [
+        with(|c| c.offset_rate = 1.999),
+        with(|c| c.offset_rate = 0.0),
+        with(|c| c.learning_rate = 0.0),
+        with(|c| c.window = 1),
+    ] {
+        config.validate(nq).unwrap();
+        let controller =
+            LearnedController::new(None, &ur5(), OnlineMode::Frozen, config.clone()).unwrap();
+        assert_eq!(controller.config(), &config);
+    }
+    assert!(matches!(
+        LearnedConfig::default().validate(5),
+        Err(ControllerError::SizeMismatch {
+            what: "offset_reference_q",
+            ..
+        })
+    ));
+}
+
+#[test]
+fn net_inputs_have_names_both_ways() {
+    for input in [Acceleration::Reference, Acceleration::Desired] {
+        assert_eq!(Acceleration::from_name(input.name()), Some(input));
+        assert_eq!(input.name().parse::<Acceleration>(), Ok(input));
+        assert_eq!(input.to_string(), input.name());
+    }
+    assert_eq!(
+        (Acceleration::Reference.name(), Acceleration::Desired.name()),
+        ("reference", "desired")
+    );
+    assert_eq!(Acceleration::from_name("acceleration"), None);
+    assert!(
+        "acceleration"
+            .parse::<Acceleration>()
+            .unwrap_err()
+            .contains("acceleration")
+    );
+}
+
+#[test]
+fn a_bank_must_fit_the_arm() {
+    let table_i = nn::Bank::new_random(
+        &nn::BankConfig::table_i(),
+        nn::Normalizer::identity(17, 5),
+        1,
+    )
+    .unwrap();
+    LearnedController::check_bank(&table_i, 6).unwrap();
+    // a model with more joints than the bank refers to is fine; one with fewer is not
+    LearnedController::check_bank(&table_i, 7).unwrap();
+    assert!(matches!(
+        LearnedController::check_bank(&table_i, 5),
+        Err(ControllerError::BankMismatch { .. })
+    ));
+}
+
+#[test]
+fn cases_are_checked_value_by_value() {
+    let good = include_str!("../../../../assets/cases/harsh/case5.toml");
+    let case = Case::from_toml_str(good, "good").unwrap();
+    case.check_nq(6).unwrap();
+    assert!(matches!(
+        case.check_nq(7),
+        Err(ControllerError::SizeMismatch {
+            what: "case friction",
+            expected: 7,
+            got: 6
+        })
+    ));
+    let edit = |from: &str, to: &str| {
+        assert!(good.contains(from), "{from}");
+        Case::from_toml_str(&good.replacen(from, to, 1), "edited")
+    };
+    // the principal moments of a rigid body obey the triangle inequality, each one way
+    let payload = "[payload]\n";
+    for (inertia, accepted) in [
+        ("[1.0, 1.0, 1.0]", true),
+        ("[2.0, 1.0, 1.0]", true),
+        ("[2.1, 1.0, 1.0]", false),
+        ("[1.0, 2.1, 1.0]", false),
+        ("[1.0, 1.0, 2.1]", false),
+        ("[1.0, -1.0, 1.0]", false),
+        // sums, not products, bound each moment
+        ("[0.6, 0.5, 0.5]", true),
+        ("[0.5, 0.6, 0.5]", true),
+        ("[0.5, 0.5, 0.6]", true),
+    ] {
+        let result = edit(payload, &format!("{payload}inertia_diagonal = {inertia}\n"));
+        assert_eq!(result.is_ok(), accepted, "{inertia}: {result:?}");
+    }
+    for (from, to) in [
+        ("mass = 0.2  # kg", "mass = -0.2"),
+        ("mass = 0.2  # kg", "mass = nan"),
+        (payload, "[payload]\ncom_in_tool = [0.0, inf, 0.0]\n"),
+        ("friction = [3.0,", "friction = [-3.0,"),
+        ("damping = [1.5,", "damping = [nan,"),
+    ] {
+        assert!(
+            matches!(
+                edit(from, to),
+                Err(ControllerError::InvalidCase { .. })
+                    | Err(ControllerError::MalformedCase { .. })
+            ),
+            "{to}"
+        );
+    }
+    // friction and damping must be as long as each other
+    assert!(matches!(
+        edit("damping = [", "damping = [0.5, "),
+        Err(ControllerError::InvalidCase { .. })
+    ));
+}

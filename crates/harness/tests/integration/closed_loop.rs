@@ -1,0 +1,233 @@
+//! The closed loop on the Rapier plant: tracking bounds, logs, determinism and data collection.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use crate::common;
+
+use controllers::{Case, TrackingAccumulator};
+use harness::{CollectOptions, ControllerKind, Dataset, Harness, NamedCase, RunOptions};
+
+fn harness() -> Harness {
+    common::shipped(RunOptions::default())
+}
+
+#[test]
+fn backstepping_with_the_exact_model_tracks_case_1() {
+    // Measured over trajectories 0..3 of seed 1: RMS tool error 2.2e-5 to 8.8e-5 m, final
+    // error below 2e-5 m; the bounds leave a factor of about 2.
+    let h = harness();
+    let case = common::case(1);
+    for i in 0..3 {
+        let r = h
+            .run_trajectory(&case, ControllerKind::Backstepping, 1, i, false)
+            .unwrap();
+        assert!(
+            r.metrics.rms_tool_error < 2e-4,
+            "trajectory {i}: {:e}",
+            r.metrics.rms_tool_error
+        );
+        assert!(
+            r.metrics.final_tool_error < 5e-5,
+            "trajectory {i}: {:e}",
+            r.metrics.final_tool_error
+        );
+        assert_eq!(r.saturated_steps, 0);
+    }
+}
+
+#[test]
+fn an_unknown_payload_degrades_backstepping() {
+    // the same trajectory with 2 kg instead of the 0.2 kg the controller assumes
+    let h = harness();
+    let case_1_on_case_2s_trajectory = NamedCase {
+        id: 2,
+        ..common::case(1)
+    };
+    let known = h
+        .run_trajectory(
+            &case_1_on_case_2s_trajectory,
+            ControllerKind::Backstepping,
+            1,
+            0,
+            false,
+        )
+        .unwrap();
+    let unknown = h
+        .run_trajectory(&common::case(2), ControllerKind::Backstepping, 1, 0, false)
+        .unwrap();
+    assert_eq!(known.start, unknown.start);
+    assert!(unknown.metrics.rms_tool_error > 100.0 * known.metrics.rms_tool_error);
+}
+
+#[test]
+fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
+    let h = harness();
+    let case = common::case(5);
+    let r = h
+        .run_trajectory(&case, ControllerKind::Backstepping, 3, 0, true)
+        .unwrap();
+    let log = r.log.as_ref().unwrap();
+    let (nq, steps) = (log.nq, log.steps());
+    assert_eq!((nq, steps), (6, 1540));
+    assert!((log.time[steps - 1] - 5.0).abs() < 1e-12);
+    for column in [
+        &log.q,
+        &log.qd,
+        &log.qdd,
+        &log.q_desired,
+        &log.tau_command,
+        &log.tau_applied,
+        &log.offset,
+    ] {
+        assert_eq!(column.len(), steps * nq);
+    }
+    // recompute the Table III error from the logged positions
+    let mut acc = TrackingAccumulator::new(nq);
+    for k in 0..steps {
+        let p = |v: &[f64]| [v[3 * k], v[3 * k + 1], v[3 * k + 2]];
+        acc.push(
+            &p(&log.p_desired),
+            &p(&log.p_actual),
+            &log.q_desired[k * nq..(k + 1) * nq],
+            &log.q[k * nq..(k + 1) * nq],
+        );
+    }
+    assert_eq!(acc.finish(), r.metrics);
+    // the desired motion ends at the target, at rest
+    assert_eq!(&log.q_desired[(steps - 1) * nq..], r.target.as_slice());
+    assert!(log.qd_desired[(steps - 1) * nq..].iter().all(|v| *v == 0.0));
+    // the measured acceleration is the finite difference of the logged velocities
+    let dt = 5.0 / 1540.0;
+    for k in 1..steps {
+        for j in 0..nq {
+            let fd = (log.qd[k * nq + j] - log.qd[(k - 1) * nq + j]) / dt;
+            assert!((fd - log.qdd[k * nq + j]).abs() < 1e-9 * (1.0 + fd.abs()));
+        }
+    }
+    assert_eq!(log.payload_events, vec![(200, 2.2), (1300, 0.2)]);
+}
+
+#[test]
+fn same_seed_same_run_other_seed_other_run() {
+    let h = harness();
+    let case = common::case(4);
+    let a = h
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 9, 1, true)
+        .unwrap();
+    let b = h
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 9, 1, true)
+        .unwrap();
+    let c = h
+        .run_trajectory(&case, ControllerKind::OffsetOnly, 10, 1, false)
+        .unwrap();
+    assert_eq!(a, b);
+    assert_ne!(a.start, c.start);
+    assert_ne!(a.metrics, c.metrics);
+}
+
+#[test]
+fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
+    let h = harness();
+    let options = CollectOptions {
+        trajectories: 2,
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 4).unwrap()
+    };
+    let a = h.collect(&options).unwrap();
+    let b = h.collect(&options).unwrap();
+    assert_eq!(a, b);
+    assert_eq!(a.len(), 2 * 1540);
+    let other = h
+        .collect(&CollectOptions {
+            seed: 5,
+            ..options.clone()
+        })
+        .unwrap();
+    assert_ne!(a.q, other.q);
+
+    // round trip through the file format, the same bytes for the same data
+    let bytes = a.to_safetensors().unwrap();
+    assert_eq!(bytes, b.to_safetensors().unwrap());
+    let back = Dataset::from_safetensors(&bytes, std::path::Path::new("mem")).unwrap();
+    assert_eq!(back, a);
+    assert_eq!(back.metadata["samples"], "3080");
+
+    assert_rows_are_inverse_dynamics(&h, &options.case, &a);
+}
+
+/// Each row is one step: the torque applied from (q, qd) produced the measured qdd, so the
+/// nominal inverse dynamics (case 1: the plant's own model) reproduce the torque up to the
+/// finite-difference error of qdd (first order in dt). Misaligned columns (q after the step,
+/// say) would break this by orders of magnitude.
+fn assert_rows_are_inverse_dynamics(h: &Harness, case: &Case, a: &Dataset) {
+    let mut model = h.model().clone();
+    model.set_payload(case.payload.to_payload()).unwrap();
+    let mut data = dynamics::Data::new(&model);
+    let (mut worst, mut scale) = (0.0f64, 0.0f64);
+    for i in 0..a.len() {
+        let row = |v: &[f64]| v[i * 6..(i + 1) * 6].to_vec();
+        let tau = dynamics::rnea(&model, &mut data, &row(&a.q), &row(&a.qd), &row(&a.qdd)).unwrap();
+        for j in 0..6 {
+            worst = worst.max((tau[j] - a.tau[i * 6 + j]).abs());
+            scale = scale.max(a.tau[i * 6 + j].abs());
+        }
+    }
+    // measured: 7.2e-3 N·m against torques up to 29 N·m (2.5e-4 relative)
+    assert!(
+        worst < 1e-3 * scale,
+        "worst residual {worst:e} N·m, largest torque {scale:e} N·m"
+    );
+}
+
+#[test]
+fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
+    let h = harness();
+    let plain = CollectOptions {
+        trajectories: 2,
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
+    };
+    let sigma = 2.0;
+    let dithered = CollectOptions {
+        dither: sigma,
+        ..plain.clone()
+    };
+    let (a, b) = (h.collect(&plain).unwrap(), h.collect(&dithered).unwrap());
+    assert_eq!(b, h.collect(&dithered).unwrap(), "the dither is seeded");
+    assert_eq!(b.metadata["dither"], "2");
+    assert_rows_are_inverse_dynamics(&h, &dithered.case, &b);
+    // the acceleration now varies around the plain run's by at least the order of sigma
+    // (measured 8.2 rad/s² RMS: M⁻¹·diag(M̂) amplifies the wrists' share) ...
+    let rms = |x: &[f64], y: &[f64]| {
+        (x.iter().zip(y).map(|(u, v)| (u - v).powi(2)).sum::<f64>() / x.len() as f64).sqrt()
+    };
+    let qdd_spread = rms(&a.qdd, &b.qdd);
+    assert!(qdd_spread > 0.3 * sigma, "qdd spread {qdd_spread:e}");
+    // ... while the feedback keeps the arm near the same quintics (measured 3.7e-2 rad at most)
+    let worst_q =
+        a.q.iter()
+            .zip(&b.q)
+            .map(|(u, v)| (u - v).abs())
+            .fold(0.0, f64::max);
+    assert!(worst_q < 0.1, "largest joint deviation {worst_q:e} rad");
+}
+
+#[test]
+fn a_stride_keeps_every_nth_step_of_the_same_collection() {
+    let h = harness();
+    let every = CollectOptions {
+        trajectories: 2,
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
+    };
+    let all = h.collect(&every).unwrap();
+    let strided = h
+        .collect(&CollectOptions {
+            stride: 7,
+            ..every.clone()
+        })
+        .unwrap();
+    assert_eq!(strided.len(), 2 * 220);
+    assert_eq!(strided.metadata["stride"], "7");
+    for (k, row) in (0..2 * 1540).filter(|i| (i % 1540) % 7 == 0).enumerate() {
+        assert_eq!(strided.q[6 * k..6 * k + 6], all.q[6 * row..6 * row + 6]);
+        assert_eq!(strided.tau[6 * k..6 * k + 6], all.tau[6 * row..6 * row + 6]);
+    }
+    assert!(h.collect(&CollectOptions { stride: 0, ..every }).is_err());
+}

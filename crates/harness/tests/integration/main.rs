@@ -1,0 +1,10 @@
+//! The crate's integration tests, one test binary: each binary links the whole dependency
+//! graph, so one builds in a fraction of the time of one per file.
+
+mod baselines;
+mod closed_loop;
+mod common;
+mod learned;
+mod paper_equations;
+mod report_serde;
+mod robots;

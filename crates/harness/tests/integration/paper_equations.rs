@@ -1,0 +1,94 @@
+//! Paper eqs. 12 and 13 hold on the per-step record of real closed-loop runs (the shipped
+//! model learning online on case 2, for both accelerations the net can read):
+//! - eq. 12, `w_k − w_{k−1} = η ⊙ (qdd_ref_k − qdd_k)`, with `η_i = c · M̂_ii` evaluated here
+//!   from the nominal model's mass matrix (or `qdd_d` in place of `qdd_ref`, eq. 12 as printed);
+//! - eq. 13, `tau_k = f_k + w_{k−1}`: the command is the prediction plus the offset before the
+//!   step's update.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use crate::common;
+
+use controllers::{Acceleration, LearnedConfig};
+use harness::{ControllerKind, RunOptions};
+
+#[test]
+fn the_record_obeys_eq12_and_eq13() {
+    let case = common::case(2);
+    for (kind, net_input, offset_target) in [
+        (
+            ControllerKind::Learned,
+            Acceleration::Reference,
+            Acceleration::Reference,
+        ),
+        (
+            ControllerKind::Learned,
+            Acceleration::Desired,
+            Acceleration::Reference,
+        ),
+        (
+            ControllerKind::Learned,
+            Acceleration::Desired,
+            Acceleration::Desired,
+        ),
+        (
+            ControllerKind::OffsetOnly,
+            Acceleration::Reference,
+            Acceleration::Reference,
+        ),
+    ] {
+        let mut options = RunOptions::default();
+        options.params.net_input = net_input;
+        options.params.offset_target = offset_target;
+        let c = options.params.offset_rate;
+        let h = common::shipped(options);
+        let mut nominal = h.model().clone();
+        nominal.set_payload(case.case.controller_payload()).unwrap();
+        let mut data = dynamics::Data::new(&nominal);
+        let m = dynamics::crba(
+            &nominal,
+            &mut data,
+            &LearnedConfig::default().offset_reference_q,
+        )
+        .unwrap();
+        let eta: Vec<f64> = (0..6).map(|i| c * m[(i, i)]).collect();
+
+        let record = h.run_trajectory(&case, kind, 1, 0, true).unwrap();
+        let log = record.log.unwrap();
+        let row = |v: &[f64], k: usize| v[6 * k..6 * k + 6].to_vec();
+        let mut w_before = vec![0.0; 6];
+        let mut moved = 0.0f64;
+        for k in 0..log.steps() {
+            // the desired acceleration step k's command was computed for is row k − 1's (the
+            // quintic starts at rest, qdd_d(0) = 0)
+            let r = match offset_target {
+                Acceleration::Reference => row(&log.qdd_reference, k),
+                Acceleration::Desired if k == 0 => vec![0.0; 6],
+                Acceleration::Desired => row(&log.qdd_desired, k - 1),
+            };
+            let (w, a) = (row(&log.offset, k), row(&log.qdd, k));
+            let (f, tau) = (row(&log.prediction, k), row(&log.tau_command, k));
+            for j in 0..6 {
+                let eq12 = w_before[j] + eta[j] * (r[j] - a[j]);
+                let eq13 = f[j] + w_before[j];
+                let tol = 1e-12 * (1.0 + eq12.abs().max(eq13.abs()));
+                assert!(
+                    (w[j] - eq12).abs() <= tol,
+                    "{kind} {net_input} {offset_target} step {k} joint {j}: w {} vs eq. 12 {eq12}",
+                    w[j]
+                );
+                assert!(
+                    (tau[j] - eq13).abs() <= tol,
+                    "{kind} {net_input} step {k} joint {j}: tau {} vs eq. 13 {eq13}",
+                    tau[j]
+                );
+                moved = moved.max(w[j].abs());
+            }
+            w_before = w;
+        }
+        // the identities are not vacuous: the offset does work (it carries the 1.8 kg the
+        // controllers were not told about) and the net predicts
+        assert!(moved > 1.0, "{kind} {net_input}: |w| at most {moved:e} N·m");
+        let has_net = log.prediction.iter().any(|f| *f != 0.0);
+        assert_eq!(has_net, kind.needs_bank(), "{kind}");
+    }
+}

@@ -1,0 +1,9 @@
+//! The crate's integration tests, one test binary: each binary links the whole dependency
+//! graph, so one builds in a fraction of the time of one per file.
+
+mod common;
+mod energy;
+mod errors_and_determinism;
+mod joint_friction_damping;
+mod prismatic;
+mod ur5;
