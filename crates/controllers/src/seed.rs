@@ -16,6 +16,8 @@ pub enum Stream {
     Collection = 3,
     /// The data collection's acceleration dither.
     Dither = 4,
+    /// Where along its trajectory a data-collection window starts.
+    CollectionWindow = 5,
 }
 
 /// Mixes `seed` with `stream` and `indices` (e.g. case number, trajectory index) into one seed,
@@ -55,6 +57,8 @@ mod tests {
                         Stream::Trajectory,
                         Stream::OnlineLearning,
                         Stream::Collection,
+                        Stream::Dither,
+                        Stream::CollectionWindow,
                     ] {
                         assert!(seen.insert(derive_seed(seed, stream, &[case, index])));
                     }

@@ -10,7 +10,7 @@
 
 use controllers::seed::{self, Stream};
 use controllers::{
-    Backstepping, Case, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
+    Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
     MomentumObserver, OnlineMode, Quintic, SlotineLi, TrackingMetrics, TrajectorySampler,
 };
 use dynamics::Model;
@@ -221,7 +221,8 @@ impl Harness {
         });
         let mut saturated_steps = 0;
         let mut payload = PayloadWatch::default();
-        let metrics = self.simulate(&case.case, trajectory, controller.as_mut(), |view| {
+        let episode = Episode::new(&self.model, &case.case, trajectory, self.options.substeps)?;
+        let metrics = self.simulate(episode, controller.as_mut(), |view| {
             if view.episode.state().any_saturated() {
                 saturated_steps += 1;
             }
@@ -258,12 +259,10 @@ impl Harness {
     /// torque, steps the episode, reports the outcome to the controller and to `visit`.
     pub(crate) fn simulate(
         &self,
-        case: &Case,
-        trajectory: Quintic,
+        mut episode: Episode,
         controller: &mut dyn Controller,
         mut visit: impl FnMut(&StepView<'_>),
     ) -> Result<TrackingMetrics, HarnessError> {
-        let mut episode = Episode::new(&self.model, case, trajectory, self.options.substeps)?;
         let nq = self.model.nq();
         let (mut q, mut qd, mut tau) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
         while !episode.is_finished() {

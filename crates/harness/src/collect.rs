@@ -6,6 +6,11 @@
 //! inertia) is not identified by the data. A seeded white perturbation `M̂_ii · σ · n_i` of the
 //! commanded torque, `n ~ N(0, 1)` per joint and step, makes it vary; the backstepping feedback
 //! keeps the arm on the quintic.
+//!
+//! Optionally (not in the paper either) windows: each trajectory runs only a window of
+//! consecutive steps at a seeded random place along its quintic, the plant started on the
+//! desired state there. The windows visit the states whole quintics visit, spread over many
+//! more paths for the same simulated steps.
 
 use controllers::seed::{self, Stream};
 use controllers::{Backstepping, Case, Controller, ControllerError, Reference, Telemetry};
@@ -13,7 +18,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::{Assets, CaseSpec, Dataset, Harness, HarnessError, Robot};
+use crate::{Assets, CaseSpec, Dataset, Episode, Harness, HarnessError, Robot};
 
 /// What to collect.
 #[derive(Debug, Clone)]
@@ -33,6 +38,10 @@ pub struct CollectOptions {
     /// Steps 3 ms apart on one path are nearly the same sample; a stride spends the same number
     /// of samples on more paths.
     pub stride: usize,
+    /// Simulate only this many consecutive steps of each trajectory, from a step drawn
+    /// uniformly (seeded) from those that keep the window on the trajectory; `None`, the
+    /// paper's, runs every trajectory whole.
+    pub window: Option<usize>,
     /// Worker threads; 0 is one per core. The dataset does not depend on it.
     pub threads: usize,
 }
@@ -50,16 +59,18 @@ impl CollectOptions {
             case: assets.case_on(&CaseSpec::Number(1), robot)?.case,
             dither: 0.0,
             stride: 1,
+            window: None,
             threads: 0,
         })
     }
 }
 
 impl Harness {
-    /// Runs the collection: trajectory `i` is drawn from the stream `(seed, Collection, i)` and
-    /// tracked by backstepping (paper eq. 14) on the model the case lets the controller know;
-    /// each control step adds the state it started from, the acceleration measured over it and
-    /// the torque the plant applied. Trajectories run in parallel (rayon) and are concatenated in
+    /// Runs the collection: trajectory `i` is drawn from the stream `(seed, Collection, i)` (its
+    /// window's first step, if any, from `(seed, CollectionWindow, i)`) and tracked by
+    /// backstepping (paper eq. 14) on the model the case lets the controller know; each control
+    /// step adds the state it started from, the acceleration measured over it and the torque
+    /// the plant applied. Trajectories run in parallel (rayon) and are concatenated in
     /// index order, so the result does not depend on the thread count.
     pub fn collect(&self, options: &CollectOptions) -> Result<Dataset, HarnessError> {
         if options.stride == 0 {
@@ -72,21 +83,40 @@ impl Harness {
             ));
         }
         let nq = self.model().nq();
-        let steps = self.options().steps;
+        let window = self.window(options)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(options.threads)
             .build()?;
-        let chunks = pool.install(|| self.collect_chunks(options))?;
-        let mut dataset = Dataset::with_capacity(nq, options.trajectories * steps);
+        let chunks = pool.install(|| self.collect_chunks(options, window))?;
+        let mut dataset =
+            Dataset::with_capacity(nq, options.trajectories * window.div_ceil(options.stride));
         for chunk in &chunks {
             dataset.append(chunk);
         }
-        self.describe(&mut dataset, options);
+        self.describe(&mut dataset, options, window);
         Ok(dataset)
     }
 
-    /// Every trajectory's samples, in index order.
-    fn collect_chunks(&self, options: &CollectOptions) -> Result<Vec<Dataset>, HarnessError> {
+    /// The steps each trajectory runs: its window, or all of them.
+    fn window(&self, options: &CollectOptions) -> Result<usize, HarnessError> {
+        let steps = self.options().steps;
+        match options.window {
+            None => Ok(steps),
+            Some(w) if (1..=steps).contains(&w) => Ok(w),
+            Some(w) => Err(HarnessError::InvalidWindow {
+                first: 0,
+                end: w,
+                steps,
+            }),
+        }
+    }
+
+    /// Every trajectory's samples, in index order; each trajectory runs `window` steps.
+    fn collect_chunks(
+        &self,
+        options: &CollectOptions,
+        window: usize,
+    ) -> Result<Vec<Dataset>, HarnessError> {
         let nq = self.model().nq();
         let steps = self.options().steps;
         (0..options.trajectories as u64)
@@ -94,17 +124,30 @@ impl Harness {
             .map(|i| {
                 let trajectory =
                     self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
+                let first = if window < steps {
+                    seed::rng(options.seed, Stream::CollectionWindow, &[i])
+                        .random_range(0..=steps - window)
+                } else {
+                    0
+                };
+                let episode = Episode::over(
+                    self.model(),
+                    &options.case,
+                    trajectory,
+                    self.options().substeps,
+                    first..first + window,
+                )?;
                 let mut nominal = self.model().clone();
                 nominal.set_payload(options.case.controller_payload())?;
-                let inertia = inertia_diagonal(&nominal, trajectory.start())?;
+                let inertia = inertia_diagonal(&nominal, episode.state().q.as_slice())?;
                 let mut controller = Dithered {
                     inner: Backstepping::new(nominal, self.options().params.gains())?,
                     scale: inertia.iter().map(|m| m * options.dither).collect(),
                     rng: seed::rng(options.seed, Stream::Dither, &[i]),
                 };
-                let mut chunk = Dataset::with_capacity(nq, steps.div_ceil(options.stride));
+                let mut chunk = Dataset::with_capacity(nq, window.div_ceil(options.stride));
                 let mut step = 0;
-                self.simulate(&options.case, trajectory, &mut controller, |v| {
+                self.simulate(episode, &mut controller, |v| {
                     step += 1;
                     if (step - 1) % options.stride != 0 {
                         return;
@@ -123,7 +166,7 @@ impl Harness {
     }
 
     /// The dataset's metadata: how it was made.
-    fn describe(&self, dataset: &mut Dataset, options: &CollectOptions) {
+    fn describe(&self, dataset: &mut Dataset, options: &CollectOptions, window: usize) {
         let steps = self.options().steps;
         let o = self.options();
         let gains = o.params.gains();
@@ -135,6 +178,7 @@ impl Harness {
             ("dither", options.dither.to_string()),
             ("trajectories", options.trajectories.to_string()),
             ("steps_per_trajectory", steps.to_string()),
+            ("window", window.to_string()),
             ("stride", options.stride.to_string()),
             ("samples", dataset.len().to_string()),
             ("dt", format!("{:e}", o.duration / steps as f64)),

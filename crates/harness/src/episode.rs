@@ -9,7 +9,8 @@ use sim::{Plant, PlantConfig};
 
 use crate::HarnessError;
 
-/// A plant under a case's conditions, started at rest on a trajectory's start.
+/// A plant under a case's conditions, started at rest on a trajectory's start, or on the
+/// desired state of a later step ([`Episode::over`]).
 ///
 /// Step `k` (0-based) applies the payload event that takes effect at `k`, integrates the torque
 /// over one control period and then samples the desired motion at the new time `(k+1)·dt`, so
@@ -21,6 +22,9 @@ pub struct Episode {
     plant: Plant,
     case: Case,
     trajectory: Quintic,
+    /// The steps this episode runs: `first..end` of the trajectory's.
+    first_step: usize,
+    end_step: usize,
     steps_taken: usize,
     q_d: Vec<f64>,
     qd_d: Vec<f64>,
@@ -30,13 +34,37 @@ pub struct Episode {
 }
 
 impl Episode {
-    /// The plant for `case` on `model`, with `substeps` per control period of `trajectory`.
+    /// The plant for `case` on `model`, with `substeps` per control period of `trajectory`,
+    /// over all of its steps.
     pub fn new(
         model: &Model,
         case: &Case,
         trajectory: Quintic,
         substeps: usize,
     ) -> Result<Episode, HarnessError> {
+        let steps = 0..trajectory.steps();
+        Episode::over(model, case, trajectory, substeps, steps)
+    }
+
+    /// As [`Episode::new`], but over `steps` of the trajectory only: the plant starts on the
+    /// desired state `(q_d, qd_d)` at step `steps.start` (at rest on the start for step 0), with
+    /// the payload the case gives that step, and the episode finishes after step
+    /// `steps.end − 1`. A window of a long quintic visits the states the whole quintic does
+    /// there in a fraction of the simulated steps, which is what a data collection needs.
+    pub fn over(
+        model: &Model,
+        case: &Case,
+        trajectory: Quintic,
+        substeps: usize,
+        steps: std::ops::Range<usize>,
+    ) -> Result<Episode, HarnessError> {
+        if steps.is_empty() || steps.end > trajectory.steps() {
+            return Err(HarnessError::InvalidWindow {
+                first: steps.start,
+                end: steps.end,
+                steps: trajectory.steps(),
+            });
+        }
         let nq = model.nq();
         let mut plant = Plant::new(
             model,
@@ -49,22 +77,30 @@ impl Episode {
                 ..PlantConfig::default()
             },
         )?;
-        plant.set_payload(&case.payload_at(0).to_payload())?;
-        plant.reset(trajectory.start(), &vec![0.0; nq])?;
+        plant.set_payload(&case.payload_at(steps.start).to_payload())?;
         let mut episode = Episode {
             fk: Data::new(model),
             model: model.clone(),
             plant,
             case: case.clone(),
             trajectory,
-            steps_taken: 0,
+            first_step: steps.start,
+            end_step: steps.end,
+            steps_taken: steps.start,
             q_d: vec![0.0; nq],
             qd_d: vec![0.0; nq],
             qdd_d: vec![0.0; nq],
             p_desired: [0.0; 3],
             metrics: TrackingAccumulator::new(nq),
         };
-        episode.sample_reference(0.0)?;
+        episode.sample_reference(episode.trajectory.time_of_step(steps.start))?;
+        if steps.start == 0 {
+            episode
+                .plant
+                .reset(episode.trajectory.start(), &vec![0.0; nq])?;
+        } else {
+            episode.plant.reset(&episode.q_d, &episode.qd_d)?;
+        }
         Ok(episode)
     }
 
@@ -97,14 +133,15 @@ impl Episode {
         self.plant.payload().mass
     }
 
-    /// Control steps taken.
+    /// The index of the next control step: the steps taken, counted from the trajectory's
+    /// first (an episode [`over`](Episode::over) a later window starts there).
     pub fn steps_taken(&self) -> usize {
         self.steps_taken
     }
 
-    /// Whether the trajectory's last step has been taken.
+    /// Whether the episode's last step has been taken.
     pub fn is_finished(&self) -> bool {
-        self.steps_taken >= self.trajectory.steps()
+        self.steps_taken >= self.end_step
     }
 
     /// The trajectory.
@@ -127,10 +164,10 @@ impl Episode {
         let k = self.steps_taken;
         if self.is_finished() {
             return Err(HarnessError::EpisodeFinished {
-                steps: self.trajectory.steps(),
+                steps: self.end_step,
             });
         }
-        if k > 0
+        if k > self.first_step
             && let Some(event) = self.case.event_at(k)
         {
             self.plant.set_payload(&event.payload.to_payload())?;

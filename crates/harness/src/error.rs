@@ -164,6 +164,18 @@ pub enum HarnessError {
         /// What is wrong with its value.
         message: String,
     },
+    /// An episode window that is empty or runs past its trajectory's last step.
+    #[error(
+        "steps {first}..{end} are no window of a {steps}-step trajectory (give 0 <= first < end <= {steps})"
+    )]
+    InvalidWindow {
+        /// The window's first step.
+        first: usize,
+        /// One past its last step.
+        end: usize,
+        /// The trajectory's steps.
+        steps: usize,
+    },
     /// An episode was stepped past its trajectory's last step.
     #[error("the episode is finished: all {steps} steps of its trajectory are taken")]
     EpisodeFinished {

@@ -21,6 +21,7 @@
 //! trajectories = 650
 //! stride = 10
 //! dither = 2.0
+//! # window = 154                    # steps of each trajectory simulated (default: all)
 //! ```
 
 use std::borrow::Cow;
@@ -149,6 +150,9 @@ pub struct CollectSettings {
     pub stride: usize,
     /// Acceleration dither (rad/s²), see [`crate::CollectOptions::dither`].
     pub dither: f64,
+    /// Steps of each trajectory's window, see [`crate::CollectOptions::window`]; absent: whole
+    /// trajectories.
+    pub window: Option<usize>,
 }
 
 impl Default for CollectSettings {
@@ -158,6 +162,7 @@ impl Default for CollectSettings {
             trajectories: 65,
             stride: 1,
             dither: 0.0,
+            window: None,
         }
     }
 }

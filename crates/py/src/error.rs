@@ -181,6 +181,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::ParameterFile { .. }
         | E::EmptyPlan { .. }
         | E::JointCount { .. }
+        | E::InvalidWindow { .. }
         | E::Output { .. } => Class::Input,
         E::UnknownCase { .. } => Class::Case,
         E::EpisodeFinished { .. } => Class::Sim,

@@ -51,6 +51,12 @@ pub struct CollectArgs {
     /// same samples on more trajectories [default: the robot file's].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
     stride: Option<usize>,
+    /// Simulate only N consecutive steps of each trajectory, from a seeded random step of its
+    /// quintic, the arm started on the desired state there: the same samples from more paths
+    /// for fewer simulated steps (N of the trajectory's 1540: whole trajectories, the paper's)
+    /// [default: the robot file's].
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
+    window: Option<usize>,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
@@ -90,6 +96,7 @@ pub fn collect(
         case: case.case.clone(),
         dither: args.dither.unwrap_or(recipe.dither),
         stride: args.stride.unwrap_or(recipe.stride),
+        window: args.window.or(recipe.window),
         threads: args.threads,
     };
     eprintln!(

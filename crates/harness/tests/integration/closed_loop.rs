@@ -4,7 +4,9 @@
 use crate::common;
 
 use controllers::{Case, TrackingAccumulator};
-use harness::{CollectOptions, ControllerKind, Dataset, Harness, NamedCase, RunOptions};
+use harness::{
+    CollectOptions, ControllerKind, Dataset, Harness, HarnessError, NamedCase, RunOptions,
+};
 
 fn harness() -> Harness {
     common::shipped(RunOptions::default())
@@ -230,4 +232,88 @@ fn a_stride_keeps_every_nth_step_of_the_same_collection() {
         assert_eq!(strided.tau[6 * k..6 * k + 6], all.tau[6 * row..6 * row + 6]);
     }
     assert!(h.collect(&CollectOptions { stride: 0, ..every }).is_err());
+}
+
+#[test]
+fn a_window_runs_part_of_each_quintic_from_its_desired_state() {
+    let h = harness();
+    let whole = CollectOptions {
+        trajectories: 3,
+        ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
+    };
+    let all = h.collect(&whole).unwrap();
+    // a window of every step is the whole trajectory, bit for bit
+    let every = CollectOptions {
+        window: Some(1540),
+        ..whole.clone()
+    };
+    assert_eq!(h.collect(&every).unwrap().tau, all.tau);
+
+    let (window, stride) = (100, 4);
+    let options = CollectOptions {
+        window: Some(window),
+        stride,
+        ..whole.clone()
+    };
+    let windows = h.collect(&options).unwrap();
+    assert_eq!(
+        windows,
+        h.collect(&options).unwrap(),
+        "the windows are seeded"
+    );
+    let rows = window / stride;
+    assert_eq!(windows.len(), 3 * rows);
+    assert_eq!(windows.metadata["window"], "100");
+    assert_eq!(all.metadata["window"], "1540");
+    assert_rows_are_inverse_dynamics(&h, &options.case, &windows);
+
+    // Each window is a stretch of its whole trajectory: its first state is the desired state
+    // at the window's first step, which the whole run (tracking the same quintic closely) passes
+    // within its tracking error, and so is every later row, 4 steps apart.
+    let distance = |a: &Dataset, i: usize, b: &Dataset, k: usize| {
+        (0..6)
+            .map(|j| {
+                (a.q[6 * i + j] - b.q[6 * k + j]).abs()
+                    + 0.1 * (a.qd[6 * i + j] - b.qd[6 * k + j]).abs()
+            })
+            .fold(0.0, f64::max)
+    };
+    let mut firsts = Vec::new();
+    for t in 0..3 {
+        let first = (0..=1540 - window)
+            .min_by(|&k, &l| {
+                let (dk, dl) = (
+                    distance(&windows, t * rows, &all, t * 1540 + k),
+                    distance(&windows, t * rows, &all, t * 1540 + l),
+                );
+                dk.total_cmp(&dl)
+            })
+            .unwrap();
+        for r in 0..rows {
+            let d = distance(&windows, t * rows + r, &all, t * 1540 + first + stride * r);
+            assert!(
+                d < 1e-3,
+                "window {t}, row {r}: {d:e} from the whole run's step"
+            );
+        }
+        firsts.push(first);
+    }
+    // the windows start at different, not all initial, steps (at rest only at step 0)
+    assert!(
+        firsts.iter().any(|&k| k > 0) && firsts[0] != firsts[1],
+        "{firsts:?}"
+    );
+
+    for bad in [0, 1541] {
+        let err = h
+            .collect(&CollectOptions {
+                window: Some(bad),
+                ..whole.clone()
+            })
+            .unwrap_err();
+        assert!(
+            matches!(err, HarnessError::InvalidWindow { end, steps: 1540, .. } if end == bad),
+            "{err}"
+        );
+    }
 }

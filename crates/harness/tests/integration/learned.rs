@@ -30,6 +30,7 @@ fn loss_per_trajectory(collection: &Collection, trajectories: usize) -> Vec<f64>
             trajectories,
             dither: collection.dither,
             stride: collection.stride,
+            window: collection.window,
             case: collection.case.clone(),
             ..CollectOptions::paper(&common::assets(), &common::ur5(), collection.seed).unwrap()
         })
@@ -62,6 +63,8 @@ struct Collection {
     seed: u64,
     dither: f64,
     stride: usize,
+    /// Steps per trajectory window (absent in datasets of whole trajectories).
+    window: Option<usize>,
     trajectories: usize,
     case: Case,
     options: RunOptions,
@@ -81,6 +84,9 @@ fn collection(metadata: &serde_json::Value) -> Collection {
         seed: field("seed").parse().unwrap(),
         dither: field("dither").parse().unwrap(),
         stride: field("stride").parse().unwrap(),
+        window: metadata
+            .get("window")
+            .map(|w| w.as_str().unwrap().parse().unwrap()),
         trajectories: field("trajectories").parse().unwrap(),
         case: Case::from_toml_str(field("case_toml"), "the manifest").unwrap(),
         options,
