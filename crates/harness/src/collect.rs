@@ -124,12 +124,8 @@ impl Harness {
             .map(|i| {
                 let trajectory =
                     self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
-                let first = if window < steps {
-                    seed::rng(options.seed, Stream::CollectionWindow, &[i])
-                        .random_range(0..=steps - window)
-                } else {
-                    0
-                };
+                let first = seed::rng(options.seed, Stream::CollectionWindow, &[i])
+                    .random_range(0..=steps - window);
                 let episode = Episode::over(
                     self.model(),
                     &options.case,

@@ -3,9 +3,10 @@
 
 use crate::common;
 
+use controllers::JointValues;
 use controllers::{Case, TrackingAccumulator};
 use harness::{
-    CollectOptions, ControllerKind, Dataset, Harness, HarnessError, NamedCase, RunOptions,
+    CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, NamedCase, RunOptions,
 };
 
 fn harness() -> Harness {
@@ -304,6 +305,14 @@ fn a_window_runs_part_of_each_quintic_from_its_desired_state() {
         "{firsts:?}"
     );
 
+    // the last possible start of a long window: every draw must keep it on the trajectory
+    let long = CollectOptions {
+        window: Some(1500),
+        stride: 1500,
+        ..whole.clone()
+    };
+    assert_eq!(h.collect(&long).unwrap().len(), 3);
+
     for bad in [0, 1541] {
         let err = h
             .collect(&CollectOptions {
@@ -316,4 +325,110 @@ fn a_window_runs_part_of_each_quintic_from_its_desired_state() {
             "{err}"
         );
     }
+}
+
+#[test]
+fn an_episode_window_is_checked_and_starts_on_the_desired_state() {
+    let h = harness();
+    let substeps = h.options().substeps;
+    let case = common::case(1);
+    let trajectory = h.trajectory(case.id, 0, 0).unwrap();
+    let over = |case: &NamedCase, steps: std::ops::Range<usize>| {
+        let trajectory = h.trajectory(case.id, 0, 0).unwrap();
+        Episode::over(h.model(), &case.case, trajectory, substeps, steps)
+    };
+    for bad in [10..10, 0..1541, 1500..1541] {
+        let err = over(&case, bad).unwrap_err();
+        assert!(
+            matches!(err, HarnessError::InvalidWindow { steps: 1540, .. }),
+            "{err}"
+        );
+    }
+    // a window of every step is the whole episode, step for step
+    let tau = [0.0; 6];
+    let mut whole = Episode::new(h.model(), &case.case, trajectory, substeps).unwrap();
+    let mut all = over(&case, 0..1540).unwrap();
+    for _ in 0..20 {
+        whole.step(&tau).unwrap();
+        all.step(&tau).unwrap();
+        assert_eq!(whole.state().q, all.state().q);
+        assert_eq!(whole.state().qd, all.state().qd);
+    }
+    // a later window starts on the desired state of its first step, moving, and ends after
+    // its last
+    let mut window = over(&case, 700..760).unwrap();
+    assert_eq!(window.steps_taken(), 700);
+    assert_eq!(window.state().q.as_slice(), window.reference().q);
+    assert_eq!(window.state().qd.as_slice(), window.reference().qd);
+    assert!(window.reference().qd.iter().any(|v| v.abs() > 1e-2));
+    for _ in 0..60 {
+        assert!(!window.is_finished());
+        window.step(&tau).unwrap();
+    }
+    assert!(window.is_finished());
+    assert!(matches!(
+        window.step(&tau),
+        Err(HarnessError::EpisodeFinished { .. })
+    ));
+    // case 5 picks its payload up at step 200: a window across the pick carries it afterwards,
+    // and one that starts later carries it from its first step
+    let case5 = common::case(5);
+    let (before, after) = (
+        case5.case.payload_at(150).mass,
+        case5.case.payload_at(259).mass,
+    );
+    assert_ne!(before, after);
+    let mut across = over(&case5, 150..260).unwrap();
+    assert_eq!(across.payload_mass(), before);
+    for _ in 150..260 {
+        across.step(&tau).unwrap();
+    }
+    assert_eq!(across.payload_mass(), after);
+    assert_eq!(over(&case5, 400..460).unwrap().payload_mass(), after);
+}
+
+#[test]
+fn an_episode_plant_has_its_cases_friction_and_damping() {
+    // From rest, gravity compensated, the base joint (its axis vertical: no gravity torque) is
+    // pushed by 0.3 N·m: below case 3's Coulomb friction there (0.173 · 3 N·m) it stays, and with
+    // the friction taken out it turns. Case 4's viscous damping slows the same push above the
+    // friction against the same case without damping.
+    let h = harness();
+    let substeps = h.options().substeps;
+    let base_speed = |case: &Case, push: f64| {
+        let trajectory = h.trajectory(3, 0, 0).unwrap();
+        let mut model = h.model().clone();
+        model.set_payload(case.payload_at(0).to_payload()).unwrap();
+        let mut data = dynamics::Data::new(&model);
+        let mut episode = Episode::new(h.model(), case, trajectory, substeps).unwrap();
+        for _ in 0..100 {
+            let q = episode.state().q.as_slice().to_vec();
+            let mut tau = dynamics::rnea(&model, &mut data, &q, &[0.0; 6], &[0.0; 6])
+                .unwrap()
+                .clone();
+            tau[0] += push;
+            episode.step(tau.as_slice()).unwrap();
+        }
+        episode.state().qd[0].abs()
+    };
+    let case3 = common::case(3).case;
+    let frictionless = Case {
+        friction: JointValues::All(0.0),
+        ..case3.clone()
+    };
+    let (held, turning) = (base_speed(&case3, 0.3), base_speed(&frictionless, 0.3));
+    assert!(
+        held < 1e-6 && turning > 1e-2,
+        "{held:e} rad/s with friction, {turning:e} without"
+    );
+    let case4 = common::case(4).case;
+    let undamped = Case {
+        damping: JointValues::All(0.0),
+        ..case4.clone()
+    };
+    let (damped, free) = (base_speed(&case4, 2.0), base_speed(&undamped, 2.0));
+    assert!(
+        damped < 0.9 * free,
+        "{damped:e} rad/s with damping, {free:e} without"
+    );
 }
