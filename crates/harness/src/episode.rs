@@ -94,6 +94,8 @@ impl Episode {
             metrics: TrackingAccumulator::new(nq),
         };
         episode.sample_reference(episode.trajectory.time_of_step(steps.start))?;
+        // at step 0 the quintic's velocity is ±0.0 (its distance times 0); the plant starts at
+        // +0.0, a true rest, since the sign of a zero reaches the Coulomb friction's sign
         if steps.start == 0 {
             episode
                 .plant
