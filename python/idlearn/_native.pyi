@@ -60,6 +60,7 @@ class _Parameters(TypedDict):
     kd: float
     offset_rate: float
     learning_rate: float
+    polyak_c: float
     window: int
     draws: int
     sgd_steps: int
@@ -78,6 +79,7 @@ class _Tuning(TypedDict, total=False):
     kd: float | None
     offset_rate: float | None
     learning_rate: float | None
+    polyak_c: float | None
     window: int | None
     draws: int | None
     sgd_steps: int | None

@@ -18,8 +18,9 @@
 //!    sample `(q, qd, qdd_a) → tau_applied` enters a sliding window that drops its oldest sample
 //!    (§III-C), and `W` takes [`LearnedConfig::sgd_steps`] SGD steps on eq. 8's squared torque
 //!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
-//!    (seeded) from the window. The next step's prediction uses the weights after these steps,
-//!    the paper's order.
+//!    (seeded) from the window, each net's rate held to its stochastic Polyak cap when
+//!    [`LearnedConfig::polyak_c`] is set. The next step's prediction uses the weights after
+//!    these steps, the paper's order.
 //!
 //! # Which acceleration the net reads
 //! At `qdd_ref` the outer-loop terms act through the net's slope `∂f/∂qdd`, its learned
@@ -52,7 +53,7 @@
 //! (`idlearn run --net-threads 2`, bench `learned_step_net_threads2`).
 
 use dynamics::{Data, Model};
-use nn::{Bank, Normalizer, ParallelBank, SampleWindow};
+use nn::{Bank, Normalizer, ParallelBank, SampleWindow, StepSize};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -131,6 +132,10 @@ pub struct LearnedConfig {
     pub sgd_steps: usize,
     /// SGD learning rate on the standardised torque loss; default 2e-3.
     pub learning_rate: f64,
+    /// `c` of the stochastic Polyak cap on each net's online SGD rate,
+    /// `min(learning_rate, L/(c‖∇L‖²))` ([`nn::StepSize`]), which keeps a step from overshooting
+    /// its own sample; 0 for no cap (default 0).
+    pub polyak_c: f64,
     /// The acceleration the network is evaluated at; default [`Acceleration::Reference`].
     pub net_input: Acceleration,
     /// The acceleration eq. 12 drives the measured one to; default [`Acceleration::Reference`]
@@ -157,6 +162,7 @@ impl Default for LearnedConfig {
             draws: 0,
             sgd_steps: 1,
             learning_rate: 2e-3,
+            polyak_c: 0.0,
             net_input: Acceleration::Reference,
             offset_target: Acceleration::Reference,
             seed: 0,
@@ -181,6 +187,13 @@ impl LearnedConfig {
                 what: "learning_rate",
                 value: self.learning_rate,
                 reason: "finite and >= 0",
+            });
+        }
+        if !(self.polyak_c.is_finite() && self.polyak_c >= 0.0) {
+            return Err(ControllerError::InvalidParameter {
+                what: "polyak_c",
+                value: self.polyak_c,
+                reason: "finite and >= 0 (0: no cap)",
             });
         }
         if self.net_threads == 0 {
@@ -406,8 +419,11 @@ impl Learner {
                 self.batch.push(x, y)?;
             }
         }
-        self.bank
-            .train(&self.batch, config.learning_rate, config.sgd_steps)?;
+        let step = StepSize {
+            lr: config.learning_rate,
+            polyak_c: config.polyak_c,
+        };
+        self.bank.train(&self.batch, step, config.sgd_steps)?;
         Ok(())
     }
 }

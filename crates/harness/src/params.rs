@@ -31,6 +31,10 @@ pub struct ControllerParams {
     /// Online SGD learning rate on the standardised torque loss (paper eq. 8).
     #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().learning_rate, value_name = "LR"))]
     pub learning_rate: f64,
+    /// `c` of the stochastic Polyak cap on each net's online SGD rate, `min(learning_rate,
+    /// L/(c‖∇L‖²))`; 0 for no cap.
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().polyak_c, value_name = "C"))]
+    pub polyak_c: f64,
     /// Samples in the online sliding window.
     #[cfg_attr(feature = "clap", arg(long, default_value_t = ControllerParams::default().window, value_name = "N"))]
     pub window: usize,
@@ -78,6 +82,7 @@ impl Default for ControllerParams {
             kd: gains.kd,
             offset_rate: learned.offset_rate,
             learning_rate: learned.learning_rate,
+            polyak_c: learned.polyak_c,
             window: learned.window,
             draws: learned.draws,
             sgd_steps: learned.sgd_steps,
@@ -107,6 +112,7 @@ impl ControllerParams {
             gains: self.gains(),
             offset_rate: self.offset_rate,
             learning_rate: self.learning_rate,
+            polyak_c: self.polyak_c,
             window: self.window,
             draws: self.draws,
             sgd_steps: self.sgd_steps,
@@ -265,6 +271,7 @@ mod tests {
                 "kd",
                 "offset_rate",
                 "learning_rate",
+                "polyak_c",
                 "window",
                 "draws",
                 "sgd_steps",

@@ -8,7 +8,7 @@ use rand_chacha::ChaCha8Rng;
 
 use crate::error::{check_finite, check_len};
 use crate::optim::{Optimizer, Sgd};
-use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow};
+use crate::{BankConfig, Mlp, MlpData, NnError, Normalizer, SampleWindow, StepSize};
 
 /// Metadata entries of a weights file other than the format keys.
 pub(crate) type Provenance = BTreeMap<String, String>;
@@ -198,10 +198,10 @@ impl Bank {
         window: &SampleWindow,
         opt: &mut impl Optimizer,
     ) -> Result<(), NnError> {
-        self.step_impl(data, window, opt, 1, None)
+        self.step_impl(data, window, opt, 1, None, None)
     }
 
-    /// `steps` plain-SGD steps at rate `lr` on `window` (each one [`Bank::sgd_step`]), then
+    /// `steps` plain-SGD steps of size `step` on `window` (each one [`Bank::sgd_step`]), then
     /// [`Bank::predict`] at `input` with the updated weights: the paper's order (§III-C,
     /// learn from the newest observation, then predict with the updated model). The work goes
     /// net by net, so each net's weights are fetched from memory once for all of it and
@@ -210,13 +210,16 @@ impl Bank {
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
-        lr: f64,
+        step: impl Into<StepSize>,
         steps: usize,
         input: &[f64],
         tau: &mut [f64],
     ) -> Result<(), NnError> {
         self.check_predict_sizes(input, tau)?;
-        self.step_impl(data, window, &mut Sgd::plain(lr), steps, Some((input, tau)))
+        let step = step.into();
+        step.check()?;
+        let opt = &mut Sgd::plain(step.lr);
+        self.step_impl(data, window, opt, steps, Some(step), Some((input, tau)))
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
@@ -225,13 +228,15 @@ impl Bank {
 
     /// `steps` optimizer steps on `window`, net by net, then the prediction at the extra input
     /// if any. Net-major order is a stateless optimizer's (plain SGD) only: a stateful one
-    /// counts whole-bank steps, so it takes one step at a time.
+    /// counts whole-bank steps, so it takes one step at a time. `capped`: the step size of
+    /// `opt`, plain SGD at its `lr`, whose Polyak cap each net's step is held to.
     fn step_impl(
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
         opt: &mut impl Optimizer,
         steps: usize,
+        capped: Option<StepSize>,
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
         if steps > 1 && opt.plain_rate().is_none() {
@@ -283,18 +288,23 @@ impl Bank {
             losses: &mut data.losses,
             predict_tau,
             opt,
+            capped,
         });
         Ok(())
     }
 
-    /// One plain SGD step (`torch.optim.SGD(lr=lr)`) on the window; see [`Bank::step`].
+    /// One plain SGD step on the window (`torch.optim.SGD(lr=lr)` when `step` has no Polyak
+    /// cap, as a bare `lr` converts to); see [`Bank::step`] and [`StepSize`].
     pub fn sgd_step(
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
-        lr: f64,
+        step: impl Into<StepSize>,
     ) -> Result<(), NnError> {
-        self.step(data, window, &mut Sgd::plain(lr))
+        let step = step.into();
+        step.check()?;
+        let opt = &mut Sgd::plain(step.lr);
+        self.step_impl(data, window, opt, 1, Some(step), None)
     }
 }
 
@@ -359,6 +369,8 @@ struct StepPass<'a, O> {
     /// Where the prediction at the extra input, with the updated weights, goes, if any.
     predict_tau: Option<&'a mut [f64]>,
     opt: &'a mut O,
+    /// The step size of `opt` (plain SGD) when each net's step is held to its Polyak cap.
+    capped: Option<StepSize>,
 }
 
 impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
@@ -378,6 +390,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             losses,
             mut predict_tau,
             opt,
+            capped,
         } = self;
         // MSELoss(mean) backward: ∂L/∂y = (y − t) · (2 / numel), the factor rounded to f32
         let scale = (2.0 / batch as f64) as f32;
@@ -402,6 +415,9 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
                 }
                 *loss = (sum_sq / batch as f64) as f32;
                 net.backward_step(simd, net_data, window_input, batch, opt, offset);
+                if let Some(step) = capped {
+                    net.cap_step(net_data, window_input, batch, sum_sq / batch as f64, step);
+                }
             }
             if let Some(tau) = predict_tau.as_deref_mut() {
                 net.forward_batch(simd, net_data, predict_input, 1);

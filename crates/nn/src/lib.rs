@@ -35,6 +35,7 @@ mod mlp;
 mod normalize;
 pub mod optim;
 mod parallel;
+mod step_size;
 mod weights;
 mod window;
 
@@ -46,5 +47,6 @@ pub use mlp::{Mlp, MlpData};
 pub use normalize::Normalizer;
 pub use optim::{Adam, AdamConfig, Gradients, Optimizer, Sgd, SgdConfig};
 pub use parallel::{ParallelBank, SPIN_BEFORE_PARK};
+pub use step_size::StepSize;
 pub use weights::{METADATA_FORMAT, METADATA_VERSION};
 pub use window::SampleWindow;

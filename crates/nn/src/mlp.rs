@@ -7,7 +7,7 @@ use rand::Rng;
 use crate::aligned::AlignedVec;
 use crate::kernels::{self, flush};
 use crate::optim::Optimizer;
-use crate::{Linear, NnError};
+use crate::{Linear, NnError, StepSize};
 
 /// A tanh MLP `x → L_n(tanh(L_{n−1}(… tanh(L_1(x)))))`; the PyTorch twin is
 /// `nn.Sequential(Linear, Tanh, …, Linear)`, whose linear layers have indices 0, 2, 4, ….
@@ -143,7 +143,8 @@ impl Mlp {
     }
 
     /// Backward pass after [`Mlp::forward_batch`] with the same `input`, fused with an
-    /// optimizer step: `data.delta` holds ∂L/∂y of the output, `[batch, n_outputs]`.
+    /// optimizer step: the last layer's `data.deltas` holds ∂L/∂y of the output,
+    /// `[batch, n_outputs]`; every layer's ∂L/∂z is left in its own `data.deltas` buffer.
     ///
     /// Layer by layer from the output (chain rule, `z = W x + b`, `x_next = tanh(z)`):
     /// `∂L/∂W = Σ_b δ_b x_bᵀ`, `∂L/∂b = Σ_b δ_b`, `∂L/∂x_b = Wᵀ δ_b` with the weights before
@@ -162,7 +163,7 @@ impl Mlp {
     ) {
         let MlpData {
             activations,
-            delta,
+            deltas,
             grad_input,
             row_grad,
             bias_grad,
@@ -183,7 +184,8 @@ impl Mlp {
             if propagate {
                 grad_input[..batch * n_in].fill(0.0);
             }
-            let delta_l = &delta[..batch * n_out];
+            let (lower_deltas, upper_deltas) = deltas.split_at_mut(l);
+            let delta_l = &upper_deltas[0][..batch * n_out];
             let (weight, bias) = layer.params_mut();
             let row_grad = &mut row_grad[..n_in];
             // weight rows in blocks of four: ∂L/∂x from the old rows, then the rows' step
@@ -251,14 +253,99 @@ impl Mlp {
             }
             opt.update(layer_offset + n_in * n_out, bias, bias_grad);
             // δ of the previous layer through tanh′ = 1 − x²
-            if propagate {
-                for (d, (gx, xv)) in delta
+            if let Some(delta_prev) = lower_deltas.last_mut() {
+                for (d, (gx, xv)) in delta_prev
                     .iter_mut()
                     .zip(grad_input.iter().zip(x))
                     .take(batch * n_in)
                 {
                     *d = flush(gx * (1.0 - xv * xv));
                 }
+            }
+        }
+    }
+
+    /// Turns the plain-SGD step at `step.lr` that [`Mlp::backward_step`] just took on `input`
+    /// (`batch` samples, minibatch loss `loss` before it) into one at `step`'s capped rate
+    /// ([`StepSize::rate`]), by adding `(lr − r) · ∂L/∂θ` back; nothing changes (bitwise) when
+    /// the cap is above `lr`.
+    pub(crate) fn cap_step(
+        &mut self,
+        data: &MlpData,
+        input: &[f32],
+        batch: usize,
+        loss: f64,
+        step: StepSize,
+    ) {
+        if step.polyak_c == 0.0 {
+            return;
+        }
+        let rate = step.rate(loss, self.gradient_norm_sq(data, input, batch));
+        if rate < step.lr {
+            self.add_gradient(data, input, batch, (step.lr - rate) as f32);
+        }
+    }
+
+    /// `‖∂L/∂θ‖²` over every weight and bias, from the `∂L/∂z` that [`Mlp::backward_step`] left
+    /// in `data` and the layer inputs of the forward pass on `input` (`batch` samples): layer
+    /// `l`'s weight gradient is `Σ_b δ_b x_bᵀ`, so `‖·‖²_F = Σ_{b,b′} (δ_b·δ_b′)(x_b·x_b′)`, and
+    /// its bias gradient is `Σ_b δ_b`. Summed in f64.
+    fn gradient_norm_sq(&self, data: &MlpData, input: &[f32], batch: usize) -> f64 {
+        let dot = |a: &[f32], b: &[f32]| -> f64 {
+            a.iter()
+                .zip(b)
+                .map(|(&u, &v)| f64::from(u) * f64::from(v))
+                .sum()
+        };
+        let mut norm_sq = 0.0;
+        for (l, layer) in self.layers.iter().enumerate() {
+            let (n_in, n_out) = (layer.in_features(), layer.out_features());
+            let x = if l == 0 {
+                input
+            } else {
+                &data.activations[l - 1][..]
+            };
+            let delta = &data.deltas[l];
+            for b in 0..batch {
+                let (db, xb) = (
+                    &delta[b * n_out..(b + 1) * n_out],
+                    &x[b * n_in..(b + 1) * n_in],
+                );
+                for c in 0..batch {
+                    let (dc, xc) = (
+                        &delta[c * n_out..(c + 1) * n_out],
+                        &x[c * n_in..(c + 1) * n_in],
+                    );
+                    // weight: (δ_b·δ_c)(x_b·x_c); bias: δ_b·δ_c
+                    norm_sq += dot(db, dc) * (dot(xb, xc) + 1.0);
+                }
+            }
+        }
+        norm_sq
+    }
+
+    /// `θ ← θ + alpha · ∂L/∂θ` for every weight and bias, the gradient of the last
+    /// [`Mlp::backward_step`] on `input` (its `∂L/∂z` kept in `data`); `alpha = lr − r` turns
+    /// that step at rate `lr` into one at rate `r`.
+    fn add_gradient(&mut self, data: &MlpData, input: &[f32], batch: usize, alpha: f32) {
+        for (l, layer) in self.layers.iter_mut().enumerate() {
+            let (n_in, n_out) = (layer.in_features(), layer.out_features());
+            let x = if l == 0 {
+                input
+            } else {
+                &data.activations[l - 1][..]
+            };
+            let delta = &data.deltas[l];
+            let (weight, bias) = layer.params_mut();
+            for b in 0..batch {
+                let (db, xb) = (
+                    &delta[b * n_out..(b + 1) * n_out],
+                    &x[b * n_in..(b + 1) * n_in],
+                );
+                for (row, &d) in weight.chunks_exact_mut(n_in).zip(db) {
+                    kernels::axpy(alpha * d, xb, row);
+                }
+                kernels::axpy(alpha, db, bias);
             }
         }
     }
@@ -289,8 +376,9 @@ pub struct MlpData {
     /// Output of each layer, `[max_batch, width_l]` (after tanh for hidden layers); like the
     /// two buffers below on a cache line, as the weights are.
     activations: Vec<AlignedVec>,
-    /// ∂L/∂z of the layer being differentiated, `[max_batch, max width]`.
-    pub(crate) delta: AlignedVec,
+    /// ∂L/∂z of each layer, `[max_batch, width_l]`, kept after the backward pass for the
+    /// gradient's norm and a correction of the step (a capped SGD step).
+    deltas: Vec<AlignedVec>,
     /// ∂L/∂x of that layer's input, `[max_batch, max width]`.
     grad_input: AlignedVec,
     /// Gradient of one weight row, `[max width]`.
@@ -313,7 +401,11 @@ impl MlpData {
                 .iter()
                 .map(|l| AlignedVec::zeros(max_batch * l.out_features()))
                 .collect(),
-            delta: AlignedVec::zeros(max_batch * max_width),
+            deltas: mlp
+                .layers
+                .iter()
+                .map(|l| AlignedVec::zeros(max_batch * l.out_features()))
+                .collect(),
             grad_input: AlignedVec::zeros(max_batch * max_width),
             row_grad: vec![0.0; max_width],
             bias_grad: vec![0.0; max_width],
@@ -323,7 +415,11 @@ impl MlpData {
     /// The output of the last forward pass and the buffer for ∂L/∂output, both `[len]`.
     pub(crate) fn output_and_delta(&mut self, len: usize) -> (&[f32], &mut [f32]) {
         let output = self.activations.last().map_or(&[][..], |a| &a[..len]);
-        (output, &mut self.delta[..len])
+        let delta = self
+            .deltas
+            .last_mut()
+            .map_or(&mut [][..], |d| &mut d[..len]);
+        (output, delta)
     }
 
     /// The largest batch these buffers hold.

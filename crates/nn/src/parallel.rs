@@ -30,7 +30,7 @@ use std::time::{Duration, Instant};
 
 use crate::bank::{Provenance, check_predict_args};
 use crate::error::check_len;
-use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow};
+use crate::{Bank, BankConfig, BankData, Mlp, NnError, Normalizer, SampleWindow, StepSize};
 
 /// How long an idle worker spins before it parks.
 pub const SPIN_BEFORE_PARK: Duration = Duration::from_millis(2);
@@ -49,7 +49,7 @@ pub struct ParallelBank {
     /// The minibatch of the training [`ParallelBank::train`] asked for, not yet taken.
     pending: SampleWindow,
     /// Its rate and steps; no training waits while `steps` is 0.
-    pending_lr: f64,
+    pending_step: StepSize,
     pending_steps: usize,
 }
 
@@ -69,8 +69,8 @@ struct Group {
 #[derive(Debug, Clone, Copy)]
 enum Job {
     Predict,
-    Step { lr: f64 },
-    StepsThenPredict { lr: f64, steps: usize },
+    Step { step: StepSize },
+    StepsThenPredict { step: StepSize, steps: usize },
 }
 
 /// A worker thread and what it shares with the caller.
@@ -140,7 +140,7 @@ impl ParallelBank {
             normalizer,
             provenance,
             local,
-            pending_lr: 0.0,
+            pending_step: StepSize::plain(0.0),
             pending_steps: 0,
             workers,
             max_batch,
@@ -187,7 +187,7 @@ impl ParallelBank {
             return self.run(Job::Predict, input, None, Some(tau));
         }
         let job = Job::StepsThenPredict {
-            lr: self.pending_lr,
+            step: self.pending_step,
             steps,
         };
         let pending = std::mem::replace(&mut self.pending, SampleWindow::empty());
@@ -196,35 +196,49 @@ impl ParallelBank {
         result
     }
 
-    /// Paper eq. 8 online: `steps` plain-SGD steps at rate `lr` on `window` (a copy of it is
-    /// kept), taken before the next prediction reads the weights (see the module docs). The
-    /// window is checked here. No allocation.
-    pub fn train(&mut self, window: &SampleWindow, lr: f64, steps: usize) -> Result<(), NnError> {
+    /// Paper eq. 8 online: `steps` plain-SGD steps of size `step` ([`StepSize`]; a bare
+    /// learning rate converts to one) on `window` (a copy of it is kept), taken before the next
+    /// prediction reads the weights (see the module docs). The window and the step size are
+    /// checked here. No allocation.
+    pub fn train(
+        &mut self,
+        window: &SampleWindow,
+        step: impl Into<StepSize>,
+        steps: usize,
+    ) -> Result<(), NnError> {
+        let step = step.into();
+        step.check()?;
         self.check_window(window)?;
         self.take_pending()?;
         self.pending.clear();
         for (x, t) in window.iter() {
             self.pending.push(x, t)?;
         }
-        self.pending_lr = lr;
+        self.pending_step = step;
         self.pending_steps = steps;
         Ok(())
     }
 
     /// [`Bank::sgd_step`] now, after any training still waiting. No allocation.
-    pub fn sgd_step(&mut self, window: &SampleWindow, lr: f64) -> Result<(), NnError> {
+    pub fn sgd_step(
+        &mut self,
+        window: &SampleWindow,
+        step: impl Into<StepSize>,
+    ) -> Result<(), NnError> {
+        let step = step.into();
+        step.check()?;
         self.check_window(window)?;
         self.take_pending()?;
-        self.run(Job::Step { lr }, &[], Some(window), None)
+        self.run(Job::Step { step }, &[], Some(window), None)
     }
 
     /// Takes the training still waiting, if any, without a prediction.
     fn take_pending(&mut self) -> Result<(), NnError> {
         let steps = std::mem::replace(&mut self.pending_steps, 0);
         let pending = std::mem::replace(&mut self.pending, SampleWindow::empty());
-        let lr = self.pending_lr;
+        let step = self.pending_step;
         let result =
-            (0..steps).try_for_each(|_| self.run(Job::Step { lr }, &[], Some(&pending), None));
+            (0..steps).try_for_each(|_| self.run(Job::Step { step }, &[], Some(&pending), None));
         self.pending = pending;
         result
     }
@@ -241,7 +255,7 @@ impl ParallelBank {
         if self.pending_steps > 0 {
             let mut data = BankData::new(&bank, self.max_batch);
             for _ in 0..self.pending_steps {
-                bank.sgd_step(&mut data, &self.pending, self.pending_lr)?;
+                bank.sgd_step(&mut data, &self.pending, self.pending_step)?;
             }
         }
         Ok(bank)
@@ -357,9 +371,9 @@ impl Group {
         } = self;
         match job {
             Job::Predict => bank.predict(data, input, tau),
-            Job::Step { lr } => bank.sgd_step(data, window, lr),
-            Job::StepsThenPredict { lr, steps } => {
-                bank.sgd_steps_then_predict(data, window, lr, steps, input, tau)
+            Job::Step { step } => bank.sgd_step(data, window, step),
+            Job::StepsThenPredict { step, steps } => {
+                bank.sgd_steps_then_predict(data, window, step, steps, input, tau)
             }
         }
     }

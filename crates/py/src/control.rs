@@ -210,8 +210,9 @@ impl PyController {
     /// `CONTROLLERS`; its nominal model carries the payload the case lets it know, and its
     /// random stream derives from `(seed, case, trajectory)`. `weights` is the safetensors
     /// network bank of the learned kinds (default: the shipped Table I model). The keyword-only
-    /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`, `draws`,
-    /// `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever the kind.
+    /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`, `window`,
+    /// `draws`, `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever
+    /// the kind.
     /// `net_threads` is the number of threads the network bank of a learned kind runs on (see
     /// `run_case`); `assets` the assets folder, `robot` the robot (as in `run_case`).
     #[new]

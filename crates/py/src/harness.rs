@@ -259,11 +259,11 @@ impl PyRun {
 /// Runs trajectory `trajectory` of `case` under `controller` with master seed `seed`, exactly as
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does (the same library
 /// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there. The
-/// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `window`,
-/// `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each left out
-/// or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`) spreads a
-/// learned controller's nets over that many threads, this one included: the same numbers,
-/// faster on free cores, each extra thread spinning while it waits for the next step.
+/// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`,
+/// `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each
+/// left out or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`)
+/// spreads a learned controller's nets over that many threads, this one included: the same
+/// numbers, faster on free cores, each extra thread spinning while it waits for the next step.
 /// `assets` is `--assets`, `robot` `--robot` (a name or a robot file; the UR5 by default). The
 /// GIL is released while it runs.
 #[pyfunction]

@@ -153,6 +153,8 @@ fn learned_parameters_are_checked_at_their_bounds() {
         ("offset_rate", with(|c| c.offset_rate = f64::NAN)),
         ("learning_rate", with(|c| c.learning_rate = -1e-9)),
         ("learning_rate", with(|c| c.learning_rate = f64::INFINITY)),
+        ("polyak_c", with(|c| c.polyak_c = -1e-9)),
+        ("polyak_c", with(|c| c.polyak_c = f64::NAN)),
         ("window", with(|c| c.window = 0)),
         ("net_threads", with(|c| c.net_threads = 0)),
         ("kp", with(|c| c.gains.kp = -1.0)),
@@ -167,6 +169,7 @@ fn learned_parameters_are_checked_at_their_bounds() {
         with(|c| c.offset_rate = 1.999),
         with(|c| c.offset_rate = 0.0),
         with(|c| c.learning_rate = 0.0),
+        with(|c| c.polyak_c = 0.25),
         with(|c| c.window = 1),
     ] {
         config.validate(nq).unwrap();

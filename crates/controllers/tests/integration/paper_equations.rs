@@ -232,3 +232,50 @@ fn the_prediction_is_a_plain_forward_pass_with_the_weights_of_the_last_update() 
         }
     }
 }
+
+#[test]
+fn the_online_step_is_held_to_each_nets_polyak_cap() {
+    // At a learning rate of 1, far past every net's cap, the controller's online step must be
+    // the bank's capped step on the sample it observed (and not the plain one).
+    let nominal = ur5_with(0.2);
+    let initial = nn::Bank::new_random(
+        &nn::BankConfig::table_i(),
+        nn::Normalizer::identity(17, 5),
+        10,
+    )
+    .unwrap();
+    let step = nn::StepSize {
+        lr: 1.0,
+        polyak_c: 0.5,
+    };
+    let config = LearnedConfig {
+        learning_rate: step.lr,
+        polyak_c: step.polyak_c,
+        ..LearnedConfig::default()
+    };
+    let mut controller =
+        LearnedController::new(Some(initial.clone()), &nominal, OnlineMode::Online, config)
+            .unwrap();
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let sample = random_sample(&mut rng);
+    command(&mut controller, &sample);
+    let (qdd_measured, tau_applied) = (random(&mut rng, 2.0), random(&mut rng, 20.0));
+    controller.observe(&qdd_measured, &tau_applied).unwrap();
+
+    let bank_config = initial.config().clone();
+    let (mut x, mut t) = (vec![0.0; 17], vec![0.0; 5]);
+    let (q, qd, _) = &sample;
+    bank_config
+        .assemble_input(q, qd, &qdd_measured, &mut x)
+        .unwrap();
+    bank_config.assemble_target(&tau_applied, &mut t).unwrap();
+    let mut window = nn::SampleWindow::new(17, 5, 1);
+    window.push(&x, &t).unwrap();
+    let mut data = nn::BankData::new(&initial, 1);
+    let (mut capped, mut plain) = (initial.clone(), initial);
+    capped.sgd_step(&mut data, &window, step).unwrap();
+    plain.sgd_step(&mut data, &window, step.lr).unwrap();
+    let learned = controller.bank().unwrap().unwrap();
+    assert_eq!(learned, capped);
+    assert_ne!(learned, plain);
+}

@@ -11,7 +11,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// A small bank: 4 inputs, hidden 6 and 5, two nets.
-fn small_bank(seed: u64) -> Bank {
+pub(crate) fn small_bank(seed: u64) -> Bank {
     let inputs = vec![
         Feature {
             signal: Signal::Q,
@@ -45,7 +45,7 @@ fn small_bank(seed: u64) -> Bank {
     Bank::new_random(&config, normalizer, seed).unwrap()
 }
 
-fn window(bank: &Bank, len: usize, seed: u64) -> SampleWindow {
+pub(crate) fn window(bank: &Bank, len: usize, seed: u64) -> SampleWindow {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut w = SampleWindow::new(bank.n_inputs(), bank.n_nets(), len);
     for _ in 0..len {
@@ -61,7 +61,7 @@ fn window(bank: &Bank, len: usize, seed: u64) -> SampleWindow {
 }
 
 /// The bank's parameters in flat order (net, layer, weight then bias), as f64.
-fn flat_params(bank: &Bank) -> Vec<f64> {
+pub(crate) fn flat_params(bank: &Bank) -> Vec<f64> {
     let mut p = Vec::new();
     for net in bank.nets() {
         for layer in net.layers() {
@@ -73,7 +73,7 @@ fn flat_params(bank: &Bank) -> Vec<f64> {
 }
 
 /// Reference forward of net `k` in f64 with the parameters `p` (flat order), standardised.
-fn reference_net(bank: &Bank, p: &[f64], k: usize, x_norm: &[f64]) -> f64 {
+pub(crate) fn reference_net(bank: &Bank, p: &[f64], k: usize, x_norm: &[f64]) -> f64 {
     let mut offset: usize = bank.nets()[..k].iter().map(|n| n.n_params()).sum();
     let layers = bank.nets()[k].layers();
     let mut x = x_norm.to_vec();

@@ -5,4 +5,5 @@
 mod fuzz_regressions;
 mod gradients;
 mod parallel;
+mod polyak_step;
 mod weights;

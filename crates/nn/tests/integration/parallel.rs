@@ -4,6 +4,7 @@
 
 use idlearn_nn::{
     Bank, BankConfig, BankData, NnError, Normalizer, ParallelBank, SPIN_BEFORE_PARK, SampleWindow,
+    StepSize,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -45,8 +46,8 @@ fn bits(values: &[f64]) -> Vec<u64> {
     values.iter().map(|v| v.to_bits()).collect()
 }
 
-/// Runs the same seeded sequence of predictions and plain-SGD steps (windows of 1 to
-/// `MAX_BATCH` samples) on the serial bank and on `parallel`, asserting equal outputs.
+/// Runs the same seeded sequence of predictions and plain-SGD steps, some held to their Polyak
+/// cap (windows of 1 to `MAX_BATCH` samples), on the serial bank and on `parallel`, asserting equal outputs.
 fn assert_same_run(serial: &mut Bank, parallel: &mut ParallelBank, steps: usize, seed: u64) {
     let mut data = BankData::new(serial, MAX_BATCH);
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -54,7 +55,15 @@ fn assert_same_run(serial: &mut Bank, parallel: &mut ParallelBank, steps: usize,
     for step in 0..steps {
         let x = values(&mut rng, 17, 2.0);
         let w = window(&mut rng, 1 + step % MAX_BATCH);
-        let lr = 1e-3 * (1 + step % 3) as f64;
+        // every other step a rate far past the Polyak cap, which then sets each net's rate
+        let lr = if step % 2 == 0 {
+            StepSize::plain(1e-3 * (1 + step % 3) as f64)
+        } else {
+            StepSize {
+                lr: 10.0,
+                polyak_c: 0.5,
+            }
+        };
         let (mut tau_serial, mut tau_parallel) = ([0.0; 5], [0.0; 5]);
         match step % 3 {
             0 => {
