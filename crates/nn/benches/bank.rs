@@ -8,7 +8,7 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use idlearn_nn::{
-    Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, ParallelBank, SampleWindow,
+    Adam, AdamConfig, Bank, BankConfig, BankData, Normalizer, ParallelBank, SampleWindow, StepSize,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -53,17 +53,26 @@ fn predict_and_sgd(c: &mut Criterion) {
 }
 
 fn sgd_then_predict(c: &mut Criterion) {
-    for window_len in [1, 32] {
+    // plain SGD; held to the Polyak cap where the cap is above the rate (the gradient's norm
+    // only) and where it is below (the norm and the correction of the step)
+    let plain = StepSize::plain(1e-3);
+    let polyak = |lr| StepSize { lr, polyak_c: 0.25 };
+    for (window_len, step, name) in [
+        (1, plain, ""),
+        (32, plain, ""),
+        (1, polyak(1e-3), "_polyak_unbound"),
+        (1, polyak(10.0), "_polyak_bound"),
+    ] {
         let (mut bank, mut data, window, x) = setup(window_len);
         let mut tau = [0.0; 5];
         c.bench_function(
-            &format!("bank_sgd_step_then_predict_window{window_len}"),
+            &format!("bank_sgd_step_then_predict_window{window_len}{name}"),
             |b| {
                 b.iter(|| {
                     bank.sgd_steps_then_predict(
                         &mut data,
                         &window,
-                        1e-3,
+                        step,
                         1,
                         black_box(&x),
                         &mut tau,
