@@ -130,11 +130,11 @@ pub struct LearnedConfig {
     pub draws: usize,
     /// SGD steps per control step; default 1.
     pub sgd_steps: usize,
-    /// SGD learning rate on the standardised torque loss; default 2e-3.
+    /// SGD learning rate on the standardised torque loss; default 4e-3.
     pub learning_rate: f64,
     /// `c` of the stochastic Polyak cap on each net's online SGD rate,
     /// `min(learning_rate, L/(c‖∇L‖²))` ([`nn::StepSize`]), which keeps a step from overshooting
-    /// its own sample; 0 for no cap (default 0).
+    /// its own sample; 0 for no cap (default 0.25).
     pub polyak_c: f64,
     /// The acceleration the network is evaluated at; default [`Acceleration::Reference`].
     pub net_input: Acceleration,
@@ -161,8 +161,8 @@ impl Default for LearnedConfig {
             window: 200,
             draws: 0,
             sgd_steps: 1,
-            learning_rate: 2e-3,
-            polyak_c: 0.0,
+            learning_rate: 4e-3,
+            polyak_c: 0.25,
             net_input: Acceleration::Reference,
             offset_target: Acceleration::Reference,
             seed: 0,

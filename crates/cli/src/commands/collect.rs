@@ -15,8 +15,9 @@ use super::Interrupt;
 /// random quintics and every control step records (q, qd, measured qdd) → applied tau.
 ///
 /// The defaults are the robot file's `[collect]` recipe, the one its shipped weights were
-/// trained on (the UR5's: 650 trajectories, every 10th step, dither 2: 100,100 samples; the
-/// paper's own is `--trajectories 65 --stride 1 --dither 0`, also "nearly 100,000"). The output
+/// trained on (the UR5's: 5000 windows of 60 steps, every 3rd step, dither 2: 100,000 samples;
+/// the paper's own is `--trajectories 65 --stride 1 --dither 0 --window 1540`, whole
+/// trajectories, also "nearly 100,000"). The output
 /// is one safetensors file with float64 tensors q, qd, qdd, tau of shape [N, nq] and metadata
 /// (seed, robot, its net joints, case, controller, ...); it is deterministic in --seed whatever
 /// --threads is, and written atomically.
