@@ -25,8 +25,8 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             "--out",
             path.to_str().unwrap(),
         ]);
-        // the UR5 file's recipe: every 10th of 1540 steps
-        assert!(String::from_utf8_lossy(&o.stdout).contains("462 samples"));
+        // the UR5 file's recipe: every 3rd step of a 60-step window of each trajectory
+        assert!(String::from_utf8_lossy(&o.stdout).contains("60 samples"));
     }
     assert_eq!(
         Dataset::read(&one).unwrap(),
@@ -37,7 +37,10 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
     let recipe = robot.file.collect.clone();
-    assert_eq!((recipe.stride, recipe.dither), (10, 2.0));
+    assert_eq!(
+        (recipe.stride, recipe.dither, recipe.window),
+        (3, 2.0, Some(60))
+    );
     let paper = CollectOptions::paper(&assets, &robot, 5).unwrap();
     let setup = Setup::new(assets.clone(), robot, RunOptions::default(), &[], None).unwrap();
     let expected = setup
@@ -45,11 +48,12 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             trajectories: 3,
             stride: recipe.stride,
             dither: recipe.dither,
+            window: recipe.window,
             ..paper
         })
         .unwrap();
     let got = Dataset::read(&one).unwrap();
-    assert_eq!(got.len(), 3 * 154);
+    assert_eq!(got.len(), 3 * 20);
     assert_eq!(got, expected);
     assert_eq!(got.metadata["seed"], "5");
     assert_eq!(got.metadata["robot"], "ur5");
