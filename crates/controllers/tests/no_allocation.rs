@@ -55,6 +55,7 @@ fn learned(
     net_input: Acceleration,
     draws: usize,
     net_threads: usize,
+    learning_rate: f64,
 ) -> LearnedController {
     let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
     let config = LearnedConfig {
@@ -62,6 +63,7 @@ fn learned(
         draws,
         window: 8,
         net_threads,
+        learning_rate,
         ..LearnedConfig::default()
     };
     LearnedController::new(Some(bank), &model(), mode, config).unwrap()
@@ -84,18 +86,21 @@ fn backstepping_steps_do_not_allocate() {
 fn learned_steps_do_not_allocate() {
     // past the window's length, so the window drops samples while it is checked; with two
     // threads this checks the caller's side (hand-over, its own nets, gathering), the counter
-    // being per thread, while the worker runs the same bank code as one thread does
-    for (mode, input, draws, threads) in [
-        (OnlineMode::Online, Acceleration::Reference, 0, 1),
-        (OnlineMode::Online, Acceleration::Desired, 2, 1),
-        (OnlineMode::Frozen, Acceleration::Reference, 0, 1),
-        (OnlineMode::Online, Acceleration::Reference, 2, 2),
+    // being per thread, while the worker runs the same bank code as one thread does; at a
+    // learning rate of 10 the Polyak cap binds on every step (the step's correction runs)
+    let lr = LearnedConfig::default().learning_rate;
+    for (mode, input, draws, threads, lr) in [
+        (OnlineMode::Online, Acceleration::Reference, 0, 1, lr),
+        (OnlineMode::Online, Acceleration::Desired, 2, 1, lr),
+        (OnlineMode::Frozen, Acceleration::Reference, 0, 1, lr),
+        (OnlineMode::Online, Acceleration::Reference, 2, 2, lr),
+        (OnlineMode::Online, Acceleration::Reference, 0, 1, 10.0),
     ] {
-        let mut c = learned(mode, input, draws, threads);
+        let mut c = learned(mode, input, draws, threads, lr);
         assert_eq!(
             allocations_in_steps(&mut c, 20),
             0,
-            "{mode:?}, net at {input:?}, {draws} draws, {threads} threads"
+            "{mode:?}, net at {input:?}, {draws} draws, {threads} threads, rate {lr}"
         );
     }
 }
