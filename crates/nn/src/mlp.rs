@@ -268,7 +268,10 @@ impl Mlp {
     /// Turns the plain-SGD step at `step.lr` that [`Mlp::backward_step`] just took on `input`
     /// (`batch` samples, minibatch loss `loss` before it) into one at `step`'s capped rate
     /// ([`StepSize::rate`]), by adding `(lr − r) · ∂L/∂θ` back; nothing changes (bitwise) when
-    /// the cap is above `lr`.
+    /// the cap is above `lr`. The step at `lr` was rounded to f32 first, so a parameter carries
+    /// an error of about `ε · lr · |∂L/∂θ|` (ε = 2⁻²⁴), small while `lr` is within a few times
+    /// the cap; correcting afterwards keeps the fused pass, which a cap known beforehand would
+    /// need a second backward pass to find.
     pub(crate) fn cap_step(
         &mut self,
         data: &MlpData,
