@@ -302,23 +302,9 @@ impl Mlp {
         };
         let mut norm_sq = 0.0;
         for (l, layer) in self.layers.iter().enumerate() {
-            let (n_in, n_out) = (layer.in_features(), layer.out_features());
-            let x = if l == 0 {
-                input
-            } else {
-                &data.activations[l - 1][..]
-            };
-            let delta = &data.deltas[l];
-            for b in 0..batch {
-                let (db, xb) = (
-                    &delta[b * n_out..(b + 1) * n_out],
-                    &x[b * n_in..(b + 1) * n_in],
-                );
-                for c in 0..batch {
-                    let (dc, xc) = (
-                        &delta[c * n_out..(c + 1) * n_out],
-                        &x[c * n_in..(c + 1) * n_in],
-                    );
+            let rows = data.layer_rows(l, layer, input, batch);
+            for (xb, db) in rows.clone() {
+                for (xc, dc) in rows.clone() {
                     // weight: (δ_b·δ_c)(x_b·x_c); bias: δ_b·δ_c
                     norm_sq += dot(db, dc) * (dot(xb, xc) + 1.0);
                 }
@@ -332,19 +318,10 @@ impl Mlp {
     /// that step at rate `lr` into one at rate `r`.
     fn add_gradient(&mut self, data: &MlpData, input: &[f32], batch: usize, alpha: f32) {
         for (l, layer) in self.layers.iter_mut().enumerate() {
-            let (n_in, n_out) = (layer.in_features(), layer.out_features());
-            let x = if l == 0 {
-                input
-            } else {
-                &data.activations[l - 1][..]
-            };
-            let delta = &data.deltas[l];
+            let rows = data.layer_rows(l, layer, input, batch);
+            let n_in = layer.in_features();
             let (weight, bias) = layer.params_mut();
-            for b in 0..batch {
-                let (db, xb) = (
-                    &delta[b * n_out..(b + 1) * n_out],
-                    &x[b * n_in..(b + 1) * n_in],
-                );
+            for (xb, db) in rows {
                 for (row, &d) in weight.chunks_exact_mut(n_in).zip(db) {
                     kernels::axpy(alpha * d, xb, row);
                 }
@@ -423,6 +400,25 @@ impl MlpData {
             .last_mut()
             .map_or(&mut [][..], |d| &mut d[..len]);
         (output, delta)
+    }
+
+    /// Layer `l`'s input and `∂L/∂z`, one pair of rows per sample of the last passes on
+    /// `input` (`batch` samples).
+    fn layer_rows<'a>(
+        &'a self,
+        l: usize,
+        layer: &Linear,
+        input: &'a [f32],
+        batch: usize,
+    ) -> impl Iterator<Item = (&'a [f32], &'a [f32])> + Clone + 'a {
+        let x = if l == 0 {
+            input
+        } else {
+            &self.activations[l - 1][..]
+        };
+        x.chunks_exact(layer.in_features())
+            .zip(self.deltas[l].chunks_exact(layer.out_features()))
+            .take(batch)
     }
 
     /// The largest batch these buffers hold.

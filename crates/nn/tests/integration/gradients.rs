@@ -95,9 +95,14 @@ pub(crate) fn reference_net(bank: &Bank, p: &[f64], k: usize, x_norm: &[f64]) ->
 
 /// Σ_k (1/B) Σ_b (f_k(x̃_b) − τ̃_bk)², the loss the bank's step descends.
 fn reference_loss(bank: &Bank, p: &[f64], window: &SampleWindow) -> f64 {
+    reference_losses(bank, p, window).iter().sum()
+}
+
+/// Each net's term of [`reference_loss`], (1/B) Σ_b (f_k(x̃_b) − τ̃_bk)².
+pub(crate) fn reference_losses(bank: &Bank, p: &[f64], window: &SampleWindow) -> Vec<f64> {
     let n = bank.normalizer();
     let batch = window.len() as f64;
-    let mut loss = 0.0;
+    let mut losses = vec![0.0; bank.n_nets()];
     for (x, t) in window.iter() {
         let x_norm: Vec<f64> = x
             .iter()
@@ -107,10 +112,10 @@ fn reference_loss(bank: &Bank, p: &[f64], window: &SampleWindow) -> f64 {
         for (k, &tk) in t.iter().enumerate() {
             let target = (tk - n.output_mean()[k]) / n.output_std()[k];
             let e = reference_net(bank, p, k, &x_norm) - target;
-            loss += e * e / batch;
+            losses[k] += e * e / batch;
         }
     }
-    loss
+    losses
 }
 
 #[test]

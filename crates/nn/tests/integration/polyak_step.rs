@@ -6,28 +6,7 @@
 
 use idlearn_nn::{Bank, BankData, Gradients, NnError, SampleWindow, StepSize};
 
-use crate::gradients::{flat_params, reference_net, small_bank, window};
-
-/// Each net's minibatch loss (1/B) Σ_b (f_k − τ̃_bk)² before a step, in f64 from the reference.
-fn reference_losses(bank: &Bank, window: &SampleWindow) -> Vec<f64> {
-    let n = bank.normalizer();
-    let p = flat_params(bank);
-    let batch = window.len() as f64;
-    let mut losses = vec![0.0; bank.n_nets()];
-    for (x, t) in window.iter() {
-        let x_norm: Vec<f64> = x
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v - n.input_mean()[i]) / n.input_std()[i])
-            .collect();
-        for (k, &tk) in t.iter().enumerate() {
-            let e =
-                reference_net(bank, &p, k, &x_norm) - (tk - n.output_mean()[k]) / n.output_std()[k];
-            losses[k] += e * e / batch;
-        }
-    }
-    losses
-}
+use crate::gradients::{flat_params, reference_losses, small_bank, window};
 
 #[test]
 fn a_capped_step_is_the_gradient_step_at_each_nets_polyak_rate() {
@@ -39,7 +18,7 @@ fn a_capped_step_is_the_gradient_step_at_each_nets_polyak_rate() {
         let mut grads = Gradients::new(base.n_params());
         base.clone().step(&mut data, &w, &mut grads).unwrap();
         let g: Vec<f64> = grads.as_slice().iter().map(|&v| f64::from(v)).collect();
-        let losses = reference_losses(&base, &w);
+        let losses = reference_losses(&base, &flat_params(&base), &w);
         let c = 0.5;
         // a rate far above every net's cap, and one far below
         for lr in [50.0, 1e-4] {
