@@ -182,19 +182,17 @@ impl LearnedConfig {
                 reason: "0 <= c < 2 (the offset update diverges beyond)",
             });
         }
-        if !(self.learning_rate.is_finite() && self.learning_rate >= 0.0) {
-            return Err(ControllerError::InvalidParameter {
-                what: "learning_rate",
-                value: self.learning_rate,
-                reason: "finite and >= 0",
-            });
-        }
-        if !(self.polyak_c.is_finite() && self.polyak_c >= 0.0) {
-            return Err(ControllerError::InvalidParameter {
-                what: "polyak_c",
-                value: self.polyak_c,
-                reason: "finite and >= 0 (0: no cap)",
-            });
+        for (what, value, reason) in [
+            ("learning_rate", self.learning_rate, "finite and >= 0"),
+            ("polyak_c", self.polyak_c, "finite and >= 0 (0: no cap)"),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(ControllerError::InvalidParameter {
+                    what,
+                    value,
+                    reason,
+                });
+            }
         }
         if self.net_threads == 0 {
             return Err(ControllerError::InvalidParameter {

@@ -216,10 +216,21 @@ impl Bank {
         tau: &mut [f64],
     ) -> Result<(), NnError> {
         self.check_predict_sizes(input, tau)?;
-        let step = step.into();
+        self.plain_sgd_impl(data, window, step.into(), steps, Some((input, tau)))
+    }
+
+    /// `steps` plain-SGD steps of size `step` (checked here), then the prediction if any.
+    fn plain_sgd_impl(
+        &mut self,
+        data: &mut BankData,
+        window: &SampleWindow,
+        step: StepSize,
+        steps: usize,
+        predict: Option<(&[f64], &mut [f64])>,
+    ) -> Result<(), NnError> {
         step.check()?;
         let opt = &mut Sgd::plain(step.lr);
-        self.step_impl(data, window, opt, steps, Some(step), Some((input, tau)))
+        self.step_impl(data, window, opt, steps, Some(step), predict)
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
@@ -301,10 +312,7 @@ impl Bank {
         window: &SampleWindow,
         step: impl Into<StepSize>,
     ) -> Result<(), NnError> {
-        let step = step.into();
-        step.check()?;
-        let opt = &mut Sgd::plain(step.lr);
-        self.step_impl(data, window, opt, 1, Some(step), None)
+        self.plain_sgd_impl(data, window, step.into(), 1, None)
     }
 }
 
