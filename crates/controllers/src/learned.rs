@@ -44,8 +44,8 @@
 //!
 //! # Threads
 //! A control step is bound by one core's cache bandwidth and multiply-add units: it reads the
-//! bank's weights three times (the sample's forward and backward passes, the prediction's
-//! forward pass) and writes them once. [`LearnedConfig::net_threads`] spreads the nets
+//! bank's weights three times (the sample's forward and backward passes, then the step fused
+//! with the prediction's forward pass) and writes them once. [`LearnedConfig::net_threads`] spreads the nets
 //! over more threads ([`nn::ParallelBank`]), each keeping its nets' weights in its own core's
 //! cache; the nets are independent and each runs the same code on the same input, so every
 //! number is bitwise the same. The benchmark runs its trajectories in parallel already and keeps one

@@ -53,8 +53,8 @@ fn predict_and_sgd(c: &mut Criterion) {
 }
 
 fn sgd_then_predict(c: &mut Criterion) {
-    // plain SGD; held to the Polyak cap where the cap is above the rate (the gradient's norm
-    // only) and where it is below (the norm and the correction of the step)
+    // plain SGD; held to the Polyak cap where the cap is above the rate and where it is below
+    // (either way the gradient's norm, then the step at the rate it gives)
     let plain = StepSize::plain(1e-3);
     let polyak = |lr| StepSize { lr, polyak_c: 0.25 };
     for (window_len, step, name) in [

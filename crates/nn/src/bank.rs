@@ -198,14 +198,15 @@ impl Bank {
         window: &SampleWindow,
         opt: &mut impl Optimizer,
     ) -> Result<(), NnError> {
-        self.step_impl(data, window, opt, 1, None, None)
+        self.step_impl(data, window, Update::Optimizer(opt), 1, None)
     }
 
     /// `steps` plain-SGD steps of size `step` on `window` (each one [`Bank::sgd_step`]), then
     /// [`Bank::predict`] at `input` with the updated weights: the paper's order (§III-C,
     /// learn from the newest observation, then predict with the updated model). The work goes
     /// net by net, so each net's weights are fetched from memory once for all of it and
-    /// stay in cache for the rest. Same results as the separate calls. No allocation.
+    /// stay in cache for the rest, and the prediction passes each layer right after the last
+    /// step has updated it. Same results as the separate calls, bitwise. No allocation.
     pub fn sgd_steps_then_predict(
         &mut self,
         data: &mut BankData,
@@ -229,8 +230,7 @@ impl Bank {
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
         step.check()?;
-        let opt = &mut Sgd::plain(step.lr);
-        self.step_impl(data, window, opt, steps, Some(step), predict)
+        self.step_impl(data, window, Update::<Sgd>::Sgd(step), steps, predict)
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
@@ -239,18 +239,17 @@ impl Bank {
 
     /// `steps` optimizer steps on `window`, net by net, then the prediction at the extra input
     /// if any. Net-major order is a stateless optimizer's (plain SGD) only: a stateful one
-    /// counts whole-bank steps, so it takes one step at a time. `capped`: the step size of
-    /// `opt`, plain SGD at its `lr`, whose Polyak cap each net's step is held to.
-    fn step_impl(
+    /// counts whole-bank steps, so it takes one step at a time.
+    fn step_impl<O: Optimizer>(
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
-        opt: &mut impl Optimizer,
+        mut update: Update<'_, O>,
         steps: usize,
-        capped: Option<StepSize>,
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
-        if steps > 1 && opt.plain_rate().is_none() {
+        let stateful = matches!(&update, Update::Optimizer(opt) if opt.plain_rate().is_none());
+        if steps > 1 && stateful {
             return Err(NnError::InvalidConfig {
                 message: "several steps in one pass need plain SGD".into(),
             });
@@ -284,8 +283,10 @@ impl Bank {
             }
             None => (None, batch),
         };
-        for _ in 0..steps {
-            opt.begin_step(self.n_params())?;
+        if let Update::Optimizer(opt) = &mut update {
+            for _ in 0..steps {
+                opt.begin_step(self.n_params())?;
+            }
         }
         data.arch.dispatch(StepPass {
             nets: &mut self.nets,
@@ -298,8 +299,7 @@ impl Bank {
             max_batch: data.max_batch,
             losses: &mut data.losses,
             predict_tau,
-            opt,
-            capped,
+            update,
         });
         Ok(())
     }
@@ -357,8 +357,10 @@ impl pulp::WithSimd for PredictPass<'_> {
     }
 }
 
-/// The forward, loss and fused backward passes of [`Bank::step`] (and the prediction after
-/// them of [`Bank::sgd_steps_then_predict`]), compiled like [`PredictPass`].
+/// The forward, loss, backward and step passes of [`Bank::step`] and [`Bank::sgd_step`] (and
+/// the prediction of [`Bank::sgd_steps_then_predict`], fused into the last step), compiled like
+/// [`PredictPass`]. Each net's gradient is complete before its step, so that the step's size
+/// can depend on the gradient's norm (the Polyak cap) without a second pass over the weights.
 struct StepPass<'a, O> {
     nets: &'a mut [Mlp],
     normalizer: &'a Normalizer,
@@ -376,9 +378,14 @@ struct StepPass<'a, O> {
     losses: &'a mut [f32],
     /// Where the prediction at the extra input, with the updated weights, goes, if any.
     predict_tau: Option<&'a mut [f64]>,
-    opt: &'a mut O,
-    /// The step size of `opt` (plain SGD) when each net's step is held to its Polyak cap.
-    capped: Option<StepSize>,
+    update: Update<'a, O>,
+}
+
+/// How a [`StepPass`] steps: an optimizer's whole-bank step, or plain SGD whose size
+/// ([`StepSize`]) each net finds from its own loss and gradient.
+enum Update<'a, O> {
+    Optimizer(&'a mut O),
+    Sgd(StepSize),
 }
 
 impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
@@ -397,8 +404,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             max_batch,
             losses,
             mut predict_tau,
-            opt,
-            capped,
+            mut update,
         } = self;
         // MSELoss(mean) backward: ∂L/∂y = (y − t) · (2 / numel), the factor rounded to f32
         let scale = (2.0 / batch as f64) as f32;
@@ -412,7 +418,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             .enumerate()
         {
             let t = &targets[k * max_batch..k * max_batch + batch];
-            for _ in 0..steps {
+            for s in 0..steps {
                 net.forward_batch(simd, net_data, window_input, batch);
                 let (y, delta) = net_data.output_and_delta(batch * net.n_outputs());
                 let mut sum_sq = 0.0f64;
@@ -422,14 +428,33 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
                     *d = e * scale;
                 }
                 *loss = (sum_sq / batch as f64) as f32;
-                net.backward_step(simd, net_data, window_input, batch, opt, offset);
-                if let Some(step) = capped {
-                    net.cap_step(net_data, window_input, batch, sum_sq / batch as f64, step);
+                net.backward(simd, net_data, batch);
+                // the prediction rides on the last step
+                let predict = (s + 1 == steps && predict_tau.is_some()).then_some(predict_input);
+                match update {
+                    Update::Optimizer(ref mut opt) => {
+                        net.step(simd, net_data, window_input, batch, *opt, offset, predict);
+                    }
+                    Update::Sgd(step) => {
+                        let rate = if step.polyak_c > 0.0 {
+                            let norm_sq = net.gradient_norm_sq(net_data, window_input, batch);
+                            step.rate(sum_sq / batch as f64, norm_sq)
+                        } else {
+                            step.lr
+                        };
+                        let opt = &mut Sgd::plain(rate);
+                        net.step(simd, net_data, window_input, batch, opt, offset, predict);
+                    }
                 }
             }
             if let Some(tau) = predict_tau.as_deref_mut() {
-                net.forward_batch(simd, net_data, predict_input, 1);
-                tau[k] = normalizer.denormalize_output(k, net.output(net_data, 1)[0]);
+                let y = if steps > 0 {
+                    net.prediction(net_data)
+                } else {
+                    net.forward_batch(simd, net_data, predict_input, 1);
+                    net.output(net_data, 1)
+                };
+                tau[k] = normalizer.denormalize_output(k, y[0]);
             }
             offset += net.n_params();
         }

@@ -166,7 +166,7 @@ fn add_bias(y: &mut [f32], b: &[f32], d: &[f32]) {
 
 /// The `R` rows of a block of `R · n_in` weights.
 #[inline(always)]
-fn block_rows<const R: usize>(block: &[f32], n_in: usize) -> [&[f32]; R] {
+pub(crate) fn block_rows<const R: usize>(block: &[f32], n_in: usize) -> [&[f32]; R] {
     let mut rows: [&[f32]; R] = [&[]; R];
     for (r, row) in rows.iter_mut().zip(block.chunks_exact(n_in)) {
         *r = row;
@@ -183,76 +183,97 @@ pub(crate) fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
-/// `y += a0 r0 + a1 r1 + a2 r2 + a3 r3`: one pass over `y` for four rows of a matrix.
+/// `y += a0 r0 + a1 r1 + a2 r2 + a3 r3` (∂L/∂x = Wᵀδ over four rows of `W`): one pass over
+/// `y`, each element taking the four products in row order by fused multiply-adds.
 #[inline(always)]
-pub(crate) fn axpy4(a: [f32; 4], rows: [&[f32]; 4], y: &mut [f32]) {
-    let [r0, r1, r2, r3] = rows;
-    let n = y.len();
-    let (r0, r1, r2, r3) = (&r0[..n], &r1[..n], &r2[..n], &r3[..n]);
+pub(crate) fn axpy4<S: Simd>(simd: S, a: [f32; 4], rows: [&[f32]; 4], y: &mut [f32]) {
+    // loops, not array `map`, for the reason given at `dot_rows`
+    let mut av = [simd.splat_f32s(0.0); 4];
+    for r in 0..4 {
+        av[r] = simd.splat_f32s(a[r]);
+    }
+    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
+    let n = y_head.len();
+    let mut heads: [&[S::f32s]; 4] = [&[]; 4];
+    let mut tails: [&[f32]; 4] = [&[]; 4];
+    for r in 0..4 {
+        let (head, tail) = S::as_simd_f32s(rows[r]);
+        heads[r] = &head[..n];
+        tails[r] = tail;
+    }
     for j in 0..n {
-        y[j] += a[0] * r0[j] + a[1] * r1[j] + a[2] * r2[j] + a[3] * r3[j];
+        let acc = simd.mul_add_e_f32s(av[0], heads[0][j], y_head[j]);
+        let acc = simd.mul_add_e_f32s(av[1], heads[1][j], acc);
+        let acc = simd.mul_add_e_f32s(av[2], heads[2][j], acc);
+        y_head[j] = simd.mul_add_e_f32s(av[3], heads[3][j], acc);
+    }
+    // the leftover elements as one masked vector, in the same order of operations
+    if !y_tail.is_empty() {
+        let mut acc = simd.partial_load_f32s(y_tail);
+        for r in 0..4 {
+            acc = simd.mul_add_e_f32s(av[r], simd.partial_load_f32s(tails[r]), acc);
+        }
+        simd.partial_store_f32s(y_tail, acc);
     }
 }
 
-/// One sample's backward step through four weight rows with plain SGD, in one pass:
-/// `y += Σ_r a_r row_r` with the rows before the step (∂L/∂x = Wᵀδ), then
-/// `row_r += (rate · a_r) x` (the step `W ← W − lr δ xᵀ`, `rate = −lr`). Without `PROPAGATE`
-/// only the step is taken and `y` is not touched (the first layer: its input needs no
-/// gradient).
+/// `row_r += c_r x` for four rows by fused multiply-adds: one sample's plain SGD step on four
+/// rows of `W ← W − lr δ xᵀ` has `c_r = −lr δ_r`. With `DOT`, also returns each updated row's
+/// dot product with `x_next` (the next input's pass through the stepped layer) in
+/// [`dot_rows`]' order of operations, so bitwise [`affine`]'s; without, zeros.
 #[inline(always)]
-pub(crate) fn axpy4_sgd<S: Simd, const PROPAGATE: bool>(
+pub(crate) fn axpy4_rows<S: Simd, const DOT: bool>(
     simd: S,
-    a: [f32; 4],
-    rows: [&mut [f32]; 4],
-    y: &mut [f32],
+    c: [f32; 4],
     x: &[f32],
-    rate: f32,
-) {
+    x_next: &[f32],
+    rows: [&mut [f32]; 4],
+) -> [f32; 4] {
     // loops, not array `map`, for the reason given at `dot_rows`
-    let mut av = [simd.splat_f32s(0.0); 4];
-    let mut cv = av;
+    let mut cv = [simd.splat_f32s(0.0); 4];
     for r in 0..4 {
-        av[r] = simd.splat_f32s(a[r]);
-        cv[r] = simd.splat_f32s(rate * a[r]);
+        cv[r] = simd.splat_f32s(c[r]);
     }
-    let [r0, r1, r2, r3] = rows;
     let (x_head, x_tail) = S::as_simd_f32s(x);
+    let n = x_head.len();
+    let (next_head, next_tail) = S::as_simd_f32s(x_next);
+    let next_head = if DOT { &next_head[..n] } else { next_head };
+    let [r0, r1, r2, r3] = rows;
     let (h0, t0) = S::as_mut_simd_f32s(r0);
     let (h1, t1) = S::as_mut_simd_f32s(r1);
     let (h2, t2) = S::as_mut_simd_f32s(r2);
     let (h3, t3) = S::as_mut_simd_f32s(r3);
-    let n = x_head.len();
-    let (h0, h1, h2, h3) = (&mut h0[..n], &mut h1[..n], &mut h2[..n], &mut h3[..n]);
-    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
-    let y_head = if PROPAGATE { &mut y_head[..n] } else { y_head };
+    let heads = [&mut h0[..n], &mut h1[..n], &mut h2[..n], &mut h3[..n]];
+    let mut acc = [simd.splat_f32s(0.0); 4];
     for j in 0..n {
-        let (w0, w1, w2, w3, xj) = (h0[j], h1[j], h2[j], h3[j], x_head[j]);
-        if PROPAGATE {
-            let acc = simd.mul_add_e_f32s(av[0], w0, y_head[j]);
-            let acc = simd.mul_add_e_f32s(av[1], w1, acc);
-            let acc = simd.mul_add_e_f32s(av[2], w2, acc);
-            y_head[j] = simd.mul_add_e_f32s(av[3], w3, acc);
+        let xj = x_head[j];
+        for r in 0..4 {
+            let w = simd.mul_add_e_f32s(cv[r], xj, heads[r][j]);
+            heads[r][j] = w;
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next_head[j], acc[r]);
+            }
         }
-        h0[j] = simd.mul_add_e_f32s(cv[0], xj, w0);
-        h1[j] = simd.mul_add_e_f32s(cv[1], xj, w1);
-        h2[j] = simd.mul_add_e_f32s(cv[2], xj, w2);
-        h3[j] = simd.mul_add_e_f32s(cv[3], xj, w3);
     }
     // the leftover elements as one masked vector, in the same order of operations
     if !x_tail.is_empty() {
         let xj = simd.partial_load_f32s(x_tail);
-        let mut acc = simd.partial_load_f32s(if PROPAGATE { &*y_tail } else { &[] });
+        let next = simd.partial_load_f32s(if DOT { next_tail } else { &[] });
         for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
-            let w = simd.partial_load_f32s(tail);
-            if PROPAGATE {
-                acc = simd.mul_add_e_f32s(av[r], w, acc);
+            let w = simd.mul_add_e_f32s(cv[r], xj, simd.partial_load_f32s(tail));
+            simd.partial_store_f32s(tail, w);
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next, acc[r]);
             }
-            simd.partial_store_f32s(tail, simd.mul_add_e_f32s(cv[r], xj, w));
-        }
-        if PROPAGATE {
-            simd.partial_store_f32s(y_tail, acc);
         }
     }
+    let mut out = [0.0f32; 4];
+    if DOT {
+        for r in 0..4 {
+            out[r] = simd.reduce_sum_f32s(acc[r]);
+        }
+    }
+    out
 }
 
 /// Flushes a subnormal value to zero (keeps zero, normal values, infinities and NaN).
@@ -425,20 +446,71 @@ mod tests {
         }
     }
 
+    /// `axpy4`, then `axpy4_rows` with the dot products, on 11-element rows (a SIMD chunk and
+    /// a tail at every level).
+    struct Axpy4s<'a> {
+        a: [f32; 4],
+        rows: &'a mut [Vec<f32>],
+        y: &'a mut [f32],
+        x: &'a [f32],
+        x_next: &'a [f32],
+    }
+
+    impl pulp::WithSimd for Axpy4s<'_> {
+        type Output = [f32; 4];
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> [f32; 4] {
+            let [r0, r1, r2, r3] = self.rows else {
+                return [f32::NAN; 4];
+            };
+            axpy4(simd, self.a, [r0, r1, r2, r3], self.y);
+            axpy4_rows::<S, true>(simd, self.a, self.x, self.x_next, [r0, r1, r2, r3])
+        }
+    }
+
     #[test]
-    fn axpy4_equals_four_axpys() {
+    fn axpy4_adds_four_scaled_rows_and_axpy4_rows_adds_x_to_each_row() {
         let rows: Vec<Vec<f32>> = (0..4)
             .map(|r| (0..11).map(|j| (r * 11 + j) as f32 * 0.5).collect())
             .collect();
+        let x: Vec<f32> = (0..11).map(|j| j as f32 * 0.25 - 1.0).collect();
+        let x_next: Vec<f32> = (0..11).map(|j| 0.75 - (j % 3) as f32 * 0.5).collect();
         let a = [0.5f32, -1.0, 2.0, 0.25];
-        let mut y4 = vec![1.0f32; 11];
-        axpy4(a, [&rows[0], &rows[1], &rows[2], &rows[3]], &mut y4);
-        for j in 0..11 {
-            let reference: f64 = 1.0
-                + (0..4)
-                    .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
-                    .sum::<f64>();
-            assert!((f64::from(y4[j]) - reference).abs() < 1e-5);
+        let mut results = Vec::new();
+        for simd in [false, true] {
+            let (mut updated, mut y) = (rows.clone(), vec![1.0f32; 11]);
+            let pass = Axpy4s {
+                a,
+                rows: &mut updated,
+                y: &mut y,
+                x: &x,
+                x_next: &x_next,
+            };
+            let dots = if simd {
+                pulp::Arch::new().dispatch(pass)
+            } else {
+                pulp::WithSimd::with_simd(pass, pulp::Scalar::new())
+            };
+            results.push((updated, y, dots));
+        }
+        for (updated, y, dots) in results {
+            for j in 0..11 {
+                let reference: f64 = 1.0
+                    + (0..4)
+                        .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
+                        .sum::<f64>();
+                assert!((f64::from(y[j]) - reference).abs() < 1e-5, "y[{j}]");
+                for r in 0..4 {
+                    let reference = f64::from(rows[r][j]) + f64::from(a[r]) * f64::from(x[j]);
+                    assert!((f64::from(updated[r][j]) - reference).abs() < 1e-5);
+                }
+            }
+            for r in 0..4 {
+                let reference: f64 = (0..11)
+                    .map(|j| f64::from(updated[r][j]) * f64::from(x_next[j]))
+                    .sum();
+                assert!((f64::from(dots[r]) - reference).abs() < 1e-4, "row {r}");
+            }
         }
         let mut y1 = vec![1.0f32; 11];
         axpy(2.0, &rows[1], &mut y1);

@@ -7,7 +7,7 @@ use rand::Rng;
 use crate::aligned::AlignedVec;
 use crate::kernels::{self, flush};
 use crate::optim::Optimizer;
-use crate::{Linear, NnError, StepSize};
+use crate::{Linear, NnError};
 
 /// A tanh MLP `x → L_n(tanh(L_{n−1}(… tanh(L_1(x)))))`; the PyTorch twin is
 /// `nn.Sequential(Linear, Tanh, …, Linear)`, whose linear layers have indices 0, 2, 4, ….
@@ -142,17 +142,69 @@ impl Mlp {
             .map_or(&[], |a| &a[..batch * self.n_outputs()])
     }
 
-    /// Backward pass after [`Mlp::forward_batch`] with the same `input`, fused with an
-    /// optimizer step: the last layer's `data.deltas` holds ∂L/∂y of the output,
-    /// `[batch, n_outputs]`; every layer's ∂L/∂z is left in its own `data.deltas` buffer.
+    /// The prediction of the last [`Mlp::step`] given an input to predict at, `[n_outputs]`.
+    pub(crate) fn prediction<'d>(&self, data: &'d MlpData) -> &'d [f32] {
+        data.prediction
+            .last()
+            .map_or(&[], |p| &p[..self.n_outputs()])
+    }
+
+    /// Back-propagation after [`Mlp::forward_batch`] of `batch` samples: the last layer's
+    /// `data.deltas` holds ∂L/∂y of the output, `[batch, n_outputs]`; every layer's ∂L/∂z is
+    /// left in its own `data.deltas` buffer, for the gradient's norm and [`Mlp::step`]. The
+    /// weights are not changed.
     ///
     /// Layer by layer from the output (chain rule, `z = W x + b`, `x_next = tanh(z)`):
-    /// `∂L/∂W = Σ_b δ_b x_bᵀ`, `∂L/∂b = Σ_b δ_b`, `∂L/∂x_b = Wᵀ δ_b` with the weights before
-    /// this step, then `δ_prev = ∂L/∂x ⊙ (1 − x²)` (tanh′ = 1 − tanh²). Each weight row is
-    /// handed to `opt` as soon as its gradient is complete. `offset` is the flat index of this
-    /// MLP's first parameter.
+    /// `∂L/∂x_b = Wᵀ δ_b`, then `δ_prev = ∂L/∂x ⊙ (1 − x²)` (tanh′ = 1 − tanh²); the first
+    /// layer's input needs no gradient.
     #[inline(always)]
-    pub(crate) fn backward_step<S: Simd>(
+    pub(crate) fn backward<S: Simd>(&self, simd: S, data: &mut MlpData, batch: usize) {
+        let MlpData {
+            activations,
+            deltas,
+            grad_input,
+            ..
+        } = data;
+        for l in (1..self.layers.len()).rev() {
+            let layer = &self.layers[l];
+            let (n_in, n_out) = (layer.in_features(), layer.out_features());
+            let (lower_deltas, upper_deltas) = deltas.split_at_mut(l);
+            let grad_input = &mut grad_input[..batch * n_in];
+            grad_input.fill(0.0);
+            for (gx, d) in grad_input
+                .chunks_exact_mut(n_in)
+                .zip(upper_deltas[0].chunks_exact(n_out))
+            {
+                // rows in blocks of four, each block one pass over ∂L/∂x
+                let mut blocks = layer.weight().chunks_exact(4 * n_in);
+                let mut d_blocks = d.chunks_exact(4);
+                for (w, db) in (&mut blocks).zip(&mut d_blocks) {
+                    let rows = kernels::block_rows::<4>(w, n_in);
+                    kernels::axpy4(simd, [db[0], db[1], db[2], db[3]], rows, gx);
+                }
+                let rows = blocks.remainder().chunks_exact(n_in);
+                for (row, &dr) in rows.zip(d_blocks.remainder()) {
+                    kernels::axpy(dr, row, gx);
+                }
+            }
+            let x = &activations[l - 1][..batch * n_in];
+            for (d, (gx, xv)) in lower_deltas[l - 1].iter_mut().zip(grad_input.iter().zip(x)) {
+                *d = flush(gx * (1.0 - xv * xv));
+            }
+        }
+    }
+
+    /// The optimizer step from the gradient of the last [`Mlp::backward`] on `input`
+    /// (`batch` samples): layer `l`'s `∂L/∂W = Σ_b δ_b x_bᵀ` and `∂L/∂b = Σ_b δ_b`, each weight
+    /// row handed to `opt` (plain SGD on one sample fuses the outer product into the update).
+    /// `offset` is the flat index of this MLP's first parameter.
+    ///
+    /// With `predict` (one input), the forward pass of it through the updated MLP, each layer
+    /// right after its own step, while its weights are still in cache; [`Mlp::prediction`]
+    /// reads the output. The rows' dot products are [`Mlp::forward`]'s, bitwise.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub(crate) fn step<S: Simd>(
         &mut self,
         simd: S,
         data: &mut MlpData,
@@ -160,140 +212,97 @@ impl Mlp {
         batch: usize,
         opt: &mut impl Optimizer,
         offset: usize,
+        predict: Option<&[f32]>,
     ) {
         let MlpData {
             activations,
             deltas,
-            grad_input,
+            prediction,
             row_grad,
             bias_grad,
             ..
         } = data;
         let n_layers = self.layers.len();
-        let mut layer_offset = offset + self.n_params();
-        for l in (0..n_layers).rev() {
-            let layer = &mut self.layers[l];
-            let (n_in, n_out) = (layer.in_features(), layer.out_features());
-            layer_offset -= layer.n_params();
+        let fused_rate = opt.plain_rate().filter(|_| batch == 1);
+        let mut layer_offset = offset;
+        for (l, layer) in self.layers.iter_mut().enumerate() {
+            let (n_in, n_out, n_params) =
+                (layer.in_features(), layer.out_features(), layer.n_params());
             let x = if l == 0 {
                 input
             } else {
                 &activations[l - 1][..batch * n_in]
             };
-            let propagate = l > 0;
-            if propagate {
-                grad_input[..batch * n_in].fill(0.0);
-            }
-            let (lower_deltas, upper_deltas) = deltas.split_at_mut(l);
-            let delta_l = &upper_deltas[0][..batch * n_out];
+            let delta_l = &deltas[l][..batch * n_out];
+            let (lower_prediction, upper_prediction) = prediction.split_at_mut(l);
+            let mut predict = predict.map(|p| {
+                let layer_input = lower_prediction.last().map_or(p, |x| &x[..n_in]);
+                (layer_input, &mut upper_prediction[0][..n_out])
+            });
             let (weight, bias) = layer.params_mut();
-            let row_grad = &mut row_grad[..n_in];
-            // weight rows in blocks of four: ∂L/∂x from the old rows, then the rows' step
-            let fused_rate = opt.plain_rate().filter(|_| batch == 1);
-            let mut i = 0;
-            while i < n_out {
-                let rows = (n_out - i).min(4);
-                if let (Some(rate), 4) = (fused_rate, rows) {
-                    // one sample, plain SGD: propagation (past the first layer) and step in one
-                    // pass over the rows
-                    let w = &mut weight[i * n_in..(i + 4) * n_in];
-                    let (r0, rest) = w.split_at_mut(n_in);
-                    let (r1, rest) = rest.split_at_mut(n_in);
-                    let (r2, r3) = rest.split_at_mut(n_in);
-                    let d = [delta_l[i], delta_l[i + 1], delta_l[i + 2], delta_l[i + 3]];
-                    let rows = [r0, r1, r2, r3];
-                    if propagate {
-                        let gx = &mut grad_input[..n_in];
-                        kernels::axpy4_sgd::<S, true>(simd, d, rows, gx, x, rate);
-                    } else {
-                        kernels::axpy4_sgd::<S, false>(simd, d, rows, &mut [], x, rate);
-                    }
-                    i += 4;
-                    continue;
-                }
-                if propagate {
-                    for (b, gx) in grad_input.chunks_exact_mut(n_in).take(batch).enumerate() {
-                        let d = &delta_l[b * n_out + i..b * n_out + i + rows];
-                        let w = &weight[i * n_in..(i + rows) * n_in];
-                        if rows == 4 {
-                            let (r0, rest) = w.split_at(n_in);
-                            let (r1, rest) = rest.split_at(n_in);
-                            let (r2, r3) = rest.split_at(n_in);
-                            kernels::axpy4([d[0], d[1], d[2], d[3]], [r0, r1, r2, r3], gx);
-                        } else {
-                            for (dr, wr) in d.iter().zip(w.chunks_exact(n_in)) {
-                                kernels::axpy(*dr, wr, gx);
-                            }
-                        }
-                    }
-                }
-                for r in i..i + rows {
-                    let w_row = &mut weight[r * n_in..(r + 1) * n_in];
-                    let row_offset = layer_offset + r * n_in;
-                    if batch == 1 {
-                        // one sample: the row's gradient is δ_r x, fused into the update
-                        opt.update_outer(row_offset, w_row, delta_l[r], x, row_grad);
-                    } else {
-                        row_grad.fill(0.0);
-                        for (b, xb) in x.chunks_exact(n_in).take(batch).enumerate() {
-                            kernels::axpy(delta_l[b * n_out + r], xb, row_grad);
-                        }
-                        opt.update(row_offset, w_row, row_grad);
-                    }
-                }
-                i += rows;
-            }
-            // bias: ∂L/∂b = Σ_b δ_b
+            // the bias first, so that the prediction's rows below add the stepped bias
             let bias_grad = &mut bias_grad[..n_out];
             bias_grad.fill(0.0);
-            for db in delta_l.chunks_exact(n_out).take(batch) {
+            for db in delta_l.chunks_exact(n_out) {
                 for (g, d) in bias_grad.iter_mut().zip(db) {
                     *g += d;
                 }
             }
             opt.update(layer_offset + n_in * n_out, bias, bias_grad);
-            // δ of the previous layer through tanh′ = 1 − x²
-            if let Some(delta_prev) = lower_deltas.last_mut() {
-                for (d, (gx, xv)) in delta_prev
-                    .iter_mut()
-                    .zip(grad_input.iter().zip(x))
-                    .take(batch * n_in)
-                {
-                    *d = flush(gx * (1.0 - xv * xv));
+            let row_grad = &mut row_grad[..n_in];
+            for (i, rows) in (0..n_out).step_by(4).zip(weight.chunks_mut(4 * n_in)) {
+                let n_rows = rows.len() / n_in;
+                match fused_rate.filter(|_| n_rows == 4) {
+                    Some(rate) => {
+                        let c = [0, 1, 2, 3].map(|r| rate * delta_l[i + r]);
+                        let (r0, rest) = rows.split_at_mut(n_in);
+                        let (r1, rest) = rest.split_at_mut(n_in);
+                        let (r2, r3) = rest.split_at_mut(n_in);
+                        let rows = [r0, r1, r2, r3];
+                        if let Some((x_next, y)) = &mut predict {
+                            let d = kernels::axpy4_rows::<S, true>(simd, c, x, x_next, rows);
+                            for r in 0..4 {
+                                y[i + r] = bias[i + r] + d[r];
+                            }
+                        } else {
+                            kernels::axpy4_rows::<S, false>(simd, c, x, &[], rows);
+                        }
+                    }
+                    None => {
+                        for (r, w_row) in (i..).zip(rows.chunks_exact_mut(n_in)) {
+                            let row_offset = layer_offset + r * n_in;
+                            if batch == 1 {
+                                opt.update_outer(row_offset, w_row, delta_l[r], x, row_grad);
+                            } else {
+                                row_grad.fill(0.0);
+                                let samples = x.chunks_exact(n_in).zip(delta_l.chunks_exact(n_out));
+                                for (xb, db) in samples {
+                                    kernels::axpy(db[r], xb, row_grad);
+                                }
+                                opt.update(row_offset, w_row, row_grad);
+                            }
+                        }
+                        if let Some((x_next, y)) = &mut predict {
+                            let (b, y) = (&bias[i..i + n_rows], &mut y[i..i + n_rows]);
+                            kernels::affine(simd, rows, b, n_in, x_next, y);
+                        }
+                    }
                 }
             }
+            if let Some((_, yp)) = predict
+                && l + 1 < n_layers
+            {
+                kernels::tanh_in_place(yp);
+            }
+            layer_offset += n_params;
         }
     }
 
-    /// Turns the plain-SGD step at `step.lr` that [`Mlp::backward_step`] just took on `input`
-    /// (`batch` samples, minibatch loss `loss` before it) into one at `step`'s capped rate
-    /// ([`StepSize::rate`]), by adding `(lr − r) · ∂L/∂θ` back; nothing changes (bitwise) when
-    /// the cap is above `lr`. The step at `lr` was rounded to f32 first, so a parameter carries
-    /// an error of about `ε · lr · |∂L/∂θ|` (ε = 2⁻²⁴), small while `lr` is within a few times
-    /// the cap; correcting afterwards keeps the fused pass, which a cap known beforehand would
-    /// need a second backward pass to find.
-    pub(crate) fn cap_step(
-        &mut self,
-        data: &MlpData,
-        input: &[f32],
-        batch: usize,
-        loss: f64,
-        step: StepSize,
-    ) {
-        if step.polyak_c == 0.0 {
-            return;
-        }
-        let rate = step.rate(loss, self.gradient_norm_sq(data, input, batch));
-        if rate < step.lr {
-            self.add_gradient(data, input, batch, (step.lr - rate) as f32);
-        }
-    }
-
-    /// `‖∂L/∂θ‖²` over every weight and bias, from the `∂L/∂z` that [`Mlp::backward_step`] left
+    /// `‖∂L/∂θ‖²` over every weight and bias, from the `∂L/∂z` that [`Mlp::backward`] left
     /// in `data` and the layer inputs of the forward pass on `input` (`batch` samples): layer
     /// `l`'s weight gradient is `Σ_b δ_b x_bᵀ`, so `‖·‖²_F = Σ_{b,b′} (δ_b·δ_b′)(x_b·x_b′)`, and
     /// its bias gradient is `Σ_b δ_b`. Summed in f64.
-    fn gradient_norm_sq(&self, data: &MlpData, input: &[f32], batch: usize) -> f64 {
+    pub(crate) fn gradient_norm_sq(&self, data: &MlpData, input: &[f32], batch: usize) -> f64 {
         let dot = |a: &[f32], b: &[f32]| -> f64 {
             a.iter()
                 .zip(b)
@@ -311,23 +320,6 @@ impl Mlp {
             }
         }
         norm_sq
-    }
-
-    /// `θ ← θ + alpha · ∂L/∂θ` for every weight and bias, the gradient of the last
-    /// [`Mlp::backward_step`] on `input` (its `∂L/∂z` kept in `data`); `alpha = lr − r` turns
-    /// that step at rate `lr` into one at rate `r`.
-    fn add_gradient(&mut self, data: &MlpData, input: &[f32], batch: usize, alpha: f32) {
-        for (l, layer) in self.layers.iter_mut().enumerate() {
-            let rows = data.layer_rows(l, layer, input, batch);
-            let n_in = layer.in_features();
-            let (weight, bias) = layer.params_mut();
-            for (xb, db) in rows {
-                for (row, &d) in weight.chunks_exact_mut(n_in).zip(db) {
-                    kernels::axpy(alpha * d, xb, row);
-                }
-                kernels::axpy(alpha, db, bias);
-            }
-        }
     }
 }
 
@@ -356,9 +348,11 @@ pub struct MlpData {
     /// Output of each layer, `[max_batch, width_l]` (after tanh for hidden layers); like the
     /// two buffers below on a cache line, as the weights are.
     activations: Vec<AlignedVec>,
-    /// ∂L/∂z of each layer, `[max_batch, width_l]`, kept after the backward pass for the
-    /// gradient's norm and a correction of the step (a capped SGD step).
+    /// ∂L/∂z of each layer, `[max_batch, width_l]`, from the backward pass to the step.
     deltas: Vec<AlignedVec>,
+    /// Output of each layer for the input a step predicts at, `[width_l]`: the step's layer
+    /// inputs are still needed while the prediction passes through the layers.
+    prediction: Vec<AlignedVec>,
     /// ∂L/∂x of that layer's input, `[max_batch, max width]`.
     grad_input: AlignedVec,
     /// Gradient of one weight row, `[max width]`.
@@ -385,6 +379,11 @@ impl MlpData {
                 .layers
                 .iter()
                 .map(|l| AlignedVec::zeros(max_batch * l.out_features()))
+                .collect(),
+            prediction: mlp
+                .layers
+                .iter()
+                .map(|l| AlignedVec::zeros(l.out_features()))
                 .collect(),
             grad_input: AlignedVec::zeros(max_batch * max_width),
             row_grad: vec![0.0; max_width],

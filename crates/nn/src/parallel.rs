@@ -2,8 +2,8 @@
 //! one arm's control loop on a multi-core machine.
 //!
 //! A control step of online learning reads every weight of the bank three times and writes it
-//! once (the training sample's forward and backward passes, then the prediction's forward
-//! pass), so one core's cache bandwidth and multiply-add units bound it. The nets share no
+//! once (the training sample's forward and backward passes, then the step fused with the
+//! prediction's forward pass), so one core's cache bandwidth and multiply-add units bound it. The nets share no
 //! parameter (paper §IV-C), so groups of nets can run on separate cores, each group's weights
 //! staying in that core's L2 cache. Each net goes through exactly the code of [`Bank`] on
 //! exactly the same input, so the results are bitwise those of the serial bank whatever the

@@ -5,7 +5,7 @@
 
 use idlearn_nn::{
     Adam, AdamConfig, Bank, BankConfig, BankData, Feature, Gradients, Normalizer, SampleWindow,
-    Sgd, SgdConfig, Signal,
+    Sgd, SgdConfig, Signal, StepSize,
 };
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -335,40 +335,52 @@ fn step_checks_window_and_workspace_sizes() {
 
 #[test]
 fn sgd_steps_then_predict_equals_the_steps_followed_by_predict() {
-    for (window_len, steps) in [(1, 1), (4, 1), (3, 2), (2, 0)] {
-        let w = window(&small_bank(1), window_len, 20);
-        let x = [0.3, -1.2, 0.7, 2.0];
-        let mut separate = small_bank(21);
-        let mut fused = separate.clone();
-        let mut data = BankData::new(&separate, window_len);
-        let (mut tau_separate, mut tau_fused) = ([0.0; 2], [0.0; 2]);
-        for _ in 0..3 {
-            for _ in 0..steps {
-                separate.sgd_step(&mut data, &w, 0.01).unwrap();
+    // the small bank's rows go through the kernels' leftover paths, Table I's through their
+    // blocks; plain SGD, and a Polyak cap that binds on every step
+    let table_i = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
+    let capped = StepSize {
+        lr: 50.0,
+        polyak_c: 0.5,
+    };
+    let plans = [(1, 1), (4, 1), (3, 2), (2, 0)];
+    for (bank, plans) in [(small_bank(21), &plans[..]), (table_i, &plans[..2])] {
+        for (&(window_len, steps), step) in plans
+            .iter()
+            .flat_map(|plan| [(plan, StepSize::plain(0.01)), (plan, capped)])
+        {
+            let what = format!("{window_len} samples, {steps} steps, {step:?}");
+            let w = window(&bank, window_len, 20);
+            let x: Vec<f64> = (0..bank.n_inputs()).map(|i| 0.3 * i as f64 - 1.2).collect();
+            let mut separate = bank.clone();
+            let mut fused = separate.clone();
+            let mut data = BankData::new(&separate, window_len);
+            let mut tau_separate = vec![0.0; bank.n_nets()];
+            let mut tau_fused = tau_separate.clone();
+            for _ in 0..3 {
+                for _ in 0..steps {
+                    separate.sgd_step(&mut data, &w, step).unwrap();
+                }
+                let losses = data.losses().to_vec();
+                separate.predict(&mut data, &x, &mut tau_separate).unwrap();
+                fused
+                    .sgd_steps_then_predict(&mut data, &w, step, steps, &x, &mut tau_fused)
+                    .unwrap();
+                assert_eq!(tau_fused, tau_separate, "{what}");
+                assert_eq!(fused, separate, "{what}");
+                if steps > 0 {
+                    assert_eq!(data.losses(), losses.as_slice(), "the last step's losses");
+                }
             }
-            let losses = data.losses().to_vec();
-            separate.predict(&mut data, &x, &mut tau_separate).unwrap();
-            fused
-                .sgd_steps_then_predict(&mut data, &w, 0.01, steps, &x, &mut tau_fused)
-                .unwrap();
-            assert_eq!(
-                tau_fused, tau_separate,
-                "{window_len} samples, {steps} steps"
-            );
-            assert_eq!(fused, separate, "{window_len} samples, {steps} steps");
+            // the prediction reads the updated weights, not the ones before the steps
             if steps > 0 {
-                assert_eq!(data.losses(), losses.as_slice(), "the last step's losses");
+                let mut before = vec![0.0; bank.n_nets()];
+                bank.predict(&mut data, &x, &mut before).unwrap();
+                let mut once = bank.clone();
+                let mut after = before.clone();
+                once.sgd_steps_then_predict(&mut data, &w, 0.5, steps, &x, &mut after)
+                    .unwrap();
+                assert!(after.iter().zip(&before).all(|(a, b)| a != b), "{what}");
             }
-        }
-        // the prediction reads the updated weights, not the ones before the steps
-        if steps > 0 {
-            let mut before = [0.0; 2];
-            small_bank(21).predict(&mut data, &x, &mut before).unwrap();
-            let mut once = small_bank(21);
-            let mut after = [0.0; 2];
-            once.sgd_steps_then_predict(&mut data, &w, 0.5, steps, &x, &mut after)
-                .unwrap();
-            assert_ne!(after, before);
         }
     }
 }

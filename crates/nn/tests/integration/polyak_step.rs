@@ -21,7 +21,7 @@ fn a_capped_step_is_the_gradient_step_at_each_nets_polyak_rate() {
         let losses = reference_losses(&base, &flat_params(&base), &w);
         let c = 0.5;
         // a rate far above every net's cap, and one far below
-        for lr in [50.0, 1e-4] {
+        for lr in [1e4, 1e-4] {
             let mut capped = base.clone();
             let step = StepSize { lr, polyak_c: c };
             capped.sgd_step(&mut data, &w, step).unwrap();
@@ -36,8 +36,9 @@ fn a_capped_step_is_the_gradient_step_at_each_nets_polyak_rate() {
                 capped_nets += usize::from(rate < lr);
                 for i in range {
                     let expected = p0[i] - rate * g[i];
-                    // the step at `lr` rounds to f32 before its excess is added back
-                    let rounding = 5e-6 * (p0[i].abs() + lr * g[i].abs()).max(1.0);
+                    // the step itself is taken at the capped rate: f32 rounding of the
+                    // parameter and of its step only, whatever `lr` is
+                    let rounding = 1e-6 * (p0[i].abs() + rate * g[i].abs()).max(1.0);
                     assert!(
                         (p1[i] - expected).abs() < rounding,
                         "window {window_len}, lr {lr}, net {k}, parameter {i}: {} vs {expected}",
