@@ -437,7 +437,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
                     }
                     Update::Sgd(step) => {
                         let rate = if step.polyak_c > 0.0 {
-                            let norm_sq = net.gradient_norm_sq(net_data, window_input, batch);
+                            let norm_sq = net.gradient_norm_sq(simd, net_data, window_input, batch);
                             step.rate(sum_sq / batch as f64, norm_sq)
                         } else {
                             step.lr

@@ -69,6 +69,13 @@ fn dot_rows<S: Simd, const R: usize, const B: usize>(
     out
 }
 
+/// The dot product of `a` and `b` (equal lengths).
+#[inline(always)]
+pub(crate) fn dot<S: Simd>(simd: S, a: &[f32], b: &[f32]) -> f32 {
+    let [[d]] = dot_rows(simd, [a], [b]);
+    d
+}
+
 /// Affine map of a batch: `y_b = W x_b + b` for the `x.len() / n_in` samples stored row
 /// after row in `x` and `y`; `W` is row-major `[n_out, n_in]`. One sample goes through
 /// blocks of eight rows (eight independent dependency chains); a batch through blocks of four

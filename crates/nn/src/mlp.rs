@@ -301,14 +301,17 @@ impl Mlp {
     /// `‖∂L/∂θ‖²` over every weight and bias, from the `∂L/∂z` that [`Mlp::backward`] left
     /// in `data` and the layer inputs of the forward pass on `input` (`batch` samples): layer
     /// `l`'s weight gradient is `Σ_b δ_b x_bᵀ`, so `‖·‖²_F = Σ_{b,b′} (δ_b·δ_b′)(x_b·x_b′)`, and
-    /// its bias gradient is `Σ_b δ_b`. Summed in f64.
-    pub(crate) fn gradient_norm_sq(&self, data: &MlpData, input: &[f32], batch: usize) -> f64 {
-        let dot = |a: &[f32], b: &[f32]| -> f64 {
-            a.iter()
-                .zip(b)
-                .map(|(&u, &v)| f64::from(u) * f64::from(v))
-                .sum()
-        };
+    /// its bias gradient is `Σ_b δ_b`. The dot products in f32 (a step size needs no more),
+    /// their sum in f64.
+    #[inline(always)]
+    pub(crate) fn gradient_norm_sq<S: Simd>(
+        &self,
+        simd: S,
+        data: &MlpData,
+        input: &[f32],
+        batch: usize,
+    ) -> f64 {
+        let dot = |a: &[f32], b: &[f32]| f64::from(kernels::dot(simd, a, b));
         let mut norm_sq = 0.0;
         for (l, layer) in self.layers.iter().enumerate() {
             let rows = data.layer_rows(l, layer, input, batch);
