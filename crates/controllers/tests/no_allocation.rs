@@ -87,7 +87,7 @@ fn learned_steps_do_not_allocate() {
     // past the window's length, so the window drops samples while it is checked; with two
     // threads this checks the caller's side (hand-over, its own nets, gathering), the counter
     // being per thread, while the worker runs the same bank code as one thread does; at a
-    // learning rate of 10 the Polyak cap binds on every step (the step's correction runs)
+    // learning rate of 10 the Polyak cap binds on every step
     let lr = LearnedConfig::default().learning_rate;
     for (mode, input, draws, threads, lr) in [
         (OnlineMode::Online, Acceleration::Reference, 0, 1, lr),

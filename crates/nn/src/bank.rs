@@ -436,12 +436,9 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
                         net.step(simd, net_data, window_input, batch, *opt, offset, predict);
                     }
                     Update::Sgd(step) => {
-                        let rate = if step.polyak_c > 0.0 {
-                            let norm_sq = net.gradient_norm_sq(simd, net_data, window_input, batch);
-                            step.rate(sum_sq / batch as f64, norm_sq)
-                        } else {
-                            step.lr
-                        };
+                        let rate = step.rate(sum_sq / batch as f64, || {
+                            net.gradient_norm_sq(simd, net_data, window_input, batch)
+                        });
                         let opt = &mut Sgd::plain(rate);
                         net.step(simd, net_data, window_input, batch, opt, offset, predict);
                     }

@@ -41,9 +41,13 @@ impl StepSize {
         Ok(())
     }
 
-    /// The rate of a step on loss `loss` whose gradient has squared norm `gradient_norm_sq`.
-    pub fn rate(&self, loss: f64, gradient_norm_sq: f64) -> f64 {
-        let cap = self.polyak_c * gradient_norm_sq;
+    /// The rate of a step on loss `loss` whose gradient has squared norm `gradient_norm_sq()`;
+    /// the norm is not computed without a cap (`polyak_c = 0`).
+    pub fn rate(&self, loss: f64, gradient_norm_sq: impl FnOnce() -> f64) -> f64 {
+        if self.polyak_c == 0.0 {
+            return self.lr;
+        }
+        let cap = self.polyak_c * gradient_norm_sq();
         if cap > 0.0 {
             self.lr.min(loss / cap)
         } else {
@@ -69,12 +73,15 @@ mod tests {
             polyak_c: 0.5,
         };
         // cap = L/(c‖g‖²) = 2/(0.5 · 8) = 0.5 > lr
-        assert_eq!(step.rate(2.0, 8.0), 0.1);
+        assert_eq!(step.rate(2.0, || 8.0), 0.1);
         // cap = 2/(0.5 · 800) = 0.005 < lr
-        assert!((step.rate(2.0, 800.0) - 0.005).abs() < 1e-15);
+        assert!((step.rate(2.0, || 800.0) - 0.005).abs() < 1e-15);
         // no gradient, no cap
-        assert_eq!(step.rate(0.0, 0.0), 0.1);
-        assert_eq!(StepSize::plain(0.1).rate(2.0, 1e12), 0.1);
+        assert_eq!(step.rate(0.0, || 0.0), 0.1);
+        assert_eq!(
+            StepSize::plain(0.1).rate(2.0, || unreachable!("no cap, no norm")),
+            0.1
+        );
     }
 
     #[test]
