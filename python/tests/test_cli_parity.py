@@ -55,6 +55,26 @@ def test_run_case_writes_the_binarys_log_byte_for_byte(tmp_path: Path) -> None:
     assert not list(tmp_path.glob("*.part"))
 
 
+def heavy_case(folder: Path) -> Path:
+    """Case 2 with a 500 kg payload that backstepping does not know: it loses the arm."""
+    case2 = (ROOT / "assets" / "cases" / "case2.toml").read_text()
+    heavy = folder / "heavy.toml"
+    heavy.write_text(case2.replace("mass = 2.0", "mass = 500.0").replace('"case2"', '"heavy"'))
+    return heavy
+
+
+def test_a_lost_run_leaves_the_binarys_failed_log_byte_for_byte(tmp_path: Path) -> None:
+    heavy = heavy_case(tmp_path)
+    done = subprocess.run([str(BINARY), "run", "--case", str(heavy), "--controller", "backstepping",
+                           "--mcap", str(tmp_path / "binary.mcap")], capture_output=True, text=True, timeout=600, check=False)
+    assert done.returncode == 1, done.stderr
+    with pytest.raises(idlearn.DivergenceError, match=r"diverged at step \d+.*, marked failed$") as lost:
+        idlearn.run_case(heavy, "backstepping", mcap=tmp_path / "python.mcap")
+    assert str(lost.value).replace("python.mcap", "binary.mcap") in done.stderr
+    assert (tmp_path / "python.mcap").read_bytes() == (tmp_path / "binary.mcap").read_bytes()
+    assert not list(tmp_path.glob("*.part"))
+
+
 def test_run_log_equals_run_case_arrays(tmp_path: Path) -> None:
     reader = pytest.importorskip("mcap.reader")
     log = tmp_path / "run.mcap"
@@ -92,10 +112,8 @@ def module_bench_matches(tmp_path: Path, options: list[str]) -> subprocess.Compl
 
 
 def test_bench_report_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
-    # a case whose 500 kg payload makes backstepping lose the arm, so the plan has diverged rows
-    case2 = (ROOT / "assets" / "cases" / "case2.toml").read_text()
-    heavy = tmp_path / "heavy.toml"
-    heavy.write_text(case2.replace("mass = 2.0", "mass = 500.0").replace('"case2"', '"heavy"'))
+    # a case whose payload makes backstepping lose the arm, so the plan has diverged rows
+    heavy = heavy_case(tmp_path)
     options = ["--cases", f"2,{heavy}", "--controllers", "backstepping,offset-only,learned",
                "--trajectories", "2", "--seed", "3", "--kd", "12", "--hold-joints", "0,5"]
     binary_out = cli("bench", *options, "--out", str(tmp_path / "binary"))

@@ -11,7 +11,7 @@
 use controllers::seed::{self, Stream};
 use controllers::{
     Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
-    MomentumObserver, OnlineMode, Quintic, SlotineLi, TrackingMetrics, TrajectorySampler,
+    MomentumObserver, OnlineMode, Quintic, SlotineLi, TrajectorySampler,
 };
 use dynamics::Model;
 use rand_chacha::ChaCha8Rng;
@@ -30,6 +30,24 @@ pub(crate) struct StepView<'a> {
     pub episode: &'a Episode,
     pub tau_command: &'a [f64],
     pub controller: &'a dyn Controller,
+}
+
+/// A run that an error stopped: the error and, where the run kept its signals and had started,
+/// its record of the steps before the error (its metrics over those steps only).
+#[derive(Debug)]
+pub(crate) struct StoppedRun {
+    pub error: HarnessError,
+    pub partial: Option<Box<RunRecord>>,
+}
+
+impl From<HarnessError> for StoppedRun {
+    /// An error before the first step: nothing recorded.
+    fn from(error: HarnessError) -> StoppedRun {
+        StoppedRun {
+            error,
+            partial: None,
+        }
+    }
 }
 
 /// Builds plants and controllers from one robot model and (optionally) a network bank, and
@@ -208,6 +226,20 @@ impl Harness {
         index: u64,
         log: bool,
     ) -> Result<RunRecord, HarnessError> {
+        self.run_trajectory_keeping(case, kind, seed, index, log)
+            .map_err(|stopped| stopped.error)
+    }
+
+    /// [`Harness::run_trajectory`], except that a run stopped by an error after it started
+    /// (a divergence, a non-finite torque) keeps its record of the steps it completed.
+    pub(crate) fn run_trajectory_keeping(
+        &self,
+        case: &NamedCase,
+        kind: ControllerKind,
+        seed: u64,
+        index: u64,
+        log: bool,
+    ) -> Result<RunRecord, StoppedRun> {
         let trajectory = self.trajectory(case.id, seed, index)?;
         let (start, target) = (trajectory.start().to_vec(), trajectory.target().to_vec());
         let mut controller = self.controller(case, kind, seed, index)?;
@@ -221,8 +253,8 @@ impl Harness {
         });
         let mut saturated_steps = 0;
         let mut payload = PayloadWatch::default();
-        let episode = Episode::new(&self.model, &case.case, trajectory, self.options.substeps)?;
-        let metrics = self.simulate(episode, controller.as_mut(), |view| {
+        let mut episode = Episode::new(&self.model, &case.case, trajectory, self.options.substeps)?;
+        let outcome = self.simulate(&mut episode, controller.as_mut(), |view| {
             if view.episode.state().any_saturated() {
                 saturated_steps += 1;
             }
@@ -230,7 +262,7 @@ impl Harness {
             if let Some(l) = step_log.as_mut() {
                 record(l, view);
             }
-        })?;
+        });
         if let Some(l) = step_log.as_mut() {
             l.payload_events = case
                 .case
@@ -240,7 +272,7 @@ impl Harness {
                 .map(|e| (e.step, e.payload.mass))
                 .collect();
         }
-        Ok(RunRecord {
+        let record = RunRecord {
             case: case.case.name.clone(),
             case_id: case.id,
             controller: kind,
@@ -248,21 +280,28 @@ impl Harness {
             trajectory: index,
             start,
             target,
-            metrics,
+            metrics: episode.metrics(),
             saturated_steps,
             payload_estimate: payload.finish(),
             log: step_log,
-        })
+        };
+        match outcome {
+            Ok(()) => Ok(record),
+            Err(error) => Err(StoppedRun {
+                error,
+                partial: record.log.is_some().then(|| Box::new(record)),
+            }),
+        }
     }
 
     /// The loop itself: for each control step of the episode, asks the controller for a
     /// torque, steps the episode, reports the outcome to the controller and to `visit`.
     pub(crate) fn simulate(
         &self,
-        mut episode: Episode,
+        episode: &mut Episode,
         controller: &mut dyn Controller,
         mut visit: impl FnMut(&StepView<'_>),
-    ) -> Result<TrackingMetrics, HarnessError> {
+    ) -> Result<(), HarnessError> {
         let nq = self.model.nq();
         let (mut q, mut qd, mut tau) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
         while !episode.is_finished() {
@@ -275,12 +314,12 @@ impl Harness {
             visit(&StepView {
                 q_before: &q,
                 qd_before: &qd,
-                episode: &episode,
+                episode,
                 tau_command: &tau,
                 controller: &*controller,
             });
         }
-        Ok(episode.metrics())
+        Ok(())
     }
 }
 

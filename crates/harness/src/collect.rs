@@ -126,7 +126,7 @@ impl Harness {
                     self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
                 let first = seed::rng(options.seed, Stream::CollectionWindow, &[i])
                     .random_range(0..=steps - window);
-                let episode = Episode::over(
+                let mut episode = Episode::over(
                     self.model(),
                     &options.case,
                     trajectory,
@@ -143,7 +143,7 @@ impl Harness {
                 };
                 let mut chunk = Dataset::with_capacity(nq, window.div_ceil(options.stride));
                 let mut step = 0;
-                self.simulate(episode, &mut controller, |v| {
+                self.simulate(&mut episode, &mut controller, |v| {
                     step += 1;
                     if (step - 1) % options.stride != 0 {
                         return;

@@ -198,6 +198,14 @@ pub enum HarnessError {
         /// What went wrong.
         source: Box<HarnessError>,
     },
+    /// A run that an error stopped, whose steps before the error are in a log marked failed.
+    #[error("{source}; the steps before it are in `{}`, marked failed", log.display())]
+    Logged {
+        /// The run's MCAP log.
+        log: PathBuf,
+        /// What stopped the run.
+        source: Box<HarnessError>,
+    },
     /// The calibration found no value that reaches its target.
     #[error("calibration: {reason}")]
     Calibration {
@@ -231,7 +239,9 @@ impl HarnessError {
             HarnessError::Sim(sim::SimError::Diverged { .. } | sim::SimError::NonFinite { .. }) => {
                 true
             }
-            HarnessError::InRun { source, .. } => source.is_divergence(),
+            HarnessError::InRun { source, .. } | HarnessError::Logged { source, .. } => {
+                source.is_divergence()
+            }
             _ => false,
         }
     }

@@ -2,11 +2,15 @@
 
 use std::path::Path;
 
+use crate::closed_loop::StoppedRun;
 use crate::mcap_log::{self, RunMetadata, RunStatus};
 use crate::{
     Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, Robot, RunOptions,
     RunRecord,
 };
+
+/// The run metadata's key of the finished run's RMS tool error.
+const RMS_KEY: &str = "rms_tool_error_m";
 
 /// The assets, the robot, the closed-loop [`Harness`] with its options, and the network bank
 /// when a learned controller is to run.
@@ -112,7 +116,9 @@ impl Setup {
 
     /// Runs trajectory `trajectory` of `case` under `kind`, keeping the per-step signals if
     /// `signals` is set, and writes its MCAP log if `log` asks for one (the path is checked
-    /// before the run). The same call backs `idlearn run` and `idlearn.run_case`.
+    /// before the run). A run that an error stops after it started still leaves its log, of
+    /// the steps before the error and marked failed with the error's message; the error then
+    /// names the log. The same call backs `idlearn run` and `idlearn.run_case`.
     pub fn run(
         &self,
         case: &NamedCase,
@@ -125,24 +131,46 @@ impl Setup {
         if let Some(log) = &log {
             crate::output::prepare_file(log.path)?;
         }
-        let record = self
-            .harness
-            .run_trajectory(case, kind, seed, trajectory, signals || log.is_some())
-            .map_err(|e| in_run(case, kind, trajectory, e))?;
+        let outcome = self.harness.run_trajectory_keeping(
+            case,
+            kind,
+            seed,
+            trajectory,
+            signals || log.is_some(),
+        );
+        let record = match outcome {
+            Ok(record) => record,
+            Err(StoppedRun { error, partial }) => {
+                let error = in_run(case, kind, trajectory, error);
+                return match (partial, log) {
+                    (Some(partial), Some(log)) => {
+                        self.write_log(log.path, case, &partial, log.stop, Some(&error))?;
+                        Err(HarnessError::Logged {
+                            log: log.path.to_owned(),
+                            source: Box::new(error),
+                        })
+                    }
+                    _ => Err(error),
+                };
+            }
+        };
         let log_status = match log {
-            Some(log) => Some(self.write_log(log.path, case, &record, log.stop)?),
+            Some(log) => Some(self.write_log(log.path, case, &record, log.stop, None)?),
             None => None,
         };
         Ok(LoggedRun { record, log_status })
     }
 
-    /// Writes the MCAP log of `record` (a run of `case` kept with its signals) to `path`.
+    /// Writes the MCAP log of `record` (a run of `case` kept with its signals) to `path`; a
+    /// run that `failure` stopped early gets a log marked failed with its message, without the
+    /// finished run's tracking error.
     pub fn write_log(
         &self,
         path: &Path,
         case: &NamedCase,
         record: &RunRecord,
         stop: &dyn Fn() -> bool,
+        failure: Option<&HarnessError>,
     ) -> Result<RunStatus, HarnessError> {
         let model = &self.robot.model;
         let names: Vec<&str> = model.joint_names().collect();
@@ -152,12 +180,16 @@ impl Setup {
             joint_names: &names,
             effort_limits: &limits,
         };
+        let mut metadata = self.run_metadata(case, record);
+        let end = match failure {
+            None => RunStatus::Complete,
+            Some(error) => {
+                metadata.extra.remove(RMS_KEY);
+                RunStatus::Failed(error.to_string())
+            }
+        };
         Ok(mcap_log::write_run_log(
-            path,
-            &self.run_metadata(case, record),
-            robot,
-            record,
-            stop,
+            path, &metadata, robot, record, stop, end,
         )?)
     }
 
@@ -172,10 +204,7 @@ impl Setup {
             ("steps", options.steps.to_string()),
             ("duration_s", options.duration.to_string()),
             ("dt_s", options.dt().to_string()),
-            (
-                "rms_tool_error_m",
-                record.metrics.rms_tool_error.to_string(),
-            ),
+            (RMS_KEY, record.metrics.rms_tool_error.to_string()),
             ("friction_model", case.case.friction_model.name().to_owned()),
             ("robot", self.robot.name().to_owned()),
             ("robot_file", self.robot.file_origin.clone()),

@@ -185,7 +185,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::Output { .. } => Class::Input,
         E::UnknownCase { .. } => Class::Case,
         E::EpisodeFinished { .. } => Class::Sim,
-        E::InRun { source, .. } => harness_class(source),
+        E::InRun { source, .. } | E::Logged { source, .. } => harness_class(source),
         _ => Class::Base,
     }
 }

@@ -258,7 +258,8 @@ impl PyRun {
 
 /// Runs trajectory `trajectory` of `case` under `controller` with master seed `seed`, exactly as
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does (the same library
-/// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there. The
+/// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there (a run
+/// the plant loses raises `DivergenceError` naming its log of the steps before). The
 /// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`,
 /// `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each
 /// left out or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`)

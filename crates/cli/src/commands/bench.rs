@@ -46,7 +46,8 @@ pub struct BenchArgs {
     #[arg(long, default_value = "results", value_name = "DIR")]
     out: PathBuf,
     /// Also write a full MCAP log of every run to this folder, as
-    /// `<case>-<controller>-<trajectory>.mcap` (500 files of about 1.5 MB for the default benchmark).
+    /// `<case>-<controller>-<trajectory>.mcap` (500 files of about 1.5 MB for the default
+    /// benchmark); a diverged run's log holds the steps before the divergence, marked `failed`.
     #[arg(long, value_name = "DIR")]
     mcap: Option<PathBuf>,
     /// Weights of the learned controllers (default: the robot file's, the UR5's

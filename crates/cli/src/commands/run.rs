@@ -19,7 +19,8 @@ use super::{Interrupt, parse_controller};
 /// the link poses (`foxglove.FrameTransforms` on `/tf`, the URDF on `/robot_description`), so
 /// Foxglove's 3D panel draws the arm. It is written to `<file>.part` and renamed once finished;
 /// an interrupted run still leaves a finished, readable file whose `idlearn.run_end` metadata
-/// says `interrupted`.
+/// says `interrupted`, and a run the plant loses leaves the steps before the divergence, marked
+/// `failed` with the error.
 #[derive(Debug, Args)]
 pub struct RunArgs {
     /// Case: a number (`2` is `<assets>/cases/case2.toml`), a name of a file in

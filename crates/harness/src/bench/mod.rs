@@ -11,8 +11,11 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
+use crate::closed_loop::StoppedRun;
 use crate::setup::in_run;
-use crate::{Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, Robot, RunOptions, Setup};
+use crate::{
+    Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, Robot, RunOptions, RunRecord, Setup,
+};
 
 pub use paper::{PaperRow, paper_row};
 pub use report::{
@@ -236,33 +239,46 @@ impl Bench {
         let case = &self.cases[task.case];
         let name = &case.case.name;
         let seed = self.plan.seed;
-        let record = match self.setup.harness().run_trajectory(
+        let in_task = |e| in_run(case, task.kind, task.trajectory, e);
+        let write_log = |record: &RunRecord, failure: Option<&HarnessError>| match execution
+            .mcap_dir
+        {
+            Some(dir) => {
+                let path = dir.join(format!("{name}-{}-{:03}.mcap", task.kind, task.trajectory));
+                self.setup
+                    .write_log(&path, case, record, execution.stop, failure)
+                    .map(drop)
+                    .map_err(in_task)
+            }
+            None => Ok(()),
+        };
+        match self.setup.harness().run_trajectory_keeping(
             case,
             task.kind,
             seed,
             task.trajectory,
             execution.mcap_dir.is_some(),
         ) {
-            Ok(record) => record,
-            // a controller that loses the arm is a result of the benchmark, not a failure of it
-            Err(e) if e.is_divergence() => {
-                return Ok(RunRow::diverged(
+            Ok(record) => {
+                write_log(&record, None)?;
+                Ok(RunRow::of(&record))
+            }
+            // a controller that loses the arm is a result of the benchmark, not a failure of
+            // it; its log holds the steps before the loss
+            Err(StoppedRun { error, partial }) if error.is_divergence() => {
+                if let Some(partial) = partial {
+                    write_log(&partial, Some(&error))?;
+                }
+                Ok(RunRow::diverged(
                     name,
                     case.id,
                     task.kind,
                     task.trajectory,
                     seed,
-                    e.to_string(),
-                ));
+                    error.to_string(),
+                ))
             }
-            Err(e) => return Err(in_run(case, task.kind, task.trajectory, e)),
-        };
-        if let Some(dir) = execution.mcap_dir {
-            let path = dir.join(format!("{name}-{}-{:03}.mcap", task.kind, task.trajectory));
-            self.setup
-                .write_log(&path, case, &record, execution.stop)
-                .map_err(|e| in_run(case, task.kind, task.trajectory, e))?;
+            Err(StoppedRun { error, .. }) => Err(in_task(error)),
         }
-        Ok(RunRow::of(&record))
     }
 }

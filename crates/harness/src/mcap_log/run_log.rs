@@ -476,16 +476,19 @@ fn point(v: &[f64], k: usize) -> [f64; 3] {
     [v[3 * k], v[3 * k + 1], v[3 * k + 2]]
 }
 
-/// Writes the per-step signals of a finished run (`record.log`, which must be present) to
-/// `path`, polling `stop` between steps; returns how the log ended ([`RunStatus::Interrupted`]
-/// if `stop` fired). The offset `w` is logged for every learned variant, the network
-/// prediction for those that have a network.
+/// Writes the per-step signals of a run (`record.log`, which must be present) to `path`,
+/// polling `stop` between steps, and ends the log with `end` once every step is written
+/// ([`RunStatus::Complete`] for a finished run, [`RunStatus::Failed`] for one an error stopped
+/// early); returns how the log ended ([`RunStatus::Interrupted`] if `stop` fired). The offset
+/// `w` is logged for every learned variant, the network prediction for those that have a
+/// network.
 pub fn write_run_log(
     path: &Path,
     meta: &RunMetadata,
     robot: Robot<'_>,
     record: &RunRecord,
     stop: &dyn Fn() -> bool,
+    end: RunStatus,
 ) -> Result<RunStatus, LogError> {
     let log = record.log.as_ref().ok_or(LogError::NoSignals)?;
     let nq = log.nq;
@@ -545,6 +548,6 @@ pub fn write_run_log(
             payload_mass: log.payload_mass[k],
         })?;
     }
-    logger.finish(RunStatus::Complete)?;
-    Ok(RunStatus::Complete)
+    logger.finish(end.clone())?;
+    Ok(end)
 }

@@ -78,7 +78,8 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
         matches!(err, HarnessError::Sim(SimError::Diverged { .. })),
         "{err:?}"
     );
-    // one run: an error naming the joint and step the library reports, and no log file
+    // one run: an error naming the joint and step the library reports, and the log it names
+    let log = dir.join("run.mcap");
     expect_cli_rejections(&[BadCall {
         name: "diverging run",
         args: args(&[
@@ -88,11 +89,23 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
             "--controller",
             "backstepping",
             "--mcap",
-            &text(&dir.join("run.mcap")),
+            &text(&log),
         ]),
-        names: vec![err.to_string(), text(&case)],
-        clean: Some(dir.clone()),
+        names: vec![
+            err.to_string(),
+            text(&case),
+            text(&log),
+            "marked failed".into(),
+        ],
+        clean: None,
     }]);
+    let &HarnessError::Sim(SimError::Diverged { step, .. }) = &err else {
+        unreachable!("matched above")
+    };
+    let run_log = expect_failed_log(&log, &err.to_string(), step);
+    let mut files = files_under(&dir);
+    files.sort();
+    assert_eq!(files, [case.clone(), log.clone()], "no `.part` file left");
     // the benchmark: a controller that loses the arm is a result, recorded as diverged
     let out = dir.join("results");
     let o = run(&[
@@ -105,6 +118,8 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
         "backstepping",
         "--out",
         &text(&out),
+        "--mcap",
+        &text(&out.join("logs")),
     ]);
     assert_eq!(
         o.status.code(),
@@ -116,4 +131,40 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
         serde_json::from_slice(&std::fs::read(out.join("runs.json")).unwrap()).unwrap();
     assert_eq!(runs[0]["status"], "diverged");
     assert_eq!(runs[0]["error"], err.to_string());
+    // the benchmark's log of that run: the same steps as `idlearn run`'s
+    let bench_log = expect_failed_log(
+        &out.join("logs/heavy-backstepping-000.mcap"),
+        &err.to_string(),
+        step,
+    );
+    assert_eq!(
+        bench_log.topics["/joint_states"].messages,
+        run_log.topics["/joint_states"].messages
+    );
+}
+
+/// Reads the log of a run the plant lost at `step` with the error `message`, and checks that it
+/// is a finished file marked failed with that message, holding every step before the divergence
+/// and no tracking error of a finished run.
+fn expect_failed_log(path: &Path, message: &str, step: u64) -> cli_support::McapLog {
+    let log = cli_support::read_mcap(path);
+    let end = &log.metadata["idlearn.run_end"];
+    assert_eq!(end["status"], "failed", "{}", path.display());
+    assert!(end["message"].ends_with(message), "{end:?}");
+    // the plant counts steps from one; the step that diverged has no row
+    let logged = step as usize - 1;
+    assert_eq!(end["steps_logged"], logged.to_string());
+    let states = &log.topics["/joint_states"];
+    assert_eq!(states.messages.len(), logged);
+    let dt = RunOptions::default().dt();
+    let last_time = states.messages[logged - 1]["timestamp"]["sec"]
+        .as_f64()
+        .unwrap()
+        + states.messages[logged - 1]["timestamp"]["nsec"]
+            .as_f64()
+            .unwrap()
+            * 1e-9;
+    assert!((last_time - logged as f64 * dt).abs() < 1e-6, "{last_time}");
+    assert!(!log.metadata["idlearn.run"].contains_key("rms_tool_error_m"));
+    log
 }
