@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import io
+import json
 import subprocess
 import sys
 from pathlib import Path
@@ -104,6 +105,28 @@ def test_a_study_row_is_the_binarys_row_under_the_same_parameter_file(
     assert suffixes(threaded.runs, 3) == cli_rows
 
 
+@pytest.mark.skipif(not BINARY.is_file(), reason="target/release/idlearn not built")
+def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(tmp_path: Path) -> None:
+    study = {"name": "panda", "robot": "panda", "cases": [2], "controllers": ["learned"],
+             "trajectories": 2, "seeds": [1], "grid": {"kd": [15.0, 25.0]}}
+    configurations = sweep.load_study(study).configurations()
+    # the robot's defaults, as its bench records them, under the grid
+    recorded = idlearn.bench(cases=[2], controllers=["learned"], trajectories=1, robot="panda")
+    robot_defaults = recorded.summary["parameters"]
+    assert robot_defaults == idlearn.default_parameters("panda") != idlearn.default_parameters()
+    assert idlearn.default_parameters("ur5") == idlearn.default_parameters()  # the default robot
+    assert configurations == [{**robot_defaults, "kd": kd} for kd in (15.0, 25.0)]
+    result = sweep.run_study(study, tmp_path / "study", workers=2)
+    assert json.loads((result.out / "study.json").read_text())["robot"] == "panda"
+    for index, kd in enumerate((15.0, 25.0)):
+        done = subprocess.run(
+            [str(BINARY), "--robot", "panda", "bench", "--cases", "2", "--controllers", "learned",
+             "--trajectories", "2", "--seed", "1", "--kd", str(kd), "--out", str(tmp_path / f"cli{index}")],
+            capture_output=True, text=True, timeout=600, check=False)
+        assert done.returncode == 0, done.stderr
+        assert suffixes(result.runs, index) == (tmp_path / f"cli{index}" / "runs.csv").read_text().splitlines()[1:]
+
+
 def test_an_interrupted_study_resumes_to_the_same_table(
         threaded: sweep.StudyResult, tmp_path: Path) -> None:
     out = tmp_path / "resumed"
@@ -150,6 +173,7 @@ def test_the_summary_is_computed_from_the_rows(threaded: sweep.StudyResult) -> N
     ({"grid": {"learning_rat": [1e-3]}}, TypeError, "learning_rat"),
     ({"grid": {"learning_rate": [-1.0]}}, idlearn.InputError, "learning_rate"),
     ({"params": {"window": "ten"}}, idlearn.InputError, "window"),
+    ({"robot": "kuka"}, idlearn.ModelError, "unknown robot `kuka`"),
 ])
 def test_a_bad_study_fails_before_any_run(edit: dict[str, Any], error: type[Exception],
                                           words: str, tmp_path: Path) -> None:

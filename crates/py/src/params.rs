@@ -109,10 +109,19 @@ pub(crate) fn params_dict<'py>(
 }
 
 /// The default controller parameters, a fresh dict on each call: what `run_case`, `bench` and
-/// `Controller` use for a keyword left out or `None`.
+/// `Controller` use for a keyword left out or `None`; with `robot` (a name or a robot file, as
+/// their `robot=`), that robot's: its file's `[params]` over the defaults.
 #[pyfunction]
-pub(crate) fn default_parameters(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
-    params_dict(py, &ControllerParams::default())
+#[pyo3(signature = (robot = None, *, assets = None))]
+pub(crate) fn default_parameters(
+    py: Python<'_>,
+    robot: Option<PathBuf>,
+    assets: Option<PathBuf>,
+) -> PyResult<Bound<'_, PyDict>> {
+    match robot {
+        None => params_dict(py, &ControllerParams::default()),
+        Some(robot) => params_dict(py, assets_and_robot(assets, Some(robot))?.1.params()),
+    }
 }
 
 /// The parameters given (over the defaults, checked as `bench` checks them) as a parameter

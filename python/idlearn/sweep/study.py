@@ -10,7 +10,8 @@ before any work::
     trajectories = 10                  # per case and seed
     seeds = [1]                        # tune on seed 1, report on seed 0
     threads = 1                        # worker threads of each task
-    # weights = "path/to.safetensors"  # default: the shipped model
+    # robot = "ur10"                   # as idlearn --robot: a name or a robot file (the UR5)
+    # weights = "path/to.safetensors"  # default: the robot's shipped model
     # hold_joints = [5]                # default: wrist 3, as idlearn bench
 
     [params]                           # fixed values over the defaults
@@ -21,7 +22,8 @@ before any work::
     offset_rate = [0.1, 0.3]
 
 ``configurations = [{...}, ...]`` lists configurations instead of a grid (one of the two, or
-neither for the defaults alone). ``[search]`` describes a Ray Tune search
+neither for the defaults alone). Parameters left out take the robot's defaults
+(:func:`idlearn.default_parameters` of ``robot``), as ``idlearn --robot R bench`` does. ``[search]`` describes a Ray Tune search
 (:func:`idlearn.sweep.tune`).
 
 The study expands into *chunks*, one per (configuration, case, seed), in a fixed order: a chunk
@@ -42,7 +44,7 @@ from typing import Any
 from .. import _native
 
 KEYS = frozenset({
-    "name", "cases", "controllers", "trajectories", "seeds", "threads", "weights",
+    "name", "cases", "controllers", "trajectories", "seeds", "threads", "robot", "weights",
     "hold_joints", "params", "grid", "configurations", "search",
 })
 CaseSpec = int | str
@@ -74,6 +76,7 @@ class Study:
     trajectories: int
     seeds: tuple[int, ...]
     threads: int = 1
+    robot: str | None = None
     weights: str | None = None
     hold_joints: tuple[int, ...] | None = None
     params: Mapping[str, Any] = field(default_factory=dict)
@@ -83,8 +86,9 @@ class Study:
 
     def configurations(self) -> list[dict[str, Any]]:
         """Every configuration: the fixed ``params`` under each grid point (last grid key
-        varying fastest) or listed configuration; each a full parameter dict."""
-        defaults = _native.default_parameters()
+        varying fastest) or listed configuration, over the robot's defaults; each a full
+        parameter dict."""
+        defaults = _native.default_parameters(self.robot)
         if self.grid:
             names = list(self.grid)
             points = [dict(zip(names, values))
@@ -108,6 +112,8 @@ class Study:
             "threads": self.threads,
             **configuration,
         }
+        if self.robot is not None:
+            kwargs["robot"] = self.robot
         if self.weights is not None:
             kwargs["weights"] = self.weights
         if self.hold_joints is not None:
@@ -124,6 +130,8 @@ class Study:
             "seeds": list(self.seeds),
             "threads": self.threads,
         }
+        if self.robot is not None:
+            out["robot"] = self.robot
         if self.weights is not None:
             out["weights"] = self.weights
         if self.hold_joints is not None:
@@ -198,6 +206,7 @@ def load_study(source: Mapping[str, Any] | str | PathLike[str]) -> Study:
         trajectories=trajectories,
         seeds=_int_list(data.get("seeds", [0]), "seeds"),
         threads=threads,
+        robot=None if data.get("robot") is None else str(data["robot"]),
         weights=None if data.get("weights") is None else str(data["weights"]),
         hold_joints=None if hold is None else tuple(hold),
         params=params,
