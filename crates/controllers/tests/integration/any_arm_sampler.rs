@@ -11,19 +11,7 @@ use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS};
 use controllers::{JointBox, LimitsCheck, PathLimits, Quintic, Rejection, TrajectorySampler};
 use dynamics::{Data, Model};
 
-fn robot(name: &str) -> Model {
-    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets");
-    match name {
-        "ur10" => Model::from_urdf_file(format!("{dir}/robots/ur10/ur10.urdf"), "tool0").unwrap(),
-        "panda" => Model::from_urdf_file_locking(
-            format!("{dir}/robots/panda/panda.urdf"),
-            "panda_hand_tcp",
-            &[("panda_finger_joint1".to_owned(), 0.02)],
-        )
-        .unwrap(),
-        _ => Model::from_urdf_file(format!("{dir}/ur5/ur5.urdf"), "tool0").unwrap(),
-    }
-}
+use crate::robots::robot;
 
 fn sampler(model: &Model) -> TrajectorySampler<LimitsCheck> {
     TrajectorySampler::new(

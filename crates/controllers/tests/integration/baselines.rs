@@ -14,6 +14,8 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use dynamics::{Data, Model, Payload, RigidInertia};
+
+use crate::robots::ur5;
 use idlearn_controllers::adaptive::{PARAMETER_LENGTH, project_to_physical};
 use idlearn_controllers::{
     AdaptationGains, Backstepping, BacksteppingGains, ComputedTorquePid, Controller,
@@ -24,8 +26,7 @@ use nalgebra::{DVector, Matrix3, Vector3};
 const DT: f64 = 1e-3;
 
 fn ur5_with(payload: Payload) -> Model {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
-    let mut model = Model::from_urdf_file(path, "tool0").unwrap();
+    let mut model = ur5();
     model.set_payload(payload).unwrap();
     model
 }

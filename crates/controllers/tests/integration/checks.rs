@@ -3,17 +3,12 @@
 //! `cargo mutants` on this crate, where a number a user sees depends on them).
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-use dynamics::Model;
+use crate::robots::ur5;
 use idlearn_controllers::{
     Acceleration, Backstepping, BacksteppingGains, Case, Controller, ControllerError,
     LearnedConfig, LearnedController, OnlineMode, Quintic, Reference, WorkspaceCheck,
     WorkspaceMargins,
 };
-
-fn ur5() -> Model {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
-    Model::from_urdf_file(path, "tool0").unwrap()
-}
 
 /// A configuration well inside every workspace margin (upper arm up, forearm horizontal).
 const SAFE: [f64; 6] = [0.3, -1.3, 1.6, -1.9, 1.3, 0.2];

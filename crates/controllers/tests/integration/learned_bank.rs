@@ -5,9 +5,10 @@
 use idlearn_controllers::{Controller, LearnedConfig, LearnedController, OnlineMode, Reference};
 use nn::{Bank, BankConfig, Normalizer};
 
+use crate::robots::ur5;
+
 fn bank_after_steps(bank: &Bank, mode: OnlineMode, net_threads: usize) -> Bank {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
-    let model = dynamics::Model::from_urdf_file(path, "tool0").unwrap();
+    let model = ur5();
     let config = LearnedConfig {
         net_threads,
         ..LearnedConfig::default()

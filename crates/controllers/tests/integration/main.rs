@@ -7,4 +7,5 @@ mod baselines;
 mod checks;
 mod learned_bank;
 mod paper_equations;
+mod robots;
 mod trajectories;

@@ -5,6 +5,8 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use dynamics::{Data, Model, Payload};
+
+use crate::robots::ur5;
 use idlearn_controllers::{
     Acceleration, Backstepping, BacksteppingGains, Controller, ControllerError, LearnedConfig,
     LearnedController, OnlineMode, Reference,
@@ -14,8 +16,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 fn ur5_with(payload_mass: f64) -> Model {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
-    let mut model = Model::from_urdf_file(path, "tool0").unwrap();
+    let mut model = ur5();
     model
         .set_payload(Payload::point_mass(
             payload_mass,

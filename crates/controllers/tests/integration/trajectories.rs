@@ -11,10 +11,7 @@ use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS};
 use controllers::{TrajectorySampler, WorkspaceMargins};
 use nalgebra::{Matrix4, Vector3};
 
-fn model() -> dynamics::Model {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets/ur5/ur5.urdf");
-    dynamics::Model::from_urdf_file(path, "tool0").unwrap()
-}
+use crate::robots::ur5 as model;
 
 /// UR5 standard DH table (Universal Robots): (a, d, alpha).
 const DH: [(f64, f64, f64); 6] = [
