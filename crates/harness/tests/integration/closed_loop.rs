@@ -62,6 +62,24 @@ fn an_unknown_payload_degrades_backstepping() {
 }
 
 #[test]
+fn the_saturated_step_count_is_the_steps_commanding_beyond_an_effort_limit() {
+    // learning from scratch on case 2 (seed 1, trajectory 0) pushes some joints to their limits
+    let h = harness();
+    let r = h
+        .run_trajectory(&common::case(2), ControllerKind::Scratch, 1, 0, true)
+        .unwrap();
+    let log = r.log.as_ref().unwrap();
+    let limits: Vec<f64> = h.model().bodies().iter().map(|b| b.limits.effort).collect();
+    let beyond = log
+        .tau_command
+        .chunks(log.nq)
+        .filter(|tau| tau.iter().zip(&limits).any(|(t, l)| t.abs() > *l))
+        .count();
+    assert!(beyond > 0, "no step saturates: the check would be empty");
+    assert_eq!(r.saturated_steps, beyond);
+}
+
+#[test]
 fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
     let h = harness();
     let case = common::case(5);
