@@ -100,6 +100,28 @@ fn every_shipped_arm_loads_and_tracks_under_exact_backstepping() {
 }
 
 #[test]
+fn every_shipped_arm_learns_case_2_from_its_shipped_weights_better_than_backstepping() {
+    for name in SHIPPED {
+        let robot = common::robot(name);
+        let options = robot.run_options(robot.params().clone());
+        let kinds = [ControllerKind::Backstepping, ControllerKind::Learned];
+        let setup = Setup::new(common::assets(), robot, options, &kinds, None).unwrap();
+        // case 2: a payload the controllers do not know
+        let case = setup.case(&CaseSpec::Number(2)).unwrap();
+        let [backstepping, learned] = kinds.map(|kind| {
+            let run = setup.harness().run_trajectory(&case, kind, 3, 0, false);
+            run.unwrap_or_else(|e| panic!("{name} {kind}: {e}"))
+                .metrics
+                .rms_tool_error
+        });
+        assert!(
+            learned < 0.1 * backstepping,
+            "{name}: learned {learned} m, backstepping {backstepping} m"
+        );
+    }
+}
+
+#[test]
 fn other_arms_draw_paths_that_pass_their_limits() {
     for name in ["ur10", "panda"] {
         let robot = common::robot(name);
