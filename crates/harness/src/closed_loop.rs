@@ -34,9 +34,12 @@ pub(crate) struct StepView<'a> {
 
 /// A run that an error stopped: the error and, where the run kept its signals and had started,
 /// its record of the steps before the error (its metrics over those steps only).
-#[derive(Debug)]
-pub(crate) struct StoppedRun {
+#[derive(Debug, thiserror::Error)]
+#[error("{error}")]
+pub struct StoppedRun {
+    /// What stopped the run.
     pub error: HarnessError,
+    /// The steps before it, when the run kept its signals and took a step.
     pub partial: Option<Box<RunRecord>>,
 }
 
@@ -47,6 +50,13 @@ impl From<HarnessError> for StoppedRun {
             error,
             partial: None,
         }
+    }
+}
+
+impl From<StoppedRun> for HarnessError {
+    /// The error alone, for callers that keep nothing of a stopped run.
+    fn from(stopped: StoppedRun) -> HarnessError {
+        stopped.error
     }
 }
 
@@ -217,22 +227,9 @@ impl Harness {
     }
 
     /// Runs trajectory `index` of `case` under controller `kind`, keeping the per-step signals
-    /// if `log` is set.
+    /// if `log` is set. A run that an error stops after it started (a divergence, a non-finite
+    /// torque) keeps its record of the steps it completed in the [`StoppedRun`].
     pub fn run_trajectory(
-        &self,
-        case: &NamedCase,
-        kind: ControllerKind,
-        seed: u64,
-        index: u64,
-        log: bool,
-    ) -> Result<RunRecord, HarnessError> {
-        self.run_trajectory_keeping(case, kind, seed, index, log)
-            .map_err(|stopped| stopped.error)
-    }
-
-    /// [`Harness::run_trajectory`], except that a run stopped by an error after it started
-    /// (a divergence, a non-finite torque) keeps its record of the steps it completed.
-    pub(crate) fn run_trajectory_keeping(
         &self,
         case: &NamedCase,
         kind: ControllerKind,

@@ -51,7 +51,7 @@ mod setup;
 
 pub use assets::{Assets, repository_assets_dir};
 pub use case_spec::{CaseSpec, NamedCase, case_id};
-pub use closed_loop::Harness;
+pub use closed_loop::{Harness, StoppedRun};
 pub use collect::CollectOptions;
 pub use dataset::Dataset;
 pub use episode::Episode;

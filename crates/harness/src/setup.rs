@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use crate::closed_loop::StoppedRun;
+use crate::StoppedRun;
 use crate::mcap_log::{self, RunMetadata, RunStatus};
 use crate::{
     Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, Robot, RunOptions,
@@ -131,13 +131,9 @@ impl Setup {
         if let Some(log) = &log {
             crate::output::prepare_file(log.path)?;
         }
-        let outcome = self.harness.run_trajectory_keeping(
-            case,
-            kind,
-            seed,
-            trajectory,
-            signals || log.is_some(),
-        );
+        let outcome =
+            self.harness
+                .run_trajectory(case, kind, seed, trajectory, signals || log.is_some());
         let record = match outcome {
             Ok(record) => record,
             Err(StoppedRun { error, partial }) => {

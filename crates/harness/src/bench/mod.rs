@@ -11,7 +11,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use crate::closed_loop::StoppedRun;
+use crate::StoppedRun;
 use crate::setup::in_run;
 use crate::{
     Assets, CaseSpec, ControllerKind, HarnessError, NamedCase, Robot, RunOptions, RunRecord, Setup,
@@ -252,7 +252,7 @@ impl Bench {
             }
             None => Ok(()),
         };
-        match self.setup.harness().run_trajectory_keeping(
+        match self.setup.harness().run_trajectory(
             case,
             task.kind,
             seed,

@@ -73,7 +73,8 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
     let err = Harness::new(ur5(), RunOptions::default())
         .unwrap()
         .run_trajectory(&loaded, ControllerKind::Backstepping, 0, 0, false)
-        .unwrap_err();
+        .unwrap_err()
+        .error;
     assert!(
         matches!(err, HarnessError::Sim(SimError::Diverged { .. })),
         "{err:?}"
