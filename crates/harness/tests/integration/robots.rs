@@ -318,6 +318,40 @@ fn robot_files_that_do_not_fit_their_arm_are_refused() {
 }
 
 #[test]
+fn without_a_reference_pose_the_offset_gain_is_taken_mid_box() {
+    // the UR5's file without `reference_q`: the middle of its trajectory box, per joint
+    let text: String = ur5_text()
+        .lines()
+        .filter(|l| !l.starts_with("reference_q"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let robot = scratch_assets("no_reference", "arm", &text)
+        .robot(&RobotSpec::Name("arm".to_owned()))
+        .unwrap();
+    let table: toml::Table = ur5_text().parse().unwrap();
+    let bound = |key: &str| -> Vec<f64> {
+        table["trajectories"][key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_float().unwrap())
+            .collect()
+    };
+    let (lower, upper) = (bound("lower"), bound("upper"));
+    let middle: Vec<f64> = lower
+        .iter()
+        .zip(&upper)
+        .map(|(l, u)| (l + u) / 2.0)
+        .collect();
+    assert!(
+        middle.iter().any(|m| *m != 0.0),
+        "a box centred on zero checks little"
+    );
+    let options = robot.run_options(ControllerParams::default());
+    assert_eq!(options.offset_reference_q, middle);
+}
+
+#[test]
 fn a_robot_files_params_are_its_defaults() {
     let text = ur5_text().replace(
         "\n[trajectories]",
