@@ -198,11 +198,14 @@ pub enum HarnessError {
         /// What went wrong.
         source: Box<HarnessError>,
     },
-    /// A run that an error stopped, whose steps before the error are in a log marked failed.
-    #[error("{source}; the steps before it are in `{}`, marked failed", log.display())]
+    /// A run that an error stopped, whose steps before the error are in a log (marked failed,
+    /// or interrupted if a stop came while it was written).
+    #[error("{source}; the steps before it are in `{}`, marked {}", log.display(), ended.name())]
     Logged {
         /// The run's MCAP log.
         log: PathBuf,
+        /// How the log ended.
+        ended: crate::mcap_log::RunStatus,
         /// What stopped the run.
         source: Box<HarnessError>,
     },

@@ -140,9 +140,11 @@ impl Setup {
                 let error = in_run(case, kind, trajectory, error);
                 return match (partial, log) {
                     (Some(partial), Some(log)) => {
-                        self.write_log(log.path, case, &partial, log.stop, Some(&error))?;
+                        let ended =
+                            self.write_log(log.path, case, &partial, log.stop, Some(&error))?;
                         Err(HarnessError::Logged {
                             log: log.path.to_owned(),
+                            ended,
                             source: Box::new(error),
                         })
                     }

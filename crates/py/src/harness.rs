@@ -302,14 +302,7 @@ pub(crate) fn run_case(
                 .map_err(error::harness)
         })
     })?;
-    let status = run.log_status.map(|s| {
-        match s {
-            harness::mcap_log::RunStatus::Complete => "complete",
-            harness::mcap_log::RunStatus::Interrupted => "interrupted",
-            harness::mcap_log::RunStatus::Failed(_) => "failed",
-        }
-        .to_owned()
-    });
+    let status = run.log_status.map(|s| s.name().to_owned());
     PyRun::from_record(py, run.record, status)
 }
 

@@ -97,6 +97,17 @@ pub enum RunStatus {
     Failed(String),
 }
 
+impl RunStatus {
+    /// The status as `idlearn.run_end` records it: `complete`, `interrupted` or `failed`.
+    pub fn name(&self) -> &'static str {
+        match self {
+            RunStatus::Complete => "complete",
+            RunStatus::Interrupted => "interrupted",
+            RunStatus::Failed(_) => "failed",
+        }
+    }
+}
+
 /// The channel ids of a log; optional channels are added on first use.
 #[derive(Debug)]
 struct Channels {
@@ -441,15 +452,10 @@ impl RunLogger {
             return Ok(self.file.path().to_owned());
         }
         let mut end = BTreeMap::new();
-        let (status_text, message) = match status {
-            RunStatus::Complete => ("complete", None),
-            RunStatus::Interrupted => ("interrupted", None),
-            RunStatus::Failed(m) => ("failed", Some(m.clone())),
-        };
-        end.insert("status".to_owned(), status_text.to_owned());
+        end.insert("status".to_owned(), status.name().to_owned());
         end.insert("steps_logged".to_owned(), self.steps_logged.to_string());
-        if let Some(m) = message {
-            end.insert("message".to_owned(), m);
+        if let RunStatus::Failed(message) = status {
+            end.insert("message".to_owned(), message.clone());
         }
         self.file.metadata(RUN_END_METADATA, end)?;
         self.file.finish()

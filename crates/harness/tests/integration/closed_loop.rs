@@ -5,8 +5,10 @@ use crate::common;
 
 use controllers::JointValues;
 use controllers::{Case, TrackingAccumulator};
+use harness::mcap_log::RunStatus;
 use harness::{
-    CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, NamedCase, RunOptions,
+    CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, LogTo, NamedCase,
+    RunOptions, Setup,
 };
 
 fn harness() -> Harness {
@@ -77,6 +79,48 @@ fn the_saturated_step_count_is_the_steps_commanding_beyond_an_effort_limit() {
         .count();
     assert!(beyond > 0, "no step saturates: the check would be empty");
     assert_eq!(r.saturated_steps, beyond);
+}
+
+#[test]
+fn a_lost_runs_error_says_how_its_log_ended() {
+    // case 2 with a payload of 500 kg that backstepping does not know: it loses the arm
+    let mut heavy = common::case(2);
+    heavy.case.payload.mass = 500.0;
+    let setup = Setup::new(
+        common::assets(),
+        common::ur5(),
+        RunOptions::default(),
+        &[ControllerKind::Backstepping],
+        None,
+    )
+    .unwrap();
+    let dir = std::env::temp_dir().join(format!("idlearn-lost-run-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (stop, ended) in [(false, "failed"), (true, "interrupted")] {
+        let path = dir.join(format!("{ended}.mcap"));
+        let asked = move || stop;
+        let log = Some(LogTo {
+            path: &path,
+            stop: &asked,
+        });
+        let err = setup
+            .run(&heavy, ControllerKind::Backstepping, 0, 0, false, log)
+            .unwrap_err();
+        assert!(err.is_divergence(), "{err}");
+        let HarnessError::Logged {
+            log, ended: end, ..
+        } = &err
+        else {
+            panic!("no log named: {err}")
+        };
+        assert_eq!((log, end.name()), (&path, ended));
+        assert!(matches!(end, RunStatus::Failed(_)) != stop);
+        assert!(
+            err.to_string().ends_with(&format!("marked {ended}")),
+            "{err}"
+        );
+        assert!(path.is_file(), "a finished file, not a `.part`");
+    }
 }
 
 #[test]
