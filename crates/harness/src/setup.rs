@@ -9,9 +9,6 @@ use crate::{
     RunRecord,
 };
 
-/// The run metadata's key of the finished run's RMS tool error.
-const RMS_KEY: &str = "rms_tool_error_m";
-
 /// The assets, the robot, the closed-loop [`Harness`] with its options, and the network bank
 /// when a learned controller is to run.
 #[derive(Debug, Clone)]
@@ -178,22 +175,22 @@ impl Setup {
             joint_names: &names,
             effort_limits: &limits,
         };
-        let mut metadata = self.run_metadata(case, record);
-        let end = match failure {
-            None => RunStatus::Complete,
-            Some(error) => {
-                metadata.extra.remove(RMS_KEY);
-                RunStatus::Failed(error.to_string())
-            }
-        };
+        let metadata = self.run_metadata(case, record, failure.is_none());
+        let end = failure.map_or(RunStatus::Complete, |e| RunStatus::Failed(e.to_string()));
         Ok(mcap_log::write_run_log(
             path, &metadata, robot, record, stop, end,
         )?)
     }
 
-    /// The `idlearn.run` metadata record of a run.
-    pub fn run_metadata(&self, case: &NamedCase, record: &RunRecord) -> RunMetadata {
+    /// The `idlearn.run` metadata record of a run, with its RMS tool error if it `finished`.
+    fn run_metadata(&self, case: &NamedCase, record: &RunRecord, finished: bool) -> RunMetadata {
         let options = self.harness.options();
+        let rms = finished.then(|| {
+            (
+                "rms_tool_error_m",
+                record.metrics.rms_tool_error.to_string(),
+            )
+        });
         let mut extra: std::collections::BTreeMap<String, String> = [
             ("case_description", case.case.description.clone()),
             ("case_file", case.origin.clone()),
@@ -202,13 +199,13 @@ impl Setup {
             ("steps", options.steps.to_string()),
             ("duration_s", options.duration.to_string()),
             ("dt_s", options.dt().to_string()),
-            (RMS_KEY, record.metrics.rms_tool_error.to_string()),
             ("friction_model", case.case.friction_model.name().to_owned()),
             ("robot", self.robot.name().to_owned()),
             ("robot_file", self.robot.file_origin.clone()),
             ("hold_joints", format!("{:?}", options.hold_joints)),
         ]
         .into_iter()
+        .chain(rms)
         .map(|(k, v)| (k.to_owned(), v))
         .collect();
         extra.extend(options.params.to_strings());

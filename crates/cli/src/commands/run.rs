@@ -97,15 +97,10 @@ pub fn run(
         run.record.saturated_steps
     );
     if let (Some(path), Some(status)) = (&args.mcap, &run.log_status) {
-        line.push_str(&format!(
-            "; log {}{}",
-            path.display(),
-            if *status == RunStatus::Complete {
-                ""
-            } else {
-                " (interrupted)"
-            }
-        ));
+        line.push_str(&format!("; log {}", path.display()));
+        if *status != RunStatus::Complete {
+            line.push_str(&format!(" ({})", status.name()));
+        }
     }
     println!("{line}");
     Ok(())

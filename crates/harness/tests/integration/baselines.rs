@@ -8,7 +8,7 @@ use crate::common;
 
 use harness::bench::{BenchPlan, Execution};
 use harness::mcap_log::topics;
-use harness::{CaseSpec, ControllerKind, LogTo, RunOptions, Setup};
+use harness::{CaseSpec, ControllerKind, LogTo, RunOptions};
 
 const BASELINES: [ControllerKind; 3] = [
     ControllerKind::Pid,
@@ -74,14 +74,7 @@ fn the_baselines_bench_is_the_same_on_one_and_two_threads() {
 
 #[test]
 fn the_payload_estimate_is_in_the_record_the_summary_and_the_log() {
-    let setup = Setup::new(
-        common::assets(),
-        common::ur5(),
-        RunOptions::default(),
-        &[ControllerKind::Adaptive],
-        None,
-    )
-    .unwrap();
+    let setup = common::ur5_setup(RunOptions::default(), &[ControllerKind::Adaptive]);
     let case = common::case(2);
     let dir = std::env::temp_dir().join(format!("idlearn-baselines-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();

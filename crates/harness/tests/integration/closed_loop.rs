@@ -8,7 +8,7 @@ use controllers::{Case, TrackingAccumulator};
 use harness::mcap_log::RunStatus;
 use harness::{
     CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, LogTo, NamedCase,
-    RunOptions, Setup,
+    RunOptions,
 };
 
 fn harness() -> Harness {
@@ -86,14 +86,7 @@ fn a_lost_runs_error_says_how_its_log_ended() {
     // case 2 with a payload of 500 kg that backstepping does not know: it loses the arm
     let mut heavy = common::case(2);
     heavy.case.payload.mass = 500.0;
-    let setup = Setup::new(
-        common::assets(),
-        common::ur5(),
-        RunOptions::default(),
-        &[ControllerKind::Backstepping],
-        None,
-    )
-    .unwrap();
+    let setup = common::ur5_setup(RunOptions::default(), &[ControllerKind::Backstepping]);
     let dir = std::env::temp_dir().join(format!("idlearn-lost-run-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     for (stop, ended) in [(false, "failed"), (true, "interrupted")] {

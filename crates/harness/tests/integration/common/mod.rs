@@ -31,8 +31,15 @@ pub fn ur5_bench(plan: harness::bench::BenchPlan) -> harness::bench::Bench {
     harness::bench::Bench::new(assets(), ur5(), plan, RunOptions::default(), None).unwrap()
 }
 
+/// The repository's UR5 under `options`, ready to run `kinds` (with the shipped
+/// weights where one needs them).
+pub fn ur5_setup(options: RunOptions, kinds: &[ControllerKind]) -> Setup {
+    Setup::new(assets(), ur5(), options, kinds, None).unwrap()
+}
+
 /// The harness on the repository's UR5 with the shipped weights.
 pub fn shipped(options: RunOptions) -> Harness {
-    let setup = Setup::new(assets(), ur5(), options, &[ControllerKind::Learned], None).unwrap();
-    setup.harness().clone()
+    ur5_setup(options, &[ControllerKind::Learned])
+        .harness()
+        .clone()
 }
