@@ -125,6 +125,64 @@ fn adam_after_long_run(c: &mut Criterion) {
     });
 }
 
+/// A read pass over the weights of every layer of every net, as a forward pass streams them:
+/// each SIMD vector of weights is loaded once into one of eight independent multiply-add chains.
+struct ReadPass<'a>(&'a Bank);
+
+impl pulp::WithSimd for ReadPass<'_> {
+    type Output = f32;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) -> f32 {
+        let x = simd.splat_f32s(0.5);
+        let mut acc = [simd.splat_f32s(0.0); 8];
+        for layer in self.0.nets().iter().flat_map(|net| net.layers()) {
+            let (head, _) = S::as_simd_f32s(layer.weight());
+            for block in head.chunks_exact(8) {
+                for r in 0..8 {
+                    acc[r] = simd.mul_add_e_f32s(block[r], x, acc[r]);
+                }
+            }
+        }
+        acc.iter().map(|&a| simd.reduce_sum_f32s(a)).sum()
+    }
+}
+
+/// A read–write pass over the same weights, as an SGD update streams them: `w += c x`.
+struct UpdatePass<'a>(&'a mut Bank);
+
+impl pulp::WithSimd for UpdatePass<'_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, simd: S) {
+        let (c, x) = (simd.splat_f32s(1e-9), simd.splat_f32s(0.5));
+        for net in self.0.nets_mut() {
+            for layer in net.layers_mut() {
+                let (head, _) = S::as_mut_simd_f32s(layer.weight_mut());
+                for w in head {
+                    *w = simd.mul_add_e_f32s(c, x, *w);
+                }
+            }
+        }
+    }
+}
+
+/// The memory floor of the online step: it reads every weight three times (the training
+/// sample's forward pass, the backward pass, the prediction) and writes it once (the update,
+/// fused with the prediction), so it cannot take less than two read passes and one update pass
+/// over the bank's weights in their own buffers.
+fn weights_stream(c: &mut Criterion) {
+    let (mut bank, ..) = setup(1);
+    let arch = pulp::Arch::new();
+    c.bench_function("bank_weights_read_pass", |b| {
+        b.iter(|| arch.dispatch(ReadPass(black_box(&bank))));
+    });
+    c.bench_function("bank_weights_update_pass", |b| {
+        b.iter(|| arch.dispatch(UpdatePass(black_box(&mut bank))));
+    });
+}
+
 criterion_group!(
     benches,
     predict,
@@ -132,6 +190,7 @@ criterion_group!(
     sgd_then_predict,
     parallel,
     predict_and_adam,
-    adam_after_long_run
+    adam_after_long_run,
+    weights_stream
 );
 criterion_main!(benches);
