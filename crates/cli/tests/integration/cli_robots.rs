@@ -158,7 +158,10 @@ fn collect_writes_the_arms_nets_into_the_dataset() {
         path.to_str().unwrap(),
     ]);
     let data = harness::Dataset::read(&path).unwrap();
-    assert_eq!((data.nq, data.len()), (7, 154));
+    // the robot file's recipe: one window of 60 steps, every 3rd kept
+    assert_eq!((data.nq, data.len()), (7, 20));
+    assert_eq!(data.metadata["window"], "60");
+    assert_eq!(data.metadata["stride"], "3");
     assert_eq!(data.metadata["robot"], "panda");
     assert_eq!(data.metadata["net_joints"], "0,1,2,3,4,5");
     assert_eq!(data.metadata["hold_joints"], "6");

@@ -478,8 +478,8 @@ fn shipped_test_loss(name: &str) -> (f64, f64) {
 fn the_shipped_ur10_and_panda_nets_predict_their_test_sets() {
     // regenerated from the manifest's recipe, the test set gives the recorded loss (the same
     // rows and weights, only the summation order differs), and the nets carry the dynamics:
-    // measured 1.6e-3 (UR10) and 1.2e-2 (Panda) against about 1 for predicting the mean
-    for (name, bound) in [("ur10", 5e-3), ("panda", 3e-2)] {
+    // measured 1.6e-3 (UR10) and 8.1e-3 (Panda) against about 1 for predicting the mean
+    for (name, bound) in [("ur10", 5e-3), ("panda", 1.5e-2)] {
         let (got, recorded) = shipped_test_loss(name);
         assert!(
             (got - recorded).abs() <= 1e-4 * recorded,
