@@ -453,6 +453,14 @@ fn shipped_test_loss(name: &str) -> (f64, f64) {
             ..paper
         })
         .unwrap();
+    // the loaded weights are the ones the trainer wrote (its manifest's hash, from Python's
+    // hashlib), and the dataset names the robot it was collected on
+    assert_eq!(
+        setup.weights_sha256(),
+        manifest["weights"]["sha256"].as_str(),
+        "{name}"
+    );
+    assert_eq!(data.metadata["robot"], name);
     let bank = setup.harness().bank().unwrap();
     let (nq, std) = (data.nq, bank.normalizer().output_std());
     let mut work = nn::BankData::new(bank, 1);
