@@ -114,6 +114,26 @@ fn check_common(log: &McapLog, record: &RunRecord, controller: &str) {
     assert_eq!(run["seed"], record.seed.to_string());
     assert_eq!(run["idlearn_version"], env!("CARGO_PKG_VERSION"));
     assert!(run.contains_key("weights_sha256"));
+    // what the run was, for a reader of the log alone: the library's run, field by field
+    for (key, value) in [
+        ("case_id", record.case_id.to_string()),
+        ("trajectory", record.trajectory.to_string()),
+        ("steps", steps.to_string()),
+        ("robot", "ur5".to_owned()),
+        (
+            "rms_tool_error_m",
+            record.metrics.rms_tool_error.to_string(),
+        ),
+    ] {
+        assert_eq!(run[key], value, "idlearn.run metadata `{key}`");
+    }
+    let duration: f64 = run["duration_s"].parse().unwrap();
+    assert_eq!(duration, 5.0, "the paper's 1540 steps in 5 s");
+    let dt: f64 = run["dt_s"].parse().unwrap();
+    assert!(
+        (dt * steps as f64 - duration).abs() < 1e-12,
+        "{dt} × {steps} ≠ {duration}"
+    );
     let end = &log.metadata["idlearn.run_end"];
     assert_eq!(end["status"], "complete");
     assert_eq!(end["steps_logged"], steps.to_string());
