@@ -4,7 +4,7 @@
 use crate::common;
 
 use controllers::JointValues;
-use controllers::{Case, TrackingAccumulator};
+use controllers::{Case, PayloadEvent, PayloadSpec, TrackingAccumulator};
 use harness::mcap_log::RunStatus;
 use harness::{
     CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, LogTo, NamedCase,
@@ -162,6 +162,27 @@ fn the_log_reproduces_the_metrics_and_the_payload_schedule() {
         }
     }
     assert_eq!(log.payload_events, vec![(200, 2.2), (1300, 0.2)]);
+}
+
+#[test]
+fn payload_events_after_the_last_step_change_nothing_and_are_not_logged() {
+    // a run of 1540 steps ends before an event at step 1540; its log lists the events it ran
+    let h = harness();
+    let case = common::case(5);
+    let mut late = case.clone();
+    for step in [1540, 2000] {
+        let payload = PayloadSpec::point_mass(5.0);
+        late.case.events.push(PayloadEvent { step, payload });
+    }
+    let run = |c: &NamedCase| {
+        h.run_trajectory(c, ControllerKind::Backstepping, 3, 0, true)
+            .unwrap()
+    };
+    let (planned, with_late) = (run(&case), run(&late));
+    assert_eq!(with_late.metrics, planned.metrics);
+    let events = |r: &harness::RunRecord| r.log.as_ref().unwrap().payload_events.clone();
+    assert_eq!(events(&with_late), events(&planned));
+    assert_eq!(events(&with_late), vec![(200, 2.2), (1300, 0.2)]);
 }
 
 #[test]

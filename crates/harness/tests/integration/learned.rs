@@ -5,7 +5,7 @@
 
 use crate::common;
 
-use controllers::{Case, Summary};
+use controllers::{Case, Reference, Summary};
 use harness::{CollectOptions, ControllerKind, Harness, RunOptions};
 
 fn shipped() -> Harness {
@@ -227,6 +227,44 @@ fn learned_runs_are_reproducible() {
         .run_trajectory(&case, ControllerKind::Learned, 22, 0, false)
         .unwrap();
     assert_ne!(a.metrics, c.metrics);
+}
+
+#[test]
+fn each_run_draws_its_window_samples_from_its_own_stream() {
+    // learners of other runs fed the same states and outcomes differ only in their draws
+    let mut options = RunOptions::default();
+    options.params.draws = 3;
+    let h = common::shipped(options);
+    let case = common::case(2);
+    let torques = |seed, trajectory| {
+        let mut controller = h
+            .controller(&case, ControllerKind::Learned, seed, trajectory)
+            .unwrap();
+        let nq = controller.nq();
+        let (mut tau, mut torques) = (vec![0.0; nq], Vec::new());
+        for k in 0..40 {
+            let s = 0.01 * k as f64;
+            let q: Vec<f64> = (0..nq).map(|j| 0.1 * j as f64 + s).collect();
+            let (qd, qdd) = (vec![s; nq], vec![0.5; nq]);
+            let reference = Reference {
+                q: &q,
+                qd: &qd,
+                qdd: &qdd,
+            };
+            controller.torque(&q, &qd, &reference, &mut tau).unwrap();
+            torques.extend_from_slice(&tau);
+            // an arm that lags its reference: the net's samples carry an error to learn
+            let qdd_measured = vec![0.5 - 0.2 * (1.0 + s).sin(); nq];
+            controller
+                .observe(&qdd_measured, &torques[k * nq..])
+                .unwrap();
+        }
+        torques
+    };
+    let run = torques(4, 0);
+    assert_eq!(run, torques(4, 0));
+    assert_ne!(run, torques(4, 1), "another trajectory's draws");
+    assert_ne!(run, torques(5, 0), "another seed's draws");
 }
 
 #[test]
