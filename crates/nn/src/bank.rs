@@ -198,7 +198,7 @@ impl Bank {
         window: &SampleWindow,
         opt: &mut impl Optimizer,
     ) -> Result<(), NnError> {
-        self.step_impl(data, window, Update::Optimizer(opt), 1, None)
+        self.step_impl(data, window, Update::Optimizer(opt), None)
     }
 
     /// `steps` plain-SGD steps of size `step` on `window` (each one [`Bank::sgd_step`]), then
@@ -230,30 +230,23 @@ impl Bank {
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
         step.check()?;
-        self.step_impl(data, window, Update::<Sgd>::Sgd(step), steps, predict)
+        let update: Update<'_, Sgd> = Update::Sgd { step, steps };
+        self.step_impl(data, window, update, predict)
     }
 
     fn check_predict_sizes(&self, input: &[f64], tau: &[f64]) -> Result<(), NnError> {
         check_predict_args(self.n_inputs(), self.n_nets(), input, tau)
     }
 
-    /// `steps` optimizer steps on `window`, net by net, then the prediction at the extra input
-    /// if any. Net-major order is a stateless optimizer's (plain SGD) only: a stateful one
-    /// counts whole-bank steps, so it takes one step at a time.
+    /// The steps of `update` on `window`, net by net, then the prediction at the extra input
+    /// if any.
     fn step_impl<O: Optimizer>(
         &mut self,
         data: &mut BankData,
         window: &SampleWindow,
         mut update: Update<'_, O>,
-        steps: usize,
         predict: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), NnError> {
-        let stateful = matches!(&update, Update::Optimizer(opt) if opt.plain_rate().is_none());
-        if steps > 1 && stateful {
-            return Err(NnError::InvalidConfig {
-                message: "several steps in one pass need plain SGD".into(),
-            });
-        }
         let batch = window.len();
         if batch == 0 {
             return Err(NnError::EmptyWindow);
@@ -283,11 +276,13 @@ impl Bank {
             }
             None => (None, batch),
         };
-        if let Update::Optimizer(opt) = &mut update {
-            for _ in 0..steps {
+        let steps = match &mut update {
+            Update::Optimizer(opt) => {
                 opt.begin_step(self.n_params())?;
+                1
             }
-        }
+            Update::Sgd { steps, .. } => *steps,
+        };
         data.arch.dispatch(StepPass {
             nets: &mut self.nets,
             normalizer: &self.normalizer,
@@ -381,11 +376,13 @@ struct StepPass<'a, O> {
     update: Update<'a, O>,
 }
 
-/// How a [`StepPass`] steps: an optimizer's whole-bank step, or plain SGD whose size
-/// ([`StepSize`]) each net finds from its own loss and gradient.
+/// How a [`StepPass`] steps: an optimizer's one whole-bank step, or `steps` plain-SGD steps
+/// whose size ([`StepSize`]) each net finds from its own loss and gradient. Only plain SGD
+/// takes several: the pass goes net by net, each net all of its steps before the next, which a
+/// stateful optimizer counting whole-bank steps (Adam's bias correction) cannot follow.
 enum Update<'a, O> {
     Optimizer(&'a mut O),
-    Sgd(StepSize),
+    Sgd { step: StepSize, steps: usize },
 }
 
 impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
@@ -435,7 +432,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
                     Update::Optimizer(ref mut opt) => {
                         net.step(simd, net_data, window_input, batch, *opt, offset, predict);
                     }
-                    Update::Sgd(step) => {
+                    Update::Sgd { step, .. } => {
                         let rate = step.rate(sum_sq / batch as f64, || {
                             net.gradient_norm_sq(simd, net_data, window_input, batch)
                         });
