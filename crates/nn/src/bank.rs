@@ -276,20 +276,15 @@ impl Bank {
             }
             None => (None, batch),
         };
-        let steps = match &mut update {
-            Update::Optimizer(opt) => {
-                opt.begin_step(self.n_params())?;
-                1
-            }
-            Update::Sgd { steps, .. } => *steps,
-        };
+        if let Update::Optimizer(opt) = &mut update {
+            opt.begin_step(self.n_params())?;
+        }
         data.arch.dispatch(StepPass {
             nets: &mut self.nets,
             normalizer: &self.normalizer,
             data: &mut data.nets,
             input: &data.input[..forward_batch * n_in],
             batch,
-            steps,
             targets: &data.target,
             max_batch: data.max_batch,
             losses: &mut data.losses,
@@ -365,8 +360,6 @@ struct StepPass<'a, O> {
     input: &'a [f32],
     /// Samples in the window.
     batch: usize,
-    /// Steps on the window, each net all of its steps before the next net.
-    steps: usize,
     /// Standardised targets, `[n_nets, max_batch]`.
     targets: &'a [f32],
     max_batch: usize,
@@ -385,6 +378,16 @@ enum Update<'a, O> {
     Sgd { step: StepSize, steps: usize },
 }
 
+impl<O> Update<'_, O> {
+    /// Steps on the window, each net all of its steps before the next net.
+    fn steps(&self) -> usize {
+        match self {
+            Update::Optimizer(_) => 1,
+            Update::Sgd { steps, .. } => *steps,
+        }
+    }
+}
+
 impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
     type Output = ();
 
@@ -396,7 +399,6 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
             data,
             input,
             batch,
-            steps,
             targets,
             max_batch,
             losses,
@@ -405,6 +407,7 @@ impl<O: Optimizer> pulp::WithSimd for StepPass<'_, O> {
         } = self;
         // MSELoss(mean) backward: ∂L/∂y = (y − t) · (2 / numel), the factor rounded to f32
         let scale = (2.0 / batch as f64) as f32;
+        let steps = update.steps();
         let n_in = net_inputs(nets);
         let (window_input, predict_input) = input.split_at(batch * n_in);
         let mut offset = 0;
