@@ -287,6 +287,20 @@ pub enum HarnessError {
         /// `case`, `controller` or `trajectory`.
         what: &'static str,
     },
+    /// A part of a benchmark that does not exist ([`crate::bench::Part`]).
+    #[error("part {index} of {count} does not exist: parts are numbered 0 to count - 1")]
+    InvalidPart {
+        /// The part asked for.
+        index: usize,
+        /// Into how many parts.
+        count: usize,
+    },
+    /// Reports that are not the parts of one split plan ([`crate::bench::Report::merge`]).
+    #[error("the reports are not the parts of one benchmark: {reason}")]
+    PartsMismatch {
+        /// What does not match.
+        reason: String,
+    },
     /// The worker threads could not be started.
     #[error("starting the worker threads: {0}")]
     Threads(#[from] rayon::ThreadPoolBuildError),

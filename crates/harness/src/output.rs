@@ -18,7 +18,8 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> HarnessError + '_ {
 /// Creates `dir` (and its parents) and checks that a file can be written in it.
 pub fn prepare_dir(dir: &Path) -> Result<(), HarnessError> {
     fs::create_dir_all(dir).map_err(io(dir))?;
-    let probe = dir.join(".idlearn-write-test");
+    // one probe a process: processes that share the folder (bench's workers) do not race
+    let probe = dir.join(format!(".idlearn-write-test-{}", std::process::id()));
     fs::write(&probe, b"").map_err(io(dir))?;
     fs::remove_file(&probe).map_err(io(&probe))
 }

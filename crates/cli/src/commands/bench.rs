@@ -94,6 +94,7 @@ pub fn bench(
         mcap_dir: args.mcap.as_deref(),
         stop: &|| interrupt.is_raised(),
         progress: &|| progress.inc(),
+        part: None,
     });
     progress.finish();
     let report = report?;

@@ -3,6 +3,7 @@
 //! both call [`Bench::run`], so they give the same report, byte for byte.
 
 mod paper;
+mod part;
 mod render;
 mod report;
 
@@ -19,6 +20,7 @@ use crate::{
 };
 
 pub use paper::{PaperRow, paper_row};
+pub use part::Part;
 pub use report::{
     BenchStatus, CaseReport, ControllerReport, Report, ReportSummary, RunOutcome, RunRow, STATISTIC,
 };
@@ -60,6 +62,9 @@ pub struct Execution<'a> {
     pub stop: &'a (dyn Fn() -> bool + Sync),
     /// Called once per finished run.
     pub progress: &'a (dyn Fn() + Sync),
+    /// Run only this part of the plan ([`Part`]; [`Report::merge`] joins the parts' reports),
+    /// or the whole plan.
+    pub part: Option<Part>,
 }
 
 impl Default for Execution<'_> {
@@ -69,6 +74,7 @@ impl Default for Execution<'_> {
             mcap_dir: None,
             stop: &|| false,
             progress: &|| {},
+            part: None,
         }
     }
 }
@@ -219,7 +225,13 @@ impl Bench {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(execution.threads)
             .build()?;
-        let tasks = self.tasks();
+        let tasks: Vec<Task> = self
+            .tasks()
+            .into_iter()
+            .enumerate()
+            .filter(|(n, _)| execution.part.is_none_or(|part| part.holds(*n)))
+            .map(|(_, task)| task)
+            .collect();
         let failed = AtomicBool::new(false);
         let outcomes: Vec<Option<Result<RunRow, HarnessError>>> = pool.install(|| {
             tasks
@@ -265,11 +277,19 @@ impl Bench {
             parameters: self.setup.harness().options().params.clone(),
             realism: Some(self.setup.harness().options().realism.clone()).filter(|r| !r.is_ideal()),
             statistic: STATISTIC.to_owned(),
+            part: execution.part,
             cases: self
                 .cases
                 .iter()
                 .map(|c| {
-                    report::case_report(&c.case, &controllers, &runs, self.setup.robot().model.nq())
+                    report::case_report(
+                        &c.case.name,
+                        &c.case.description,
+                        c.case.friction_model.name(),
+                        &controllers,
+                        &runs,
+                        self.setup.robot().model.nq(),
+                    )
                 })
                 .collect(),
         };

@@ -289,6 +289,9 @@ pub struct ReportSummary {
     pub realism: Option<crate::Realism>,
     /// What the statistics are.
     pub statistic: String,
+    /// The part of a split plan these runs are ([`super::Part`]), absent for a whole plan.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub part: Option<super::Part>,
     /// One entry per case, in the plan's order.
     pub cases: Vec<CaseReport>,
 }
@@ -309,14 +312,16 @@ fn is_zero(n: &usize) -> bool {
     *n == 0
 }
 
-/// Summaries of `rows` (any order) for each of `kinds` on `case`, with `nq` joints.
+/// Summaries of `rows` (any order) for each of `kinds` on the case `name` (described by
+/// `description`, its friction acting as `friction_model`), with `nq` joints.
 pub(crate) fn case_report(
-    case: &controllers::Case,
+    name: &str,
+    description: &str,
+    friction_model: &str,
     kinds: &[ControllerId],
     rows: &[RunRow],
     nq: usize,
 ) -> CaseReport {
-    let name = case.name.as_str();
     let stats = |kind: &ControllerId| {
         let all: Vec<&RunRow> = rows
             .iter()
@@ -371,8 +376,8 @@ pub(crate) fn case_report(
     }
     CaseReport {
         case: name.to_owned(),
-        description: case.description.clone(),
-        friction_model: case.friction_model.name().to_owned(),
+        description: description.to_owned(),
+        friction_model: friction_model.to_owned(),
         controllers,
         paper: paper_row(name),
     }

@@ -7,6 +7,7 @@ mod common;
 mod custom_controller;
 mod learned;
 mod paper_equations;
+mod parts;
 mod realism;
 mod report_serde;
 mod robots;
