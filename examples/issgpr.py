@@ -21,11 +21,17 @@ run's seed, case and trajectory), so runs are independent and reproducible.
     python examples/issgpr.py                  # cases 1-5, 5 trajectories, seed 0
     python examples/issgpr.py --trajectories 50
     python examples/issgpr.py --tune --trajectories 3      # the seed-1 search
+
+Its steps run in Python, which holds the GIL, so the runs spread over worker processes
+(``bench(workers=N)``, one per core by default) rather than threads; the table does not depend
+on how many.
 """
 
 from __future__ import annotations
 
 import argparse
+import functools
+import os
 import time
 from typing import Any
 
@@ -107,13 +113,12 @@ def mean_rms(report: idlearn.Report, controller: str) -> float:
     return float(np.mean(errors)) if errors else float("inf")
 
 
-def tune(trajectories: int, threads: int) -> None:
+def tune(trajectories: int, workers: int) -> None:
     """The search that chose the hyper-parameters: on seed 1, the mean RMS over cases 1-5."""
-    def make(ell: tuple[float, float, float], sigma_f: float) -> Any:
-        return lambda context: Issgpr(context, sigma_f=sigma_f, length=ell)
-    entries = [(f"g{i}", make(ell, sigma_f)) for i, (ell, sigma_f) in enumerate(GRID)]
+    entries = [(f"g{i}", functools.partial(Issgpr, sigma_f=sigma_f, length=ell))
+               for i, (ell, sigma_f) in enumerate(GRID)]
     report = idlearn.bench(controllers=entries, trajectories=trajectories, seed=1,
-                           threads=threads)
+                           workers=workers)
     for (name, _), (ell, sigma_f) in zip(entries, GRID, strict=True):
         print(f"ell {ell}, sigma_f {sigma_f}: mean RMS {mean_rms(report, name) * 1e3:.3f} mm")
 
@@ -122,18 +127,19 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--trajectories", type=int, default=5)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)),
+                        help="worker processes (default: one per core)")
     parser.add_argument("--controllers", default="backstepping,learned,observer",
                         help="the built-ins beside it, comma-separated")
     parser.add_argument("--tune", action="store_true", help="run the seed-1 search instead")
     args = parser.parse_args()
     if args.tune:
-        tune(args.trajectories, args.threads)
+        tune(args.trajectories, args.workers)
         return
     built_in = [c for c in args.controllers.split(",") if c]
     start = time.perf_counter()
     report = idlearn.bench(controllers=[*built_in, ("issgpr", Issgpr)],
-                           trajectories=args.trajectories, seed=args.seed, threads=args.threads)
+                           trajectories=args.trajectories, seed=args.seed, workers=args.workers)
     print(report.table())
     print(f"({time.perf_counter() - start:.1f} s)")
 

@@ -394,6 +394,9 @@ class Report:
     """A benchmark's result, as ``idlearn bench`` writes it."""
 
     def __reduce__(self) -> tuple[Any, ...]: ...
+    @staticmethod
+    def merge(parts: Sequence[Report]) -> Report:
+        """The whole benchmark's report from its parts' (``bench(part=(i, n))``, any order)."""
 
     @property
     def runs(self) -> list[dict[str, Any]]: ...
@@ -543,6 +546,8 @@ def bench(
     seed: int | None = None,
     threads: int = 0,
     *,
+    workers: int = 1,
+    part: tuple[int, int] | None = None,
     weights: _StrPath | None = None,
     assets: _StrPath | None = None,
     robot: _StrPath | None = None,
@@ -550,4 +555,6 @@ def bench(
     hold_joints: Sequence[int] | None = None,
     realism: _StrPath | None = None,
     **params: Unpack[_Tuning],
-) -> Report: ...
+) -> Report:
+    """The Table III benchmark; ``workers`` > 1 runs it in that many processes (for Python
+    controllers, which hold the GIL), ``part=(i, n)`` only part ``i`` of ``n``."""

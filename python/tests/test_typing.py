@@ -25,7 +25,8 @@ def test_stubtest_finds_no_difference() -> None:
 
 
 def test_package_passes_mypy_strict(request: pytest.FixtureRequest) -> None:
-    files = [str(PACKAGE / f) for f in ("__init__.py", "__main__.py", "_native.pyi", "env.py", "plots.py", "render.py")]
+    files = [str(PACKAGE / f) for f in ("__init__.py", "__main__.py", "_native.pyi", "_workers.py", "env.py", "plots.py",
+                                     "render.py")]
     files += [str(p) for p in sorted((PACKAGE / "sweep").glob("*.py"))]
     cache = request.config.cache.mkdir("mypy") if request.config.cache else None
     cache_args = ["--cache-dir", str(cache)] if cache else ["--no-incremental"]

@@ -6,6 +6,10 @@
    the difference is what the binding adds per step (argument check, state snapshot, call).
 2. `idlearn.run_case` vs `idlearn run` (the release CLI binary, process start included) on the
    same run, and `idlearn.bench` vs `idlearn bench` on the same runs.
+3. A controller through the benchmark's door for Python controllers: the built-in backstepping
+   against the same law as an `idlearn.Controller` object stepped from Python (the difference is
+   the boundary's cost per control step), and that benchmark on 1 and on 2 worker processes
+   (`bench(workers=2)`; the speed-up, and the reports compared byte for byte).
 """
 
 from __future__ import annotations
@@ -73,12 +77,37 @@ def run_vs_cli(repeats: int) -> None:
           f"ratio Python/CLI {py / cli:.3f}")
 
 
+def through_the_door(context: dict) -> idlearn.Controller:
+    """The built-in backstepping as an object stepped from Python."""
+    return idlearn.Controller("backstepping", context["case_id"], context["seed"],
+                              context["trajectory"])
+
+
+def custom_controllers(repeats: int, trajectories: int = 8) -> None:
+    steps = trajectories * idlearn.PAPER_STEPS
+    kwargs = dict(cases=[2], trajectories=trajectories, seed=0, threads=1)
+    built_in = timed(lambda: idlearn.bench(controllers=["backstepping"], **kwargs), repeats)
+    door = timed(lambda: idlearn.bench(controllers=[("door", through_the_door)], **kwargs), repeats)
+    print(f"bench(case 2, {trajectories} trajectories, 1 thread): built-in backstepping "
+          f"{built_in / steps * 1e6:.1f} us a step, through the Python door "
+          f"{door / steps * 1e6:.1f} us; the boundary adds {(door - built_in) / steps * 1e6:.1f} us "
+          f"a step, ratio {door / built_in:.3f}")
+    door_runs = dict(cases=[2], controllers=[("door", through_the_door)], trajectories=50, seed=0)
+    one = timed(lambda: idlearn.bench(**door_runs, threads=1), repeats)
+    two = timed(lambda: idlearn.bench(**door_runs, workers=2), repeats)
+    same = idlearn.bench(**door_runs, threads=1).to_json() == idlearn.bench(**door_runs, workers=2).to_json()
+    print(f"bench(case 2, backstepping through the door, 50 trajectories): 1 process {one:.2f} s, "
+          f"2 worker processes {two:.2f} s (medians of {repeats}); speed-up {one / two:.2f}x; "
+          f"reports byte-identical: {same}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--repeats", type=int, default=7)
     args = parser.parse_args()
     step_overhead(args.repeats * 3)
     run_vs_cli(args.repeats)
+    custom_controllers(args.repeats)
 
 
 if __name__ == "__main__":

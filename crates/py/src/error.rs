@@ -191,6 +191,8 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::UnknownRealism { .. }
         | E::RealismFile { .. }
         | E::EmptyPlan { .. }
+        | E::InvalidPart { .. }
+        | E::PartsMismatch { .. }
         | E::JointCount { .. }
         | E::InvalidWindow { .. }
         | E::Output { .. } => Class::Input,

@@ -1,19 +1,17 @@
-//! The experiment from Python: `run_case` (one run), `bench` (the benchmark) and
-//! `sample_trajectory` (the trajectory of a run), each one call into the `harness` crate, the
-//! one the `idlearn` binary calls, with the GIL released while it runs.
+//! The experiment from Python: `run_case` (one run) and `sample_trajectory` (the trajectory of
+//! a run), each one call into the `harness` crate, the one the `idlearn` binary calls, with the
+//! GIL released while it runs; `bench` is `bench.rs`'s.
 
 use std::path::PathBuf;
 
 use harness::ControllerKind;
-use harness::bench::{Bench, BenchPlan, Execution};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::case::{case_and_setup, case_spec};
+use crate::case::case_and_setup;
 use crate::control::PyQuintic;
 use crate::error::{self, guard};
 use crate::params;
-use crate::report::PyReport;
 use crate::run::PyRun;
 
 /// A controller name of `CONTROLLERS`.
@@ -107,112 +105,4 @@ pub(crate) fn sample_trajectory(
                 .map_err(error::harness)
         })
     })
-}
-
-/// A custom controller of `bench`: its name and the factory `make(context)` of its objects.
-type CustomEntry = (String, Py<PyAny>);
-
-/// `bench`'s `controllers`: built-in names, and `(name, make)` pairs of custom controllers.
-fn split_controllers(
-    entries: &[Bound<'_, PyAny>],
-) -> PyResult<(Vec<ControllerKind>, Vec<CustomEntry>)> {
-    let (mut built_in, mut custom) = (Vec::new(), Vec::new());
-    for entry in entries {
-        if let Ok(name) = entry.extract::<String>() {
-            built_in.push(controller_kind(&name)?);
-        } else if let Ok((name, make)) = entry.extract::<(String, Bound<'_, PyAny>)>()
-            && make.is_callable()
-        {
-            custom.push((name, make.unbind()));
-        } else {
-            return Err(error::input_error(format!(
-                "controllers: {} is neither a controller name nor a (name, factory) pair with a callable factory",
-                entry
-                    .repr()
-                    .map_or_else(|_| "an entry".to_owned(), |r| r.to_string())
-            )));
-        }
-    }
-    Ok((built_in, custom))
-}
-
-/// The Table III benchmark, as `idlearn bench` runs it (the same library call, so the same
-/// report): every case × controller × trajectory, in parallel on `threads` workers (0 = one per
-/// core), with the GIL released. `cases`, `controllers`, `trajectories` and `seed` left `None`
-/// are the paper's (cases 1–5, backstepping and learned, 50, 0). The keyword-only controller
-/// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`,
-/// `robot` `--robot`, `realism` `--realism` (as `run_case`'s; the summary's `realism` names
-/// the profile unless it is ideal). A `controllers` entry may also be a custom controller,
-/// `(name, make)`: `make(context)` returns, for each run, an object with
-/// `torque(q, qd, q_d, qd_d, qdd_d) -> tau` and `observe(qdd, tau_applied)` (optional
-/// `telemetry()`), from the run's `context` dict (`model`, the controllers' nominal model;
-/// `case`, `case_id`, `robot`, `seed`, `trajectory`, `dt`, `parameters`); custom controllers
-/// follow the built-ins in the table, and one that raises or returns a bad torque fails its own
-/// runs (`status` `"failed"`). Returns a `Report`.
-#[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, weights = None, assets = None, robot = None, mcap = None, hold_joints = None, realism = None, **params))]
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the arguments of the Python function `bench`"
-)]
-pub(crate) fn bench(
-    py: Python<'_>,
-    cases: Option<Vec<Bound<'_, PyAny>>>,
-    controllers: Option<Vec<Bound<'_, PyAny>>>,
-    trajectories: Option<u64>,
-    seed: Option<u64>,
-    threads: usize,
-    weights: Option<PathBuf>,
-    assets: Option<PathBuf>,
-    robot: Option<PathBuf>,
-    mcap: Option<PathBuf>,
-    hold_joints: Option<Vec<usize>>,
-    realism: Option<PathBuf>,
-    params: Option<&Bound<'_, PyDict>>,
-) -> PyResult<PyReport> {
-    let (assets, robot) = params::assets_and_robot(assets, robot)?;
-    let realism = params::realism(&assets, realism)?;
-    let options = params::run_options_on(&robot, realism, params, None, hold_joints)?;
-    let default = BenchPlan::default();
-    let (built_in, custom) = match &controllers {
-        Some(entries) => split_controllers(entries)?,
-        None => (Vec::new(), Vec::new()),
-    };
-    let plan = BenchPlan {
-        cases: match cases {
-            None => default.cases,
-            Some(specs) => specs
-                .iter()
-                .map(|s| case_spec(Some(s)))
-                .collect::<PyResult<_>>()?,
-        },
-        controllers: match &controllers {
-            None => default.controllers,
-            Some(_) => built_in,
-        },
-        trajectories: trajectories.unwrap_or(default.trajectories),
-        seed: seed.unwrap_or(default.seed),
-    };
-    let mut bench = py.detach(|| {
-        guard(|| {
-            Bench::new(assets, robot, plan, options, weights.as_deref()).map_err(error::harness)
-        })
-    })?;
-    for (name, make) in custom {
-        bench = bench
-            .with_controller(&name, crate::custom::factory(make))
-            .map_err(error::harness)?;
-    }
-    let report = py.detach(|| {
-        guard(|| {
-            bench
-                .run(&Execution {
-                    threads,
-                    mcap_dir: mcap.as_deref(),
-                    ..Execution::default()
-                })
-                .map_err(error::harness)
-        })
-    })?;
-    Ok(PyReport::from(report))
 }

@@ -5,6 +5,7 @@
 //! the GIL for long runs; every algorithm and the experiment itself live in the Rust crates
 //! (`harness` for the experiment).
 
+mod bench;
 mod case;
 mod control;
 mod convert;
@@ -34,7 +35,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<report::PyReport>()?;
     m.add_class::<episode::PyEpisode>()?;
     m.add_function(wrap_pyfunction!(experiment::run_case, m)?)?;
-    m.add_function(wrap_pyfunction!(experiment::bench, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::sample_trajectory, m)?)?;
     m.add_function(wrap_pyfunction!(case::case, m)?)?;
     m.add_function(wrap_pyfunction!(params::default_parameters, m)?)?;

@@ -21,10 +21,28 @@ impl From<Report> for PyReport {
     }
 }
 
+impl PyReport {
+    /// The report.
+    pub(crate) fn report(&self) -> &Report {
+        &self.report
+    }
+}
+
 #[pymethods]
 impl PyReport {
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
         crate::pickle::reduce(py, "Report", &self.report)
+    }
+
+    /// The report of a whole benchmark from the reports of its parts (`bench(part=(i, n))` for
+    /// every `i` of `0..n`, in any order), as one `bench` of the whole plan gives it, byte for
+    /// byte; raises `InputError` for reports that are not the parts of one plan.
+    #[staticmethod]
+    fn merge(parts: Vec<PyRef<'_, PyReport>>) -> PyResult<PyReport> {
+        let parts = parts.iter().map(|p| p.report.clone()).collect();
+        Report::merge(parts)
+            .map(PyReport::from)
+            .map_err(error::harness)
     }
 
     /// One dict per run, in plan order, as in `runs.json` (a diverged run has `status`
