@@ -1,5 +1,9 @@
 //! The paper's data collection (§IV-B): the nominal analytic model drives the arm along random
-//! quintics and every step's `(q, qd, qdd_a) → tau_applied` is recorded.
+//! quintics and every step's `(q, qd, qdd_a) → tau_applied` is recorded. As the paper
+//! collects ([`CollectFeedback::None`]), each step's torque is the nominal inverse dynamics at
+//! the measured state and the desired acceleration, `tau = RNEA(q, qd, qdd_d)`, with no
+//! feedback; by default backstepping (paper eq. 14) tracks the quintic, its feedback keeping the
+//! arm on it under a dither.
 //!
 //! Optionally (not in the paper) an acceleration dither: tracking the quintics closely, the arm's
 //! acceleration never varies independently of its state, so the torque's slope in `qdd` (the
@@ -20,6 +24,41 @@ use rayon::prelude::*;
 
 use crate::normal::standard_normal;
 use crate::{Assets, CaseSpec, Dataset, Episode, Harness, HarnessError, Robot};
+
+/// Which torque drives the arm along the quintic while collecting.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CollectFeedback {
+    /// Backstepping (paper eq. 14) on the nominal model: the arm stays on the quintic.
+    Backstepping,
+    /// The paper's: `tau = RNEA(q, qd, qdd_d)` on the nominal model, no feedback (§IV-B).
+    None,
+}
+
+impl CollectFeedback {
+    /// The name on the command line and in a dataset's metadata.
+    pub fn name(self) -> &'static str {
+        match self {
+            CollectFeedback::Backstepping => "backstepping",
+            CollectFeedback::None => "none",
+        }
+    }
+}
+
+impl std::str::FromStr for CollectFeedback {
+    type Err = HarnessError;
+
+    fn from_str(s: &str) -> Result<CollectFeedback, HarnessError> {
+        match s {
+            "backstepping" => Ok(CollectFeedback::Backstepping),
+            "none" => Ok(CollectFeedback::None),
+            _ => Err(HarnessError::InvalidParameter {
+                name: "feedback".to_owned(),
+                message: format!("`{s}` is neither `backstepping` nor `none`"),
+            }),
+        }
+    }
+}
 
 /// What to collect.
 #[derive(Debug, Clone)]
@@ -43,12 +82,16 @@ pub struct CollectOptions {
     /// uniformly (seeded) from those that keep the window on the trajectory; `None`, the
     /// paper's, runs every trajectory whole.
     pub window: Option<usize>,
+    /// The torque that drives the arm: backstepping's, or the paper's feedforward alone.
+    pub feedback: CollectFeedback,
     /// Worker threads; 0 is one per core. The dataset does not depend on it.
     pub threads: usize,
 }
 
 impl CollectOptions {
-    /// The paper's collection: case 1 of `assets` on `robot`, 65 trajectories, with `seed`.
+    /// The paper's collection: case 1 of `assets` on `robot`, 65 whole trajectories, every
+    /// step, the nominal inverse dynamics at the desired acceleration and no feedback, with
+    /// `seed`.
     pub fn paper(
         assets: &Assets,
         robot: &Robot,
@@ -61,6 +104,7 @@ impl CollectOptions {
             dither: 0.0,
             stride: 1,
             window: None,
+            feedback: CollectFeedback::None,
             threads: 0,
         })
     }
@@ -137,8 +181,14 @@ impl Harness {
                 let mut nominal = self.model().clone();
                 nominal.set_payload(options.case.controller_payload())?;
                 let inertia = inertia_diagonal(&nominal, episode.state().q.as_slice())?;
+                let inner: Box<dyn Controller> = match options.feedback {
+                    CollectFeedback::Backstepping => {
+                        Box::new(Backstepping::new(nominal, self.options().params.gains())?)
+                    }
+                    CollectFeedback::None => Box::new(Feedforward::new(nominal)),
+                };
                 let mut controller = Dithered {
-                    inner: Backstepping::new(nominal, self.options().params.gains())?,
+                    inner,
                     scale: inertia.iter().map(|m| m * options.dither).collect(),
                     rng: seed::rng(options.seed, Stream::Dither, &[i]),
                 };
@@ -181,7 +231,11 @@ impl Harness {
             ("dt", format!("{:e}", o.duration / steps as f64)),
             ("duration", o.duration.to_string()),
             ("substeps", o.substeps.to_string()),
-            ("controller", format!("backstepping (paper eq. 14), kp = {}, kd = {}", gains.kp, gains.kd)),
+            ("controller", match options.feedback {
+                CollectFeedback::Backstepping => format!("backstepping (paper eq. 14), kp = {}, kd = {}", gains.kp, gains.kd),
+                CollectFeedback::None => "feedforward: RNEA(q, qd, qdd_d) on the nominal model, no feedback (paper section IV-B)".to_owned(),
+            }),
+            ("feedback", options.feedback.name().to_owned()),
             ("kp", gains.kp.to_string()),
             ("kd", gains.kd.to_string()),
             ("hold_joints", o.hold_joints.iter().map(usize::to_string).collect::<Vec<_>>().join(",")),
@@ -202,9 +256,52 @@ fn inertia_diagonal(model: &dynamics::Model, q: &[f64]) -> Result<Vec<f64>, Harn
     Ok(m.diagonal().iter().copied().collect())
 }
 
-/// Backstepping plus the seeded torque dither `scale_i · n_i`, `n ~ N(0, 1)` (see the module docs).
+/// The paper's collection torque (§IV-B): the nominal inverse dynamics at the measured state
+/// and the desired acceleration, `tau = RNEA(q, qd, qdd_d)` (Featherstone's RBDA, algorithm
+/// 5.1), with no feedback of the tracking error.
+struct Feedforward {
+    model: dynamics::Model,
+    data: dynamics::Data,
+    qdd_d: Vec<f64>,
+}
+
+impl Feedforward {
+    fn new(model: dynamics::Model) -> Feedforward {
+        Feedforward {
+            data: dynamics::Data::new(&model),
+            qdd_d: vec![0.0; model.nq()],
+            model,
+        }
+    }
+}
+
+impl Controller for Feedforward {
+    fn nq(&self) -> usize {
+        self.model.nq()
+    }
+
+    fn torque(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        reference: &Reference<'_>,
+        tau: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        self.qdd_d.copy_from_slice(reference.qdd);
+        let out = dynamics::rnea(&self.model, &mut self.data, q, qd, reference.qdd)?;
+        tau.copy_from_slice(out.as_slice());
+        Ok(())
+    }
+
+    fn telemetry(&self) -> Telemetry<'_> {
+        Telemetry::reference_only(&self.qdd_d)
+    }
+}
+
+/// The collection's torque plus the seeded dither `scale_i · n_i`, `n ~ N(0, 1)` (see the
+/// module docs).
 struct Dithered {
-    inner: Backstepping,
+    inner: Box<dyn Controller>,
     scale: Vec<f64>,
     rng: ChaCha8Rng,
 }
@@ -236,5 +333,72 @@ impl Controller for Dithered {
 
     fn telemetry(&self) -> Telemetry<'_> {
         self.inner.telemetry()
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::{RobotSpec, Setup};
+
+    /// The paper's collection (§IV-B) commands exactly the nominal inverse dynamics at each
+    /// row's measured state and its quintic's desired acceleration: no feedback of the
+    /// tracking error, which backstepping's rows show.
+    #[test]
+    fn the_papers_collection_is_feedforward_at_the_desired_acceleration() {
+        let assets = Assets::locate(None).unwrap();
+        let robot = assets.robot(&RobotSpec::default()).unwrap();
+        let options = CollectOptions {
+            trajectories: 2,
+            ..CollectOptions::paper(&assets, &robot, 3).unwrap()
+        };
+        let run_options = robot.run_options(robot.params().clone());
+        let setup = Setup::new(assets, robot, run_options, &[], None).unwrap();
+        let h = setup.harness();
+        let residual = |options: &CollectOptions| {
+            let data = h.collect(options).unwrap();
+            assert_eq!(data.metadata["feedback"], options.feedback.name());
+            let nq = h.model().nq();
+            let mut nominal = h.model().clone();
+            nominal
+                .set_payload(options.case.controller_payload())
+                .unwrap();
+            let mut work = dynamics::Data::new(&nominal);
+            let (mut q_d, mut qd_d, mut qdd_d) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);
+            let (mut worst, mut scale) = (0.0f64, 0.0f64);
+            for i in 0..options.trajectories {
+                let quintic = h
+                    .sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i as u64]))
+                    .unwrap();
+                for k in 0..quintic.steps() {
+                    let row = i * quintic.steps() + k;
+                    let at = |v: &[f64]| v[row * nq..(row + 1) * nq].to_vec();
+                    quintic
+                        .sample(quintic.time_of_step(k), &mut q_d, &mut qd_d, &mut qdd_d)
+                        .unwrap();
+                    let tau =
+                        dynamics::rnea(&nominal, &mut work, &at(&data.q), &at(&data.qd), &qdd_d)
+                            .unwrap();
+                    for (t, applied) in tau.iter().zip(at(&data.tau)) {
+                        worst = worst.max((t - applied).abs());
+                        scale = scale.max(applied.abs());
+                    }
+                }
+            }
+            worst / scale
+        };
+        let paper = residual(&options);
+        assert!(paper < 1e-12, "relative residual {paper:e}");
+        let tracked = residual(&CollectOptions {
+            feedback: CollectFeedback::Backstepping,
+            ..options.clone()
+        });
+        assert!(tracked > 1e-6, "backstepping's feedback: {tracked:e}");
+        assert!("feedforward".parse::<CollectFeedback>().is_err());
+        assert_eq!(
+            "none".parse::<CollectFeedback>().unwrap(),
+            CollectFeedback::None
+        );
     }
 }

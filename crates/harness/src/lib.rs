@@ -61,7 +61,7 @@ mod setup;
 pub use assets::{Assets, repository_assets_dir};
 pub use case_spec::{CaseSpec, NamedCase, case_id};
 pub use closed_loop::{Harness, StoppedRun};
-pub use collect::CollectOptions;
+pub use collect::{CollectFeedback, CollectOptions};
 pub use custom::{ControllerContext, ControllerFactory, CustomController};
 pub use dataset::Dataset;
 pub use episode::{Episode, Measured};

@@ -153,16 +153,19 @@ pub struct CollectSettings {
     /// Steps of each trajectory's window, see [`crate::CollectOptions::window`]; absent: whole
     /// trajectories.
     pub window: Option<usize>,
+    /// The torque that drives the arm, see [`crate::CollectOptions::feedback`].
+    pub feedback: crate::CollectFeedback,
 }
 
 impl Default for CollectSettings {
-    /// The paper's collection: 65 whole trajectories, no dither.
+    /// The paper's collection: 65 whole trajectories, no dither, no feedback.
     fn default() -> CollectSettings {
         CollectSettings {
             trajectories: 65,
             stride: 1,
             dither: 0.0,
             window: None,
+            feedback: crate::CollectFeedback::None,
         }
     }
 }

@@ -16,8 +16,8 @@ use super::Interrupt;
 ///
 /// The defaults are the robot file's `[collect]` recipe, the one its shipped weights were
 /// trained on (the UR5's: 5000 windows of 60 steps, every 3rd step, dither 2: 100,000 samples;
-/// the paper's own is `--trajectories 65 --stride 1 --dither 0 --window 1540`, whole
-/// trajectories, also "nearly 100,000"). The output
+/// the paper's own is `--trajectories 65 --stride 1 --dither 0 --window 1540 --feedback none`,
+/// whole trajectories, also "nearly 100,000"). The output
 /// is one safetensors file with float64 tensors q, qd, qdd, tau of shape [N, nq] and metadata
 /// (seed, robot, its net joints, case, controller, ...); it is deterministic in --seed whatever
 /// --threads is, and written atomically.
@@ -58,6 +58,12 @@ pub struct CollectArgs {
     /// [default: the robot file's].
     #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
     window: Option<usize>,
+    /// The torque that drives the arm along each quintic: `backstepping` (paper eq. 14, its
+    /// feedback keeping the arm on the quintic) or `none`, the paper's: the nominal inverse
+    /// dynamics at the measured state and the desired acceleration [default: the robot
+    /// file's].
+    #[arg(long, value_parser = ["backstepping", "none"], value_name = "FEEDBACK")]
+    feedback: Option<String>,
     /// Worker threads (0: one per core).
     #[arg(long, default_value_t = 0, value_name = "N")]
     threads: usize,
@@ -98,6 +104,10 @@ pub fn collect(
         dither: args.dither.unwrap_or(recipe.dither),
         stride: args.stride.unwrap_or(recipe.stride),
         window: args.window.or(recipe.window),
+        feedback: match &args.feedback {
+            Some(name) => name.parse()?,
+            None => recipe.feedback,
+        },
         threads: args.threads,
     };
     eprintln!(

@@ -49,6 +49,7 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
             stride: recipe.stride,
             dither: recipe.dither,
             window: recipe.window,
+            feedback: recipe.feedback,
             ..paper
         })
         .unwrap();

@@ -7,8 +7,8 @@ use controllers::JointValues;
 use controllers::{Case, PayloadEvent, PayloadSpec, TrackingAccumulator};
 use harness::mcap_log::RunStatus;
 use harness::{
-    CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError, LogTo, NamedCase,
-    RunOptions,
+    CollectFeedback, CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError,
+    LogTo, NamedCase, RunOptions,
 };
 
 fn harness() -> Harness {
@@ -266,6 +266,7 @@ fn dithered_collection_varies_the_acceleration_but_tracks_the_same_paths() {
     let h = harness();
     let plain = CollectOptions {
         trajectories: 2,
+        feedback: CollectFeedback::Backstepping,
         ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
     };
     let sigma = 2.0;
@@ -321,6 +322,7 @@ fn a_window_runs_part_of_each_quintic_from_its_desired_state() {
     let h = harness();
     let whole = CollectOptions {
         trajectories: 3,
+        feedback: CollectFeedback::Backstepping,
         ..CollectOptions::paper(&common::assets(), &common::ur5(), 6).unwrap()
     };
     let all = h.collect(&whole).unwrap();

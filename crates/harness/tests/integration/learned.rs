@@ -6,7 +6,7 @@
 use crate::common;
 
 use controllers::{Case, Reference, Summary};
-use harness::{CollectOptions, ControllerKind, Harness, RunOptions};
+use harness::{CollectFeedback, CollectOptions, ControllerKind, Harness, RunOptions};
 
 fn shipped() -> Harness {
     let h = common::shipped(RunOptions::default());
@@ -32,6 +32,7 @@ fn loss_per_trajectory(collection: &Collection, trajectories: usize) -> Vec<f64>
             stride: collection.stride,
             window: collection.window,
             case: collection.case.clone(),
+            feedback: collection.feedback,
             ..CollectOptions::paper(&common::assets(), &common::ur5(), collection.seed).unwrap()
         })
         .unwrap();
@@ -67,6 +68,8 @@ struct Collection {
     window: Option<usize>,
     trajectories: usize,
     case: Case,
+    /// The collection's torque (datasets made before it was recorded: backstepping's).
+    feedback: CollectFeedback,
     options: RunOptions,
 }
 
@@ -89,6 +92,11 @@ fn collection(metadata: &serde_json::Value) -> Collection {
             .map(|w| w.as_str().unwrap().parse().unwrap()),
         trajectories: field("trajectories").parse().unwrap(),
         case: Case::from_toml_str(field("case_toml"), "the manifest").unwrap(),
+        feedback: metadata
+            .get("feedback")
+            .map_or(CollectFeedback::Backstepping, |f| {
+                f.as_str().unwrap().parse().unwrap()
+            }),
         options,
     }
 }

@@ -450,6 +450,8 @@ fn shipped_test_loss(name: &str) -> (f64, f64) {
             trajectories: field("trajectories").parse().unwrap(),
             dither: field("dither").parse().unwrap(),
             stride: field("stride").parse().unwrap(),
+            // the shipped models' test sets were collected under backstepping
+            feedback: harness::CollectFeedback::Backstepping,
             ..paper
         })
         .unwrap();
