@@ -53,6 +53,7 @@ _ArrayLike = npt.ArrayLike
 _StrPath = str | PathLike[str]
 _CaseSpec = int | _StrPath | dict[str, Any]
 _NetInput = Literal["desired", "reference"]
+_OffsetScale = Literal["inertia", "scalar"]
 
 class _Parameters(TypedDict):
     """The controller parameters, as ``summary.json`` of ``idlearn bench`` records them."""
@@ -60,6 +61,8 @@ class _Parameters(TypedDict):
     kp: float
     kd: float
     offset_rate: float
+    offset_scale: NotRequired[_OffsetScale]
+    """Absent from a summary at its default, ``"inertia"``."""
     learning_rate: float
     polyak_c: float
     window: int
@@ -79,6 +82,7 @@ class _Tuning(TypedDict, total=False):
     kp: float | None
     kd: float | None
     offset_rate: float | None
+    offset_scale: _OffsetScale | None
     learning_rate: float | None
     polyak_c: float | None
     window: int | None

@@ -39,7 +39,9 @@
 //! ([`LearnedConfig::offset_reference_q`]), evaluated once when the controller is built (at run
 //! time the controller uses no analytic model). If `f` were exact, the acceleration error would
 //! contract by `I − c·M⁻¹·diag(M̂)` per step, so `c` must keep `c·λ_max(M⁻¹·diag(M̂)) < 2` on the
-//! poses the arm visits.
+//! poses the arm visits. The paper's one scalar `η` ([`OffsetScale::Scalar`], `η_i = c`) gives
+//! every joint the same rate in torque per acceleration error, so the light wrists' errors
+//! contract fastest and bound `c` by `2/λ_max(M⁻¹)`, while the heavy shoulder's contract slowest.
 //!
 //! The defaults were chosen on seed 1's trajectories, not on the benchmark's seed 0; the search
 //! and its measurements are in `docs/record/tuning.md`, the rule in `docs/tuning.md`.
@@ -85,45 +87,66 @@ pub enum AccelerationSignal {
     Desired,
 }
 
-impl AccelerationSignal {
-    /// The lower-case name the command line, the Python bindings and the results files use.
-    pub fn name(self) -> &'static str {
-        match self {
-            AccelerationSignal::Reference => "reference",
-            AccelerationSignal::Desired => "desired",
+/// `name`, `from_name`, `Display` and `FromStr` of a unit enum by the lower-case names the
+/// command line, the Python bindings and the results files use.
+macro_rules! named {
+    ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }, $expected:literal) => {
+        impl $ty {
+            /// The lower-case name the command line, the Python bindings and the results
+            /// files use.
+            pub fn name(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name,)+
+                }
+            }
+
+            /// The variant called `name` (see its `name`).
+            pub fn from_name(name: &str) -> Option<$ty> {
+                [$($ty::$variant),+].into_iter().find(|v| v.name() == name)
+            }
         }
-    }
 
-    /// The variant called `name` (see [`AccelerationSignal::name`]).
-    pub fn from_name(name: &str) -> Option<AccelerationSignal> {
-        [AccelerationSignal::Reference, AccelerationSignal::Desired]
-            .into_iter()
-            .find(|input| input.name() == name)
-    }
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.name())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = String;
+
+            fn from_str(name: &str) -> Result<$ty, String> {
+                $ty::from_name(name).ok_or_else(|| format!(concat!("`{}` is ", $expected), name))
+            }
+        }
+    };
 }
 
-impl std::fmt::Display for AccelerationSignal {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.name())
-    }
+named!(AccelerationSignal { Reference => "reference", Desired => "desired" }, "neither `desired` nor `reference`");
+
+/// How eq. 12's rate `η` is set per joint ([`LearnedConfig::offset_scale`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OffsetScale {
+    /// `η_i = c · M̂_ii`, the nominal inertia at the reference pose: `c` is dimensionless.
+    Inertia,
+    /// `η_i = c` for every joint, the paper's one scalar `η` (N·m·s²/rad per step).
+    Scalar,
 }
 
-impl std::str::FromStr for AccelerationSignal {
-    type Err = String;
-
-    fn from_str(name: &str) -> Result<AccelerationSignal, String> {
-        AccelerationSignal::from_name(name)
-            .ok_or_else(|| format!("`{name}` is neither `desired` nor `reference`"))
-    }
-}
+named!(OffsetScale { Inertia => "inertia", Scalar => "scalar" }, "neither `inertia` nor `scalar`");
 
 /// Parameters of the learned controller, with the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnedConfig {
     /// Outer-loop gains of the reference acceleration; the backstepping gains.
     pub gains: BacksteppingGains,
-    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.15.
+    /// `c` in `η_i = c · M̂_ii(q_ref)` (dimensionless per step); default 0.15. With
+    /// [`OffsetScale::Scalar`], `η_i = c` (N·m·s²/rad per step).
     pub offset_rate: f64,
+    /// How `η` scales with the joint: by the nominal inertia (default) or not at all (the
+    /// paper's one scalar).
+    pub offset_scale: OffsetScale,
     /// Reference pose of the nominal mass-matrix diagonal that scales `η` (rad); default
     /// `[0, −π/2, π/2, −π/2, π/2, 0]` (upper arm up, forearm horizontal, away from singularities).
     pub offset_reference_q: Vec<f64>,
@@ -164,6 +187,7 @@ impl Default for LearnedConfig {
         LearnedConfig {
             gains: BacksteppingGains::default(),
             offset_rate: 0.15,
+            offset_scale: OffsetScale::Inertia,
             offset_reference_q: vec![0.0, -FRAC_PI_2, FRAC_PI_2, -FRAC_PI_2, FRAC_PI_2, 0.0],
             window: 200,
             draws: 0,
@@ -182,11 +206,18 @@ impl LearnedConfig {
     /// Checks every parameter for a model of `nq` joints, as [`LearnedController::new`] does.
     pub fn validate(&self, nq: usize) -> Result<(), ControllerError> {
         self.gains.validate()?;
-        if !(self.offset_rate.is_finite() && self.offset_rate >= 0.0 && self.offset_rate < 2.0) {
+        let bounded = match self.offset_scale {
+            OffsetScale::Inertia => self.offset_rate < 2.0,
+            OffsetScale::Scalar => true,
+        };
+        if !(self.offset_rate.is_finite() && self.offset_rate >= 0.0 && bounded) {
             return Err(ControllerError::InvalidParameter {
                 what: "offset_rate",
                 value: self.offset_rate,
-                reason: "0 <= c < 2 (the offset update diverges beyond)",
+                reason: match self.offset_scale {
+                    OffsetScale::Inertia => "0 <= c < 2 (the offset update diverges beyond)",
+                    OffsetScale::Scalar => "finite and >= 0",
+                },
             });
         }
         for (what, value, reason) in [
@@ -270,7 +301,12 @@ impl LearnedController {
         config.validate(nq)?;
         let mut data = Data::new(nominal);
         let mass = dynamics::crba(nominal, &mut data, &config.offset_reference_q)?;
-        let eta = (0..nq).map(|i| config.offset_rate * mass[(i, i)]).collect();
+        let eta = (0..nq)
+            .map(|i| match config.offset_scale {
+                OffsetScale::Inertia => config.offset_rate * mass[(i, i)],
+                OffsetScale::Scalar => config.offset_rate,
+            })
+            .collect();
         let learner = bank
             .map(|bank| Learner::new(bank, nq, &config))
             .transpose()?;

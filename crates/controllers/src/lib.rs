@@ -42,7 +42,7 @@ pub use cases::{Case, NOMINAL_PAYLOAD_MASS, PayloadEvent, PayloadSpec};
 pub use controller::{Controller, Reference, Telemetry};
 pub use error::ControllerError;
 pub use joint_values::JointValues;
-pub use learned::{AccelerationSignal, LearnedConfig, LearnedController, OnlineMode};
+pub use learned::{AccelerationSignal, LearnedConfig, LearnedController, OffsetScale, OnlineMode};
 pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_percent};
 pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;

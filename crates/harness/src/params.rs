@@ -6,7 +6,7 @@ use std::path::Path;
 
 use controllers::{
     AccelerationSignal, AdaptationGains, BacksteppingGains, ComputedTorquePid, LearnedConfig,
-    MomentumObserver, SlotineLi,
+    MomentumObserver, OffsetScale, SlotineLi,
 };
 use serde::{Deserialize, Serialize};
 
@@ -40,6 +40,11 @@ impl Parameter {
     }
 }
 
+/// Whether `scale` is the default, inertia-scaled `η` (which summaries leave out).
+fn is_inertia(scale: &OffsetScale) -> bool {
+    *scale == OffsetScale::Inertia
+}
+
 /// `text` read as a `T` (by `FromStr`, as a command line reads it) and written as a parameter
 /// table's value (by serde, as [`ControllerParams::to_table`] writes it).
 fn read_as<T>(text: &str) -> Result<toml::Value, String>
@@ -60,6 +65,7 @@ macro_rules! parameter_table {
             $(
                 $(#[doc = $doc:literal])+
                 #[value_name = $value_name:literal]
+                $(#[serde($($serde:tt)*)])?
                 pub $field:ident: $ty:ty,
             )+
         }
@@ -68,6 +74,7 @@ macro_rules! parameter_table {
         pub struct $name {
             $(
                 $(#[doc = $doc])+
+                $(#[serde($($serde)*)])?
                 pub $field: $ty,
             )+
         }
@@ -104,9 +111,16 @@ parameter_table! {
         /// Backstepping's `Kd` (1/s), also the learned controller's outer-loop `Kd`.
         #[value_name = "GAIN"]
         pub kd: f64,
-        /// Offset rate `c` of paper eq. 12, `η_i = c · M̂_ii` (0 <= c < 2).
+        /// Offset rate `c` of paper eq. 12, `η_i = c · M̂_ii` (0 <= c < 2), or `η_i = c`
+        /// (N·m·s²/rad) with `offset_scale` `scalar`.
         #[value_name = "C"]
         pub offset_rate: f64,
+        /// How eq. 12's `η` scales per joint: `inertia` (`η_i = c · M̂_ii`, the nominal inertia
+        /// at a reference pose) or `scalar` (`η_i = c`, the paper's one scalar).
+        #[value_name = "SCALE"]
+        // the summaries of runs at the default keep the form they had before it existed
+        #[serde(skip_serializing_if = "is_inertia")]
+        pub offset_scale: OffsetScale,
         /// Online SGD learning rate on the standardised torque loss (paper eq. 8).
         #[value_name = "LR"]
         pub learning_rate: f64,
@@ -161,6 +175,7 @@ impl Default for ControllerParams {
             kp: gains.kp,
             kd: gains.kd,
             offset_rate: learned.offset_rate,
+            offset_scale: learned.offset_scale,
             learning_rate: learned.learning_rate,
             polyak_c: learned.polyak_c,
             window: learned.window,
@@ -191,6 +206,7 @@ impl ControllerParams {
         LearnedConfig {
             gains: self.gains(),
             offset_rate: self.offset_rate,
+            offset_scale: self.offset_scale,
             learning_rate: self.learning_rate,
             polyak_c: self.polyak_c,
             window: self.window,
@@ -226,13 +242,29 @@ impl ControllerParams {
         Ok(())
     }
 
-    /// The parameters as a table, in declaration order (the names are the keys).
+    /// The parameters as a table, in declaration order (the names are the keys), every one
+    /// of them (`offset_scale` too, which a summary leaves out at its default).
     pub fn to_table(&self) -> toml::Table {
-        match toml::Value::try_from(self) {
+        let mut table = match toml::Value::try_from(self) {
             Ok(toml::Value::Table(table)) => table,
             // a struct of numbers and a unit enum always serialises to a table
             _ => toml::Table::new(),
+        };
+        if !table.contains_key("offset_scale") {
+            let mut ordered = toml::Table::new();
+            for (key, value) in table {
+                let after_rate = key == "offset_rate";
+                ordered.insert(key, value);
+                if after_rate {
+                    ordered.insert(
+                        "offset_scale".to_owned(),
+                        toml::Value::String(self.offset_scale.name().to_owned()),
+                    );
+                }
+            }
+            table = ordered;
         }
+        table
     }
 
     /// The parameter names, in declaration order.
@@ -350,6 +382,7 @@ mod tests {
                 "kp",
                 "kd",
                 "offset_rate",
+                "offset_scale",
                 "learning_rate",
                 "polyak_c",
                 "window",
@@ -382,7 +415,7 @@ mod tests {
             read_back.set(p.name, p.read(&p.default).unwrap()).unwrap();
             assert_eq!(read_back, defaults, "{}: {}", p.name, p.default);
         }
-        let polyak = &parameters[4];
+        let polyak = &parameters[5];
         assert_eq!(
             (polyak.name, polyak.value_name, polyak.default.as_str()),
             ("polyak_c", "C", "0.25")
@@ -550,6 +583,29 @@ mod tests {
                 friction: p.friction_adaptation_gain
             }
         );
+    }
+
+    #[test]
+    fn a_summary_leaves_out_the_default_offset_scale_and_the_table_keeps_it() {
+        let defaults = ControllerParams::default();
+        let json = serde_json::to_value(&defaults).unwrap();
+        assert!(json.get("offset_scale").is_none(), "{json}");
+        assert_eq!(
+            defaults.to_table()["offset_scale"].as_str(),
+            Some("inertia")
+        );
+        let mut scalar = defaults.clone();
+        scalar
+            .set("offset_scale", toml::Value::String("scalar".to_owned()))
+            .unwrap();
+        assert_eq!(scalar.offset_scale, OffsetScale::Scalar);
+        assert_eq!(scalar.learned_config().offset_scale, OffsetScale::Scalar);
+        let json = serde_json::to_value(&scalar).unwrap();
+        assert_eq!(json["offset_scale"], "scalar");
+        let back: ControllerParams = serde_json::from_value(json).unwrap();
+        assert_eq!(back, scalar);
+        let keys: Vec<String> = scalar.to_table().keys().cloned().collect();
+        assert_eq!(keys, ControllerParams::names());
     }
 
     #[test]

@@ -9,7 +9,7 @@ use dynamics::{Data, Model, Payload};
 use crate::robots::ur5;
 use idlearn_controllers::{
     AccelerationSignal, Backstepping, BacksteppingGains, Controller, ControllerError,
-    LearnedConfig, LearnedController, OnlineMode, Reference,
+    LearnedConfig, LearnedController, OffsetScale, OnlineMode, Reference,
 };
 use nalgebra::{DVector, Vector3};
 use rand::{Rng, SeedableRng};
@@ -183,6 +183,51 @@ fn the_offset_follows_eq12_and_the_torque_eq13() {
             w_before = controller.offset().to_vec();
         }
     }
+}
+
+#[test]
+fn a_scalar_offset_rate_is_the_same_eta_for_every_joint() {
+    // the paper's one scalar η (eq. 12): no inertia scaling, and no bound of c < 2, which is
+    // the inertia-scaled rate's
+    let nominal = ur5_with(0.2);
+    for offset_rate in [0.05, 3.0] {
+        let config = LearnedConfig {
+            offset_rate,
+            offset_scale: OffsetScale::Scalar,
+            ..LearnedConfig::default()
+        };
+        let controller =
+            LearnedController::new(None, &nominal, OnlineMode::Frozen, config).unwrap();
+        assert_eq!(controller.eta(), [offset_rate; 6].as_slice());
+    }
+    let scaled = LearnedConfig {
+        offset_rate: 3.0,
+        ..LearnedConfig::default()
+    };
+    assert!(matches!(
+        scaled.validate(6),
+        Err(ControllerError::InvalidParameter {
+            what: "offset_rate",
+            ..
+        })
+    ));
+    for bad in [-0.1, f64::NAN, f64::INFINITY] {
+        let config = LearnedConfig {
+            offset_rate: bad,
+            offset_scale: OffsetScale::Scalar,
+            ..LearnedConfig::default()
+        };
+        assert!(config.validate(6).is_err(), "{bad}");
+    }
+    for scale in [OffsetScale::Inertia, OffsetScale::Scalar] {
+        assert_eq!(scale.name().parse::<OffsetScale>(), Ok(scale));
+    }
+    assert!(
+        "unit"
+            .parse::<OffsetScale>()
+            .unwrap_err()
+            .contains("neither `inertia` nor `scalar`")
+    );
 }
 
 #[test]
