@@ -430,28 +430,46 @@ fn a_robot_without_weights_says_so_when_a_learned_controller_needs_them() {
     );
 }
 
-/// The standardised MSE of `robot`'s shipped nets on its manifest's test set, regenerated (the
-/// trainer's test loss: per-net MSE of `(tau − output_mean) / output_std`, mean over nets).
-fn shipped_test_loss(name: &str) -> (f64, f64) {
+/// The standardised MSE of the shipped nets `weights/<stem>.safetensors` of `name` on their
+/// manifest's test set, regenerated (the trainer's test loss: per-net MSE of
+/// `(tau − output_mean) / output_std`, mean over nets), and the loss the manifest records.
+fn shipped_test_loss(name: &str, stem: &str) -> (f64, f64) {
     let robot = common::robot(name);
-    let path = harness::repository_assets_dir().join(format!("weights/{name}.json"));
+    let weights = harness::repository_assets_dir().join(format!("weights/{stem}.safetensors"));
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(weights.with_extension("json")).unwrap())
+            .unwrap();
     let meta = &manifest["test"]["metadata"];
     let field = |key: &str| meta[key].as_str().unwrap().to_owned();
     assert_eq!(field("robot"), name);
-    let options = robot.run_options(robot.params().clone());
+    let mut options = robot.run_options(robot.params().clone());
+    options.hold_joints = field("hold_joints")
+        .split(',')
+        .filter(|j| !j.is_empty())
+        .map(|j| j.parse().unwrap())
+        .collect();
     let assets = common::assets();
     let paper = harness::CollectOptions::paper(&assets, &robot, 0).unwrap();
-    let setup = Setup::new(assets, robot, options, &[ControllerKind::Learned], None).unwrap();
+    let setup = Setup::new(
+        assets,
+        robot,
+        options,
+        &[ControllerKind::Learned],
+        Some(&weights),
+    )
+    .unwrap();
     let data = setup
         .collect(&harness::CollectOptions {
             seed: field("seed").parse().unwrap(),
             trajectories: field("trajectories").parse().unwrap(),
             dither: field("dither").parse().unwrap(),
             stride: field("stride").parse().unwrap(),
-            // the shipped models' test sets were collected under backstepping
-            feedback: harness::CollectFeedback::Backstepping,
+            // test sets made before the feedback was recorded were collected under backstepping
+            feedback: meta["feedback"]
+                .as_str()
+                .map_or(harness::CollectFeedback::Backstepping, |f| {
+                    f.parse().unwrap()
+                }),
             ..paper
         })
         .unwrap();
@@ -490,11 +508,24 @@ fn the_shipped_ur10_and_panda_nets_predict_their_test_sets() {
     // rows and weights, only the summation order differs), and the nets carry the dynamics:
     // measured 1.6e-3 (UR10) and 8.1e-3 (Panda) against about 1 for predicting the mean
     for (name, bound) in [("ur10", 5e-3), ("panda", 1.5e-2)] {
-        let (got, recorded) = shipped_test_loss(name);
+        let (got, recorded) = shipped_test_loss(name, name);
         assert!(
             (got - recorded).abs() <= 1e-4 * recorded,
             "{name}: {got:e} vs {recorded:e}"
         );
         assert!(recorded < bound, "{name}: test loss {recorded:e}");
     }
+}
+
+#[test]
+fn the_papers_nets_give_their_recorded_test_loss_and_generalise_poorly() {
+    // the preset `paper`'s model, trained on the paper's 65 whole quintics: its test set
+    // (other quintics of the same recipe, regenerated) gives the recorded loss, and a loss
+    // hundreds of times the shipped model's 8.3e-4, the cost of its data (measured 0.34)
+    let (got, recorded) = shipped_test_loss("ur5", "ur5_paper");
+    assert!(
+        (got - recorded).abs() <= 1e-4 * recorded,
+        "{got:e} vs {recorded:e}"
+    );
+    assert!(recorded > 0.05, "test loss {recorded:e}");
 }
