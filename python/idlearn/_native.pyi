@@ -552,6 +552,7 @@ def bench(
     *,
     workers: int = 1,
     part: tuple[int, int] | None = None,
+    preset: str | None = None,
     weights: _StrPath | None = None,
     assets: _StrPath | None = None,
     robot: _StrPath | None = None,

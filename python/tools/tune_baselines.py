@@ -44,9 +44,12 @@ def main() -> None:
             row("adaptive", {"adaptation_gain": gain, "friction_adaptation_gain": value}, args.trajectories)
 
 
-def row(controller: str, params: dict[str, float], trajectories: int) -> None:
+def row(controller: str, params: dict[str, float], trajectories: int,
+        preset: str | None = None) -> None:
+    """One table row: ``controller`` under ``params`` (and ``preset``) on seed 1."""
     start = time.perf_counter()
-    report = idlearn.bench(controllers=[controller], trajectories=trajectories, seed=1, **params)  # type: ignore[arg-type]
+    report = idlearn.bench(controllers=[controller], trajectories=trajectories, seed=1,
+                           preset=preset, **params)  # type: ignore[arg-type]
     means, diverged, saturating = [], 0, 0
     for case in report.summary["cases"]:
         (c,) = case["controllers"]

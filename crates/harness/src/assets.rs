@@ -285,7 +285,7 @@ fn robot_file(text: &str, origin: &str) -> Result<RobotFile, HarnessError> {
 }
 
 /// The sorted stems of the `.toml` files in `dir`, comma-separated, or `none`.
-fn toml_stems(dir: &Path) -> String {
+pub(crate) fn toml_stems(dir: &Path) -> String {
     let mut names: Vec<String> = std::fs::read_dir(dir)
         .map(|dir| {
             dir.filter_map(Result::ok)

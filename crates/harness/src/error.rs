@@ -114,6 +114,24 @@ pub enum HarnessError {
         /// The profiles there are.
         available: String,
     },
+    /// A preset file that cannot be used.
+    #[error("preset `{origin}`: {message}")]
+    PresetFile {
+        /// The preset's name or file.
+        origin: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// A preset named by name has no file.
+    #[error("unknown preset `{spec}`: {looked_for} (available: {available})")]
+    UnknownPreset {
+        /// The preset as given.
+        spec: String,
+        /// Where it was looked for.
+        looked_for: String,
+        /// The presets there are.
+        available: String,
+    },
     /// A robot file whose values do not fit its arm.
     #[error("robot `{robot}` ({origin}): {reason}")]
     InvalidRobot {

@@ -14,6 +14,8 @@
 //!   [`Harness`] over them; use it first, and for a run by case with its MCAP log ([`mcap_log`]);
 //! - [`Harness`]: the closed loop on one model (and bank), a whole trajectory a call with its
 //!   record ([`RunRecord`], [`StepLog`]); use [`Setup::harness`]'s, or one on a model of yours;
+//! - [`Preset`]: a whole recipe under one name (cases, weights, held joints, parameters), e.g.
+//!   the paper's own;
 //! - [`Realism`]: the arm as it is built and sensed (a plant that is not the model, sensors,
 //!   drives), a profile file each, in [`RunOptions::realism`];
 //! - [`Episode`]: one trajectory that a loop of your own steps, a control step a call; use it
@@ -53,6 +55,7 @@ mod options;
 pub mod output;
 mod params;
 mod path_test;
+mod preset;
 pub mod realism;
 mod record;
 mod robot;
@@ -70,6 +73,7 @@ pub use kind::{ControllerId, ControllerKind};
 pub use options::RunOptions;
 pub use params::{ControllerParams, Parameter};
 pub use path_test::{AnyCheck, PathTest};
+pub use preset::Preset;
 pub use realism::Realism;
 pub use record::{MeasuredLog, PayloadTracking, RunRecord, StepLog};
 pub use robot::{

@@ -7,8 +7,8 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
-use harness::ControllerKind;
 use harness::bench::{Bench, BenchPlan, Execution, Part, Report};
+use harness::{ControllerKind, Preset};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -96,7 +96,7 @@ fn worker_kwargs<'py>(
     py: Python<'py>,
     cases: Option<&[Bound<'py, PyAny>]>,
     controllers: Option<&[Bound<'py, PyAny>]>,
-    (trajectories, seed, threads): (Option<u64>, Option<u64>, usize),
+    (trajectories, seed, threads, preset): (Option<u64>, Option<u64>, usize, Option<String>),
     weights: Option<PathBuf>,
     assets: Option<PathBuf>,
     robot: Option<PathBuf>,
@@ -113,6 +113,7 @@ fn worker_kwargs<'py>(
     )?;
     kwargs.set_item("trajectories", trajectories)?;
     kwargs.set_item("seed", seed)?;
+    kwargs.set_item("preset", preset)?;
     // each worker on one thread unless told otherwise: the processes are the parallelism
     kwargs.set_item("threads", threads.max(1))?;
     kwargs.set_item("weights", weights)?;
@@ -143,12 +144,14 @@ fn worker_kwargs<'py>(
 /// share one core whatever `threads` is: `workers` > 1 runs the plan in that many processes
 /// (each on `threads` threads, 1 by default there), the arguments sent by pickle (a factory
 /// must be importable: a module-level function or class, or a `functools.partial` of one),
-/// and merges their parts into the report one process gives, byte for byte. `part=(i, n)`
+/// and merges their parts into the report one process gives, byte for byte. `preset` is
+/// `--preset` (`"paper"`: the paper's own recipe, its cases, weights, held joints and
+/// parameters, each of which an argument given here overrides). `part=(i, n)`
 /// runs only part `i` of `n` (every `n`-th run from the `i`-th) for `Report.merge`. Ctrl-C
 /// stops it early: the runs in flight finish, their logs are finished, and the report returned
 /// is `interrupted`. Returns a `Report`.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, workers = 1, part = None, weights = None, assets = None, robot = None, mcap = None, hold_joints = None, realism = None, **params))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, workers = 1, part = None, preset = None, weights = None, assets = None, robot = None, mcap = None, hold_joints = None, realism = None, **params))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `bench`"
@@ -162,6 +165,7 @@ pub(crate) fn bench(
     threads: usize,
     workers: usize,
     part: Option<(usize, usize)>,
+    preset: Option<String>,
     weights: Option<PathBuf>,
     assets: Option<PathBuf>,
     robot: Option<PathBuf>,
@@ -184,9 +188,15 @@ pub(crate) fn bench(
         .map_err(error::harness)?;
     let (assets_dir, robot_file) = params::assets_and_robot(assets.clone(), robot.clone())?;
     let realism_profile = params::realism(&assets_dir, realism.clone())?;
+    let preset_file = preset
+        .as_deref()
+        .map(|p| assets_dir.preset(p))
+        .transpose()
+        .map_err(error::harness)?;
     let options = params::run_options_on(
         &robot_file,
         realism_profile,
+        preset_file.as_ref(),
         params,
         None,
         hold_joints.clone(),
@@ -198,7 +208,9 @@ pub(crate) fn bench(
     };
     let plan = BenchPlan {
         cases: match &cases {
-            None => default.cases,
+            None => preset_file
+                .as_ref()
+                .map_or(default.cases, Preset::case_specs),
             Some(specs) => specs
                 .iter()
                 .map(|s| case_spec(Some(s)))
@@ -211,11 +223,20 @@ pub(crate) fn bench(
         trajectories: trajectories.unwrap_or(default.trajectories),
         seed: seed.unwrap_or(default.seed),
     };
+    let bench_weights = weights
+        .clone()
+        .or_else(|| preset_file.as_ref().map(|p| p.weights.clone()));
     // every argument is checked here, before any worker process starts
     let mut bench = py.detach(|| {
         guard(|| {
-            Bench::new(assets_dir, robot_file, plan, options, weights.as_deref())
-                .map_err(error::harness)
+            Bench::new(
+                assets_dir,
+                robot_file,
+                plan,
+                options,
+                bench_weights.as_deref(),
+            )
+            .map_err(error::harness)
         })
     })?;
     for (name, make) in custom {
@@ -231,7 +252,7 @@ pub(crate) fn bench(
             py,
             cases.as_deref(),
             controllers.as_deref(),
-            (trajectories, seed, threads),
+            (trajectories, seed, threads, preset),
             weights,
             assets,
             robot,

@@ -38,7 +38,7 @@ impl PyEpisode {
     ) -> PyResult<Self> {
         let target = params::assets_and_robot(assets, robot)?;
         let realism = params::realism(&target.0, realism)?;
-        let options = params::run_options_on(&target.1, realism, None, None, hold_joints)?;
+        let options = params::run_options_on(&target.1, realism, None, None, None, hold_joints)?;
         let (case, setup) = case_and_setup(case, target, options, &[], None)?;
         guard(|| {
             setup

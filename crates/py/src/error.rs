@@ -190,6 +190,8 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::ParameterFile { .. }
         | E::UnknownRealism { .. }
         | E::RealismFile { .. }
+        | E::UnknownPreset { .. }
+        | E::PresetFile { .. }
         | E::EmptyPlan { .. }
         | E::InvalidPart { .. }
         | E::PartsMismatch { .. }

@@ -63,7 +63,8 @@ pub(crate) fn run_case(
     let kind = controller_kind(controller)?;
     let target = params::assets_and_robot(assets, robot)?;
     let realism = params::realism(&target.0, realism)?;
-    let options = params::run_options_on(&target.1, realism, params, net_threads, hold_joints)?;
+    let options =
+        params::run_options_on(&target.1, realism, None, params, net_threads, hold_joints)?;
     let (case, setup) = case_and_setup(Some(case), target, options, &[kind], weights.as_deref())?;
     let never = || false;
     let log = mcap

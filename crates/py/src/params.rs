@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use harness::{Assets, ControllerParams, Realism, Robot, RobotSpec, RunOptions};
+use harness::{Assets, ControllerParams, Preset, Realism, Robot, RobotSpec, RunOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -61,26 +61,40 @@ pub(crate) fn run_options(
     net_threads: Option<&Bound<'_, PyAny>>,
     hold_joints: Option<Vec<usize>>,
 ) -> PyResult<RunOptions> {
-    run_options_on(robot, Realism::ideal(), kwargs, net_threads, hold_joints)
+    run_options_on(
+        robot,
+        Realism::ideal(),
+        None,
+        kwargs,
+        net_threads,
+        hold_joints,
+    )
 }
 
-/// As [`run_options`], on the arm `realism` describes, whose controller parameters come
-/// between the robot's and those of `kwargs`.
+/// As [`run_options`], on the arm `realism` describes, under `preset` if one is given: the
+/// controller parameters are the robot's, the preset's over them, the profile's over those and
+/// `kwargs`' over all; the held joints `hold_joints`, or the preset's, or the robot's.
 pub(crate) fn run_options_on(
     robot: &Robot,
     realism: Realism,
+    preset: Option<&Preset>,
     kwargs: Option<&Bound<'_, PyDict>>,
     net_threads: Option<&Bound<'_, PyAny>>,
     hold_joints: Option<Vec<usize>>,
 ) -> PyResult<RunOptions> {
-    let base = realism
-        .params_over(robot.params())
-        .map_err(error::harness)?;
+    let robots = match preset {
+        Some(preset) => {
+            preset.check_robot(robot).map_err(error::harness)?;
+            preset.params_over(robot.params()).map_err(error::harness)?
+        }
+        None => robot.params().clone(),
+    };
+    let base = realism.params_over(&robots).map_err(error::harness)?;
     let mut options = RunOptions {
         realism,
         ..robot.run_options(params_over(base, kwargs)?)
     };
-    if let Some(joints) = hold_joints {
+    if let Some(joints) = hold_joints.or_else(|| preset.map(|p| p.hold_joints.clone())) {
         options.hold_joints = joints;
     }
     if let Some(value) = net_threads.filter(|v| !v.is_none()) {

@@ -7,7 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use clap::Args;
 use harness::bench::{Bench, BenchPlan, Execution};
 use harness::{
-    Assets, CaseSpec, ControllerKind, ControllerParams, Realism, Robot, RunOptions, output,
+    Assets, CaseSpec, ControllerKind, ControllerParams, Preset, Realism, Robot, RunOptions, output,
 };
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -25,9 +25,16 @@ use super::{Interrupt, parse_controller};
 #[derive(Debug, Args)]
 pub struct BenchArgs {
     /// Cases, comma-separated: numbers (`2` is `<assets>/cases/case2.toml`), names of files in
-    /// `<assets>/cases/`, or paths to case `.toml` files [default: 1,2,3,4,5, Table II].
+    /// `<assets>/cases/`, or paths to case `.toml` files [default: the preset's, or 1,2,3,4,5,
+    /// Table II].
     #[arg(long, value_delimiter = ',', value_name = "CASES")]
     cases: Option<Vec<String>>,
+    /// A whole recipe: a preset's name (`paper` is `<assets>/presets/paper.toml`, the paper's
+    /// own recipe as printed, with its own weights and cases) or a preset file. It gives the
+    /// cases, the weights, the held joints and controller parameters over the robot's; each
+    /// of them given here wins, and a realism profile's parameters come over the preset's.
+    #[arg(long, value_name = "NAME|FILE")]
+    pub(super) preset: Option<String>,
     /// Trajectories per case (the paper: 50).
     #[arg(long, default_value_t = BenchPlan::default().trajectories, value_parser = clap::value_parser!(u64).range(1..), value_name = "N")]
     trajectories: u64,
@@ -70,22 +77,29 @@ pub fn bench(
     args: &BenchArgs,
     params: ControllerParams,
     realism: Realism,
+    preset: Option<Preset>,
     interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
     let default = BenchPlan::default();
+    let default_cases = preset.as_ref().map_or(default.cases, Preset::case_specs);
     let plan = BenchPlan {
-        cases: args.cases.as_ref().map_or(default.cases, |specs| {
+        cases: args.cases.as_ref().map_or(default_cases, |specs| {
             specs.iter().map(|s| CaseSpec::parse(s)).collect()
         }),
         controllers: args.controllers.clone().unwrap_or(default.controllers),
         trajectories: args.trajectories,
         seed: args.seed,
     };
+    let mut options = robot.run_options(params);
+    if let Some(preset) = &preset {
+        options.hold_joints = preset.hold_joints.clone();
+    }
     let options = RunOptions {
         realism,
-        ..args.paths.apply(robot.run_options(params))
+        ..args.paths.apply(options)
     };
-    let bench = Bench::new(assets, robot, plan, options, args.weights.as_deref())?;
+    let weights = args.weights.clone().or_else(|| preset.map(|p| p.weights));
+    let bench = Bench::new(assets, robot, plan, options, weights.as_deref())?;
     // fail on an unusable output folder before hours of work, not after
     output::prepare_dir(&args.out)?;
     let progress = Progress::new(bench.runs() as u64);

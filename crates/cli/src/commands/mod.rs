@@ -61,8 +61,20 @@ pub fn dispatch(cli: Cli, interrupt: &Interrupt) -> anyhow::Result<()> {
     match cli.command {
         Command::Bench(args) => {
             let realism = args.realism.resolve(&assets)?;
-            let params = args.params.resolve(&realism.params_over(robot.params())?)?;
-            bench::bench(assets, robot, &args, params, realism, interrupt)
+            let preset = args
+                .preset
+                .as_deref()
+                .map(|p| assets.preset(p))
+                .transpose()?;
+            let base = match &preset {
+                Some(preset) => {
+                    preset.check_robot(&robot)?;
+                    preset.params_over(robot.params())?
+                }
+                None => robot.params().clone(),
+            };
+            let params = args.params.resolve(&realism.params_over(&base)?)?;
+            bench::bench(assets, robot, &args, params, realism, preset, interrupt)
         }
         Command::Run(args) => {
             let realism = args.realism.resolve(&assets)?;

@@ -176,3 +176,58 @@ fn a_parameter_file_under_command_line_flags_equals_the_flags_alone() {
     assert_eq!(params["offset_rate"], 0.2);
     assert_eq!(params["window"], 7);
 }
+
+/// `--preset paper` runs the paper's recipe: its cases, weights, held joints and parameters,
+/// the same numbers as those options given one by one, and a flag beside it wins.
+#[test]
+fn a_preset_is_its_options_given_one_by_one() {
+    let dir = scratch_dir("cli_bench_preset");
+    let bench_with = |out: &Path, extra: &[&str]| {
+        let mut args = vec![
+            "bench",
+            "--trajectories",
+            "1",
+            "--controllers",
+            "backstepping,learned",
+            "--out",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        run_ok(&args);
+        std::fs::read(out.join("runs.json")).unwrap()
+    };
+    let assets = harness::repository_assets_dir();
+    let weights = assets.join("weights/ur5_paper.safetensors");
+    // the preset's [params] table as a parameter file of its own
+    let file: toml::Table =
+        toml::from_str(&std::fs::read_to_string(assets.join("presets/paper.toml")).unwrap())
+            .unwrap();
+    let params = dir.join("params.toml");
+    std::fs::write(&params, toml::to_string(&file["params"]).unwrap()).unwrap();
+    let preset = bench_with(
+        &dir.join("preset"),
+        &["--preset", "paper", "--offset-rate", "0.004"],
+    );
+    let by_hand = bench_with(
+        &dir.join("by_hand"),
+        &[
+            "--cases",
+            "1,2,paper/case3,paper/case4,paper/case5",
+            "--weights",
+            weights.to_str().unwrap(),
+            "--hold-joints",
+            "none",
+            "--params",
+            params.to_str().unwrap(),
+            "--offset-rate",
+            "0.004",
+        ],
+    );
+    assert!(preset == by_hand, "the preset and its options disagree");
+    let summary: Value =
+        serde_json::from_slice(&std::fs::read(dir.join("preset/summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["parameters"]["offset_rate"], 0.004);
+    assert_eq!(summary["parameters"]["offset_scale"], "scalar");
+    assert_eq!(summary["hold_joints"], serde_json::json!([]));
+    assert_eq!(summary["cases"].as_array().unwrap().len(), 5);
+}
