@@ -79,7 +79,9 @@ def test_each_summary_is_the_statistics_of_its_runs(study: str) -> None:
             assert len(rows) - len(ok) == c["diverged"]
             assert sum(int(r["saturated_steps"]) > 0 for r in rows) == c["runs_with_saturation"]
             np.testing.assert_allclose(c["rms_tool_error"]["mean"], ok.mean(), rtol=1e-12)
-            np.testing.assert_allclose(c["rms_tool_error"]["std"], ok.std(ddof=1), rtol=1e-9)
+            # the summary's convention: the sample std of a single value is 0
+            std = ok.std(ddof=1) if len(ok) > 1 else 0.0
+            np.testing.assert_allclose(c["rms_tool_error"]["std"], std, rtol=1e-9)
 
 
 def test_readme_is_short() -> None:

@@ -32,6 +32,9 @@ BINARY = ROOT / "target" / "release" / "idlearn"
 
 #: The controllers of Table III on the realistic UR5 (``assets/realism/ur5.toml``).
 REALISTIC_CONTROLLERS = ["backstepping", "learned", "frozen", "pid", "adaptive", "observer"]
+#: Backstepping's gain ``Kp = Kd`` for its own best tracking, chosen on seed 1
+#: (``python/tools/tune_paper.py --only stiff``), beside the calibrated 21.1.
+STIFF_GAIN = 200.0
 #: The effects of a realism profile, each run alone.
 EFFECTS = ("plant", "sensors", "actuators")
 
@@ -42,6 +45,8 @@ STUDIES: dict[str, dict[str, Any]] = {
     "baselines": {"controllers": ["backstepping", "pid", "adaptive", "observer"]},
     "ablations": {"controllers": ["frozen", "scratch", "offset-only"]},
     "printed": {"controllers": ["learned"], "net_input": "desired", "offset_target": "desired"},
+    "stiff": {"controllers": ["backstepping"], "kp": STIFF_GAIN, "kd": STIFF_GAIN},
+    "paper": {"preset": "paper", "controllers": ["backstepping", "learned"]},
     "ur10": {"robot": "ur10"},
     "panda": {"robot": "panda"},
     "realistic": {"realism": "ur5", "controllers": REALISTIC_CONTROLLERS},
@@ -198,16 +203,37 @@ def block_table3() -> str:
 
 
 def block_baselines() -> str:
-    """docs/results.md: the model-based baselines beside the main job's two controllers."""
-    main, base = cases_of(load("main")), cases_of(load("baselines"))
-    kinds = ["backstepping", "learned", "pid", "adaptive", "observer"]
+    """docs/results.md: the model-based baselines and a stiff backstepping beside the main
+    job's two controllers."""
+    main, base, stiff = cases_of(load("main")), cases_of(load("baselines")), cases_of(load("stiff"))
+    kinds = ["backstepping", "stiff", "learned", "pid", "adaptive", "observer"]
     rows = []
     for name, case in main.items():
         cells = {k: controller(main[name] if k in ("backstepping", "learned") else base[name], k)
-                 for k in kinds}
+                 for k in kinds if k != "stiff"}
+        cells["stiff"] = controller(stiff[name], "backstepping")
         winner = best(cells)
         rows.append([case_number(case)] + [cell(cells[k], k == winner) for k in kinds])
-    return table(["case", *kinds], rows)
+    return table(["case", "backstepping", f"backstepping, Kp = Kd = {STIFF_GAIN:g}",
+                  *kinds[2:]], rows)
+
+
+def block_paper_recipe() -> str:
+    """docs/results.md: Table III of the preset ``paper`` beside the shipped recipe's."""
+    main, paper = cases_of(load("main")), cases_of(load("paper"))
+    rows = []
+    for name, case in main.items():
+        ours = {k: controller(case, k) for k in ("backstepping", "learned")}
+        theirs = {k: controller(paper[name], k) for k in ("backstepping", "learned")}
+        rows.append([
+            case_number(case),
+            cell(ours["backstepping"]),
+            cell(ours["learned"]),
+            cell(theirs["backstepping"]),
+            cell(theirs["learned"]),
+        ])
+    return table(["case", "shipped: backstepping", "shipped: learned", "paper's: backstepping",
+                  "paper's: learned"], rows)
 
 
 def block_ablations() -> str:
@@ -309,8 +335,10 @@ def block_findings() -> str:
         + (f", better in case {', '.join(obs_best)}" if obs_best else "") + ".",
     ]
     if not_learned:
-        lines.append("- A baseline has the lowest mean in " + "; ".join(not_learned)
+        lines.append("- Of the learned controller and the baselines, a baseline has the lowest mean in "
+                     + "; ".join(not_learned)
                      + ": with the exact model, feedback on it beats learning.")
+    lines += [stiff_finding(), paper_finding()]
     arm_notes = []
     for arm, cases in arms.items():
         lose = [case_number(cases[n]) for n in cases
@@ -327,6 +355,37 @@ def block_findings() -> str:
                  "are exact; the results page says what each controller was tuned on.")
     lines.append(realistic_finding())
     return "\n".join(lines)
+
+
+def stiff_finding() -> str:
+    """The findings' line on backstepping at its own best gain."""
+    main, stiff = cases_of(load("main")), cases_of(load("stiff"))
+    names = list(main)
+    calibrated = {n: controller(main[n], "backstepping") for n in names}
+    learned = {n: controller(main[n], "learned") for n in names}
+    stiffer = {n: controller(stiff[n], "backstepping") for n in names}
+    lower = [case_number(main[n]) for n in names if mean(stiffer[n]) < mean(learned[n])]
+    hard = [n for n in names if case_number(main[n]) not in lower]
+    return (f"- Backstepping at its own best gain (`Kp = Kd = {STIFF_GAIN:g}`, chosen on seed 1; the "
+            f"calibrated 21.1 puts case 2 at the paper's 30 mm) is "
+            f"{ratio_range([mean(calibrated[n]) / mean(stiffer[n]) for n in names])} better than "
+            f"the calibrated one"
+            + (f", the lowest of all in case {', '.join(lower)}" if lower else "")
+            + f"; the learned controller stays {ratio_range([mean(stiffer[n]) / mean(learned[n]) for n in hard])} "
+            f"lower in case{'s' if len(hard) > 1 else ''} {', '.join(case_number(main[n]) for n in hard)}.")
+
+
+def paper_finding() -> str:
+    """The findings' line on the paper's recipe run whole (the preset ``paper``)."""
+    paper = cases_of(load("paper"))
+    learned = [controller(c, "learned") for c in paper.values()]
+    lost = sum(c["diverged"] for c in learned)
+    runs = sum(c["runs"] for c in learned)
+    means = [mean(c) * MM for c in learned if c["rms_tool_error"] is not None]
+    return (f"- The paper's recipe run whole (`bench --preset paper`: its data, Table I's "
+            f"training, eqs. 12–13 as printed) loses the arm: {lost} of its {runs} learned runs "
+            f"diverge and the others' mean errors are {sig(min(means))}–{sig(max(means))} mm "
+            f"([docs/results.md](docs/results.md#the-papers-recipe-run-whole)).")
 
 
 def realistic_finding() -> str:
@@ -380,6 +439,7 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "table3": block_table3,
     "findings": block_findings,
     "baselines": block_baselines,
+    "paper-recipe": block_paper_recipe,
     "ablations": block_ablations,
     "arms": block_arms,
     "realistic": block_realistic,
