@@ -198,3 +198,10 @@ def test_every_item_of_the_paper_map_exists() -> None:
         for name in item.split("::"):
             defined = rf"\b(fn|struct|enum|trait|type|const|mod|impl|def|class)\s+{name}\b|^\s*{name}\s*[=:(]"
             assert re.search(defined, source, re.M), f"docs/paper-map.md: {path} defines no `{name}`"
+
+
+def test_the_ladder_ends_at_the_shipped_defaults() -> None:
+    # the paper's recipe with every departure switched on is the shipped recipe: its runs are
+    # the main job's, row for row
+    assert docs.load_runs("ladder-to-model") == docs.load_runs("main")
+    assert docs.STUDIES["ladder-to-model"]["preset"] == "paper"

@@ -55,6 +55,53 @@ STUDIES: dict[str, dict[str, Any]] = {
        for effect in EFFECTS},
 }
 
+#: The deviation ladder: the preset ``paper`` (the paper's recipe as printed), then each of the
+#: shipped recipe's departures from it, alone and then one after another in this order up to
+#: the shipped defaults. Each rung: its name, what it switches, the command line's flags, and
+#: ``idlearn.bench``'s keywords over the preset.
+LADDER: list[tuple[str, str, str, dict[str, Any]]] = [
+    ("eta", "inertia-scaled offset rate", "--offset-scale inertia --offset-rate 0.15",
+     {"offset_scale": "inertia", "offset_rate": 0.15}),
+    ("net-input", "outer loop in the net's input", "--net-input reference",
+     {"net_input": "reference"}),
+    ("offset-target", "outer loop in the offset's target", "--offset-target reference",
+     {"offset_target": "reference"}),
+    ("polyak", "Polyak cap on the online step", "--polyak-c 0.25", {"polyak_c": 0.25}),
+    ("online-sgd", "online rate 4e-3 on the newest sample", "--learning-rate 4e-3 --draws 0",
+     {"learning_rate": 4e-3, "draws": 0}),
+    ("friction", "Coulomb friction, calibrated", "--cases 1,2,3,4,5", {"cases": [1, 2, 3, 4, 5]}),
+    ("wrist", "wrist 3 held", "--hold-joints 5", {"hold_joints": [5]}),
+    ("model", "the shipped model (data recipe, 40 epochs, best held-out epoch, wrist 3 held)",
+     "--weights assets/weights/ur5_table1.safetensors",
+     {"weights": str(ROOT / "assets/weights/ur5_table1.safetensors")}),
+]
+#: Rungs the ladder takes alone only: the shipped model's two halves, each on the paper's side
+#: of the other (their weights trained for the ladder, assets/weights/README.md).
+LADDER_ALONE: list[tuple[str, str, str, dict[str, Any]]] = [
+    ("data", "data recipe: windows, dither, backstepping's feedback (200 epochs, every joint)",
+     "--weights assets/weights/ur5_windows_wrist_free.safetensors",
+     {"weights": str(ROOT / "assets/weights/ur5_windows_wrist_free.safetensors")}),
+    ("epochs", "40 epochs, best held-out epoch kept (the paper's data)",
+     "--weights assets/weights/ur5_paper_early_stop.safetensors",
+     {"weights": str(ROOT / "assets/weights/ur5_paper_early_stop.safetensors")}),
+]
+
+
+def ladder_studies() -> dict[str, dict[str, Any]]:
+    """The ladder's studies: ``ladder-<rung>`` each rung alone, ``ladder-to-<rung>`` the rungs
+    up to it together."""
+    base = {"preset": "paper", "controllers": ["backstepping", "learned"]}
+    studies = {f"ladder-{name}": {**base, **kwargs}
+               for name, _, _, kwargs in [*LADDER_ALONE, *LADDER]}
+    together: dict[str, Any] = dict(base)
+    for name, _, _, kwargs in LADDER:
+        together = {**together, **kwargs}
+        studies[f"ladder-to-{name}"] = dict(together)
+    return studies
+
+
+STUDIES.update(ladder_studies())
+
 #: The files of a study that are committed (``runs.json`` repeats ``runs.csv`` with the
 #: trajectories' end points; only the main job's is kept, to check the main job byte for byte).
 STUDY_FILES = ("runs.csv", "summary.json", "table3.md")
@@ -357,6 +404,93 @@ def block_findings() -> str:
     return "\n".join(lines)
 
 
+def ladder_row(label: str, flags: str, study: str) -> list[str]:
+    """A ladder row: the learned and backstepping means of cases 1-5 (mm) and the learned runs
+    lost (diverged, saturating) of the 250."""
+    cases = list(cases_of(load(study)).values())
+    learned = [controller(c, "learned") for c in cases]
+    bs = [controller(c, "backstepping") for c in cases]
+    means = lambda cs: " / ".join(sig(mean(c) * MM, 2) if c["rms_tool_error"] else "-" for c in cs)
+    lost = f"{sum(c['diverged'] for c in learned)}, {sum(c['runs_with_saturation'] for c in learned)}"
+    return [label, f"`{flags}`" if flags else "", means(learned), lost, means(bs)]
+
+
+LADDER_HEADER = ["rung", "flags", "learned, cases 1-5 (mm)", "learned runs diverged, saturating",
+                 "backstepping, cases 1-5 (mm)"]
+
+
+def block_ladder_alone() -> str:
+    """docs/results.md: the paper's recipe, then each departure switched on alone."""
+    rows = [ladder_row("the paper's recipe", "--preset paper", "paper")]
+    rows += [ladder_row(label, flags, f"ladder-{name}") for name, label, flags, _ in [*LADDER_ALONE, *LADDER]]
+    return table(LADDER_HEADER, rows)
+
+
+def block_ladder_together() -> str:
+    """docs/results.md: the departures switched on one after another, up to the shipped
+    defaults."""
+    rows = [ladder_row("the paper's recipe", "--preset paper", "paper")]
+    rows += [ladder_row(f"+ {label}", flags, f"ladder-to-{name}") for name, label, flags, _ in LADDER]
+    rows.append(ladder_row("the shipped defaults (the main job)", "", "main"))
+    return table(LADDER_HEADER, rows)
+
+
+#: Every departure of the shipped recipe from the paper's: what the paper says, what idlearn
+#: does, what reverts it, and the ladder rung that measures it (``None``: no rung).
+DEVIATIONS: list[tuple[str, str, str, str | None]] = [
+    ("offline data from ~65 whole quintics", "5000 windows of 60 steps, every 3rd step kept",
+     "`collect --trajectories 65 --stride 1 --window 1540`", "data"),
+    ("offline torques from the analytic model, no feedback", "backstepping's torque, with feedback",
+     "`collect --feedback none`", "data"),
+    ("no acceleration dither in the data", "a seeded acceleration dither", "`collect --dither 0`",
+     "data"),
+    ("200 epochs, the last kept", "40 epochs, the best held-out epoch kept",
+     "`python -m idlearn.training --epochs 200 --val-fraction 0`", "epochs"),
+    ("net read at `qdd_d` (eq. 13)", "net read at `qdd_ref`, with the outer loop",
+     "`--net-input desired`", "net-input"),
+    ("offset driven to `qdd_d` (eq. 12)", "offset driven to `qdd_ref`", "`--offset-target desired`",
+     "offset-target"),
+    ("one scalar `η`", "`η_i = c·M̂_ii`, the nominal inertia at a reference pose",
+     "`--offset-scale scalar`", "eta"),
+    ("plain SGD steps", "each step held to its stochastic Polyak cap", "`--polyak-c 0`", "polyak"),
+    ("online SGD (rate not given; the preset: Table I's 1e-3, a window sample with the newest)",
+     "rate 4e-3 on the newest sample", "`--learning-rate 1e-3 --draws 1`", "online-sgd"),
+    ("friction `max(threshold, |tau|/3)`", "Coulomb friction, calibrated to case 3",
+     "`friction_model = \"paper\"` in a case file (`assets/cases/paper/`)", "friction"),
+    ("wrist 3 moves", "the trajectories hold wrist 3 still", "`--hold-joints none`", "wrist"),
+    ("backstepping gains unstated", "`Kp = Kd = 21.1`, calibrated to case 2 (the preset too)",
+     "`--kp`, `--kd`", None),
+    ("Table III's \"±\" called a variance",
+     "the sample standard deviation, and the variance in `summary.json`", "—", None),
+]
+
+
+def learned_summary(study: str) -> tuple[float, int]:
+    """The learned controller's mean over cases 1-5 of its case means (mm) and its runs lost
+    (diverged or saturating) of the 250."""
+    learned = [controller(c, "learned") for c in load(study)["cases"]]
+    kept = [mean(c) * MM for c in learned if c["rms_tool_error"] is not None]
+    lost = sum(c["diverged"] + c["runs_with_saturation"] for c in learned)
+    return sum(kept) / len(kept), lost
+
+
+def block_deviations() -> str:
+    """docs/paper-map.md: every departure from the paper, its switch, and what it measures on
+    the ladder alone (the paper's recipe with that one departure)."""
+    paper_mean, paper_lost = learned_summary("paper")
+    rows = []
+    for says, does, reverts, rung in DEVIATIONS:
+        if rung is None:
+            effect = "—"
+        else:
+            m, lost = learned_summary(f"ladder-{rung}")
+            effect = (f"{sig(paper_mean, 2)} → {sig(m, 2)} mm, lost {paper_lost} → {lost} "
+                      f"(`ladder-{rung}`)")
+        rows.append([says, does, reverts, effect])
+    return table(["the paper", "idlearn", "reverted by",
+                  "alone on the paper's recipe: learned mean, runs lost of 250"], rows)
+
+
 def stiff_finding() -> str:
     """The findings' line on backstepping at its own best gain."""
     main, stiff = cases_of(load("main")), cases_of(load("stiff"))
@@ -382,10 +516,20 @@ def paper_finding() -> str:
     lost = sum(c["diverged"] for c in learned)
     runs = sum(c["runs"] for c in learned)
     means = [mean(c) * MM for c in learned if c["rms_tool_error"] is not None]
+    alone = {label: learned_summary(f"ladder-{name}")
+             for name, label, _, _ in [*LADDER_ALONE, *LADDER]}
+    keeps = min(alone, key=lambda label: (alone[label][1], alone[label][0]))
+    lowest = min(m for m, _ in alone.values())
+    shipped = learned_summary("main")[0]
     return (f"- The paper's recipe run whole (`bench --preset paper`: its data, Table I's "
             f"training, eqs. 12–13 as printed) loses the arm: {lost} of its {runs} learned runs "
             f"diverge and the others' mean errors are {sig(min(means))}–{sig(max(means))} mm "
-            f"([docs/results.md](docs/results.md#the-papers-recipe-run-whole)).")
+            f"([docs/results.md](docs/results.md#the-papers-recipe-run-whole)). Of our departures "
+            f"from it, switched on alone ([the deviation ladder](docs/results.md#the-deviation-ladder)), "
+            f"the {keeps} loses the fewest runs ({alone[keeps][1]}) with a mean of "
+            f"{sig(alone[keeps][0], 2)} mm; the lowest mean of any single one is "
+            f"{sig(lowest, 2)} mm, {sig(lowest / shipped, 2)}× the shipped recipe's "
+            f"{sig(shipped, 2)} mm.")
 
 
 def realistic_finding() -> str:
@@ -440,6 +584,9 @@ BLOCKS: dict[str, Callable[[], str]] = {
     "findings": block_findings,
     "baselines": block_baselines,
     "paper-recipe": block_paper_recipe,
+    "ladder-alone": block_ladder_alone,
+    "ladder-together": block_ladder_together,
+    "deviations": block_deviations,
     "ablations": block_ablations,
     "arms": block_arms,
     "realistic": block_realistic,

@@ -1,4 +1,4 @@
-//! Robot files: the UR5's reproduces the paper's set-up exactly, every shipped arm closes the
+//! Robot files: the UR5's is the paper's arm and timing, every shipped arm closes the
 //! loop, cases spread over any joint count, and a file or case that does not fit its arm is a
 //! typed error naming the robot and the field.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
@@ -519,8 +519,8 @@ fn the_shipped_ur10_and_panda_nets_predict_their_test_sets() {
 
 #[test]
 fn the_papers_nets_give_their_recorded_test_loss_and_generalise_poorly() {
-    // the preset `paper`'s model, trained on the paper's 65 whole quintics: its test set
-    // (other quintics of the same recipe, regenerated) gives the recorded loss, and a loss
+    // the preset `paper`'s model, trained on 65 whole quintics collected as the paper says:
+    // its test set (other quintics of the same recipe, regenerated) gives the recorded loss,
     // hundreds of times the shipped model's 8.3e-4, the cost of its data (measured 0.34)
     let (got, recorded) = shipped_test_loss("ur5", "ur5_paper");
     assert!(
