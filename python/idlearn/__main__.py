@@ -67,6 +67,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="the arm as it is built and sensed: a realism profile's name (ur5 is "
                        "<assets>/realism/ur5.toml) or path, optionally followed by :plant, "
                        ":sensors or :actuators (default: ideal)")
+    bench.add_argument("--preset", metavar="NAME|FILE",
+                       help="a whole recipe: a preset's name (paper is <assets>/presets/paper.toml, "
+                       "the paper's own recipe) or file; each option given beside it wins")
     bench.add_argument("--params", type=Path, metavar="FILE",
                        help="a parameter file (name = value lines); a parameter flag given "
                        "beside it wins")
@@ -99,6 +102,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             mcap=args.mcap,
             hold_joints=args.hold_joints,
             realism=args.realism,
+            preset=args.preset,
             **params,
         )
         for run in report.runs:

@@ -78,6 +78,9 @@ def test_each_summary_is_the_statistics_of_its_runs(study: str) -> None:
             assert len(rows) == c["runs"] == 50
             assert len(rows) - len(ok) == c["diverged"]
             assert sum(int(r["saturated_steps"]) > 0 for r in rows) == c["runs_with_saturation"]
+            if not len(ok):
+                assert c["rms_tool_error"] is None
+                continue
             np.testing.assert_allclose(c["rms_tool_error"]["mean"], ok.mean(), rtol=1e-12)
             # the summary's convention: the sample std of a single value is 0
             std = ok.std(ddof=1) if len(ok) > 1 else 0.0

@@ -26,7 +26,8 @@ SIGNALS = ("q", "qd", "tau_command", "tau_applied", "offset", "prediction", "qdd
 TUNED: dict[str, Any] = {
     "kp": 4.0,
     "kd": 6.0,
-    "offset_rate": 0.1,
+    "offset_rate": 2e-4,
+    "offset_scale": "scalar",
     "learning_rate": 1e-3,
     "polyak_c": 0.5,
     "window": 50,
@@ -257,6 +258,9 @@ def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
         for metric in ("rms_tool_error", "final_tool_error", "max_tool_error", "rms_joint_error"):
             assert by_controller[row["controller"]][metric] == row[metric], (row["controller"], metric)
     default = idlearn.bench(cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2)
-    assert default.summary["parameters"] == idlearn.default_parameters()
+    # a summary leaves out offset_scale at its default (the form of results made before it)
+    expected = {k: v for k, v in idlearn.default_parameters().items()
+                if (k, v) != ("offset_scale", "inertia")}
+    assert default.summary["parameters"] == expected
     for tuned, plain in zip(result.runs, default.runs, strict=True):
         assert tuned["rms_tool_error"] != plain["rms_tool_error"]

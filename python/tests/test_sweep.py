@@ -113,9 +113,13 @@ def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(tmp_path: P
     # the robot's defaults, as its bench records them, under the grid
     recorded = idlearn.bench(cases=[2], controllers=["learned"], trajectories=1, robot="panda")
     robot_defaults = recorded.summary["parameters"]
-    assert robot_defaults == idlearn.default_parameters("panda") != idlearn.default_parameters()
+    # a summary leaves out offset_scale at its default
+    in_summary = {k: v for k, v in idlearn.default_parameters("panda").items()
+                  if (k, v) != ("offset_scale", "inertia")}
+    assert robot_defaults == in_summary
+    assert idlearn.default_parameters("panda") != idlearn.default_parameters()
     assert idlearn.default_parameters("ur5") == idlearn.default_parameters()  # the default robot
-    assert configurations == [{**robot_defaults, "kd": kd} for kd in (15.0, 25.0)]
+    assert configurations == [{**idlearn.default_parameters("panda"), "kd": kd} for kd in (15.0, 25.0)]
     result = sweep.run_study(study, tmp_path / "study", workers=2)
     assert json.loads((result.out / "study.json").read_text())["robot"] == "panda"
     for index, kd in enumerate((15.0, 25.0)):
