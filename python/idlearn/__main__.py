@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tomllib
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -87,8 +88,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("error: --trajectories must be at least 1", file=sys.stderr)
         return 2
     try:
-        params: dict[str, Any] = (dict(_native.read_parameters(args.params))
-                                  if args.params is not None else {})
+        params: dict[str, Any] = {}
+        if args.params is not None:
+            # the file's own lines only, as the binary reads it: what it leaves out stays the
+            # robot's, the preset's or the realism profile's (read_parameters checks it whole)
+            checked = _native.read_parameters(args.params)
+            with args.params.open("rb") as f:
+                params = {name: checked[name] for name in tomllib.load(f)}  # type: ignore[literal-required]
         params.update({name: value for name, value in flags.items() if value is not None})
         report = _native.bench(
             cases=args.cases,

@@ -155,12 +155,14 @@ def test_module_takes_the_binarys_bench_options() -> None:
     assert option_names(module.stdout) == option_names(cli("bench", "--help"))
 
 
+@pytest.mark.parametrize("preset", [[], ["--preset", "paper"]], ids=["robot", "preset"])
 def test_a_parameter_file_under_a_flag_is_the_same_for_the_module_and_the_binary(
-        tmp_path: Path) -> None:
+        tmp_path: Path, preset: list[str]) -> None:
+    # the file sets its own lines only: the preset's other parameters stay
     params = tmp_path / "params.toml"
     params.write_text("learning_rate = 0.001\noffset_rate = 0.3\nwindow = 7\n")
     options = ["--cases", "2", "--controllers", "learned", "--trajectories", "1", "--params",
-               str(params), "--offset-rate", "0.2"]
+               str(params), "--offset-rate", "0.2", *preset]
     cli("bench", *options, "--out", str(tmp_path / "binary"))
     module = subprocess.run([sys.executable, "-m", "idlearn", "bench", *options, "--out",
                              str(tmp_path / "module")],
