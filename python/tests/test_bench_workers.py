@@ -130,7 +130,9 @@ class Slow(NumpyBackstepping):
 
 
 INTERRUPTED = """
-import sys, time
+import signal, sys, time
+# Ctrl-C as in a terminal, even where this test runs with SIGINT ignored (a background job)
+signal.signal(signal.SIGINT, signal.default_int_handler)
 sys.path.insert(0, {here!r})
 import idlearn
 from test_bench_workers import Slow
