@@ -40,11 +40,6 @@ impl Parameter {
     }
 }
 
-/// Whether `scale` is the default, inertia-scaled `η` (which summaries leave out).
-fn is_inertia(scale: &OffsetScale) -> bool {
-    *scale == OffsetScale::Inertia
-}
-
 /// `text` read as a `T` (by `FromStr`, as a command line reads it) and written as a parameter
 /// table's value (by serde, as [`ControllerParams::to_table`] writes it).
 fn read_as<T>(text: &str) -> Result<toml::Value, String>
@@ -65,7 +60,6 @@ macro_rules! parameter_table {
             $(
                 $(#[doc = $doc:literal])+
                 #[value_name = $value_name:literal]
-                $(#[serde($($serde:tt)*)])?
                 pub $field:ident: $ty:ty,
             )+
         }
@@ -74,7 +68,6 @@ macro_rules! parameter_table {
         pub struct $name {
             $(
                 $(#[doc = $doc])+
-                $(#[serde($($serde)*)])?
                 pub $field: $ty,
             )+
         }
@@ -118,8 +111,6 @@ parameter_table! {
         /// How eq. 12's `η` scales per joint: `inertia` (`η_i = c · M̂_ii`, the nominal inertia
         /// at a reference pose) or `scalar` (`η_i = c`, the paper's one scalar).
         #[value_name = "SCALE"]
-        // the summaries of runs at the default keep the form they had before it existed
-        #[serde(skip_serializing_if = "is_inertia")]
         pub offset_scale: OffsetScale,
         /// Online SGD learning rate on the standardised torque loss (paper eq. 8).
         #[value_name = "LR"]
@@ -242,27 +233,22 @@ impl ControllerParams {
         Ok(())
     }
 
-    /// The parameters as a table, in declaration order (the names are the keys), every one
-    /// of them (`offset_scale` too, which a summary leaves out at its default).
+    /// The parameters as a table, in declaration order (the names are the keys).
     pub fn to_table(&self) -> toml::Table {
-        let mut table = match toml::Value::try_from(self) {
+        match toml::Value::try_from(self) {
             Ok(toml::Value::Table(table)) => table,
             // a struct of numbers and a unit enum always serialises to a table
             _ => toml::Table::new(),
-        };
-        if !table.contains_key("offset_scale") {
-            let mut ordered = toml::Table::new();
-            for (key, value) in table {
-                let after_rate = key == "offset_rate";
-                ordered.insert(key, value);
-                if after_rate {
-                    ordered.insert(
-                        "offset_scale".to_owned(),
-                        toml::Value::String(self.offset_scale.name().to_owned()),
-                    );
-                }
-            }
-            table = ordered;
+        }
+    }
+
+    /// The parameters as a summary records them: [`ControllerParams::to_table`] without
+    /// `offset_scale` at its default, `inertia`, so that the summaries of runs at the defaults
+    /// keep the form they had before the parameter existed.
+    pub fn summary_table(&self) -> toml::Table {
+        let mut table = self.to_table();
+        if self.offset_scale == OffsetScale::Inertia {
+            table.remove("offset_scale");
         }
         table
     }
@@ -588,8 +574,7 @@ mod tests {
     #[test]
     fn a_summary_leaves_out_the_default_offset_scale_and_the_table_keeps_it() {
         let defaults = ControllerParams::default();
-        let json = serde_json::to_value(&defaults).unwrap();
-        assert!(json.get("offset_scale").is_none(), "{json}");
+        assert!(!defaults.summary_table().contains_key("offset_scale"));
         assert_eq!(
             defaults.to_table()["offset_scale"].as_str(),
             Some("inertia")
@@ -600,12 +585,14 @@ mod tests {
             .unwrap();
         assert_eq!(scalar.offset_scale, OffsetScale::Scalar);
         assert_eq!(scalar.learned_config().offset_scale, OffsetScale::Scalar);
-        let json = serde_json::to_value(&scalar).unwrap();
-        assert_eq!(json["offset_scale"], "scalar");
-        let back: ControllerParams = serde_json::from_value(json).unwrap();
-        assert_eq!(back, scalar);
+        assert_eq!(scalar.summary_table(), scalar.to_table());
         let keys: Vec<String> = scalar.to_table().keys().cloned().collect();
         assert_eq!(keys, ControllerParams::names());
+        // a summary without it reads back as the default
+        let back: ControllerParams = toml::Value::Table(defaults.summary_table())
+            .try_into()
+            .unwrap();
+        assert_eq!(back, defaults);
     }
 
     #[test]

@@ -281,7 +281,9 @@ pub struct ReportSummary {
     pub hold_joints: Vec<usize>,
     /// SHA-256 of the weights the learned controllers started from.
     pub weights_sha256: Option<String>,
-    /// The controller parameters of the runs.
+    /// The controller parameters of the runs (`offset_scale` written only when it is not the
+    /// default, [`ControllerParams::summary_table`]).
+    #[serde(serialize_with = "summary_parameters")]
     pub parameters: ControllerParams,
     /// The realism profile the runs met, absent for the ideal arm (the plant is the model,
     /// exact sensors and drives).
@@ -307,6 +309,13 @@ pub struct Report {
 
 /// What the statistics are, as `summary.json` states it.
 pub const STATISTIC: &str = "per trajectory: RMS over time of |p_desired - p_actual| at the tool (m); per case: mean, sample std and variance (n - 1)";
+
+fn summary_parameters<S: serde::Serializer>(
+    params: &ControllerParams,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    params.summary_table().serialize(serializer)
+}
 
 fn is_zero(n: &usize) -> bool {
     *n == 0
