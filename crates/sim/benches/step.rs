@@ -1,5 +1,6 @@
 //! One plant step of the UR5 at the default configuration (4 substeps), and at 1 and 2
-//! substeps for the accuracy/cost trade-off (accuracy: `tests/integration/ur5.rs`).
+//! substeps for the accuracy/cost trade-off (accuracy: `tests/integration/ur5.rs`); and
+//! Rapier's part of the 4-substep step alone ([`Plant::bare_step`]), the plant's floor.
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::hint::black_box;
@@ -49,20 +50,37 @@ fn step(c: &mut Criterion) {
         };
         let torques = recorded_torques(&model, &config);
         let mut plant = Plant::new(&model, config).unwrap();
-        let mut k = 0usize;
         group.bench_function(format!("ur5_{substeps}_substeps"), |b| {
-            b.iter(|| {
-                // replay the recorded episode from its start, over and over
-                if k.is_multiple_of(EPISODE) {
-                    plant.reset(&Q0, &QD0).unwrap();
-                }
-                let tau = &torques[k % EPISODE];
-                k += 1;
-                black_box(plant.step(black_box(tau)).unwrap().q[0])
-            })
+            replay(b, &mut plant, &torques, |plant, tau| {
+                black_box(plant.step(black_box(tau)).unwrap().q[0]);
+            });
         });
+        if substeps == 4 {
+            group.bench_function("ur5_4_substeps_bare_rapier", |b| {
+                replay(b, &mut plant, &torques, |plant, tau| {
+                    plant.bare_step(black_box(tau));
+                });
+            });
+        }
     }
     group.finish();
+}
+
+/// Replays the recorded episode from its start, over and over, one `step` an iteration.
+fn replay(
+    b: &mut criterion::Bencher<'_>,
+    plant: &mut Plant,
+    torques: &[[f64; 6]],
+    mut step: impl FnMut(&mut Plant, &[f64; 6]),
+) {
+    let mut k = 0usize;
+    b.iter(|| {
+        if k.is_multiple_of(EPISODE) {
+            plant.reset(&Q0, &QD0).unwrap();
+        }
+        step(plant, &torques[k % EPISODE]);
+        k += 1;
+    });
 }
 
 criterion_group!(benches, step);

@@ -300,3 +300,34 @@ fn plant_is_send() {
     fn assert_send<T: Send>() {}
     assert_send::<Plant>();
 }
+
+#[test]
+fn bare_steps_reach_the_state_checked_steps_reach_and_read_nothing() {
+    let model = ur5();
+    // friction and damping, so that Rapier's joint constraints are part of both steps
+    let config = PlantConfig {
+        friction: Some(vec![0.5, 0.5, 0.3, 0.1, 0.1, 0.1]),
+        damping: Some(vec![0.2; 6]),
+        ..PlantConfig::default()
+    };
+    let mut checked = Plant::new(&model, config.clone()).unwrap();
+    let mut bare = Plant::new(&model, config).unwrap();
+    let q = [0.3, -1.2, 1.5, -0.8, 1.2, 0.4];
+    let qd = [0.5, -0.4, 0.6, 0.3, -0.5, 0.8];
+    checked.reset(&q, &qd).unwrap();
+    let start = bare.reset(&q, &qd).unwrap().clone();
+    let mut r = rng(5);
+    let torques: Vec<Vec<f64>> = (0..20).map(|_| uniform(&mut r, 6, 5.0)).collect();
+    for tau in &torques[..19] {
+        checked.step(tau).unwrap();
+        bare.bare_step(tau);
+    }
+    // nothing was read back: the state is still the reset's
+    assert_eq!(bare.state().q, start.q);
+    assert_eq!(bare.state().qd, start.qd);
+    let after_checked = checked.step(&torques[19]).unwrap().clone();
+    let after_bare = bare.step(&torques[19]).unwrap();
+    assert_eq!(after_bare.q, after_checked.q);
+    assert_eq!(after_bare.qd, after_checked.qd);
+    assert_ne!(after_checked.q, start.q);
+}
