@@ -43,6 +43,11 @@ impl StepSize {
 
     /// The rate of a step on loss `loss` whose gradient has squared norm `gradient_norm_sq()`;
     /// the norm is not computed without a cap (`polyak_c = 0`).
+    ///
+    /// Always inlined: the SIMD pass that calls it passes the norm's kernels in the closure,
+    /// and a closure compiled outside that pass loses its target features (each multiply-add
+    /// becomes a function call, a tenth of the online step).
+    #[inline(always)]
     pub fn rate(&self, loss: f64, gradient_norm_sq: impl FnOnce() -> f64) -> f64 {
         if self.polyak_c == 0.0 {
             return self.lr;
