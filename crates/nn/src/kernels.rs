@@ -190,34 +190,42 @@ pub(crate) fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
-/// `y += a0 r0 + a1 r1 + a2 r2 + a3 r3` (∂L/∂x = Wᵀδ over four rows of `W`): one pass over
-/// `y`, each element taking the four products in row order by fused multiply-adds.
+/// `y += a_0 r_0 + a_1 r_1 + … + a_{R−1} r_{R−1}` (∂L/∂x = Wᵀδ over `R` rows of `W`): one pass
+/// over `y`, each element taking the `R` products in row order by fused multiply-adds. Eight
+/// rows, then four, give every element the very sums that passes of four rows would (the same
+/// multiply-adds in the same order) in half the passes over `y`.
 #[inline(always)]
-pub(crate) fn axpy4<S: Simd>(simd: S, a: [f32; 4], rows: [&[f32]; 4], y: &mut [f32]) {
+pub(crate) fn add_scaled_rows<S: Simd, const R: usize>(
+    simd: S,
+    a: [f32; R],
+    rows: [&[f32]; R],
+    y: &mut [f32],
+) {
     // loops, not array `map`, for the reason given at `dot_rows`
-    let mut av = [simd.splat_f32s(0.0); 4];
-    for r in 0..4 {
+    let mut av = [simd.splat_f32s(0.0); R];
+    for r in 0..R {
         av[r] = simd.splat_f32s(a[r]);
     }
     let (y_head, y_tail) = S::as_mut_simd_f32s(y);
     let n = y_head.len();
-    let mut heads: [&[S::f32s]; 4] = [&[]; 4];
-    let mut tails: [&[f32]; 4] = [&[]; 4];
-    for r in 0..4 {
+    let mut heads: [&[S::f32s]; R] = [&[]; R];
+    let mut tails: [&[f32]; R] = [&[]; R];
+    for r in 0..R {
         let (head, tail) = S::as_simd_f32s(rows[r]);
         heads[r] = &head[..n];
         tails[r] = tail;
     }
     for j in 0..n {
-        let acc = simd.mul_add_e_f32s(av[0], heads[0][j], y_head[j]);
-        let acc = simd.mul_add_e_f32s(av[1], heads[1][j], acc);
-        let acc = simd.mul_add_e_f32s(av[2], heads[2][j], acc);
-        y_head[j] = simd.mul_add_e_f32s(av[3], heads[3][j], acc);
+        let mut acc = y_head[j];
+        for r in 0..R {
+            acc = simd.mul_add_e_f32s(av[r], heads[r][j], acc);
+        }
+        y_head[j] = acc;
     }
     // the leftover elements as one masked vector, in the same order of operations
     if !y_tail.is_empty() {
         let mut acc = simd.partial_load_f32s(y_tail);
-        for r in 0..4 {
+        for r in 0..R {
             acc = simd.mul_add_e_f32s(av[r], simd.partial_load_f32s(tails[r]), acc);
         }
         simd.partial_store_f32s(y_tail, acc);
@@ -453,7 +461,7 @@ mod tests {
         }
     }
 
-    /// `axpy4`, then `axpy4_rows` with the dot products, on 11-element rows (a SIMD chunk and
+    /// `add_scaled_rows` of four rows, then `axpy4_rows` with the dot products, on 11-element rows (a SIMD chunk and
     /// a tail at every level).
     struct Axpy4s<'a> {
         a: [f32; 4],
@@ -470,13 +478,13 @@ mod tests {
             let [r0, r1, r2, r3] = self.rows else {
                 return [f32::NAN; 4];
             };
-            axpy4(simd, self.a, [r0, r1, r2, r3], self.y);
+            add_scaled_rows(simd, self.a, [r0, r1, r2, r3], self.y);
             axpy4_rows::<S, true>(simd, self.a, self.x, self.x_next, [r0, r1, r2, r3])
         }
     }
 
     #[test]
-    fn axpy4_adds_four_scaled_rows_and_axpy4_rows_adds_x_to_each_row() {
+    fn add_scaled_rows_adds_four_scaled_rows_and_axpy4_rows_adds_x_to_each_row() {
         let rows: Vec<Vec<f32>> = (0..4)
             .map(|r| (0..11).map(|j| (r * 11 + j) as f32 * 0.5).collect())
             .collect();
@@ -522,6 +530,52 @@ mod tests {
         let mut y1 = vec![1.0f32; 11];
         axpy(2.0, &rows[1], &mut y1);
         assert_eq!(y1[3], 1.0 + 2.0 * rows[1][3]);
+    }
+
+    /// Eight rows in one pass and the same rows in two passes of four, on 19-element rows.
+    struct EightAndTwoFours<'a> {
+        a: [f32; 8],
+        rows: &'a [Vec<f32>],
+    }
+
+    impl pulp::WithSimd for EightAndTwoFours<'_> {
+        type Output = (Vec<f32>, Vec<f32>);
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> (Vec<f32>, Vec<f32>) {
+            let rows: [&[f32]; 8] = std::array::from_fn(|r| &self.rows[r][..]);
+            let mut once = vec![0.5f32; 19];
+            add_scaled_rows(simd, self.a, rows, &mut once);
+            let mut twice = vec![0.5f32; 19];
+            for half in 0..2 {
+                let a: [f32; 4] = std::array::from_fn(|r| self.a[4 * half + r]);
+                let rows: [&[f32]; 4] = std::array::from_fn(|r| rows[4 * half + r]);
+                add_scaled_rows(simd, a, rows, &mut twice);
+            }
+            (once, twice)
+        }
+    }
+
+    #[test]
+    fn eight_scaled_rows_in_one_pass_are_bitwise_two_passes_of_four() {
+        let rows: Vec<Vec<f32>> = (0..8)
+            .map(|r| {
+                (0..19)
+                    .map(|j| ((r * 19 + j) as f32 * 0.37).sin())
+                    .collect()
+            })
+            .collect();
+        let a = [0.3f32, -1.7, 2.2, 0.01, -0.6, 1.1, 3.3, -2.9];
+        let (once, twice) = pulp::Arch::new().dispatch(EightAndTwoFours { a, rows: &rows });
+        let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&once), bits(&twice));
+        // and the sums are the rows' (the passes did add them)
+        for j in 0..19 {
+            let reference: f64 = 0.5
+                + (0..8)
+                    .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
+                    .sum::<f64>();
+            assert!((f64::from(once[j]) - reference).abs() < 1e-5, "y[{j}]");
+        }
     }
 
     #[test]

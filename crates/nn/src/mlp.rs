@@ -175,15 +175,22 @@ impl Mlp {
                 .chunks_exact_mut(n_in)
                 .zip(upper_deltas[0].chunks_exact(n_out))
             {
-                // rows in blocks of four, each block one pass over ∂L/∂x
-                let mut blocks = layer.weight().chunks_exact(4 * n_in);
-                let mut d_blocks = d.chunks_exact(4);
-                for (w, db) in (&mut blocks).zip(&mut d_blocks) {
-                    let rows = kernels::block_rows::<4>(w, n_in);
-                    kernels::axpy4(simd, [db[0], db[1], db[2], db[3]], rows, gx);
+                // rows in blocks of eight, then one of four, each block one pass over ∂L/∂x
+                let w = layer.weight();
+                let (eights, fours) = (n_out / 8 * 8, n_out / 4 * 4);
+                let blocks = w[..eights * n_in].chunks_exact(8 * n_in);
+                for (wb, db) in blocks.zip(d.chunks_exact(8)) {
+                    let mut a = [0.0f32; 8];
+                    a.copy_from_slice(db);
+                    kernels::add_scaled_rows(simd, a, kernels::block_rows::<8>(wb, n_in), gx);
                 }
-                let rows = blocks.remainder().chunks_exact(n_in);
-                for (row, &dr) in rows.zip(d_blocks.remainder()) {
+                if fours > eights {
+                    let rows = kernels::block_rows::<4>(&w[eights * n_in..fours * n_in], n_in);
+                    let db = &d[eights..fours];
+                    kernels::add_scaled_rows(simd, [db[0], db[1], db[2], db[3]], rows, gx);
+                }
+                let rows = w[fours * n_in..].chunks_exact(n_in);
+                for (row, &dr) in rows.zip(&d[fours..]) {
                     kernels::axpy(dr, row, gx);
                 }
             }
