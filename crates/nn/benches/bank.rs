@@ -114,13 +114,14 @@ fn predict_and_adam(c: &mut Criterion) {
 
 /// Adam on one repeated sample drives the moments towards zero (the regime where PyTorch
 /// without flush-to-zero slowed down several-fold): time a step after 30 000 of them.
+/// The 30 000 steps run inside the bench's closure, so only a run that selects it pays them.
 fn adam_after_long_run(c: &mut Criterion) {
-    let (mut bank, mut data, window, _) = setup(1);
-    let mut adam = Adam::new(AdamConfig::default(), bank.n_params());
-    for _ in 0..30_000 {
-        bank.step(&mut data, &window, &mut adam).unwrap();
-    }
     c.bench_function("bank_adam_window1_after_30k_steps", |b| {
+        let (mut bank, mut data, window, _) = setup(1);
+        let mut adam = Adam::new(AdamConfig::default(), bank.n_params());
+        for _ in 0..30_000 {
+            bank.step(&mut data, &window, &mut adam).unwrap();
+        }
         b.iter(|| bank.step(&mut data, &window, &mut adam).unwrap());
     });
 }
