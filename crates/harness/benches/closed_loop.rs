@@ -1,88 +1,174 @@
-//! One whole 1540-step case-1 trajectory per controller, plant included; the learned one also
-//! with its nets on two threads (`--net-threads 2`). On the realistic UR5 (`--realism ur5`) the
-//! same controllers with the ideal arm's parameters, whose ratio to the ideal runs is the cost
-//! of the realism itself, and the learned one with the profile's own parameters.
+//! The closed loop and its parts, each per whole 1540-step trajectory (criterion's throughput
+//! is the trajectory's steps, so `scripts/bench-floor.sh` reads a time per step):
+//! - `closed_loop_concurrent`: backstepping and the learned controller on case 1, one run
+//!   alone and two runs at once on two threads (as the main job runs them on two cores);
+//! - `plant_alone`: each case's episode (plant, reference, metrics) replaying the torques of a
+//!   backstepping run, with no controller: the plant's part of every run of that case;
+//! - `closed_loop_case1`: the learned controller with its nets on two threads
+//!   (`--net-threads 2`), and on the realistic UR5 (`--realism ur5`) both controllers with
+//!   the ideal arm's parameters, whose ratio to the ideal runs is the cost of the realism
+//!   itself, and the learned one with the profile's own parameters.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
-use criterion::{Criterion, criterion_group, criterion_main};
-use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, Setup};
+use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
+use harness::{
+    Assets, CaseSpec, ControllerKind, Harness, NamedCase, Robot, RobotSpec, RunOptions, Setup,
+};
 use std::hint::black_box;
 
-fn whole_case(c: &mut Criterion) {
+const SEED: u64 = 11;
+
+fn ur5() -> (Assets, Robot) {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
-    let case = assets.case_on(&CaseSpec::Number(1), &robot).unwrap();
-    let setup = |options| {
-        Setup::new(
-            assets.clone(),
-            robot.clone(),
-            options,
-            &[ControllerKind::Learned],
-            None,
-        )
-    };
-    let mut group = c.benchmark_group("closed_loop_case1");
+    (assets, robot)
+}
+
+fn setup(assets: &Assets, robot: &Robot, options: RunOptions) -> Setup {
+    Setup::new(
+        assets.clone(),
+        robot.clone(),
+        options,
+        &[ControllerKind::Learned],
+        None,
+    )
+    .unwrap()
+}
+
+fn case(assets: &Assets, robot: &Robot, number: u64) -> NamedCase {
+    assets.case_on(&CaseSpec::Number(number), robot).unwrap()
+}
+
+/// A group whose throughput is the steps of one trajectory of `case`.
+fn per_step<'c>(
+    c: &'c mut Criterion,
+    name: &str,
+    harness: &Harness,
+    case: &NamedCase,
+) -> BenchmarkGroup<'c, criterion::measurement::WallTime> {
+    let steps = harness.trajectory(case.id, SEED, 0).unwrap().steps();
+    let mut group = c.benchmark_group(name);
     group.sample_size(10);
-    let one = setup(RunOptions::default()).unwrap();
+    group.throughput(Throughput::Elements(steps as u64));
+    group
+}
+
+fn concurrent(c: &mut Criterion) {
+    let (assets, robot) = ur5();
+    let case1 = case(&assets, &robot, 1);
+    let one = setup(&assets, &robot, RunOptions::default());
+    let harness = one.harness();
+    let mut group = per_step(c, "closed_loop_concurrent", harness, &case1);
     for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
-        group.bench_function(kind.name(), |b| {
-            b.iter(|| {
-                black_box(
-                    one.harness()
-                        .run_trajectory(&case, kind, 11, 0, false)
-                        .unwrap(),
-                )
-            })
-        });
+        for runs in [1u64, 2] {
+            group.bench_function(format!("{}_{runs}_runs", kind.name()), |b| {
+                b.iter(|| {
+                    // trajectory i on thread i; this thread runs the first
+                    std::thread::scope(|scope| {
+                        let others: Vec<_> = (1..runs)
+                            .map(|i| {
+                                let case1 = &case1;
+                                scope.spawn(move || {
+                                    harness.run_trajectory(case1, kind, SEED, i, false).unwrap()
+                                })
+                            })
+                            .collect();
+                        black_box(
+                            harness
+                                .run_trajectory(&case1, kind, SEED, 0, false)
+                                .unwrap(),
+                        );
+                        for other in others {
+                            black_box(other.join().unwrap());
+                        }
+                    });
+                });
+            });
+        }
     }
-    let two = setup(RunOptions {
-        net_threads: 2,
-        ..RunOptions::default()
-    })
-    .unwrap();
-    group.bench_function("learned_net_threads2", |b| {
-        b.iter(|| {
-            black_box(
-                two.harness()
-                    .run_trajectory(&case, ControllerKind::Learned, 11, 0, false)
-                    .unwrap(),
-            )
-        })
-    });
-    let profile = assets.realism("ur5").unwrap();
-    let realistic = |params| {
-        setup(RunOptions {
-            realism: profile.clone(),
-            ..RunOptions::with_params(params)
-        })
-        .unwrap()
-    };
-    let same_params = realistic(robot.params().clone());
-    for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
-        group.bench_function(format!("{}_realistic_ur5", kind.name()), |b| {
-            b.iter(|| {
-                black_box(
-                    same_params
-                        .harness()
-                        .run_trajectory(&case, kind, 11, 0, false)
-                        .unwrap(),
-                )
-            })
-        });
-    }
-    let tuned = realistic(profile.params_over(robot.params()).unwrap());
-    group.bench_function("learned_realistic_ur5_tuned", |b| {
-        b.iter(|| {
-            black_box(
-                tuned
-                    .harness()
-                    .run_trajectory(&case, ControllerKind::Learned, 11, 0, false)
-                    .unwrap(),
-            )
-        })
-    });
     group.finish();
 }
 
-criterion_group!(benches, whole_case);
+fn plant_alone(c: &mut Criterion) {
+    let (assets, robot) = ur5();
+    let one = setup(&assets, &robot, RunOptions::default());
+    let harness = one.harness();
+    let case1 = case(&assets, &robot, 1);
+    let mut group = per_step(c, "plant_alone", harness, &case1);
+    for number in 1..=5 {
+        let case = case(&assets, &robot, number);
+        let run = harness
+            .run_trajectory(&case, ControllerKind::Backstepping, SEED, 0, true)
+            .unwrap();
+        let log = run.log.unwrap();
+        group.bench_function(format!("case{number}"), |b| {
+            b.iter(|| {
+                let mut episode = harness.episode(&case, SEED, 0).unwrap();
+                for tau in log.tau_command.chunks_exact(log.nq) {
+                    episode.step(black_box(tau)).unwrap();
+                }
+                black_box(episode.metrics())
+            });
+        });
+    }
+    group.finish();
+}
+
+fn variants(c: &mut Criterion) {
+    let (assets, robot) = ur5();
+    let case1 = case(&assets, &robot, 1);
+    let run = |group: &mut BenchmarkGroup<'_, _>, name: &str, setup: &Setup, kind| {
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                black_box(
+                    setup
+                        .harness()
+                        .run_trajectory(&case1, kind, SEED, 0, false)
+                        .unwrap(),
+                )
+            })
+        });
+    };
+    let two = setup(
+        &assets,
+        &robot,
+        RunOptions {
+            net_threads: 2,
+            ..RunOptions::default()
+        },
+    );
+    let mut group = per_step(c, "closed_loop_case1", two.harness(), &case1);
+    run(
+        &mut group,
+        "learned_net_threads2",
+        &two,
+        ControllerKind::Learned,
+    );
+    let profile = assets.realism("ur5").unwrap();
+    let realistic = |params| {
+        setup(
+            &assets,
+            &robot,
+            RunOptions {
+                realism: profile.clone(),
+                ..RunOptions::with_params(params)
+            },
+        )
+    };
+    let same_params = realistic(robot.params().clone());
+    for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
+        let name = format!("{}_realistic_ur5", kind.name());
+        run(&mut group, &name, &same_params, kind);
+    }
+    let tuned = realistic(profile.params_over(robot.params()).unwrap());
+    run(
+        &mut group,
+        "learned_realistic_ur5_tuned",
+        &tuned,
+        ControllerKind::Learned,
+    );
+    group.finish();
+}
+
+criterion_group!(benches, concurrent, plant_alone, variants);
 criterion_main!(benches);
