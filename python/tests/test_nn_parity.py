@@ -1,7 +1,7 @@
 """The Rust MLP crate (`idlearn-nn`) against PyTorch: forward, SGD and Adam steps, weights
 round trip, and the trainer that writes the weights.
 
-The Rust side is reached through `cargo run -p idlearn-nn --example nn_parity` (built once per
+The Rust side is reached through the `nn_parity` example of `idlearn-nn` (built once per
 session); torch is the reference and is needed only here.
 """
 
@@ -29,8 +29,10 @@ RTOL = 1e-5
 
 @pytest.fixture(scope="session")
 def parity_bin() -> Path:
+    # built as part of the workspace, as `cargo test --workspace --release` built it (with
+    # `-p idlearn-nn` its dependencies' features differ, and a clean clone compiles them again)
     done = subprocess.run(
-        ["cargo", "build", "-q", "-p", "idlearn-nn", "--example", "nn_parity", "--release"],
+        ["cargo", "build", "-q", "--workspace", "--release", "--example", "nn_parity"],
         cwd=ROOT, capture_output=True, text=True, timeout=900, check=False,
     )
     assert done.returncode == 0, done.stderr
