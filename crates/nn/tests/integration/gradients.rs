@@ -12,6 +12,18 @@ use rand_chacha::ChaCha8Rng;
 
 /// A small bank: 4 inputs, hidden 6 and 5, two nets.
 pub(crate) fn small_bank(seed: u64) -> Bank {
+    bank_with_hidden(seed, vec![6, 5])
+}
+
+/// The small bank's inputs and nets with hidden layers of 11 and 13: the second hidden layer's
+/// 13 rows go through the backward pass's block of eight, its block of four and a single row
+/// (13 = 8 + 4 + 1), and its 11 inputs through a SIMD vector and a tail, which the small
+/// bank's six and five never reach (the first layer is not back-propagated through).
+fn block_bank(seed: u64) -> Bank {
+    bank_with_hidden(seed, vec![11, 13])
+}
+
+fn bank_with_hidden(seed: u64, hidden: Vec<usize>) -> Bank {
     let inputs = vec![
         Feature {
             signal: Signal::Q,
@@ -33,7 +45,7 @@ pub(crate) fn small_bank(seed: u64) -> Bank {
     let config = BankConfig {
         inputs,
         output_joints: vec![0, 1],
-        hidden: vec![6, 5],
+        hidden,
     };
     let normalizer = Normalizer::new(
         vec![0.1, -0.2, 0.0, 0.5],
@@ -147,8 +159,7 @@ fn predict_matches_the_f64_reference() {
 
 #[test]
 fn backward_matches_central_finite_differences_of_the_f64_reference() {
-    for window_len in [1, 3] {
-        let mut bank = small_bank(5);
+    for (window_len, mut bank) in [(1, small_bank(5)), (3, small_bank(5)), (2, block_bank(5))] {
         let w = window(&bank, window_len, 6);
         let mut data = BankData::new(&bank, window_len);
         let mut grads = Gradients::new(bank.n_params());
