@@ -208,9 +208,10 @@ impl Plant {
     /// Rapier's part of [`Plant::step`] alone, its floor: `tau` goes into the multibody as
     /// the same world torque pairs and Rapier steps, but nothing is checked, clamped, updated
     /// or read back (no argument or divergence check, no effort clamp, no friction bound, no
-    /// state). [`Plant::state`] keeps the last state [`Plant::step`] or [`Plant::reset`] read;
-    /// the next [`Plant::step`] reads the state these steps reached. For benches that measure
-    /// what the plant adds to Rapier; a `tau` past the effort limits is applied unclamped.
+    /// state). [`Plant::state`] keeps the last state [`Plant::step`] or [`Plant::reset`] read,
+    /// but for its `tau_applied`, which holds `tau`; the next [`Plant::step`] reads the state
+    /// these steps reached. For benches that measure what the plant adds to Rapier; a `tau` past
+    /// the effort limits is applied unclamped.
     pub fn bare_step(&mut self, tau: &[f64]) {
         for (applied, &tau_i) in self.state.tau_applied.iter_mut().zip(tau) {
             *applied = tau_i;
