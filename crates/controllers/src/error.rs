@@ -1,8 +1,6 @@
 //! The one error type of this crate.
 
-use std::path::PathBuf;
-
-/// Everything that can go wrong when sampling a trajectory, reading a case or running a controller.
+/// Everything that can go wrong when sampling a trajectory, or running a controller.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum ControllerError {
@@ -63,29 +61,5 @@ pub enum ControllerError {
     External {
         /// What it reported.
         message: String,
-    },
-    /// A case file could not be read.
-    #[error("cannot read case file {path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The underlying I/O error.
-        source: std::io::Error,
-    },
-    /// A case file is not valid TOML or does not follow the case schema.
-    #[error("malformed case file {name}: {message}")]
-    MalformedCase {
-        /// The file (or what else names the text: `embedded case1.toml`, ...).
-        name: String,
-        /// The parser's message.
-        message: String,
-    },
-    /// A case is well-formed but inconsistent (negative friction, events out of order, ...).
-    #[error("invalid case {name}: {reason}")]
-    InvalidCase {
-        /// The case name.
-        name: String,
-        /// What is wrong.
-        reason: String,
     },
 }

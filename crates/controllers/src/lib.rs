@@ -1,5 +1,5 @@
-//! Trajectories, controllers, test cases and tracking metrics of the paper
-//! "Combined Online and Offline Inverse Dynamics Learning for a Robot Manipulator".
+//! The trajectories and controllers of the paper "Combined Online and Offline Inverse Dynamics
+//! Learning for a Robot Manipulator", and the model-based controllers it is compared with.
 //!
 //! - [`trajectory`]: joint-space quintics between random, singularity-free start and target
 //!   configurations (paper §IV-B);
@@ -10,10 +10,12 @@
 //! - [`learned`]: the learned inverse-dynamics controller, paper eqs. 7–13: a bank of MLPs
 //!   trained offline, updated online by SGD on a sliding window (eq. 8), plus the offset `w`
 //!   driven by the acceleration error (eq. 12);
-//! - [`cases`]: the operating conditions of Table II, read from `assets/cases/*.toml`;
-//! - [`metrics`]: the Table III error and its statistics;
-//! - [`statistics`]: the confidence interval of a mean and the Wilcoxon signed-rank test;
-//! - [`seed`]: per-run seeds derived from a master seed, so results do not depend on run order.
+//! - the data collection's torques (paper §IV-B): [`Feedforward`], the nominal inverse
+//!   dynamics alone, and [`Dithered`], a controller's torque plus a seeded dither
+//!   ([`standard_normal`] draws).
+//!
+//! The experiment around them (Table II's cases, the Table III metrics and statistics, the
+//! seeds of every run) is the harness crate's (`idlearn-harness`).
 //!
 //! Controllers never see the plant: the harness crate (`idlearn-harness`) closes the loop
 //! through the [`Controller`] trait. Notation is the `dynamics` crate's: `q, qd, qdd, tau` are
@@ -23,29 +25,27 @@
 
 pub mod adaptive;
 pub mod backstepping;
-pub mod cases;
 mod controller;
+mod dithered;
 mod error;
-mod joint_values;
+mod feedforward;
 pub mod learned;
-pub mod metrics;
 pub mod observer;
 mod outer_loop;
 pub mod pid;
-pub mod seed;
-pub mod statistics;
+mod standard_normal;
 pub mod trajectory;
 
 pub use adaptive::{AdaptationGains, SlotineLi};
 pub use backstepping::{Backstepping, BacksteppingGains};
-pub use cases::{Case, NOMINAL_PAYLOAD_MASS, PayloadEvent, PayloadSpec};
 pub use controller::{Controller, Reference, Telemetry};
+pub use dithered::Dithered;
 pub use error::ControllerError;
-pub use joint_values::JointValues;
+pub use feedforward::Feedforward;
 pub use learned::{AccelerationSignal, LearnedConfig, LearnedController, OffsetScale, OnlineMode};
-pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_percent};
 pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;
+pub use standard_normal::standard_normal;
 pub use trajectory::{
     JointBox, LimitsCheck, PathCheck, PathLimits, Quintic, Rejection, TrajectorySampler,
     WorkspaceCheck, WorkspaceMargins,

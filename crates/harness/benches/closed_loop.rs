@@ -12,7 +12,7 @@
 
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use harness::{
-    Assets, CaseSpec, ControllerKind, Harness, NamedCase, Robot, RobotSpec, RunOptions, Setup,
+    Assets, CaseSpec, ClosedLoop, ControllerKind, NamedCase, Robot, RobotSpec, RunOptions, Testbed,
 };
 use std::hint::black_box;
 
@@ -24,8 +24,8 @@ fn ur5() -> (Assets, Robot) {
     (assets, robot)
 }
 
-fn setup(assets: &Assets, robot: &Robot, options: RunOptions) -> Setup {
-    Setup::new(
+fn setup(assets: &Assets, robot: &Robot, options: RunOptions) -> Testbed {
+    Testbed::new(
         assets.clone(),
         robot.clone(),
         options,
@@ -43,7 +43,7 @@ fn case(assets: &Assets, robot: &Robot, number: u64) -> NamedCase {
 fn per_step<'c>(
     c: &'c mut Criterion,
     name: &str,
-    harness: &Harness,
+    harness: &ClosedLoop,
     case: &NamedCase,
 ) -> BenchmarkGroup<'c, criterion::measurement::WallTime> {
     let steps = harness.trajectory(case.id, SEED, 0).unwrap().steps();
@@ -57,7 +57,7 @@ fn concurrent(c: &mut Criterion) {
     let (assets, robot) = ur5();
     let case1 = case(&assets, &robot, 1);
     let one = setup(&assets, &robot, RunOptions::default());
-    let harness = one.harness();
+    let harness = one.closed_loop();
     let mut group = per_step(c, "closed_loop_concurrent", harness, &case1);
     for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
         for runs in [1u64, 2] {
@@ -92,7 +92,7 @@ fn concurrent(c: &mut Criterion) {
 fn plant_alone(c: &mut Criterion) {
     let (assets, robot) = ur5();
     let one = setup(&assets, &robot, RunOptions::default());
-    let harness = one.harness();
+    let harness = one.closed_loop();
     let case1 = case(&assets, &robot, 1);
     let mut group = per_step(c, "plant_alone", harness, &case1);
     for number in 1..=5 {
@@ -117,12 +117,12 @@ fn plant_alone(c: &mut Criterion) {
 fn variants(c: &mut Criterion) {
     let (assets, robot) = ur5();
     let case1 = case(&assets, &robot, 1);
-    let run = |group: &mut BenchmarkGroup<'_, _>, name: &str, setup: &Setup, kind| {
+    let run = |group: &mut BenchmarkGroup<'_, _>, name: &str, setup: &Testbed, kind| {
         group.bench_function(name, |b| {
             b.iter(|| {
                 black_box(
                     setup
-                        .harness()
+                        .closed_loop()
                         .run_trajectory(&case1, kind, SEED, 0, false)
                         .unwrap(),
                 )
@@ -137,7 +137,7 @@ fn variants(c: &mut Criterion) {
             ..RunOptions::default()
         },
     );
-    let mut group = per_step(c, "closed_loop_case1", two.harness(), &case1);
+    let mut group = per_step(c, "closed_loop_case1", two.closed_loop(), &case1);
     run(
         &mut group,
         "learned_net_threads2",

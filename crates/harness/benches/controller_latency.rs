@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, Testbed};
 
 const TRAJECTORIES: u64 = 4;
 
@@ -16,7 +16,7 @@ fn main() {
     let assets = Assets::locate(None).unwrap();
     let robot = assets.robot(&RobotSpec::default()).unwrap();
     let case = assets.case_on(&CaseSpec::Number(5), &robot).unwrap();
-    let setup = Setup::new(
+    let setup = Testbed::new(
         assets,
         robot,
         RunOptions::default(),
@@ -24,7 +24,7 @@ fn main() {
         None,
     )
     .unwrap();
-    let h = setup.harness();
+    let h = setup.closed_loop();
     println!("controller step (torque + observe), case 5, seed 1, {TRAJECTORIES} trajectories:");
     for kind in [
         ControllerKind::Backstepping,

@@ -29,7 +29,7 @@ pub enum HarnessError {
     /// A case could not be read, parsed or validated; the message names the case file (or the
     /// case, when its values are wrong).
     #[error(transparent)]
-    Case(controllers::ControllerError),
+    Case(#[from] CaseError),
     /// The network bank could not be loaded.
     #[error("neural network: {0}")]
     Nn(#[from] nn::NnError),
@@ -166,7 +166,7 @@ pub enum HarnessError {
         /// The robot file.
         origin: String,
     },
-    /// A dataset file is not the safetensors layout [`crate::Dataset`] writes.
+    /// A dataset file is not the safetensors layout [`crate::procedures::dataset::Dataset`] writes.
     #[error("dataset {path}: {message}")]
     Dataset {
         /// The file (or `"<memory>"`).
@@ -175,7 +175,7 @@ pub enum HarnessError {
         message: String,
     },
     /// A learned controller was asked for, but no network bank was loaded.
-    #[error("controller `{controller}` needs a network bank; load one with Harness::with_bank")]
+    #[error("controller `{controller}` needs a network bank; load one with ClosedLoop::with_bank")]
     NoBank {
         /// The controller asked for.
         controller: &'static str,
@@ -329,6 +329,36 @@ pub enum HarnessError {
         what: &'static str,
         /// The serialiser's error.
         source: serde_json::Error,
+    },
+}
+
+/// A case that cannot be used: its file unreadable, not a case, or its values inconsistent.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum CaseError {
+    /// A case file could not be read.
+    #[error("cannot read case file {path}: {source}")]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// A case file is not valid TOML or does not follow the case schema.
+    #[error("malformed case file {name}: {message}")]
+    Malformed {
+        /// The file (or what else names the text: `embedded case1.toml`, ...).
+        name: String,
+        /// The parser's message.
+        message: String,
+    },
+    /// A case is well-formed but inconsistent (negative friction, events out of order, ...).
+    #[error("invalid case {name}: {reason}")]
+    Invalid {
+        /// The case name.
+        name: String,
+        /// What is wrong.
+        reason: String,
     },
 }
 

@@ -4,13 +4,12 @@
 
 use std::path::PathBuf;
 
-use harness::{Assets, CaseSpec, ControllerKind, NamedCase, Robot, RunOptions, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, NamedCase, Robot, RunOptions, Testbed};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use crate::convert;
 use crate::error::{self, CaseError, guard, input_error};
-use crate::params;
+use crate::{convert, params};
 
 /// A case argument as the command line names cases: `None` is case 1; an int `N` is
 /// `cases/caseN.toml`; a string is a number, a name in `cases/` or a `.toml` path, as on the
@@ -34,7 +33,7 @@ pub(crate) fn case_spec(spec: Option<&Bound<'_, PyAny>>) -> PyResult<CaseSpec> {
     }
     if let Ok(dict) = obj.cast::<PyDict>() {
         let value = convert::to_toml(dict.as_any(), "case")?;
-        let case: controllers::Case = value.try_into().map_err(|e: toml::de::Error| {
+        let case: harness::Case = value.try_into().map_err(|e: toml::de::Error| {
             CaseError::new_err(format!("case dict: {}", e.message()))
         })?;
         return Ok(CaseSpec::Inline(Box::new(case)));
@@ -66,10 +65,10 @@ pub(crate) fn case_and_setup(
     options: RunOptions,
     kinds: &[ControllerKind],
     weights: Option<&std::path::Path>,
-) -> PyResult<(NamedCase, Setup)> {
+) -> PyResult<(NamedCase, Testbed)> {
     let case = resolve_case(&assets, &robot, spec)?;
     let setup =
-        guard(|| Setup::new(assets, robot, options, kinds, weights).map_err(error::harness))?;
+        guard(|| Testbed::new(assets, robot, options, kinds, weights).map_err(error::harness))?;
     Ok((case, setup))
 }
 
@@ -87,7 +86,7 @@ pub(crate) fn case<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (assets, robot) = params::assets_and_robot(assets, robot)?;
     let NamedCase { case, id, origin } = resolve_case(&assets, &robot, spec)?;
-    let payload = |p: &controllers::PayloadSpec| -> PyResult<Bound<'py, PyDict>> {
+    let payload = |p: &harness::PayloadSpec| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("mass", p.mass)?;
         d.set_item("com_in_tool", convert::vector(py, &p.com_in_tool))?;

@@ -239,7 +239,7 @@ impl PyController {
             crate::case::case_and_setup(case, target, options, &[kind], weights.as_deref())?;
         let controller = guard(|| {
             setup
-                .harness()
+                .closed_loop()
                 .controller(&case, kind, seed, trajectory)
                 .map_err(error::harness)
         })?;

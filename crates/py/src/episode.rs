@@ -8,10 +8,9 @@ use pyo3::types::PyDict;
 
 use crate::case::case_and_setup;
 use crate::control::PyQuintic;
-use crate::convert;
 use crate::error::{self, guard};
-use crate::params;
 use crate::plant::PyState;
+use crate::{convert, params};
 
 /// One trajectory of a case on the plant, stepped by the caller (the Gymnasium environment's
 /// engine): the case's payload schedule, the desired motion and the tool error, exactly as in
@@ -42,7 +41,7 @@ impl PyEpisode {
         let (case, setup) = case_and_setup(case, target, options, &[], None)?;
         guard(|| {
             setup
-                .harness()
+                .closed_loop()
                 .episode(&case, seed, trajectory)
                 .map(|episode| Self { episode })
                 .map_err(error::harness)

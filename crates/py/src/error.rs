@@ -167,7 +167,6 @@ fn controller_class(err: &controllers::ControllerError) -> Class {
         E::Nn(nn::NnError::WorkerFailed { .. }) => Class::Controller,
         E::Nn(_) | E::BankMismatch { .. } => Class::Weights,
         E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => Class::Input,
-        E::Io { .. } | E::MalformedCase { .. } | E::InvalidCase { .. } => Class::Case,
         _ => Class::Controller,
     }
 }
@@ -181,7 +180,8 @@ fn harness_class(err: &harness::HarnessError) -> Class {
             Class::Model
         }
         E::Sim(inner) => sim_class(inner),
-        E::Controller(inner) | E::Case(inner) => controller_class(inner),
+        E::Controller(inner) => controller_class(inner),
+        E::Case(_) => Class::Case,
         E::Nn(_) | E::NoBank { .. } | E::NoWeights { .. } | E::Weights { .. } => Class::Weights,
         E::UnknownController { .. }
         | E::InvalidControllerName { .. }

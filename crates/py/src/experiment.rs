@@ -100,7 +100,7 @@ pub(crate) fn sample_trajectory(
     py.detach(|| {
         guard(|| {
             setup
-                .harness()
+                .closed_loop()
                 .trajectory(case.id, seed, trajectory)
                 .map(|quintic| PyQuintic { quintic })
                 .map_err(error::harness)

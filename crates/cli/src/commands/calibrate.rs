@@ -4,7 +4,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use harness::calibrate::{self, CalibrationPlan};
+use harness::procedures::calibrate::{self, CalibrationPlan};
 use harness::{Assets, ControllerParams, Robot, output};
 
 /// Calibrate the paper's setup on seed 1: backstepping's gains (Kp = Kd) on case 2 to the

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use clap::Args;
 use harness::{
-    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, Robot, Setup, output,
+    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, Robot, Testbed, output,
 };
 
 use super::Interrupt;
@@ -85,7 +85,7 @@ pub fn collect(
         kd: args.kd.unwrap_or(base.kd),
         ..base.clone()
     }));
-    let setup = Setup::new(
+    let setup = Testbed::new(
         assets,
         robot,
         options,

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 use harness::mcap_log::RunStatus;
 use harness::{
-    Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, Realism, Robot, RunOptions, Setup,
+    Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, Realism, Robot, RunOptions, Testbed,
 };
 
 use super::{Interrupt, parse_controller};
@@ -70,7 +70,7 @@ pub fn run(
         realism,
         ..robot.run_options(params)
     });
-    let setup = Setup::new(
+    let setup = Testbed::new(
         assets,
         robot,
         options,

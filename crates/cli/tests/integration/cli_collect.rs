@@ -7,7 +7,7 @@
 use crate::cli_support;
 
 use cli_support::{run_ok, scratch_dir};
-use harness::{Assets, CollectOptions, Dataset, RobotSpec, RunOptions, Setup};
+use harness::{Assets, CollectOptions, Dataset, RobotSpec, RunOptions, Testbed};
 
 #[test]
 fn collect_writes_the_library_dataset_whatever_the_threads() {
@@ -42,7 +42,7 @@ fn collect_writes_the_library_dataset_whatever_the_threads() {
         (3, 2.0, Some(60))
     );
     let paper = CollectOptions::paper(&assets, &robot, 5).unwrap();
-    let setup = Setup::new(assets.clone(), robot, RunOptions::default(), &[], None).unwrap();
+    let setup = Testbed::new(assets.clone(), robot, RunOptions::default(), &[], None).unwrap();
     let expected = setup
         .collect(&CollectOptions {
             trajectories: 3,

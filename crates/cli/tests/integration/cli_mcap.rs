@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::process::Output;
 
 use cli_support::{McapLog, read_mcap, run_ok, scratch_dir};
-use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, RunRecord, Setup};
+use harness::{Assets, CaseSpec, ControllerKind, RobotSpec, RunOptions, RunRecord, Testbed};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
 use serde_json::Value;
 use sha2::{Digest, Sha256};
@@ -32,9 +32,9 @@ fn library_run(case_number: u64, kind: ControllerKind, seed: u64, trajectory: u6
     let case = assets
         .case_on(&CaseSpec::Number(case_number), &robot)
         .unwrap();
-    let setup = Setup::new(assets, robot, RunOptions::default(), &[kind], None).unwrap();
+    let setup = Testbed::new(assets, robot, RunOptions::default(), &[kind], None).unwrap();
     setup
-        .harness()
+        .closed_loop()
         .run_trajectory(&case, kind, seed, trajectory, true)
         .unwrap()
 }

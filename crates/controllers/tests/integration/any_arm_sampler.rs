@@ -6,7 +6,7 @@
 
 use idlearn_controllers as controllers;
 
-use controllers::seed::{self, Stream};
+use crate::rng as seeded;
 use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS};
 use controllers::{JointBox, LimitsCheck, PathLimits, Quintic, Rejection, TrajectorySampler};
 use dynamics::{Data, Model};
@@ -85,7 +85,7 @@ fn sampled_paths_of_other_arms_keep_every_margin() {
     for name in ["ur10", "panda"] {
         let model = robot(name);
         let mut draws = sampler(&model);
-        let mut rng = seed::rng(7, Stream::Trajectory, &[]);
+        let mut rng = seeded(7, &[]);
         let mut starts = Vec::new();
         for _ in 0..8 {
             let path = draws.sample(&mut rng).unwrap();
@@ -97,9 +97,7 @@ fn sampled_paths_of_other_arms_keep_every_margin() {
         assert_eq!(starts.len(), 8, "{name}: the draws differ");
         // the same seed, the same paths
         let mut again = sampler(&model);
-        let first = again
-            .sample(&mut seed::rng(7, Stream::Trajectory, &[]))
-            .unwrap();
+        let first = again.sample(&mut seeded(7, &[])).unwrap();
         assert_eq!(first.start(), starts[0].as_slice());
     }
 }

@@ -5,7 +5,7 @@
 
 use crate::robots::ur5;
 use idlearn_controllers::{
-    AccelerationSignal, Backstepping, BacksteppingGains, Case, Controller, ControllerError,
+    AccelerationSignal, Backstepping, BacksteppingGains, Controller, ControllerError,
     LearnedConfig, LearnedController, OnlineMode, Quintic, Reference, WorkspaceCheck,
     WorkspaceMargins,
 };
@@ -218,62 +218,5 @@ fn a_bank_must_fit_the_arm() {
     assert!(matches!(
         LearnedController::check_bank(&table_i, 5),
         Err(ControllerError::BankMismatch { .. })
-    ));
-}
-
-#[test]
-fn cases_are_checked_value_by_value() {
-    let good = include_str!("../../../../assets/cases/harsh/case5.toml");
-    let case = Case::from_toml_str(good, "good").unwrap();
-    case.check_nq(6).unwrap();
-    assert!(matches!(
-        case.check_nq(7),
-        Err(ControllerError::SizeMismatch {
-            what: "case friction",
-            expected: 7,
-            got: 6
-        })
-    ));
-    let edit = |from: &str, to: &str| {
-        assert!(good.contains(from), "{from}");
-        Case::from_toml_str(&good.replacen(from, to, 1), "edited")
-    };
-    // the principal moments of a rigid body obey the triangle inequality, each one way
-    let payload = "[payload]\n";
-    for (inertia, accepted) in [
-        ("[1.0, 1.0, 1.0]", true),
-        ("[2.0, 1.0, 1.0]", true),
-        ("[2.1, 1.0, 1.0]", false),
-        ("[1.0, 2.1, 1.0]", false),
-        ("[1.0, 1.0, 2.1]", false),
-        ("[1.0, -1.0, 1.0]", false),
-        // sums, not products, bound each moment
-        ("[0.6, 0.5, 0.5]", true),
-        ("[0.5, 0.6, 0.5]", true),
-        ("[0.5, 0.5, 0.6]", true),
-    ] {
-        let result = edit(payload, &format!("{payload}inertia_diagonal = {inertia}\n"));
-        assert_eq!(result.is_ok(), accepted, "{inertia}: {result:?}");
-    }
-    for (from, to) in [
-        ("mass = 0.2  # kg", "mass = -0.2"),
-        ("mass = 0.2  # kg", "mass = nan"),
-        (payload, "[payload]\ncom_in_tool = [0.0, inf, 0.0]\n"),
-        ("friction = [3.0,", "friction = [-3.0,"),
-        ("damping = [1.5,", "damping = [nan,"),
-    ] {
-        assert!(
-            matches!(
-                edit(from, to),
-                Err(ControllerError::InvalidCase { .. })
-                    | Err(ControllerError::MalformedCase { .. })
-            ),
-            "{to}"
-        );
-    }
-    // friction and damping must be as long as each other
-    assert!(matches!(
-        edit("damping = [", "damping = [0.5, "),
-        Err(ControllerError::InvalidCase { .. })
     ));
 }

@@ -9,3 +9,13 @@ mod learned_bank;
 mod paper_equations;
 mod robots;
 mod trajectories;
+
+/// A seeded stream of the tests' own: seed and indices mixed into ChaCha8's 64-bit seed
+/// (the experiment's streams are the harness's `seed` module).
+pub(crate) fn rng(seed: u64, indices: &[u64]) -> rand_chacha::ChaCha8Rng {
+    use rand::SeedableRng;
+    let mixed = indices.iter().fold(seed, |h, &i| {
+        (h ^ i.wrapping_add(0x9e37_79b9_7f4a_7c15)).wrapping_mul(0x0100_0000_01b3)
+    });
+    rand_chacha::ChaCha8Rng::seed_from_u64(mixed)
+}

@@ -6,7 +6,7 @@
 
 use idlearn_controllers as controllers;
 
-use controllers::seed::{self, Stream};
+use crate::rng as seeded;
 use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS};
 use controllers::{TrajectorySampler, WorkspaceMargins};
 use nalgebra::{Matrix4, Vector3};
@@ -79,7 +79,7 @@ fn dh_kinematics_agree_with_the_model() {
     // guards the independent check itself: the URDF is the DH chain, tool0 is DH frame 6
     let model = model();
     let mut data = dynamics::Data::new(&model);
-    let mut rng = seed::rng(1, Stream::Trajectory, &[]);
+    let mut rng = seeded(1, &[]);
     for _ in 0..20 {
         let q: Vec<f64> = (0..6)
             .map(|_| rand::Rng::random_range(&mut rng, -3.0..3.0))
@@ -100,7 +100,7 @@ fn sampled_paths_respect_every_margin_at_every_step() {
     let (mut qd, mut qdd) = ([0.0f64; 6], [0.0f64; 6]);
     let mut smallest_det = f64::INFINITY;
     for index in 0..12 {
-        let mut rng = seed::rng(42, Stream::Trajectory, &[0, index]);
+        let mut rng = seeded(42, &[0, index]);
         let path = sampler.sample(&mut rng).unwrap();
         assert_eq!(
             (path.duration(), path.steps()),
@@ -160,7 +160,7 @@ fn jacobian_determinant_factors_into_the_three_singularities() {
     // margins are the right ones: each factor vanishing is exactly one singularity.
     let model = model();
     let mut data = dynamics::Data::new(&model);
-    let mut rng = seed::rng(3, Stream::Trajectory, &[]);
+    let mut rng = seeded(3, &[]);
     for _ in 0..50 {
         let q: Vec<f64> = (0..6)
             .map(|_| rand::Rng::random_range(&mut rng, -3.0..3.0))
@@ -182,18 +182,10 @@ fn jacobian_determinant_factors_into_the_three_singularities() {
 fn same_seed_same_path_other_seed_other_path() {
     let model = model();
     let mut sampler = TrajectorySampler::paper(&model).unwrap();
-    let a = sampler
-        .sample(&mut seed::rng(5, Stream::Trajectory, &[1, 0]))
-        .unwrap();
-    let b = sampler
-        .sample(&mut seed::rng(5, Stream::Trajectory, &[1, 0]))
-        .unwrap();
-    let c = sampler
-        .sample(&mut seed::rng(6, Stream::Trajectory, &[1, 0]))
-        .unwrap();
-    let d = sampler
-        .sample(&mut seed::rng(5, Stream::Trajectory, &[1, 1]))
-        .unwrap();
+    let a = sampler.sample(&mut seeded(5, &[1, 0])).unwrap();
+    let b = sampler.sample(&mut seeded(5, &[1, 0])).unwrap();
+    let c = sampler.sample(&mut seeded(6, &[1, 0])).unwrap();
+    let d = sampler.sample(&mut seeded(5, &[1, 1])).unwrap();
     assert_eq!(a, b);
     assert_ne!(a, c);
     assert_ne!(a, d);
@@ -208,7 +200,7 @@ fn held_joints_keep_their_start_angle_and_the_others_still_move() {
         .unwrap();
     let mut moved = [0.0f64; 6];
     for k in 0..8 {
-        let rng = || seed::rng(3, Stream::Trajectory, &[1, k]);
+        let rng = || seeded(3, &[1, k]);
         let path = held.sample(&mut rng()).unwrap();
         for ((m, target), start) in moved.iter_mut().zip(path.target()).zip(path.start()) {
             *m = m.max((target - start).abs());

@@ -6,18 +6,24 @@ mod paper;
 mod part;
 mod render;
 mod report;
+pub mod statistics;
+pub mod summary;
 
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
-use crate::StoppedRun;
-use crate::setup::in_run;
-use crate::{
-    Assets, CaseSpec, ControllerFactory, ControllerId, ControllerKind, CustomController,
-    HarnessError, NamedCase, Robot, RunOptions, RunRecord, Setup,
-};
+use crate::closed_loop::StoppedRun;
+use crate::closed_loop::custom_controller::{ControllerFactory, CustomController};
+use crate::closed_loop::record::RunRecord;
+use crate::error::HarnessError;
+use crate::recipe::assets::Assets;
+use crate::recipe::case_spec::{CaseSpec, NamedCase};
+use crate::recipe::controller_id::{ControllerId, ControllerKind};
+use crate::recipe::robot::Robot;
+use crate::recipe::run_options::RunOptions;
+use crate::recipe::testbed::{Testbed, in_run};
 
 pub use paper::{PaperRow, paper_row};
 pub use part::Part;
@@ -83,7 +89,7 @@ impl Default for Execution<'_> {
 /// the custom controllers added to it.
 #[derive(Debug, Clone)]
 pub struct Bench {
-    setup: Setup,
+    testbed: Testbed,
     plan: BenchPlan,
     cases: Vec<NamedCase>,
     custom: Vec<CustomController>,
@@ -133,9 +139,9 @@ impl Bench {
             .collect::<Result<Vec<_>, _>>()?;
         let cases = dedup(cases, |c| c.case.name.clone());
         plan.controllers = dedup(plan.controllers, |k| *k);
-        let setup = Setup::new(assets, robot, options, &plan.controllers, weights)?;
+        let testbed = Testbed::new(assets, robot, options, &plan.controllers, weights)?;
         Ok(Bench {
-            setup,
+            testbed,
             plan,
             cases,
             custom: Vec::new(),
@@ -144,7 +150,7 @@ impl Bench {
 
     /// Adds the custom controller `name` to the plan, after the built-ins and the custom ones
     /// added before: every case × trajectory runs it too, each run on a controller that
-    /// `factory` builds from the run's [`crate::ControllerContext`]. Its runs, statistics
+    /// `factory` builds from the run's [`crate::closed_loop::custom_controller::ControllerContext`]. Its runs, statistics
     /// (paired with backstepping's when backstepping is planned) and logs are a built-in's,
     /// under `name`, which must be a valid custom name ([`ControllerId::custom`]) not added
     /// before.
@@ -185,9 +191,9 @@ impl Bench {
         &self.cases
     }
 
-    /// The robot, harness and weights.
-    pub fn setup(&self) -> &Setup {
-        &self.setup
+    /// The robot, closed loop and weights.
+    pub fn testbed(&self) -> &Testbed {
+        &self.testbed
     }
 
     /// Number of runs.
@@ -264,18 +270,19 @@ impl Bench {
             seed: self.plan.seed,
             trajectories: self.plan.trajectories,
             idlearn_version: env!("CARGO_PKG_VERSION").to_owned(),
-            robot: self.setup.robot().name().to_owned(),
+            robot: self.testbed.robot().name().to_owned(),
             joint_names: self
-                .setup
+                .testbed
                 .robot()
                 .model
                 .joint_names()
                 .map(str::to_owned)
                 .collect(),
-            hold_joints: self.setup.harness().options().hold_joints.clone(),
-            weights_sha256: self.setup.weights_sha256().map(str::to_owned),
-            parameters: self.setup.harness().options().params.clone(),
-            realism: Some(self.setup.harness().options().realism.clone()).filter(|r| !r.is_ideal()),
+            hold_joints: self.testbed.closed_loop().options().hold_joints.clone(),
+            weights_sha256: self.testbed.weights_sha256().map(str::to_owned),
+            parameters: self.testbed.closed_loop().options().params.clone(),
+            realism: Some(self.testbed.closed_loop().options().realism.clone())
+                .filter(|r| !r.is_ideal()),
             statistic: STATISTIC.to_owned(),
             part: execution.part,
             cases: self
@@ -288,7 +295,7 @@ impl Bench {
                         c.case.friction_model.name(),
                         &controllers,
                         &runs,
-                        self.setup.robot().model.nq(),
+                        self.testbed.robot().model.nq(),
                     )
                 })
                 .collect(),
@@ -311,14 +318,14 @@ impl Bench {
             |record: &RunRecord, failure: Option<&HarnessError>| match execution.mcap_dir {
                 Some(dir) => {
                     let path = dir.join(format!("{name}-{id}-{:03}.mcap", task.trajectory));
-                    self.setup
+                    self.testbed
                         .write_log(&path, case, record, execution.stop, failure)
                         .map(drop)
                         .map_err(in_task)
                 }
                 None => Ok(()),
             };
-        let harness = self.setup.harness();
+        let harness = self.testbed.closed_loop();
         let log = execution.mcap_dir.is_some();
         let outcome = match id {
             ControllerId::BuiltIn(kind) => {
@@ -326,7 +333,7 @@ impl Bench {
             }
             ControllerId::Custom(_) => {
                 let custom = &self.custom[task.controller - self.plan.controllers.len()];
-                let robot = self.setup.robot().name();
+                let robot = self.testbed.robot().name();
                 harness.run_custom(case, custom, robot, seed, task.trajectory, log)
             }
         };

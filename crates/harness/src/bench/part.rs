@@ -6,8 +6,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::report::{BenchStatus, Report, case_report};
-use crate::{ControllerId, HarnessError};
+use crate::bench::report::{BenchStatus, Report, case_report};
+use crate::error::HarnessError;
+use crate::recipe::controller_id::ControllerId;
 
 /// Part `index` (from 0) of a plan split into `count` parts.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

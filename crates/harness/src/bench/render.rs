@@ -7,10 +7,9 @@
 
 use std::fmt::Write as _;
 
-use controllers::Summary;
-
-use super::report::{BenchStatus, CaseReport, ControllerReport, Report};
-use crate::{ControllerId, ControllerKind};
+use crate::bench::report::{BenchStatus, CaseReport, ControllerReport, Report};
+use crate::bench::summary::Summary;
+use crate::recipe::controller_id::{ControllerId, ControllerKind};
 
 /// Metres to the tables' millimetres.
 const MM: f64 = 1e3;

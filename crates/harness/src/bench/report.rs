@@ -3,14 +3,16 @@
 
 use std::path::Path;
 
-use controllers::statistics::{Wilcoxon, wilcoxon};
-use controllers::{Summary, improvement_percent};
 use serde::{Deserialize, Serialize};
 
-use super::paper::{PaperRow, paper_row};
+use crate::bench::paper::{PaperRow, paper_row};
+use crate::bench::statistics::{Wilcoxon, wilcoxon};
+use crate::bench::summary::{Summary, improvement_percent};
+use crate::closed_loop::record::{PayloadTracking, RunRecord};
+use crate::error::HarnessError;
 use crate::output::{pretty_json, write_atomic};
-use crate::record::PayloadTracking;
-use crate::{ControllerId, ControllerKind, ControllerParams, HarnessError, RunRecord};
+use crate::recipe::controller_id::{ControllerId, ControllerKind};
+use crate::recipe::params::ControllerParams;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -288,7 +290,7 @@ pub struct ReportSummary {
     /// The realism profile the runs met, absent for the ideal arm (the plant is the model,
     /// exact sensors and drives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub realism: Option<crate::Realism>,
+    pub realism: Option<crate::realism::Realism>,
     /// What the statistics are.
     pub statistic: String,
     /// The part of a split plan these runs are ([`super::Part`]), absent for a whole plan.

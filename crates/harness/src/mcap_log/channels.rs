@@ -4,12 +4,12 @@
 use serde::Serialize;
 use serde_json::Value;
 
-use super::schemas::{
+use crate::mcap_log::schemas::{
     self, FrameTransformMsg, FrameTransformsMsg, JointStateMsg, JointTargetMsg, JointVectorMsg,
     PayloadEstimateMsg, PayloadEventMsg, Quat, SaturationMsg, Time, ToolTrackingMsg, Vec3,
 };
-use super::writer::McapFile;
-use super::{JointReading, JointTarget, LogError, Step, UrdfTree, topics};
+use crate::mcap_log::writer::McapFile;
+use crate::mcap_log::{JointReading, JointTarget, LogError, Step, UrdfTree, topics};
 
 /// The channel ids of a log; optional channels are added on first use.
 #[derive(Debug)]

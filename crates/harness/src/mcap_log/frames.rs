@@ -7,7 +7,7 @@
 
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
-use super::{LogError, check_len};
+use crate::mcap_log::{LogError, check_len};
 
 /// How one URDF joint moves its child link.
 #[derive(Debug, Clone, Copy)]

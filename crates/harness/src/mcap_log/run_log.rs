@@ -4,11 +4,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use super::channels::{Channels, StepWriter};
-use super::schemas::{self, StringMsg};
-use super::writer::McapFile;
-use super::{LogError, RUN_END_METADATA, RUN_METADATA, UrdfTree, topics};
-use crate::RunRecord;
+use crate::closed_loop::record::RunRecord;
+use crate::mcap_log::channels::{Channels, StepWriter};
+use crate::mcap_log::schemas::{self, StringMsg};
+use crate::mcap_log::writer::McapFile;
+use crate::mcap_log::{LogError, RUN_END_METADATA, RUN_METADATA, UrdfTree, topics};
 
 /// Who and what a run is; written as the `idlearn.run` metadata record.
 #[derive(Debug, Clone, Default)]
@@ -47,7 +47,7 @@ pub struct JointTarget<'a> {
     pub qdd: &'a [f64],
 }
 
-/// What the controller read after a step on a realistic arm ([`crate::Realism`]): the sensors'
+/// What the controller read after a step on a realistic arm ([`crate::realism::Realism`]): the sensors'
 /// readings and the torque the drives reported. Vectors have one entry per joint.
 #[derive(Debug, Clone, Copy)]
 pub struct JointReading<'a> {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use mcap::records::{MessageHeader, Metadata};
 use serde::Serialize;
 
-use super::LogError;
+use crate::mcap_log::LogError;
 
 /// `<path>.part`: where a log lives until it is finished.
 pub fn part_path(path: &Path) -> PathBuf {

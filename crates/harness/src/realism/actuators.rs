@@ -1,13 +1,13 @@
 //! What the drives do to the commanded torque: a delay of whole control periods, a first-order
 //! lag (the current loop's bandwidth), torque ripple, and the torque they report back.
 
-use controllers::JointValues;
+use controllers::standard_normal;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-use super::expand;
-use crate::HarnessError;
-use crate::normal::standard_normal;
+use crate::error::HarnessError;
+use crate::realism::expand;
+use crate::recipe::joint_values::JointValues;
 
 /// A profile's `[actuators]`: how the torque the plant gets differs from the command, and what
 /// the drive reports. Every value zero is an exact drive.

@@ -12,21 +12,21 @@
 
 mod actuators;
 mod filter;
-mod plant_error;
 mod sensors;
 
 use std::path::Path;
 
-use controllers::JointValues;
-use controllers::seed::{self, Stream};
 use serde::{Deserialize, Serialize};
 
-use crate::{ControllerParams, HarnessError};
+use crate::error::HarnessError;
+use crate::recipe::joint_values::JointValues;
+use crate::recipe::params::ControllerParams;
+use crate::seed::{self, Stream};
 
+pub use crate::plant::PlantError;
 pub use actuators::ActuatorSpec;
 pub(crate) use actuators::Actuators;
 pub use filter::LowPass;
-pub use plant_error::PlantError;
 pub(crate) use sensors::Sensors;
 pub use sensors::{SensorSpec, VelocitySource};
 

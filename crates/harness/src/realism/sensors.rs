@@ -1,14 +1,14 @@
 //! What the controllers read: joint encoders (quantisation and noise), the velocity estimate,
 //! and the acceleration estimated causally from the measured velocities.
 
+use controllers::standard_normal;
 use dynamics::{JointKind, Model};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::State;
 
-use super::LowPass;
-use crate::HarnessError;
-use crate::normal::standard_normal;
+use crate::error::HarnessError;
+use crate::realism::LowPass;
 
 /// Where the measured joint velocity comes from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
@@ -185,8 +185,11 @@ mod tests {
     use rand::SeedableRng;
 
     fn ur5() -> Model {
-        let assets = crate::Assets::locate(None).unwrap();
-        assets.robot(&crate::RobotSpec::default()).unwrap().model
+        let assets = crate::recipe::assets::Assets::locate(None).unwrap();
+        assets
+            .robot(&crate::recipe::robot::RobotSpec::default())
+            .unwrap()
+            .model
     }
 
     fn state(q: &[f64], qd: &[f64]) -> State {

@@ -123,7 +123,7 @@ fn the_payload_estimate_is_in_the_record_the_summary_and_the_log() {
     assert_eq!(logged, masses);
     // and backstepping's record has none
     let bs = setup
-        .harness()
+        .closed_loop()
         .run_trajectory(&case, ControllerKind::Backstepping, 1, 0, true)
         .unwrap();
     assert!(bs.payload_estimate.is_none() && bs.log.unwrap().payload_estimate.is_empty());

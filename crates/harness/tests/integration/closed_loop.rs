@@ -3,15 +3,14 @@
 
 use crate::common;
 
-use controllers::JointValues;
-use controllers::{Case, PayloadEvent, PayloadSpec, TrackingAccumulator};
 use harness::mcap_log::RunStatus;
 use harness::{
-    CollectFeedback, CollectOptions, ControllerKind, Dataset, Episode, Harness, HarnessError,
-    LogTo, NamedCase, RunOptions,
+    Case, ClosedLoop, CollectFeedback, CollectOptions, ControllerKind, Dataset, Episode,
+    HarnessError, JointValues, LogTo, NamedCase, PayloadEvent, PayloadSpec, RunOptions,
+    TrackingAccumulator,
 };
 
-fn harness() -> Harness {
+fn harness() -> ClosedLoop {
     common::shipped(RunOptions::default())
 }
 
@@ -241,7 +240,7 @@ fn collection_is_deterministic_and_consistent_with_inverse_dynamics() {
 /// nominal inverse dynamics (case 1: the plant's own model) reproduce the torque up to the
 /// finite-difference error of qdd (first order in dt). Misaligned columns (q after the step,
 /// say) would break this by orders of magnitude.
-fn assert_rows_are_inverse_dynamics(h: &Harness, case: &Case, a: &Dataset) {
+fn assert_rows_are_inverse_dynamics(h: &ClosedLoop, case: &Case, a: &Dataset) {
     let mut model = h.model().clone();
     model.set_payload(case.payload.to_payload()).unwrap();
     let mut data = dynamics::Data::new(&model);

@@ -5,10 +5,11 @@
 
 use crate::common;
 
-use controllers::{Case, Reference, Summary};
-use harness::{CollectFeedback, CollectOptions, ControllerKind, Harness, RunOptions};
+use controllers::Reference;
+use harness::bench::summary::Summary;
+use harness::{Case, ClosedLoop, CollectFeedback, CollectOptions, ControllerKind, RunOptions};
 
-fn shipped() -> Harness {
+fn shipped() -> ClosedLoop {
     let h = common::shipped(RunOptions::default());
     assert!(
         h.bank().is_some(),

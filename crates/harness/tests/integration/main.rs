@@ -2,6 +2,7 @@
 //! graph, so one builds in a fraction of the time of one per file.
 
 mod baselines;
+mod case_files;
 mod closed_loop;
 mod common;
 mod custom_controller;

@@ -9,7 +9,7 @@ use crate::common;
 use controllers::JointBox;
 use harness::bench::{BenchPlan, Execution};
 use harness::realism::{ActuatorSpec, SensorSpec, VelocitySource};
-use harness::{CaseSpec, ControllerKind, Episode, Harness, Realism, RunOptions};
+use harness::{CaseSpec, ClosedLoop, ControllerKind, Episode, Realism, RunOptions};
 
 /// Every field of a profile written out, each effect zero (the Stribeck velocity must be
 /// positive, and is inert without a Stribeck excess).
@@ -104,7 +104,7 @@ fn a_ur5_realism_bench_is_the_same_on_one_and_two_threads() {
 
 /// A harness whose trajectories all start within 1e-9 rad of trajectory 0's default start, so
 /// that two trajectories meet (almost) the same state and differ only in their arm's draws.
-fn pinned(realism: Realism) -> (Harness, harness::NamedCase) {
+fn pinned(realism: Realism) -> (ClosedLoop, harness::NamedCase) {
     let case = common::case(1);
     let q0 = common::shipped(RunOptions::default())
         .trajectory(case.id, 0, 0)
@@ -119,14 +119,14 @@ fn pinned(realism: Realism) -> (Harness, harness::NamedCase) {
         ..on(realism)
     };
     let h = common::ur5_setup(options, &[ControllerKind::Backstepping])
-        .harness()
+        .closed_loop()
         .clone();
     (h, case)
 }
 
 /// The plant's acceleration after one step of a fixed torque from trajectory `index`'s start.
 fn qdd_after_a_fixed_torque(
-    h: &Harness,
+    h: &ClosedLoop,
     case: &harness::NamedCase,
     seed: u64,
     index: u64,
@@ -178,7 +178,7 @@ fn a_two_step_delay_applies_a_torque_step_exactly_two_steps_late() {
         ..Realism::ideal()
     };
     let h = common::ur5_setup(on(delay), &[ControllerKind::Backstepping])
-        .harness()
+        .closed_loop()
         .clone();
     let case = common::case(1);
     let mut episode = h.episode(&case, 0, 0).unwrap();
@@ -218,7 +218,7 @@ fn quantised_readings_are_whole_counts_and_the_log_keeps_them_beside_the_true_st
             .all(|x| (x / quantum - (x / quantum).round()).abs() < 1e-9)
     };
     let h = common::ur5_setup(on(encoders), &[ControllerKind::Backstepping])
-        .harness()
+        .closed_loop()
         .clone();
     let case = common::case(1);
     let kind = ControllerKind::Backstepping;

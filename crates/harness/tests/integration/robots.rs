@@ -5,9 +5,10 @@
 
 use crate::common;
 
-use controllers::{JointValues, LimitsCheck, PathLimits};
+use controllers::{LimitsCheck, PathLimits};
 use harness::{
-    Assets, CaseSpec, ControllerKind, ControllerParams, HarnessError, RobotSpec, RunOptions, Setup,
+    Assets, CaseSpec, ControllerKind, ControllerParams, HarnessError, JointValues, RobotSpec,
+    RunOptions, Testbed,
 };
 
 const SHIPPED: [&str; 3] = ["ur5", "ur10", "panda"];
@@ -68,7 +69,7 @@ fn every_shipped_arm_loads_and_tracks_under_exact_backstepping() {
         let options = robot.run_options(ControllerParams::default());
         assert_eq!(options.hold_joints, robot.file.hold_joints, "{name}");
         assert_eq!(options.offset_reference_q.len(), nq, "{name}");
-        let setup = Setup::new(
+        let setup = Testbed::new(
             common::assets(),
             robot,
             options,
@@ -79,7 +80,7 @@ fn every_shipped_arm_loads_and_tracks_under_exact_backstepping() {
         // case 1: the controller knows the payload and the joints are frictionless
         let case = setup.case(&CaseSpec::Number(1)).unwrap();
         let run = setup
-            .harness()
+            .closed_loop()
             .run_trajectory(&case, ControllerKind::Backstepping, 3, 0, false)
             .unwrap();
         assert!(
@@ -105,11 +106,11 @@ fn every_shipped_arm_learns_case_2_from_its_shipped_weights_better_than_backstep
         let robot = common::robot(name);
         let options = robot.run_options(robot.params().clone());
         let kinds = [ControllerKind::Backstepping, ControllerKind::Learned];
-        let setup = Setup::new(common::assets(), robot, options, &kinds, None).unwrap();
+        let setup = Testbed::new(common::assets(), robot, options, &kinds, None).unwrap();
         // case 2: a payload the controllers do not know
         let case = setup.case(&CaseSpec::Number(2)).unwrap();
         let [backstepping, learned] = kinds.map(|kind| {
-            let run = setup.harness().run_trajectory(&case, kind, 3, 0, false);
+            let run = setup.closed_loop().run_trajectory(&case, kind, 3, 0, false);
             run.unwrap_or_else(|e| panic!("{name} {kind}: {e}"))
                 .metrics
                 .rms_tool_error
@@ -126,7 +127,7 @@ fn other_arms_draw_paths_that_pass_their_limits() {
     for name in ["ur10", "panda"] {
         let robot = common::robot(name);
         let model = robot.model.clone();
-        let setup = Setup::new(
+        let setup = Testbed::new(
             common::assets(),
             robot,
             common::robot(name).run_options(ControllerParams::default()),
@@ -135,9 +136,9 @@ fn other_arms_draw_paths_that_pass_their_limits() {
         )
         .unwrap();
         let mut check = LimitsCheck::new(&model, PathLimits::default()).unwrap();
-        let joint_box = setup.harness().options().joint_box.clone();
+        let joint_box = setup.closed_loop().options().joint_box.clone();
         for i in 0..5 {
-            let path = setup.harness().trajectory(1, 0, i).unwrap();
+            let path = setup.closed_loop().trajectory(1, 0, i).unwrap();
             assert_eq!(
                 check.path_rejection(&path).unwrap(),
                 None,
@@ -415,7 +416,7 @@ fn a_robot_without_weights_says_so_when_a_learned_controller_needs_them() {
     let assets = scratch_assets("noweights", "bare", &text);
     let robot = assets.robot(&RobotSpec::Name("bare".to_owned())).unwrap();
     let options = robot.run_options(ControllerParams::default());
-    Setup::new(
+    Testbed::new(
         assets.clone(),
         robot.clone(),
         options.clone(),
@@ -423,7 +424,7 @@ fn a_robot_without_weights_says_so_when_a_learned_controller_needs_them() {
         None,
     )
     .unwrap();
-    let err = Setup::new(assets, robot, options, &[ControllerKind::Learned], None).unwrap_err();
+    let err = Testbed::new(assets, robot, options, &[ControllerKind::Learned], None).unwrap_err();
     assert!(
         matches!(err, HarnessError::NoWeights { ref robot, .. } if robot == "ur5"),
         "{err}"
@@ -450,7 +451,7 @@ fn shipped_test_loss(name: &str, stem: &str) -> (f64, f64) {
         .collect();
     let assets = common::assets();
     let paper = harness::CollectOptions::paper(&assets, &robot, 0).unwrap();
-    let setup = Setup::new(
+    let setup = Testbed::new(
         assets,
         robot,
         options,
@@ -481,7 +482,7 @@ fn shipped_test_loss(name: &str, stem: &str) -> (f64, f64) {
         "{name}"
     );
     assert_eq!(data.metadata["robot"], name);
-    let bank = setup.harness().bank().unwrap();
+    let bank = setup.closed_loop().bank().unwrap();
     let (nq, std) = (data.nq, bank.normalizer().output_std());
     let mut work = nn::BankData::new(bank, 1);
     let (mut x, mut f) = (vec![0.0; bank.n_inputs()], vec![0.0; bank.n_nets()]);

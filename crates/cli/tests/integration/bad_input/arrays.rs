@@ -42,7 +42,7 @@ fn backstepping() -> Box<dyn controllers::Controller> {
 fn learned() -> Box<dyn controllers::Controller> {
     let assets = Assets::locate(None).unwrap();
     let case = assets.case(&CaseSpec::Number(1)).unwrap();
-    let setup = Setup::new(
+    let setup = Testbed::new(
         assets,
         ur5_robot(),
         RunOptions::default(),
@@ -51,7 +51,7 @@ fn learned() -> Box<dyn controllers::Controller> {
     )
     .unwrap();
     setup
-        .harness()
+        .closed_loop()
         .controller(&case, ControllerKind::Learned, 0, 0)
         .unwrap()
 }

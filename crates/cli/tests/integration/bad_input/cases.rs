@@ -2,7 +2,7 @@
 
 use super::*;
 
-type CaseRow = Bad<(&'static str, &'static str), ControllerError>;
+type CaseRow = Bad<(&'static str, &'static str), CaseError>;
 type UnknownCaseRow = Bad<CaseSpec, HarnessError>;
 
 /// Each row edits `assets/cases/case5.toml` (which has a payload and events) once.
@@ -11,25 +11,25 @@ fn case_rows() -> Vec<CaseRow> {
         Bad {
             name: "unknown top-level key",
             input: ("controller_knows_payload", "controller_know_payload"),
-            variant: variant!(ControllerError::MalformedCase { .. }),
+            variant: variant!(CaseError::Malformed { .. }),
             names: &["unknown field `controller_know_payload`", "edited.toml"],
         },
         Bad {
             name: "unknown payload key",
             input: ("[payload]\n", "[payload]\ncolour = \"red\"\n"),
-            variant: variant!(ControllerError::MalformedCase { .. }),
+            variant: variant!(CaseError::Malformed { .. }),
             names: &["unknown field `colour`", "edited.toml"],
         },
         Bad {
             name: "unknown event key",
             input: ("[[events]]\n", "[[events]]\nwhen = 3\n"),
-            variant: variant!(ControllerError::MalformedCase { .. }),
+            variant: variant!(CaseError::Malformed { .. }),
             names: &["unknown field `when`", "edited.toml"],
         },
         Bad {
             name: "wrong value type",
             input: ("friction = 0.173", "friction = \"lots\""),
-            variant: variant!(ControllerError::MalformedCase { .. }),
+            variant: variant!(CaseError::Malformed { .. }),
             names: &["friction", "edited.toml"],
         },
     ]
@@ -75,7 +75,7 @@ fn unknown_and_malformed_cases_are_typed_errors() {
     let unreadable = Bad {
         name: "unreadable case file",
         input: "/nonexistent/case9.toml",
-        variant: variant!(ControllerError::Io { .. }),
+        variant: variant!(CaseError::Io { .. }),
         names: &["cannot read case file /nonexistent/case9.toml"],
     };
     expect_rejections(&[unreadable], |path| Case::from_file(path).map(drop));
@@ -88,10 +88,7 @@ fn a_case_files_parse_error_is_the_case_files_not_the_controllers() {
     let assets = Assets::locate(None).unwrap();
     let err = assets.case(&CaseSpec::Path(path.clone())).unwrap_err();
     assert!(
-        matches!(
-            err,
-            HarnessError::Case(ControllerError::MalformedCase { .. })
-        ),
+        matches!(err, HarnessError::Case(CaseError::Malformed { .. })),
         "{err:?}"
     );
     let message = err.to_string();

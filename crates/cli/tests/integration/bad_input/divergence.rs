@@ -70,7 +70,7 @@ fn a_diverging_run_fails_the_cli_and_is_a_benchmark_result() {
         .unwrap()
         .case(&CaseSpec::Path(case.clone()))
         .unwrap();
-    let err = Harness::new(ur5(), RunOptions::default())
+    let err = ClosedLoop::new(ur5(), RunOptions::default())
         .unwrap()
         .run_trajectory(&loaded, ControllerKind::Backstepping, 0, 0, false)
         .unwrap_err()

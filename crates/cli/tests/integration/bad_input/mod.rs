@@ -20,10 +20,11 @@ use std::collections::{BTreeMap, HashMap};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
-use controllers::{Backstepping, BacksteppingGains, Case, ControllerError, Quintic, Reference};
+use controllers::{Backstepping, BacksteppingGains, ControllerError, Quintic, Reference};
 use dynamics::{Data, DynamicsError, Model, Payload};
 use harness::{
-    Assets, CaseSpec, ControllerKind, Harness, HarnessError, Robot, RobotSpec, RunOptions, Setup,
+    Assets, Case, CaseError, CaseSpec, ClosedLoop, ControllerKind, HarnessError, Robot, RobotSpec,
+    RunOptions, Testbed,
 };
 use nalgebra::Vector3;
 use nn::{Bank, BankConfig, NnError, Normalizer};
@@ -218,7 +219,7 @@ fn the_unedited_inputs_are_accepted() {
     Case::from_file(cases::edited_case(&dir, ("", ""))).unwrap();
     let weights = dir.join("weights.safetensors");
     std::fs::write(&weights, weights::rewrite(&shipped_weights(), |_, _| ())).unwrap();
-    Harness::new(ur5(), RunOptions::default())
+    ClosedLoop::new(ur5(), RunOptions::default())
         .unwrap()
         .with_bank(Bank::load(&weights).unwrap())
         .unwrap();

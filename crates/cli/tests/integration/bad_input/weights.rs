@@ -191,7 +191,7 @@ fn bad_weights_files_are_typed_errors() {
     // through the front ends' path, unwrapped from the error that names the file
     expect_rejections(&indexed, |&i| {
         let assets = Assets::locate(None)?;
-        match Setup::new(
+        match Testbed::new(
             assets,
             ur5_robot(),
             RunOptions::default(),

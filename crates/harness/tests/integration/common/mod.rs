@@ -3,7 +3,7 @@
 #![allow(dead_code, clippy::unwrap_used)]
 
 use harness::{
-    Assets, CaseSpec, ControllerKind, Harness, NamedCase, Robot, RobotSpec, RunOptions, Setup,
+    Assets, CaseSpec, ClosedLoop, ControllerKind, NamedCase, Robot, RobotSpec, RunOptions, Testbed,
 };
 
 /// The repository's `assets/`.
@@ -33,13 +33,13 @@ pub fn ur5_bench(plan: harness::bench::BenchPlan) -> harness::bench::Bench {
 
 /// The repository's UR5 under `options`, ready to run `kinds` (with the shipped
 /// weights where one needs them).
-pub fn ur5_setup(options: RunOptions, kinds: &[ControllerKind]) -> Setup {
-    Setup::new(assets(), ur5(), options, kinds, None).unwrap()
+pub fn ur5_setup(options: RunOptions, kinds: &[ControllerKind]) -> Testbed {
+    Testbed::new(assets(), ur5(), options, kinds, None).unwrap()
 }
 
 /// The harness on the repository's UR5 with the shipped weights.
-pub fn shipped(options: RunOptions) -> Harness {
+pub fn shipped(options: RunOptions) -> ClosedLoop {
     ur5_setup(options, &[ControllerKind::Learned])
-        .harness()
+        .closed_loop()
         .clone()
 }

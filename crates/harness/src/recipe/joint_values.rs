@@ -1,9 +1,8 @@
 //! A per-joint quantity as a case or robot file writes it: one value for every joint, or one
 //! value per joint.
 
+use controllers::ControllerError;
 use serde::{Deserialize, Serialize};
-
-use crate::error::ControllerError;
 
 /// `friction = 0.5` (every joint) or `friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]` (one per
 /// joint). A robot file's `joint_scale` turns the first into the second

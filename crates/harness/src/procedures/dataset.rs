@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use safetensors::tensor::{Dtype, SafeTensors};
 
-use crate::HarnessError;
+use crate::error::HarnessError;
 
 /// Names of the tensors, in file order.
 pub const TENSORS: [&str; 4] = ["q", "qd", "qdd", "tau"];

@@ -1,21 +1,24 @@
-//! What both front ends build first ([`Setup`]), and a single run with its optional MCAP log.
+//! What both front ends build first ([`Testbed`]), and a single run with its optional MCAP log.
 
 use std::path::Path;
 
-use crate::StoppedRun;
+use crate::closed_loop::record::RunRecord;
+use crate::closed_loop::{ClosedLoop, StoppedRun};
+use crate::error::HarnessError;
 use crate::mcap_log::{self, RunMetadata, RunStatus};
-use crate::{
-    Assets, CaseSpec, ControllerKind, Harness, HarnessError, NamedCase, Robot, RunOptions,
-    RunRecord,
-};
+use crate::recipe::assets::Assets;
+use crate::recipe::case_spec::{CaseSpec, NamedCase};
+use crate::recipe::controller_id::ControllerKind;
+use crate::recipe::robot::Robot;
+use crate::recipe::run_options::RunOptions;
 
-/// The assets, the robot, the closed-loop [`Harness`] with its options, and the network bank
+/// The assets, the robot, the closed-loop [`ClosedLoop`] with its options, and the network bank
 /// when a learned controller is to run.
 #[derive(Debug, Clone)]
-pub struct Setup {
+pub struct Testbed {
     assets: Assets,
     robot: Robot,
-    harness: Harness,
+    harness: ClosedLoop,
     weights_sha256: Option<String>,
 }
 
@@ -37,7 +40,7 @@ pub struct LoggedRun {
     pub log_status: Option<RunStatus>,
 }
 
-impl Setup {
+impl Testbed {
     /// `robot` (loaded from `assets`, which also give the cases) under `options` (usually
     /// [`Robot::run_options`]); the network bank (`weights`, or the robot's shipped model) is
     /// loaded when one of `kinds` needs it.
@@ -47,8 +50,8 @@ impl Setup {
         options: RunOptions,
         kinds: &[ControllerKind],
         weights: Option<&Path>,
-    ) -> Result<Setup, HarnessError> {
-        let harness = Harness::new(robot.model.clone(), options)?;
+    ) -> Result<Testbed, HarnessError> {
+        let harness = ClosedLoop::new(robot.model.clone(), options)?;
         let (harness, weights_sha256) = if kinds.iter().any(|k| k.needs_bank()) {
             let file = robot.weights(weights)?;
             let in_file = |source: HarnessError| HarnessError::Weights {
@@ -63,7 +66,7 @@ impl Setup {
         } else {
             (harness, None)
         };
-        Ok(Setup {
+        Ok(Testbed {
             assets,
             robot,
             harness,
@@ -82,7 +85,7 @@ impl Setup {
     }
 
     /// The closed loop.
-    pub fn harness(&self) -> &Harness {
+    pub fn closed_loop(&self) -> &ClosedLoop {
         &self.harness
     }
 
@@ -96,10 +99,13 @@ impl Setup {
         self.assets.case_on(spec, &self.robot)
     }
 
-    /// The data collection of `options` on the robot ([`Harness::collect`]); the dataset's
+    /// The data collection of `options` on the robot ([`ClosedLoop::collect`]); the dataset's
     /// metadata also names the robot and its net joints, which `python -m idlearn.training`
     /// builds the nets from.
-    pub fn collect(&self, options: &crate::CollectOptions) -> Result<crate::Dataset, HarnessError> {
+    pub fn collect(
+        &self,
+        options: &crate::procedures::collect::CollectOptions,
+    ) -> Result<crate::procedures::dataset::Dataset, HarnessError> {
         let mut dataset = self.harness.collect(options)?;
         let joints = |j: &[usize]| j.iter().map(usize::to_string).collect::<Vec<_>>().join(",");
         for (key, value) in [

@@ -1,15 +1,15 @@
 //! The plant that is not the controllers' model: each link's inertia perturbed, the joints'
 //! armature (reflected rotor inertia), and friction beyond the case's Coulomb value.
 
-use controllers::JointValues;
+use controllers::standard_normal;
 use dynamics::{InertiaSpread, Model};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::Stribeck;
 
-use super::expand;
-use crate::HarnessError;
-use crate::normal::standard_normal;
+use crate::error::HarnessError;
+use crate::realism::expand;
+use crate::recipe::joint_values::JointValues;
 
 /// A profile's `[plant]`: how the plant's arm differs from the model the controllers hold.
 /// Every value zero is the model itself.
@@ -78,7 +78,7 @@ impl PlantError {
         }
     }
 
-    pub(super) fn check_values(
+    pub(crate) fn check_values(
         &self,
         bad: &dyn Fn(&str, &str) -> HarnessError,
     ) -> Result<(), HarnessError> {

@@ -1,15 +1,17 @@
 //! One trajectory of a case on the plant, stepped by whoever holds the controller: the
-//! harness's own loop ([`crate::Harness::run_trajectory`]) and the Gymnasium environment alike,
+//! harness's own loop ([`crate::closed_loop::ClosedLoop::run_trajectory`]) and the Gymnasium environment alike,
 //! so both apply the case's payload schedule, sample the desired motion and score the tool
 //! error the same way.
 
-use controllers::seed::Stream;
-use controllers::{Case, Quintic, Reference, TrackingAccumulator, TrackingMetrics};
+use controllers::{Quintic, Reference};
 use dynamics::{Data, Model};
 use sim::{Plant, PlantConfig};
 
-use crate::HarnessError;
+use crate::closed_loop::metrics::{TrackingAccumulator, TrackingMetrics};
+use crate::error::HarnessError;
 use crate::realism::{Actuators, Realism, RealismSeeds, Sensors};
+use crate::recipe::case::Case;
+use crate::seed::Stream;
 
 /// What the controllers read after a step: the sensors' readings and the torque the drives
 /// report, each of length `nq`. With exact sensors and drives, the plant's state itself.

@@ -10,7 +10,7 @@ use controllers::{
 };
 use serde::{Deserialize, Serialize};
 
-use crate::HarnessError;
+use crate::error::HarnessError;
 
 /// One controller parameter as a front end offers it: the command line builds a flag of each
 /// (`--offset-rate <C>`, this help, `[default: 0.15]`) and sets the values given through

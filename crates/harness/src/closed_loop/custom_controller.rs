@@ -13,7 +13,10 @@ use std::sync::Arc;
 use controllers::{Controller, ControllerError, Reference, Telemetry};
 use dynamics::Model;
 
-use crate::{ControllerId, ControllerParams, HarnessError, NamedCase};
+use crate::error::HarnessError;
+use crate::recipe::case_spec::NamedCase;
+use crate::recipe::controller_id::ControllerId;
+use crate::recipe::params::ControllerParams;
 
 /// What a custom controller's factory is given for one run.
 #[derive(Debug, Clone, Copy)]

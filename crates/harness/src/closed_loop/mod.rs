@@ -2,13 +2,21 @@
 //! ([`controllers`]) along a random quintic, with the case's payload schedule, friction and
 //! damping.
 //!
+//! The loop's parts each have their file: the trajectory on the plant ([`episode`]), what a run
+//! records ([`record`]) and scores ([`metrics`]), and the controllers a user brings
+//! ([`custom_controller`]).
+//!
 //! Every run is a pure function of `(case, controller, seed, trajectory index, options)`: the
 //! trajectory's random stream is derived from `(seed, case id, trajectory index)` (the same
 //! trajectory for every controller) and the learned controller's from
 //! `(seed, case id, trajectory index, controller)`, so results are bit-identical whatever the
 //! order or the thread runs execute in.
 
-use controllers::seed::{self, Stream};
+pub mod custom_controller;
+pub mod episode;
+pub mod metrics;
+pub mod record;
+
 use controllers::{
     Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
     MomentumObserver, OnlineMode, Quintic, SlotineLi, TrajectorySampler,
@@ -16,12 +24,16 @@ use controllers::{
 use dynamics::Model;
 use rand_chacha::ChaCha8Rng;
 
-use crate::PayloadTracking;
-use crate::custom::{Checked, ControllerContext, CustomController};
-use crate::path_test::AnyCheck;
+use crate::closed_loop::custom_controller::{Checked, ControllerContext, CustomController};
+use crate::closed_loop::episode::Episode;
+use crate::closed_loop::record::{PayloadTracking, RunRecord, StepLog};
+use crate::error::HarnessError;
 use crate::realism::RealismSeeds;
-use crate::record::{RunRecord, StepLog};
-use crate::{ControllerId, ControllerKind, Episode, HarnessError, NamedCase, RunOptions};
+use crate::recipe::case_spec::NamedCase;
+use crate::recipe::controller_id::{ControllerId, ControllerKind};
+use crate::recipe::path_check::AnyCheck;
+use crate::recipe::run_options::RunOptions;
+use crate::seed::{self, Stream};
 
 /// What the loop hands a step visitor: the state a control step started from and its outcome.
 pub(crate) struct StepView<'a> {
@@ -66,16 +78,16 @@ impl From<StoppedRun> for HarnessError {
 /// runs trajectories. Shared immutably between threads: every run builds its own plant and
 /// controller.
 #[derive(Debug, Clone)]
-pub struct Harness {
+pub struct ClosedLoop {
     model: Model,
     bank: Option<nn::Bank>,
     options: RunOptions,
 }
 
-impl Harness {
+impl ClosedLoop {
     /// A harness on `model` (the URDF model without payload) without a network bank; checks
     /// the options.
-    pub fn new(model: Model, options: RunOptions) -> Result<Harness, HarnessError> {
+    pub fn new(model: Model, options: RunOptions) -> Result<ClosedLoop, HarnessError> {
         Self::sampler(&model, &options)?;
         options
             .params
@@ -87,7 +99,7 @@ impl Harness {
         }
         .validate(model.nq())?;
         options.realism.validate(model.name(), model.nq())?;
-        Ok(Harness {
+        Ok(ClosedLoop {
             model,
             bank: None,
             options,
@@ -96,7 +108,7 @@ impl Harness {
 
     /// Adds the network bank the learned controllers start from, checking that it fits the
     /// model.
-    pub fn with_bank(mut self, bank: nn::Bank) -> Result<Harness, HarnessError> {
+    pub fn with_bank(mut self, bank: nn::Bank) -> Result<ClosedLoop, HarnessError> {
         LearnedController::check_bank(&bank, self.model.nq())?;
         self.bank = Some(bank);
         Ok(self)
@@ -278,7 +290,7 @@ impl Harness {
     }
 
     /// Runs trajectory `index` of `case` under the custom controller `custom` (on the robot
-    /// named `robot`), as [`Harness::run_trajectory`] runs a built-in: its factory gets the
+    /// named `robot`), as [`ClosedLoop::run_trajectory`] runs a built-in: its factory gets the
     /// run's [`ControllerContext`], and a failure of the controller (its factory's or a step's
     /// error, a torque that is not finite) stops the run with
     /// [`HarnessError::ControllerFailed`].

@@ -3,9 +3,9 @@
 use std::fmt;
 use std::path::PathBuf;
 
-use controllers::Case;
+use crate::recipe::case::Case;
 
-/// A case as a user names it, resolved by [`crate::Assets::case`].
+/// A case as a user names it, resolved by [`crate::recipe::assets::Assets::case`].
 #[derive(Debug, Clone, PartialEq)]
 pub enum CaseSpec {
     /// `N`: the file `cases/caseN.toml` (paper case N for 1 to 5).

@@ -19,11 +19,16 @@
 //! value is then rounded to three significant digits and evaluated once more, so that the
 //! case files hold round numbers whose errors are recorded.
 
-use controllers::JointValues;
 use dynamics::FrictionModel;
 
 use crate::bench::{Bench, BenchPlan, Execution};
-use crate::{Assets, CaseSpec, ControllerKind, ControllerParams, HarnessError, Robot};
+use crate::error::HarnessError;
+use crate::recipe::assets::Assets;
+use crate::recipe::case_spec::CaseSpec;
+use crate::recipe::controller_id::ControllerKind;
+use crate::recipe::joint_values::JointValues;
+use crate::recipe::params::ControllerParams;
+use crate::recipe::robot::Robot;
 
 /// The paper's Table III backstepping means the calibration aims at (m).
 pub const CASE_2_TARGET: f64 = 0.030;
@@ -213,7 +218,7 @@ pub fn calibrate(
 fn mean_error(
     assets: &Assets,
     robot: &Robot,
-    case: &controllers::Case,
+    case: &crate::recipe::case::Case,
     params: ControllerParams,
     plan: &CalibrationPlan,
 ) -> Result<f64, HarnessError> {
@@ -428,7 +433,7 @@ mod tests {
         assert_eq!(files.len(), 5);
         for (n, (name, text)) in (1..).zip(&files) {
             assert_eq!(name, &format!("case{n}.toml"));
-            let generated = controllers::Case::from_toml_str(text, name).unwrap();
+            let generated = crate::recipe::case::Case::from_toml_str(text, name).unwrap();
             let shipped = assets.case(&CaseSpec::Number(n)).unwrap().case;
             assert_eq!(generated, shipped, "{name}");
         }

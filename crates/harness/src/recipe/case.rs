@@ -26,12 +26,13 @@
 
 use std::path::Path;
 
+use controllers::ControllerError;
 use dynamics::{FrictionModel, Payload};
 use nalgebra::{Matrix3, Vector3};
 use serde::{Deserialize, Serialize};
 
-use crate::JointValues;
-use crate::error::ControllerError;
+use crate::error::CaseError;
+use crate::recipe::joint_values::JointValues;
 
 /// The payload the controllers assume when the case's payload is unknown to them, and the one
 /// the training data were collected with (paper §IV-D: "by default takes the mass to be 0.2 Kg").
@@ -70,8 +71,8 @@ impl PayloadSpec {
         }
     }
 
-    fn validate(&self, case: &str) -> Result<(), ControllerError> {
-        let invalid = |reason: String| ControllerError::InvalidCase {
+    fn validate(&self, case: &str) -> Result<(), CaseError> {
+        let invalid = |reason: String| CaseError::Invalid {
             name: case.to_owned(),
             reason,
         };
@@ -142,8 +143,8 @@ pub struct Case {
 
 impl Case {
     /// Parses and validates a case; `origin` names it in errors.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Case, ControllerError> {
-        let case: Case = toml::from_str(text).map_err(|e| ControllerError::MalformedCase {
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Case, CaseError> {
+        let case: Case = toml::from_str(text).map_err(|e| CaseError::Malformed {
             name: origin.to_owned(),
             message: e.to_string(),
         })?;
@@ -152,9 +153,9 @@ impl Case {
     }
 
     /// Reads, parses and validates a case file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Case, ControllerError> {
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Case, CaseError> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| ControllerError::Io {
+        let text = std::fs::read_to_string(path).map_err(|source| CaseError::Io {
             path: path.to_owned(),
             source,
         })?;
@@ -162,8 +163,8 @@ impl Case {
     }
 
     /// Checks values and event order (sizes against the model are checked by [`Case::check_nq`]).
-    pub fn validate(&self) -> Result<(), ControllerError> {
-        let invalid = |reason: String| ControllerError::InvalidCase {
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let invalid = |reason: String| CaseError::Invalid {
             name: self.name.clone(),
             reason,
         };
@@ -305,7 +306,7 @@ mod tests {
 
     #[test]
     fn a_case_without_a_description_has_an_empty_one() {
-        let good = include_str!("../../../assets/cases/case1.toml");
+        let good = include_str!("../../../../assets/cases/case1.toml");
         let line = good.lines().find(|l| l.starts_with("description")).unwrap();
         let without = good.replace(line, "");
         let case = Case::from_toml_str(&without, "no description").unwrap();
@@ -314,29 +315,29 @@ mod tests {
         let typo = without.replace("controller_knows_payload", "controller_know_payload");
         assert!(matches!(
             Case::from_toml_str(&typo, "typo"),
-            Err(ControllerError::MalformedCase { .. })
+            Err(CaseError::Malformed { .. })
         ));
     }
 
     #[test]
     fn unknown_fields_and_bad_values_are_rejected() {
-        let good = include_str!("../../../assets/cases/case1.toml");
+        let good = include_str!("../../../../assets/cases/case1.toml");
         assert!(Case::from_toml_str(good, "ok").is_ok());
         let typo = good.replace("controller_knows_payload", "controller_know_payload");
         assert!(matches!(
             Case::from_toml_str(&typo, "typo"),
-            Err(ControllerError::MalformedCase { .. })
+            Err(CaseError::Malformed { .. })
         ));
         let negative = good.replace("mass = 0.2", "mass = -0.2");
         assert!(matches!(
             Case::from_toml_str(&negative, "neg"),
-            Err(ControllerError::InvalidCase { .. })
+            Err(CaseError::Invalid { .. })
         ));
-        let c5 =
-            include_str!("../../../assets/cases/case5.toml").replace("step = 1300", "step = 100");
+        let c5 = include_str!("../../../../assets/cases/case5.toml")
+            .replace("step = 1300", "step = 100");
         assert!(matches!(
             Case::from_toml_str(&c5, "order"),
-            Err(ControllerError::InvalidCase { .. })
+            Err(CaseError::Invalid { .. })
         ));
     }
 }

@@ -11,7 +11,11 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use crate::{Assets, CaseSpec, ControllerParams, HarnessError, Robot};
+use crate::error::HarnessError;
+use crate::recipe::assets::Assets;
+use crate::recipe::case_spec::CaseSpec;
+use crate::recipe::params::ControllerParams;
+use crate::recipe::robot::Robot;
 
 /// The folder of the presets in an assets folder.
 pub(crate) const PRESETS_DIR: &str = "presets";
@@ -101,7 +105,7 @@ impl Assets {
             return Err(HarnessError::UnknownPreset {
                 spec: spec.to_owned(),
                 looked_for: format!("no file {}", path.display()),
-                available: crate::assets::toml_stems(&dir.join(PRESETS_DIR)),
+                available: crate::recipe::assets::toml_stems(&dir.join(PRESETS_DIR)),
             });
         }
         let text = std::fs::read_to_string(&path).map_err(|source| HarnessError::Io {

@@ -16,14 +16,19 @@
 //! desired state there. The windows visit the states whole quintics visit, spread over many
 //! more paths for the same simulated steps.
 
-use controllers::seed::{self, Stream};
-use controllers::{Backstepping, Case, Controller, ControllerError, Reference, Telemetry};
+use controllers::{Backstepping, Controller, ControllerError, Dithered, Feedforward};
 use rand::Rng;
-use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use crate::normal::standard_normal;
-use crate::{Assets, CaseSpec, Dataset, Episode, Harness, HarnessError, Robot};
+use crate::closed_loop::ClosedLoop;
+use crate::closed_loop::episode::Episode;
+use crate::error::HarnessError;
+use crate::procedures::dataset::Dataset;
+use crate::recipe::assets::Assets;
+use crate::recipe::case::Case;
+use crate::recipe::case_spec::CaseSpec;
+use crate::recipe::robot::Robot;
+use crate::seed::{self, Stream};
 
 /// Which torque drives the arm along the quintic while collecting.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -110,7 +115,7 @@ impl CollectOptions {
     }
 }
 
-impl Harness {
+impl ClosedLoop {
     /// Runs the collection: trajectory `i` is drawn from the stream `(seed, Collection, i)` (its
     /// window's first step, if any, from `(seed, CollectionWindow, i)`) and tracked by
     /// backstepping (paper eq. 14) on the model the case lets the controller know; each control
@@ -187,11 +192,11 @@ impl Harness {
                     }
                     CollectFeedback::None => Box::new(Feedforward::new(nominal)),
                 };
-                let mut controller = Dithered {
+                let mut controller = Dithered::new(
                     inner,
-                    scale: inertia.iter().map(|m| m * options.dither).collect(),
-                    rng: seed::rng(options.seed, Stream::Dither, &[i]),
-                };
+                    inertia.iter().map(|m| m * options.dither).collect(),
+                    seed::rng(options.seed, Stream::Dither, &[i]),
+                )?;
                 let mut chunk = Dataset::with_capacity(nq, window.div_ceil(options.stride));
                 let mut step = 0;
                 self.simulate(&mut episode, &mut controller, |v| {
@@ -256,91 +261,12 @@ fn inertia_diagonal(model: &dynamics::Model, q: &[f64]) -> Result<Vec<f64>, Harn
     Ok(m.diagonal().iter().copied().collect())
 }
 
-/// The paper's collection torque (§IV-B): the nominal inverse dynamics at the measured state
-/// and the desired acceleration, `tau = RNEA(q, qd, qdd_d)` (Featherstone's RBDA, algorithm
-/// 5.1), with no feedback of the tracking error.
-struct Feedforward {
-    model: dynamics::Model,
-    data: dynamics::Data,
-    qdd_d: Vec<f64>,
-}
-
-impl Feedforward {
-    fn new(model: dynamics::Model) -> Feedforward {
-        Feedforward {
-            data: dynamics::Data::new(&model),
-            qdd_d: vec![0.0; model.nq()],
-            model,
-        }
-    }
-}
-
-impl Controller for Feedforward {
-    fn nq(&self) -> usize {
-        self.model.nq()
-    }
-
-    fn torque(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        reference: &Reference<'_>,
-        tau: &mut [f64],
-    ) -> Result<(), ControllerError> {
-        self.qdd_d.copy_from_slice(reference.qdd);
-        let out = dynamics::rnea(&self.model, &mut self.data, q, qd, reference.qdd)?;
-        tau.copy_from_slice(out.as_slice());
-        Ok(())
-    }
-
-    fn telemetry(&self) -> Telemetry<'_> {
-        Telemetry::reference_only(&self.qdd_d)
-    }
-}
-
-/// The collection's torque plus the seeded dither `scale_i · n_i`, `n ~ N(0, 1)` (see the
-/// module docs).
-struct Dithered {
-    inner: Box<dyn Controller>,
-    scale: Vec<f64>,
-    rng: ChaCha8Rng,
-}
-
-impl Controller for Dithered {
-    fn nq(&self) -> usize {
-        self.inner.nq()
-    }
-
-    fn torque(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        reference: &Reference<'_>,
-        tau: &mut [f64],
-    ) -> Result<(), ControllerError> {
-        self.inner.torque(q, qd, reference, tau)?;
-        if self.scale.iter().any(|&s| s != 0.0) {
-            for (t, s) in tau.iter_mut().zip(&self.scale) {
-                *t += s * standard_normal(&mut self.rng);
-            }
-        }
-        Ok(())
-    }
-
-    fn observe(&mut self, qdd: &[f64], tau_applied: &[f64]) -> Result<(), ControllerError> {
-        self.inner.observe(qdd, tau_applied)
-    }
-
-    fn telemetry(&self) -> Telemetry<'_> {
-        self.inner.telemetry()
-    }
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use crate::{RobotSpec, Setup};
+    use crate::recipe::robot::RobotSpec;
+    use crate::recipe::testbed::Testbed;
 
     /// The paper's collection (§IV-B) commands exactly the nominal inverse dynamics at each
     /// row's measured state and its quintic's desired acceleration: no feedback of the
@@ -354,8 +280,8 @@ mod tests {
             ..CollectOptions::paper(&assets, &robot, 3).unwrap()
         };
         let run_options = robot.run_options(robot.params().clone());
-        let setup = Setup::new(assets, robot, run_options, &[], None).unwrap();
-        let h = setup.harness();
+        let setup = Testbed::new(assets, robot, run_options, &[], None).unwrap();
+        let h = setup.closed_loop();
         let residual = |options: &CollectOptions| {
             let data = h.collect(options).unwrap();
             assert_eq!(data.metadata["feedback"], options.feedback.name());

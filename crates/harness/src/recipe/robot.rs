@@ -29,17 +29,22 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use controllers::{JointBox, JointValues};
+use controllers::JointBox;
 use dynamics::Model;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 
-use crate::{ControllerParams, HarnessError, NamedCase, PathTest, RunOptions};
+use crate::error::HarnessError;
+use crate::recipe::case_spec::NamedCase;
+use crate::recipe::joint_values::JointValues;
+use crate::recipe::params::ControllerParams;
+use crate::recipe::path_check::PathTest;
+use crate::recipe::run_options::RunOptions;
 
 /// The robot every command runs unless told otherwise.
 pub const DEFAULT_ROBOT: &str = "ur5";
 
-/// A robot as a user names it, resolved by [`crate::Assets::robot`].
+/// A robot as a user names it, resolved by [`crate::recipe::assets::Assets::robot`].
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum RobotSpec {
     /// A name: the file `robots/<name>.toml` of the assets folder.
@@ -148,13 +153,13 @@ pub struct CollectSettings {
     pub trajectories: usize,
     /// Keep every `stride`-th control step.
     pub stride: usize,
-    /// Acceleration dither (rad/s²), see [`crate::CollectOptions::dither`].
+    /// Acceleration dither (rad/s²), see [`crate::procedures::collect::CollectOptions::dither`].
     pub dither: f64,
-    /// Steps of each trajectory's window, see [`crate::CollectOptions::window`]; absent: whole
+    /// Steps of each trajectory's window, see [`crate::procedures::collect::CollectOptions::window`]; absent: whole
     /// trajectories.
     pub window: Option<usize>,
-    /// The torque that drives the arm, see [`crate::CollectOptions::feedback`].
-    pub feedback: crate::CollectFeedback,
+    /// The torque that drives the arm, see [`crate::procedures::collect::CollectOptions::feedback`].
+    pub feedback: crate::procedures::collect::CollectFeedback,
 }
 
 impl Default for CollectSettings {
@@ -165,7 +170,7 @@ impl Default for CollectSettings {
             stride: 1,
             dither: 0.0,
             window: None,
-            feedback: crate::CollectFeedback::None,
+            feedback: crate::procedures::collect::CollectFeedback::None,
         }
     }
 }

@@ -6,10 +6,10 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::HarnessError;
-use crate::case_spec::{CaseSpec, NamedCase};
+use crate::error::HarnessError;
 use crate::realism::{Effect, Realism};
-use crate::robot::{DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, ShippedWeights};
+use crate::recipe::case_spec::{CaseSpec, NamedCase};
+use crate::recipe::robot::{DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, ShippedWeights};
 
 /// The robot files' folder inside an assets folder.
 const ROBOTS_DIR: &str = "robots";
@@ -21,19 +21,19 @@ const REALISM_DIR: &str = "realism";
 /// The repository's files, compiled in for installations without the repository.
 mod embedded {
     /// The default robot's file, URDF and weights.
-    pub const ROBOT: &str = include_str!("../../../assets/robots/ur5.toml");
-    pub const URDF: &str = include_str!("../../../assets/ur5/ur5.urdf");
+    pub const ROBOT: &str = include_str!("../../../../assets/robots/ur5.toml");
+    pub const URDF: &str = include_str!("../../../../assets/ur5/ur5.urdf");
     pub const CASES: [(&str, &str); 5] = [
-        ("case1", include_str!("../../../assets/cases/case1.toml")),
-        ("case2", include_str!("../../../assets/cases/case2.toml")),
-        ("case3", include_str!("../../../assets/cases/case3.toml")),
-        ("case4", include_str!("../../../assets/cases/case4.toml")),
-        ("case5", include_str!("../../../assets/cases/case5.toml")),
+        ("case1", include_str!("../../../../assets/cases/case1.toml")),
+        ("case2", include_str!("../../../../assets/cases/case2.toml")),
+        ("case3", include_str!("../../../../assets/cases/case3.toml")),
+        ("case4", include_str!("../../../../assets/cases/case4.toml")),
+        ("case5", include_str!("../../../../assets/cases/case5.toml")),
     ];
-    pub const WEIGHTS: &[u8] = include_bytes!("../../../assets/weights/ur5_table1.safetensors");
+    pub const WEIGHTS: &[u8] = include_bytes!("../../../../assets/weights/ur5_table1.safetensors");
     /// The realism profiles.
     pub const REALISM: [(&str, &str); 1] =
-        [("ur5", include_str!("../../../assets/realism/ur5.toml"))];
+        [("ur5", include_str!("../../../../assets/realism/ur5.toml"))];
 }
 
 /// The repository's `assets/` folder, as seen from where this crate was built.
@@ -178,8 +178,8 @@ impl Assets {
                     });
                 };
                 let origin = format!("embedded {name}.toml");
-                let case =
-                    controllers::Case::from_toml_str(text, &origin).map_err(HarnessError::Case)?;
+                let case = crate::recipe::case::Case::from_toml_str(text, &origin)
+                    .map_err(HarnessError::Case)?;
                 Ok(NamedCase::new(case, origin))
             }
         }
@@ -198,7 +198,7 @@ impl Assets {
                 available: self.available_cases(),
             });
         }
-        let case = controllers::Case::from_file(path).map_err(HarnessError::Case)?;
+        let case = crate::recipe::case::Case::from_file(path).map_err(HarnessError::Case)?;
         Ok(NamedCase::new(case, path.display().to_string()))
     }
 

@@ -2,8 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::ControllerId;
-use controllers::TrackingMetrics;
+use crate::closed_loop::metrics::TrackingMetrics;
+use crate::recipe::controller_id::ControllerId;
 
 /// Per-step signals of one run, row-major `steps × nq` (or `steps × 3`) arrays.
 ///
@@ -164,12 +164,12 @@ pub struct PayloadTracking {
 
 impl PayloadTracking {
     /// The relative tolerance of "the estimate matches": 5 % of the carried mass, or of the
-    /// nominal payload ([`controllers::NOMINAL_PAYLOAD_MASS`]) while the plant carries less.
+    /// nominal payload ([`crate::recipe::case::NOMINAL_PAYLOAD_MASS`]) while the plant carries less.
     pub const TOLERANCE: f64 = 0.05;
 
     /// Whether `estimate` (kg) matches `carried` (kg) within [`PayloadTracking::TOLERANCE`].
     pub fn within_tolerance(estimate: f64, carried: f64) -> bool {
         (estimate - carried).abs()
-            <= Self::TOLERANCE * carried.max(controllers::NOMINAL_PAYLOAD_MASS)
+            <= Self::TOLERANCE * carried.max(crate::recipe::case::NOMINAL_PAYLOAD_MASS)
     }
 }

@@ -3,7 +3,9 @@
 use controllers::{JointBox, WorkspaceMargins};
 use sim::PlantConfig;
 
-use crate::{ControllerParams, PathTest, Realism};
+use crate::realism::Realism;
+use crate::recipe::params::ControllerParams;
+use crate::recipe::path_check::PathTest;
 
 /// The UR5's wrist 3, which the paper's trajectories leave still.
 const WRIST_3: usize = 5;
