@@ -67,6 +67,17 @@ pub enum SimError {
         /// What it exceeded: `a finite value`, or the speed guard and where it comes from.
         limit: String,
     },
+    /// Another simulator's engine ([`crate::Engine`]) failed a step, refused a reset or a
+    /// payload, or returned a state that is not finite: the engine's failure, not the arm's.
+    #[error("engine `{engine}` failed{}: {reason}", step.map(|s| format!(" at step {s}")).unwrap_or_default())]
+    EngineFailed {
+        /// The engine's name.
+        engine: String,
+        /// The control step (0-based) it failed at; `None` for a reset or a payload.
+        step: Option<u64>,
+        /// What went wrong, in the engine's words.
+        reason: String,
+    },
     /// The plant diverged earlier; it must be [`crate::Plant::reset`] before it steps again.
     #[error("the plant diverged at step {step}; reset it before stepping")]
     ResetRequired {

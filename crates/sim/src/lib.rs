@@ -35,17 +35,24 @@
 //! - joint armature (reflected rotor inertia, [`dynamics::Model::armature`]) as Rapier's
 //!   per-DoF armature, which adds it to the diagonal of the joint-space mass matrix;
 //! - a payload at the tool frame, changeable at any step; no contacts, no joint limits.
+//!
+//! Another simulator's engine (PyBullet, MuJoCo, ...) becomes a plant with the same state,
+//! checks and errors through [`EnginePlant`]: it integrates, the plant around it clamps,
+//! measures and guards as [`Plant`] does.
 
 mod config;
 mod convert;
+mod engine;
 mod error;
 mod plant;
+mod readout;
 mod speed_guard;
 mod state;
 mod stribeck;
 
 pub use config::{PAPER_DT, PlantConfig};
 pub use dynamics::FrictionModel;
+pub use engine::{Engine, EnginePlant};
 pub use error::SimError;
 pub use plant::Plant;
 pub use speed_guard::SpeedGuard;

@@ -3,7 +3,7 @@
 use crate::{SimError, Stribeck};
 
 /// Checks that `v` has `nq` entries.
-pub(super) fn check_size(what: &'static str, v: &[f64], nq: usize) -> Result<(), SimError> {
+pub(crate) fn check_size(what: &'static str, v: &[f64], nq: usize) -> Result<(), SimError> {
     if v.len() == nq {
         Ok(())
     } else {
@@ -16,7 +16,7 @@ pub(super) fn check_size(what: &'static str, v: &[f64], nq: usize) -> Result<(),
 }
 
 /// Checks that `v` has `nq` entries, all finite.
-pub(super) fn check_vector(what: &'static str, v: &[f64], nq: usize) -> Result<(), SimError> {
+pub(crate) fn check_vector(what: &'static str, v: &[f64], nq: usize) -> Result<(), SimError> {
     check_size(what, v, nq)?;
     match v.iter().position(|x| !x.is_finite()) {
         None => Ok(()),

@@ -9,10 +9,8 @@ use crate::{FrictionModel, convert};
 impl Plant {
     /// Clamps `tau` to the effort limits into `state.tau_applied` and reports saturation.
     pub(super) fn clamp_command(&mut self, tau: &[f64]) {
-        for (i, (joint, &tau_i)) in self.joints.iter().zip(tau).enumerate() {
-            self.state.tau_applied[i] = tau_i.clamp(-joint.effort, joint.effort);
-            self.state.saturated[i] = tau_i.abs() > joint.effort;
-        }
+        let efforts = self.joints.iter().map(|joint| joint.effort);
+        crate::readout::clamp_command(&mut self.state, tau, efforts);
     }
 
     /// Sets each joint's friction bound for the applied torque and the speed at the start of

@@ -5,7 +5,7 @@
 //! (`checks`) each have their file.
 
 mod build;
-mod checks;
+pub(crate) mod checks;
 mod divergence;
 mod effort;
 mod joint;
@@ -189,18 +189,7 @@ impl Plant {
         self.read_state();
 
         // backward difference of qd over the step (the paper's measured acceleration)
-        let inv_dt = 1.0 / self.dt;
-        for ((qdd, &qd), &qd_before) in self
-            .state
-            .qdd
-            .iter_mut()
-            .zip(self.state.qd.iter())
-            .zip(self.qd_before.iter())
-        {
-            *qdd = (qd - qd_before) * inv_dt;
-        }
-        self.state.step += 1;
-        self.state.time = self.state.step as f64 * self.dt;
+        crate::readout::finish_step(&mut self.state, &self.qd_before, self.dt);
         self.check_divergence()?;
         Ok(&self.state)
     }

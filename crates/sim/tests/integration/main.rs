@@ -4,6 +4,7 @@
 mod armature;
 mod common;
 mod energy;
+mod engine;
 mod errors_and_determinism;
 mod joint_friction_damping;
 mod prismatic;
