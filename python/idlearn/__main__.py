@@ -1,9 +1,12 @@
 """``python -m idlearn bench``: the main job for an installed wheel, without cargo.
 
-It takes the options of ``idlearn bench`` (the controller parameters come from
-:func:`idlearn.default_parameters`, so both front ends name them alike), calls the same library
-function through :func:`idlearn.bench`, prints the same Table III and writes the same result
-files. Exit codes: 0 success, 1 an idlearn error, 2 a usage error.
+It takes the options of ``idlearn bench`` (the controller parameters' flags are built from the
+binary's own table, :func:`idlearn.parameter_table`), translates them into the keywords of
+:func:`idlearn.bench`, the same library call the binary makes, and prints the same Table III and
+writes the same result files. Every value is layered and checked by the library's run request,
+none here. Beyond the binary it takes ``--plant`` (another engine, ``idlearn.plants``) with
+``--plant-option`` and ``--workers``. Exit codes: 0 success, 1 an idlearn error, 2 a usage
+error.
 """
 
 from __future__ import annotations
@@ -34,6 +37,23 @@ def _joints(text: str) -> list[int]:
     return joints
 
 
+def _value(text: str) -> Any:
+    """A flag's value as a parameter file would read it: a TOML number, boolean or string
+    (a bare word is a string), so ``--kp 7`` and ``kp = 7`` are the same value."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _plant_option(text: str) -> tuple[str, Any]:
+    """``NAME=VALUE``, the value read as :func:`_value` reads it."""
+    name, sep, value = text.partition("=")
+    if not sep or not name:
+        raise argparse.ArgumentTypeError(f"`{text}` is not NAME=VALUE")
+    return name, _value(value)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="python -m idlearn",
@@ -50,7 +70,8 @@ def _parser() -> argparse.ArgumentParser:
         "--cases",
         type=_comma_list,
         metavar="CASES",
-        help="numbers, names in <assets>/cases/ or .toml paths (default: 1,2,3,4,5)",
+        help="numbers, names in <assets>/cases/ or .toml paths (default: the preset's, or "
+        "1,2,3,4,5)",
     )
     bench.add_argument("--trajectories", type=int, metavar="N", help="per case (default: 50)")
     bench.add_argument("--seed", type=int, help="master seed (default: 0)")
@@ -62,6 +83,13 @@ def _parser() -> argparse.ArgumentParser:
     )
     bench.add_argument(
         "--threads", type=int, default=0, metavar="N", help="worker threads (0: one per core)"
+    )
+    bench.add_argument(
+        "--workers",
+        type=int,
+        default=1,
+        metavar="N",
+        help="worker processes, for a Python plant or controller that holds the GIL (default: 1)",
     )
     bench.add_argument(
         "--out",
@@ -109,53 +137,70 @@ def _parser() -> argparse.ArgumentParser:
         metavar="FILE",
         help="a parameter file (name = value lines); a parameter flag given beside it wins",
     )
-    for name, default in _native.default_parameters().items():
-        kind = type(default) if isinstance(default, (int, float)) else str
+    bench.add_argument(
+        "--plant",
+        metavar="NAME",
+        help="the plant's engine: rapier (the default), or one of idlearn.plants (pybullet, "
+        "mujoco; pip install idlearn[pybullet], idlearn[mujoco])",
+    )
+    bench.add_argument(
+        "--plant-option",
+        type=_plant_option,
+        action="append",
+        metavar="NAME=VALUE",
+        help="an engine option of --plant (repeat for several), e.g. loading=default",
+    )
+    for parameter in _native.parameter_table():
+        name = parameter["name"]
         bench.add_argument(
             f"--{name.replace('_', '-')}",
             dest=name,
-            type=kind,
-            metavar=name.upper(),
-            help=f"controller parameter (default: {default})",
+            type=_value,
+            metavar=parameter["value_name"],
+            help=f"{parameter['help'].removesuffix('.')} [default: {parameter['default']}]",
         )
     return parser
 
 
+#: The options that become `bench`'s keywords under the same names.
+_KEYWORDS = (
+    "cases",
+    "controllers",
+    "trajectories",
+    "seed",
+    "threads",
+    "workers",
+    "mcap",
+    "weights",
+    "assets",
+    "robot",
+    "hold_joints",
+    "realism",
+    "preset",
+    "plant",
+)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    flags = {name: getattr(args, name) for name in _native.default_parameters()}
     if args.trajectories is not None and args.trajectories < 1:
         print("error: --trajectories must be at least 1", file=sys.stderr)
         return 2
+    keywords: dict[str, Any] = {name: getattr(args, name) for name in _KEYWORDS}
+    keywords["params_file"] = args.params
+    if args.plant_option:
+        keywords["plant_options"] = dict(args.plant_option)
+    for parameter in _native.parameter_table():
+        name = parameter["name"]
+        if getattr(args, name) is not None:
+            keywords[name] = getattr(args, name)
     try:
-        params: dict[str, Any] = {}
-        if args.params is not None:
-            # the file's own lines only, as the binary reads it: what it leaves out stays the
-            # robot's, the preset's or the realism profile's (read_parameters checks it whole)
-            checked = _native.read_parameters(args.params)
-            with args.params.open("rb") as f:
-                params = {name: checked[name] for name in tomllib.load(f)}  # type: ignore[literal-required]
-        params.update({name: value for name, value in flags.items() if value is not None})
-        report = _native.bench(
-            cases=args.cases,
-            controllers=args.controllers,
-            trajectories=args.trajectories,
-            seed=args.seed,
-            threads=args.threads,
-            weights=args.weights,
-            assets=args.assets,
-            robot=args.robot,
-            mcap=args.mcap,
-            hold_joints=args.hold_joints,
-            realism=args.realism,
-            preset=args.preset,
-            **params,
-        )
+        report = _native.bench(**keywords)
         for run in report.runs:
             if run["status"] != "ok":
                 print(
                     f"warning: {run['case']} {run['controller']} trajectory {run['trajectory']} "
-                    f"diverged: {run.get('error', '')}",
+                    f"{run['status']}: {run.get('error', '')}",
                     file=sys.stderr,
                 )
         report.write(args.out)

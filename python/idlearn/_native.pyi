@@ -12,6 +12,7 @@ __all__ = [
     "CONTROLLERS",
     "PAPER_DT",
     "PAPER_STEPS",
+    "REQUEST_KEYWORDS",
     "CaseError",
     "Controller",
     "ControllerError",
@@ -31,6 +32,7 @@ __all__ = [
     "bench",
     "case",
     "default_parameters",
+    "parameter_table",
     "parameters_toml",
     "read_parameters",
     "run_case",
@@ -47,11 +49,26 @@ PAPER_DT: Final[float]
 """The paper's control step, 5 s / 1540 steps."""
 PAPER_STEPS: Final[int]
 """The paper's control steps per trajectory."""
+REQUEST_KEYWORDS: Final[tuple[str, ...]]
+"""The run request's keywords every binding shares (beside the controller parameters):
+assets, robot, preset, realism, params_file, weights, hold_joints, net_threads, plant,
+plant_options."""
 
 _F64 = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
 _StrPath = str | PathLike[str]
 _CaseSpec = int | _StrPath | dict[str, Any]
+
+class _CustomPlant(Protocol):
+    """A plant stepped by the plant door (``idlearn.plants.Plant``'s protocol)."""
+
+    def reset(self, q: _F64, qd: _F64, /) -> None: ...
+    def set_payload(self, mass: float, com: _F64, inertia: _F64, /) -> None: ...
+    def step(self, tau: _F64, /) -> tuple[_ArrayLike, _ArrayLike]: ...
+
+_PlantEntry = str | tuple[str, Callable[[Any], _CustomPlant]]
+"""``"rapier"``, an engine of ``idlearn.plants`` by name, or a plant's name and the factory that
+gets each run's context."""
 _NetInput = Literal["desired", "reference"]
 _OffsetScale = Literal["inertia", "scalar"]
 
@@ -290,10 +307,13 @@ class Controller:
         seed: int = 0,
         trajectory: int = 0,
         *,
-        weights: _StrPath | None = None,
-        net_threads: int | None = None,
         assets: _StrPath | None = None,
         robot: _StrPath | None = None,
+        preset: str | None = None,
+        realism: _StrPath | None = None,
+        params_file: _StrPath | None = None,
+        weights: _StrPath | None = None,
+        net_threads: int | None = None,
         **params: Unpack[_Tuning],
     ) -> Controller: ...
     @staticmethod
@@ -441,8 +461,11 @@ class Episode:
         *,
         assets: _StrPath | None = None,
         robot: _StrPath | None = None,
+        preset: str | None = None,
         hold_joints: Sequence[int] | None = None,
         realism: _StrPath | None = None,
+        plant: _PlantEntry | None = None,
+        plant_options: dict[str, Any] | None = None,
     ) -> Episode: ...
     @property
     def state(self) -> State: ...
@@ -487,6 +510,16 @@ def default_parameters(
     robot: _StrPath | None = None, *, assets: _StrPath | None = None
 ) -> _Parameters: ...
 def parameters_toml(**params: Unpack[_Tuning]) -> str: ...
+
+class _ParameterRow(TypedDict):
+    """One controller parameter as the command line offers it."""
+
+    name: str
+    help: str
+    value_name: str
+    default: str
+
+def parameter_table() -> list[_ParameterRow]: ...
 def read_parameters(path: _StrPath) -> _Parameters: ...
 def _unpickle(class_: str, state: bytes) -> Any: ...
 def run_case(
@@ -495,13 +528,17 @@ def run_case(
     seed: int = 0,
     trajectory: int = 0,
     *,
-    weights: _StrPath | None = None,
-    net_threads: int | None = None,
+    mcap: _StrPath | None = None,
     assets: _StrPath | None = None,
     robot: _StrPath | None = None,
-    mcap: _StrPath | None = None,
-    hold_joints: Sequence[int] | None = None,
+    preset: str | None = None,
     realism: _StrPath | None = None,
+    params_file: _StrPath | None = None,
+    weights: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
+    net_threads: int | None = None,
+    plant: _PlantEntry | None = None,
+    plant_options: dict[str, Any] | None = None,
     **params: Unpack[_Tuning],
 ) -> Run: ...
 def sample_trajectory(
@@ -511,6 +548,7 @@ def sample_trajectory(
     *,
     assets: _StrPath | None = None,
     robot: _StrPath | None = None,
+    preset: str | None = None,
     hold_joints: Sequence[int] | None = None,
 ) -> Quintic: ...
 def case(
@@ -555,13 +593,16 @@ def bench(
     *,
     workers: int = 1,
     part: tuple[int, int] | None = None,
-    preset: str | None = None,
-    weights: _StrPath | None = None,
+    mcap: _StrPath | None = None,
     assets: _StrPath | None = None,
     robot: _StrPath | None = None,
-    mcap: _StrPath | None = None,
-    hold_joints: Sequence[int] | None = None,
+    preset: str | None = None,
     realism: _StrPath | None = None,
+    params_file: _StrPath | None = None,
+    weights: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
+    plant: _PlantEntry | None = None,
+    plant_options: dict[str, Any] | None = None,
     **params: Unpack[_Tuning],
 ) -> Report:
     """The Table III benchmark; ``workers`` > 1 runs it in that many processes (for Python

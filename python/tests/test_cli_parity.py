@@ -250,7 +250,12 @@ def option_names(help_text: str) -> set[str]:
     return set(re.findall(r"(?<![\w-])--[a-z][a-z-]*", help_text)) - {"--help", "--version"}
 
 
-def test_module_takes_the_binarys_bench_options() -> None:
+#: What only the module takes: the plants of `idlearn.plants` are Python engines, and worker
+#: processes serve Python plants and controllers, which hold the GIL.
+MODULE_ONLY = {"--plant", "--plant-option", "--workers"}
+
+
+def test_module_takes_the_binarys_bench_options_and_its_parameters_help() -> None:
     module = subprocess.run(
         [sys.executable, "-m", "idlearn", "bench", "--help"],
         capture_output=True,
@@ -258,7 +263,14 @@ def test_module_takes_the_binarys_bench_options() -> None:
         timeout=60,
         check=True,
     )
-    assert option_names(module.stdout) == option_names(cli("bench", "--help"))
+    binary = cli("bench", "--help")
+    assert option_names(module.stdout) == option_names(binary) | MODULE_ONLY
+    # the parameters' flags come from the binary's own table: the same help, word for word
+    flat = " ".join(module.stdout.split())
+    for parameter in idlearn.parameter_table():
+        words = " ".join(parameter["help"].removesuffix(".").split())
+        assert words in flat, parameter["name"]
+        assert words in " ".join(binary.split()), parameter["name"]
 
 
 @pytest.mark.parametrize("preset", [[], ["--preset", "paper"]], ids=["robot", "preset"])

@@ -12,7 +12,7 @@ use std::sync::Arc;
 
 use controllers::{Backstepping, Controller, ControllerError, Reference, Telemetry};
 use harness::bench::{Bench, BenchPlan, Execution};
-use harness::{Assets, CaseSpec, ControllerFactory, ControllerKind, RobotSpec};
+use harness::{CaseSpec, ControllerFactory, ControllerKind, RunRequest};
 
 /// Backstepping with its torque command scaled by `gain`.
 struct Scaled {
@@ -43,11 +43,11 @@ impl Controller for Scaled {
 }
 
 fn main() -> Result<(), harness::HarnessError> {
-    let assets = Assets::locate(None)?;
-    let robot = assets.robot(&RobotSpec::parse("ur5"))?;
-    let options = robot.run_options(Default::default());
+    let request = RunRequest {
+        cases: Some(vec![CaseSpec::Number(1), CaseSpec::Number(2)]),
+        ..RunRequest::default()
+    };
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(1), CaseSpec::Number(2)],
         controllers: vec![ControllerKind::Backstepping],
         trajectories: 4,
         seed: 0,
@@ -56,8 +56,7 @@ fn main() -> Result<(), harness::HarnessError> {
         let inner = Backstepping::new(context.model.clone(), context.params.gains())?;
         Ok(Box::new(Scaled { inner, gain: 1.05 }) as Box<dyn Controller>)
     });
-    let bench =
-        Bench::new(assets, robot, plan, options, None)?.with_controller("scaled", scaled)?;
+    let bench = Bench::new(&request, plan)?.with_controller("scaled", scaled)?;
     let report = bench.run(&Execution::default())?;
     print!("{}", report.text());
     Ok(())

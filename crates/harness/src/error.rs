@@ -210,6 +210,15 @@ pub enum HarnessError {
         /// What went wrong.
         reason: String,
     },
+    /// A custom plant's factory refused the run's plant: an effect its engine cannot apply, an
+    /// engine option it does not know, an engine that is not installed.
+    #[error("plant `{plant}`: {message}")]
+    InvalidPlant {
+        /// The plant's name.
+        plant: String,
+        /// What its factory said.
+        message: String,
+    },
     /// A controller parameter that does not exist.
     #[error("unknown controller parameter `{name}` (the parameters are {expected})")]
     UnknownParameter {
@@ -377,13 +386,15 @@ impl HarnessError {
         }
     }
 
-    /// Whether this is a custom controller's failure ([`HarnessError::ControllerFailed`]): the
-    /// failure of its run, not of a benchmark.
-    pub fn is_controller_failure(&self) -> bool {
+    /// Whether this is the failure of a run's own part: a custom controller's
+    /// ([`HarnessError::ControllerFailed`]) or another engine's step
+    /// ([`sim::SimError::EngineFailed`]); the failure of its run, not of a benchmark.
+    pub fn is_run_failure(&self) -> bool {
         match self {
-            HarnessError::ControllerFailed { .. } => true,
+            HarnessError::ControllerFailed { .. }
+            | HarnessError::Sim(sim::SimError::EngineFailed { .. }) => true,
             HarnessError::InRun { source, .. } | HarnessError::Logged { source, .. } => {
-                source.is_controller_failure()
+                source.is_run_failure()
             }
             _ => false,
         }

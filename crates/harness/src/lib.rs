@@ -3,7 +3,7 @@
 //! controllers ([`controllers`]), and that both front ends, the `idlearn` binary and the Python
 //! bindings, call. Its folders are its layers:
 //!
-//! - [`recipe`]: files and arguments → a [`Testbed`]. The recipe layers
+//! - [`recipe`]: files and arguments → one [`RunRequest`] → a [`Testbed`]. The request layers
 //!   the robot file ([`RobotFile`]), a [`Preset`], a realism profile ([`Realism`]), a parameter
 //!   file and a front end's explicit values ([`ControllerParams`], each described by a
 //!   [`Parameter`] that the command line makes a flag of), validates them once, and resolves
@@ -14,7 +14,8 @@
 //!   record: [`RunRecord`], [`StepLog`]) and [`Episode`] (one trajectory that a loop of your own
 //!   steps, a control step a call), controllers you bring ([`CustomController`]: a
 //!   [`ControllerFactory`] given a [`ControllerContext`]) and the Table III metrics;
-//! - [`plant`]: the plant a run meets: a realism profile's plant effects;
+//! - [`plant`]: the plant door: the Rapier plant by default, or an engine you bring
+//!   ([`CustomPlant`]), built for each run under the case and the profile's plant effects;
 //! - [`realism`]: what the controllers read and what the drives apply on a realistic arm;
 //! - [`mod@bench`]: the Table III benchmark plan, its parallel run and its [`bench::Report`];
 //! - [`procedures`]: the paper's data collection ([`CollectOptions`], [`Dataset`]) and the
@@ -23,14 +24,16 @@
 //!   random streams every run derives from its coordinates.
 //!
 //! ```no_run
-//! use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RobotSpec, Testbed};
+//! use harness::{CaseSpec, ControllerKind, RobotSpec, RunRequest};
 //! # fn main() -> Result<(), harness::HarnessError> {
-//! let assets = Assets::locate(None)?;
-//! let robot = assets.robot(&RobotSpec::parse("ur10"))?;
-//! let options = robot.run_options(ControllerParams::default());
-//! let testbed = Testbed::new(assets, robot, options, &[ControllerKind::Learned], None)?;
-//! let case = testbed.case(&CaseSpec::Number(2))?;
-//! let run = testbed.closed_loop().run_trajectory(&case, ControllerKind::Learned, 7, 0, false)?;
+//! let request = RunRequest {
+//!     robot: Some(RobotSpec::parse("ur10")),
+//!     cases: Some(vec![CaseSpec::Number(2)]),
+//!     ..RunRequest::default()
+//! };
+//! let testbed = request.resolve(&[ControllerKind::Learned])?;
+//! let case = &testbed.cases()[0];
+//! let run = testbed.closed_loop().run_trajectory(case, ControllerKind::Learned, 7, 0, false)?;
 //! println!("RMS tool error {:.2e} m", run.metrics.rms_tool_error);
 //! # Ok(()) }
 //! ```
@@ -52,7 +55,8 @@ pub use closed_loop::metrics::{TrackingAccumulator, TrackingMetrics};
 pub use closed_loop::record::{MeasuredLog, PayloadTracking, RunRecord, StepLog};
 pub use closed_loop::{ClosedLoop, StoppedRun};
 pub use error::{CaseError, HarnessError};
-pub use procedures::collect::{CollectFeedback, CollectOptions};
+pub use plant::{CustomPlant, PlantChoice, PlantContext, PlantFactory, TorquePlant};
+pub use procedures::collect::{CollectFeedback, CollectOptions, CollectRequest};
 pub use procedures::dataset::Dataset;
 pub use realism::Realism;
 pub use recipe::assets::{Assets, repository_assets_dir};
@@ -63,6 +67,7 @@ pub use recipe::joint_values::JointValues;
 pub use recipe::params::{ControllerParams, Parameter};
 pub use recipe::path_check::{AnyCheck, PathTest};
 pub use recipe::preset::Preset;
+pub use recipe::request::RunRequest;
 pub use recipe::robot::{
     CollectSettings, DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, TrajectorySettings, WeightsFile,
 };

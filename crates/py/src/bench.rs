@@ -8,7 +8,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Duration;
 
 use harness::bench::{Bench, BenchPlan, Execution, Part, Report};
-use harness::{ControllerKind, Preset};
+use harness::{ControllerKind, RunRequest};
 use pyo3::exceptions::PyKeyboardInterrupt;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -16,8 +16,8 @@ use pyo3::types::{PyDict, PyList};
 use crate::case::case_spec;
 use crate::error::{self, guard};
 use crate::experiment::controller_kind;
-use crate::params;
 use crate::report::PyReport;
+use crate::request::{self, Accepts, Keyword};
 
 /// A custom controller of `bench`: its name and the factory `make(context)` of its objects.
 type CustomEntry = (String, Py<PyAny>);
@@ -87,23 +87,31 @@ fn interruptible<T: Send>(
     }
 }
 
+/// What `bench` takes beside its plan, parallelism, part and logs: every request keyword but
+/// `net_threads` (its runs already fill the cores) and the controller parameters.
+const BENCH: Accepts = Accepts {
+    keywords: &[
+        Keyword::Assets,
+        Keyword::Robot,
+        Keyword::Preset,
+        Keyword::Realism,
+        Keyword::ParamsFile,
+        Keyword::Weights,
+        Keyword::HoldJoints,
+        Keyword::Plant,
+        Keyword::PlantOptions,
+    ],
+    params: true,
+};
+
 /// The keyword arguments that give each worker process the same benchmark.
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the arguments of the Python function `bench`"
-)]
 fn worker_kwargs<'py>(
     py: Python<'py>,
     cases: Option<&[Bound<'py, PyAny>]>,
     controllers: Option<&[Bound<'py, PyAny>]>,
-    (trajectories, seed, threads, preset): (Option<u64>, Option<u64>, usize, Option<String>),
-    weights: Option<PathBuf>,
-    assets: Option<PathBuf>,
-    robot: Option<PathBuf>,
+    (trajectories, seed, threads): (Option<u64>, Option<u64>, usize),
     mcap: Option<PathBuf>,
-    hold_joints: Option<Vec<usize>>,
-    realism: Option<PathBuf>,
-    params: Option<&Bound<'py, PyDict>>,
+    options: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let kwargs = PyDict::new(py);
     kwargs.set_item("cases", cases.map(|c| PyList::new(py, c)).transpose()?)?;
@@ -113,17 +121,11 @@ fn worker_kwargs<'py>(
     )?;
     kwargs.set_item("trajectories", trajectories)?;
     kwargs.set_item("seed", seed)?;
-    kwargs.set_item("preset", preset)?;
     // each worker on one thread unless told otherwise: the processes are the parallelism
     kwargs.set_item("threads", threads.max(1))?;
-    kwargs.set_item("weights", weights)?;
-    kwargs.set_item("assets", assets)?;
-    kwargs.set_item("robot", robot)?;
     kwargs.set_item("mcap", mcap)?;
-    kwargs.set_item("hold_joints", hold_joints)?;
-    kwargs.set_item("realism", realism)?;
-    if let Some(params) = params {
-        kwargs.update(params.as_mapping())?;
+    if let Some(options) = options {
+        kwargs.update(options.as_mapping())?;
     }
     Ok(kwargs)
 }
@@ -131,27 +133,27 @@ fn worker_kwargs<'py>(
 /// The Table III benchmark, as `idlearn bench` runs it (the same library call, so the same
 /// report): every case × controller × trajectory, in parallel on `threads` workers (0 = one per
 /// core), with the GIL released. `cases`, `controllers`, `trajectories` and `seed` left `None`
-/// are the paper's (cases 1–5, backstepping and learned, 50, 0). The keyword-only controller
-/// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`,
-/// `robot` `--robot`, `realism` `--realism` (as `run_case`'s; the summary's `realism` names
-/// the profile unless it is ideal). A `controllers` entry may also be a custom controller,
+/// are the request's or the paper's (its preset's cases, or cases 1–5; backstepping and
+/// learned, 50, 0). `options` are those of `run_case` (the request's keywords and the
+/// controller parameters of `idlearn bench`) but `net_threads`; the summary names the realism
+/// profile unless it is ideal, and the plant unless it is Rapier's. `mcap` is `--mcap DIR`. A
+/// `controllers` entry may also be a custom controller,
 /// `(name, make)`: `make(context)` returns, for each run, an object with
 /// `torque(q, qd, q_d, qd_d, qdd_d) -> tau` and `observe(qdd, tau_applied)` (optional
 /// `telemetry()`), from the run's `context` dict (`model`, the controllers' nominal model;
 /// `case`, `case_id`, `robot`, `seed`, `trajectory`, `dt`, `parameters`); custom controllers
 /// follow the built-ins in the table, and one that raises or returns a bad torque fails its own
-/// runs (`status` `"failed"`). A Python controller holds the GIL at each step, so its runs
-/// share one core whatever `threads` is: `workers` > 1 runs the plan in that many processes
-/// (each on `threads` threads, 1 by default there), the arguments sent by pickle (a factory
-/// must be importable: a module-level function or class, or a `functools.partial` of one),
-/// and merges their parts into the report one process gives, byte for byte. `preset` is
-/// `--preset` (`"paper"`: the paper's own recipe, its cases, weights, held joints and
-/// parameters, each of which an argument given here overrides). `part=(i, n)`
-/// runs only part `i` of `n` (every `n`-th run from the `i`-th) for `Report.merge`. Ctrl-C
-/// stops it early: the runs in flight finish, their logs are finished, and the report returned
-/// is `interrupted`. Returns a `Report`.
+/// runs (`status` `"failed"`), as a Python plant's step that raises or returns a bad state
+/// does. A Python controller or plant holds the GIL at each step, so its runs share one core
+/// whatever `threads` is: `workers` > 1 runs the plan in that many processes (each on
+/// `threads` threads, 1 by default there), the arguments sent by pickle (a factory must be
+/// importable: a module-level function or class, or a `functools.partial` of one), and merges
+/// their parts into the report one process gives, byte for byte. `part=(i, n)` runs only part
+/// `i` of `n` (every `n`-th run from the `i`-th) for `Report.merge`. Ctrl-C stops it early:
+/// the runs in flight finish, their logs are finished, and the report returned is
+/// `interrupted`. Returns a `Report`.
 #[pyfunction]
-#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, workers = 1, part = None, preset = None, weights = None, assets = None, robot = None, mcap = None, hold_joints = None, realism = None, **params))]
+#[pyo3(signature = (cases = None, controllers = None, trajectories = None, seed = None, threads = 0, *, workers = 1, part = None, mcap = None, **options))]
 #[expect(
     clippy::too_many_arguments,
     reason = "the arguments of the Python function `bench`"
@@ -165,14 +167,8 @@ pub(crate) fn bench(
     threads: usize,
     workers: usize,
     part: Option<(usize, usize)>,
-    preset: Option<String>,
-    weights: Option<PathBuf>,
-    assets: Option<PathBuf>,
-    robot: Option<PathBuf>,
     mcap: Option<PathBuf>,
-    hold_joints: Option<Vec<usize>>,
-    realism: Option<PathBuf>,
-    params: Option<&Bound<'_, PyDict>>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyReport> {
     if workers == 0 {
         return Err(error::input_error("workers must be at least 1"));
@@ -186,36 +182,12 @@ pub(crate) fn bench(
         .map(|(index, count)| Part::new(index, count))
         .transpose()
         .map_err(error::harness)?;
-    let (assets_dir, robot_file) = params::assets_and_robot(assets.clone(), robot.clone())?;
-    let realism_profile = params::realism(&assets_dir, realism.clone())?;
-    let preset_file = preset
-        .as_deref()
-        .map(|p| assets_dir.preset(p))
-        .transpose()
-        .map_err(error::harness)?;
-    let options = params::run_options_on(
-        &robot_file,
-        realism_profile,
-        preset_file.as_ref(),
-        params,
-        None,
-        hold_joints.clone(),
-    )?;
-    let default = BenchPlan::default();
     let (built_in, custom) = match &controllers {
         Some(entries) => split_controllers(entries)?,
         None => (Vec::new(), Vec::new()),
     };
+    let default = BenchPlan::default();
     let plan = BenchPlan {
-        cases: match &cases {
-            None => preset_file
-                .as_ref()
-                .map_or(default.cases, Preset::case_specs),
-            Some(specs) => specs
-                .iter()
-                .map(|s| case_spec(Some(s)))
-                .collect::<PyResult<_>>()?,
-        },
         controllers: match &controllers {
             None => default.controllers,
             Some(_) => built_in,
@@ -223,22 +195,15 @@ pub(crate) fn bench(
         trajectories: trajectories.unwrap_or(default.trajectories),
         seed: seed.unwrap_or(default.seed),
     };
-    let bench_weights = weights
-        .clone()
-        .or_else(|| preset_file.as_ref().map(|p| p.weights.clone()));
+    let request = RunRequest {
+        cases: cases
+            .as_ref()
+            .map(|specs| specs.iter().map(|s| case_spec(Some(s))).collect())
+            .transpose()?,
+        ..request::request(py, options, BENCH)?
+    };
     // every argument is checked here, before any worker process starts
-    let mut bench = py.detach(|| {
-        guard(|| {
-            Bench::new(
-                assets_dir,
-                robot_file,
-                plan,
-                options,
-                bench_weights.as_deref(),
-            )
-            .map_err(error::harness)
-        })
-    })?;
+    let mut bench = py.detach(|| guard(|| Bench::new(&request, plan).map_err(error::harness)))?;
     for (name, make) in custom {
         bench = bench
             .with_controller(&name, crate::custom::factory(make))
@@ -252,14 +217,9 @@ pub(crate) fn bench(
             py,
             cases.as_deref(),
             controllers.as_deref(),
-            (trajectories, seed, threads, preset),
-            weights,
-            assets,
-            robot,
+            (trajectories, seed, threads),
             mcap,
-            hold_joints,
-            realism,
-            params,
+            options,
         )?;
         let parts: Vec<PyRef<'_, PyReport>> = py
             .import("idlearn._workers")?

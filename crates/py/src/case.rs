@@ -4,12 +4,12 @@
 
 use std::path::PathBuf;
 
-use harness::{Assets, CaseSpec, ControllerKind, NamedCase, Robot, RunOptions, Testbed};
+use harness::{Assets, CaseSpec, NamedCase, Robot};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
+use crate::convert;
 use crate::error::{self, CaseError, guard, input_error};
-use crate::{convert, params};
 
 /// A case argument as the command line names cases: `None` is case 1; an int `N` is
 /// `cases/caseN.toml`; a string is a number, a name in `cases/` or a `.toml` path, as on the
@@ -57,21 +57,6 @@ pub(crate) fn resolve_case(
     guard(|| assets.case_on(&spec, robot).map_err(error::harness))
 }
 
-/// The case `spec` names in `assets` on `robot`, and the setup with `options`, loading the
-/// network bank (`weights`, default the robot's shipped model) when one of `kinds` needs it.
-pub(crate) fn case_and_setup(
-    spec: Option<&Bound<'_, PyAny>>,
-    (assets, robot): (Assets, Robot),
-    options: RunOptions,
-    kinds: &[ControllerKind],
-    weights: Option<&std::path::Path>,
-) -> PyResult<(NamedCase, Testbed)> {
-    let case = resolve_case(&assets, &robot, spec)?;
-    let setup =
-        guard(|| Testbed::new(assets, robot, options, kinds, weights).map_err(error::harness))?;
-    Ok((case, setup))
-}
-
 /// A case's parameters as a dict: `name`, `description`, `id`, `origin` (the file it was read
 /// from), `payload` (`mass`, `com_in_tool`, `inertia_diagonal`), `controller_knows_payload`,
 /// `friction`, `damping` (per joint of `robot`, the UR5 by default), `events` (list of
@@ -84,7 +69,7 @@ pub(crate) fn case<'py>(
     assets: Option<PathBuf>,
     robot: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let (assets, robot) = params::assets_and_robot(assets, robot)?;
+    let (assets, robot) = crate::request::assets_and_robot(assets, robot)?;
     let NamedCase { case, id, origin } = resolve_case(&assets, &robot, spec)?;
     let payload = |p: &harness::PayloadSpec| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);

@@ -10,6 +10,7 @@ use pyo3::types::PyDict;
 use crate::convert::{self, read_exact};
 use crate::error::{self, guard, input_error};
 use crate::model::PyModel;
+use crate::request::{self, Accepts, Keyword};
 
 type Array1<'py> = Bound<'py, PyArray1<f64>>;
 type Array2<'py> = Bound<'py, PyArray2<f64>>;
@@ -206,41 +207,44 @@ impl PyController {
 
 #[pymethods]
 impl PyController {
-    /// The controller `run_case(case, kind, seed, trajectory, **params)` uses: `kind` is one of
-    /// `CONTROLLERS`; its nominal model carries the payload the case lets it know, and its
-    /// random stream derives from `(seed, case, trajectory)`. `weights` is the safetensors
-    /// network bank of the learned kinds (default: the shipped Table I model). The keyword-only
-    /// controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`, `window`,
-    /// `draws`, `sgd_steps`, `net_input`) are those of `run_case`, each checked here whatever
-    /// the kind.
-    /// `net_threads` is the number of threads the network bank of a learned kind runs on (see
-    /// `run_case`); `assets` the assets folder, `robot` the robot (as in `run_case`).
+    /// The controller `run_case(case, kind, seed, trajectory, **options)` uses: `kind` is one
+    /// of `CONTROLLERS`; its nominal model carries the payload the case lets it know, and its
+    /// random stream derives from `(seed, case, trajectory)`. `options` are `run_case`'s that
+    /// choose the controller (`assets`, `robot`, `preset`, `realism`, `params_file`,
+    /// `weights`, `net_threads` and the controller parameters), each checked here whatever the
+    /// kind.
     #[new]
-    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, robot = None, **params))]
-    #[expect(
-        clippy::too_many_arguments,
-        reason = "the arguments of the Python class `Controller`"
-    )]
+    #[pyo3(signature = (kind, case = None, seed = 0, trajectory = 0, **options))]
     fn new(
+        py: Python<'_>,
         kind: &str,
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
-        weights: Option<std::path::PathBuf>,
-        net_threads: Option<&Bound<'_, PyAny>>,
-        assets: Option<std::path::PathBuf>,
-        robot: Option<std::path::PathBuf>,
-        params: Option<&Bound<'_, PyDict>>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        const CONTROLLER: Accepts = Accepts {
+            keywords: &[
+                Keyword::Assets,
+                Keyword::Robot,
+                Keyword::Preset,
+                Keyword::Realism,
+                Keyword::ParamsFile,
+                Keyword::Weights,
+                Keyword::NetThreads,
+            ],
+            params: true,
+        };
         let kind = crate::experiment::controller_kind(kind)?;
-        let target = crate::params::assets_and_robot(assets, robot)?;
-        let options = crate::params::run_options(&target.1, params, net_threads, None)?;
-        let (case, setup) =
-            crate::case::case_and_setup(case, target, options, &[kind], weights.as_deref())?;
+        let request = harness::RunRequest {
+            cases: Some(vec![crate::case::case_spec(case)?]),
+            ..request::request(py, options, CONTROLLER)?
+        };
+        let testbed = request::testbed(py, &request, &[kind])?;
         let controller = guard(|| {
-            setup
+            testbed
                 .closed_loop()
-                .controller(&case, kind, seed, trajectory)
+                .controller(&testbed.cases()[0], kind, seed, trajectory)
                 .map_err(error::harness)
         })?;
         Ok(Self::wrap(controller, kind.name().to_owned()))

@@ -1,22 +1,37 @@
 //! `idlearn.Episode`: one trajectory of a case on the plant, stepped by the caller.
 
-use std::path::PathBuf;
-
+use harness::RunRequest;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::case::case_and_setup;
+use crate::case::case_spec;
 use crate::control::PyQuintic;
+use crate::convert;
 use crate::error::{self, guard};
 use crate::plant::PyState;
-use crate::{convert, params};
+use crate::request::{self, Accepts, Keyword};
+
+/// What `Episode` takes beside its case, seed and trajectory.
+const EPISODE: Accepts = Accepts {
+    keywords: &[
+        Keyword::Assets,
+        Keyword::Robot,
+        Keyword::Preset,
+        Keyword::HoldJoints,
+        Keyword::Realism,
+        Keyword::Plant,
+        Keyword::PlantOptions,
+    ],
+    params: false,
+};
 
 /// One trajectory of a case on the plant, stepped by the caller (the Gymnasium environment's
 /// engine): the case's payload schedule, the desired motion and the tool error, exactly as in
-/// `run_case`. Trajectory `trajectory` of `case` under `seed`, the plant at rest on its start,
-/// on the arm of the realism profile `realism` (as `run_case`'s; the ideal arm by default):
-/// `state` is the plant's true state, `measured()` what a controller may read.
+/// `run_case`. Trajectory `trajectory` of `case` under `seed`, the plant at rest on its start;
+/// `options` are `run_case`'s that choose the trajectory and the arm (`assets`, `robot`,
+/// `preset`, `hold_joints`, `realism`, `plant`, `plant_options`): `state` is the plant's true
+/// state, `measured()` what a controller may read.
 #[pyclass(module = "idlearn", name = "Episode")]
 pub struct PyEpisode {
     episode: harness::Episode,
@@ -25,24 +40,23 @@ pub struct PyEpisode {
 #[pymethods]
 impl PyEpisode {
     #[new]
-    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, *, assets = None, robot = None, hold_joints = None, realism = None))]
+    #[pyo3(signature = (case = None, seed = 0, trajectory = 0, **options))]
     fn new(
+        py: Python<'_>,
         case: Option<&Bound<'_, PyAny>>,
         seed: u64,
         trajectory: u64,
-        assets: Option<PathBuf>,
-        robot: Option<PathBuf>,
-        hold_joints: Option<Vec<usize>>,
-        realism: Option<PathBuf>,
+        options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let target = params::assets_and_robot(assets, robot)?;
-        let realism = params::realism(&target.0, realism)?;
-        let options = params::run_options_on(&target.1, realism, None, None, None, hold_joints)?;
-        let (case, setup) = case_and_setup(case, target, options, &[], None)?;
+        let request = RunRequest {
+            cases: Some(vec![case_spec(case)?]),
+            ..request::request(py, options, EPISODE)?
+        };
+        let testbed = request::testbed(py, &request, &[])?;
         guard(|| {
-            setup
+            testbed
                 .closed_loop()
-                .episode(&case, seed, trajectory)
+                .episode(&testbed.cases()[0], seed, trajectory)
                 .map(|episode| Self { episode })
                 .map_err(error::harness)
         })

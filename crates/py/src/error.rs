@@ -4,9 +4,9 @@
 //! Exception
 //!  └── idlearn.Error                  every failure idlearn reports
 //!       ├── InputError (+ ValueError) wrong shape, dtype, length, NaN/inf, out-of-range argument,
-//!       │                             unknown controller, parameter or realism profile
+//!       │                             unknown controller, parameter, realism profile or plant
 //!       ├── ModelError                URDF, model or payload problems
-//!       ├── SimError                  the Rapier plant
+//!       ├── SimError                  the plant: Rapier's, or another engine's step
 //!       │    └── DivergenceError      non-finite or runaway state on a step
 //!       ├── ControllerError           trajectories and controllers
 //!       ├── WeightsError              network weights and their manifest
@@ -194,6 +194,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::PresetFile { .. }
         | E::EmptyPlan { .. }
         | E::InvalidPart { .. }
+        | E::InvalidPlant { .. }
         | E::PartsMismatch { .. }
         | E::JointCount { .. }
         | E::InvalidWindow { .. }

@@ -4,14 +4,14 @@
 
 use std::path::PathBuf;
 
-use harness::ControllerKind;
+use harness::{ControllerKind, RunRequest};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::case::case_and_setup;
+use crate::case::case_spec;
 use crate::control::PyQuintic;
 use crate::error::{self, guard};
-use crate::params;
+use crate::request::{self, Accepts, Keyword};
 use crate::run::PyRun;
 
 /// A controller name of `CONTROLLERS`.
@@ -24,56 +24,66 @@ pub(crate) fn controller_names() -> Vec<&'static str> {
     ControllerKind::ALL.iter().map(|k| k.name()).collect()
 }
 
+/// What `run_case` takes beside its case, controller, seed, trajectory and log.
+const RUN_CASE: Accepts = Accepts {
+    keywords: &Keyword::ALL,
+    params: true,
+};
+
+/// What `sample_trajectory` takes beside its seed, case and trajectory.
+const SAMPLE_TRAJECTORY: Accepts = Accepts {
+    keywords: &[
+        Keyword::Assets,
+        Keyword::Robot,
+        Keyword::Preset,
+        Keyword::HoldJoints,
+    ],
+    params: false,
+};
+
 /// Runs trajectory `trajectory` of `case` under `controller` with master seed `seed`, exactly as
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does (the same library
 /// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there (a run
-/// the plant loses raises `DivergenceError` naming its log of the steps before). The
-/// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`,
-/// `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each
-/// left out or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`)
-/// spreads a learned controller's nets over that many threads, this one included: the same
-/// numbers, faster on free cores, each extra thread spinning while it waits for the next step.
-/// `assets` is `--assets`, `robot` `--robot` (a name or a robot file; the UR5 by default),
-/// `realism` `--realism` (a profile's name, `ur5`, a `.toml` path, either optionally followed
-/// by `:plant`, `:sensors` or `:actuators`; the ideal arm by default): on a profile whose
-/// sensors or drives are not exact the run also returns what the controller read
-/// (`measured_q`, ...) and its log has `/joint_states/measured`. The GIL is released while it
-/// runs.
+/// the plant loses raises `DivergenceError` naming its log of the steps before). `options` are
+/// the run request's keywords, each `None` or left out taking its default: `assets`
+/// (`--assets`), `robot` (`--robot`, a name or a robot file; the UR5 by default), `preset`
+/// (`--preset`), `realism` (`--realism`, a profile's name, `ur5`, or a `.toml` path, either
+/// optionally followed by `:plant`, `:sensors` or `:actuators`; the ideal arm by default: on a
+/// profile whose sensors or drives are not exact the run also returns what the controller read,
+/// `measured_q`, ..., and its log has `/joint_states/measured`), `params_file` (`--params`),
+/// `weights` (`--weights`), `hold_joints` (`--hold-joints`), `net_threads` (`--net-threads`:
+/// the learned controller's nets on that many threads, this one included, the same numbers),
+/// `plant` (the plant's engine: `"rapier"`, the default, an engine of `idlearn.plants` such as
+/// `"pybullet"` or `"mujoco"`, or a `(name, make)` pair, `make(context)` returning an object
+/// with `reset(q, qd)`, `set_payload(mass, com, inertia)` and `step(tau) -> (q, qd)`) with its
+/// `plant_options` (a dict); and the controller parameters of `idlearn run` (`kp`, `kd`,
+/// `offset_rate`, ..., every name of `default_parameters()`). The GIL is released while it
+/// runs but for a Python plant's steps.
 #[pyfunction]
-#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, weights = None, net_threads = None, assets = None, robot = None, mcap = None, hold_joints = None, realism = None, **params))]
-#[expect(
-    clippy::too_many_arguments,
-    reason = "the arguments of the Python function `run_case`"
-)]
+#[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, mcap = None, **options))]
 pub(crate) fn run_case(
     py: Python<'_>,
     case: &Bound<'_, PyAny>,
     controller: &str,
     seed: u64,
     trajectory: u64,
-    weights: Option<PathBuf>,
-    net_threads: Option<&Bound<'_, PyAny>>,
-    assets: Option<PathBuf>,
-    robot: Option<PathBuf>,
     mcap: Option<PathBuf>,
-    hold_joints: Option<Vec<usize>>,
-    realism: Option<PathBuf>,
-    params: Option<&Bound<'_, PyDict>>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyRun> {
     let kind = controller_kind(controller)?;
-    let target = params::assets_and_robot(assets, robot)?;
-    let realism = params::realism(&target.0, realism)?;
-    let options =
-        params::run_options_on(&target.1, realism, None, params, net_threads, hold_joints)?;
-    let (case, setup) = case_and_setup(Some(case), target, options, &[kind], weights.as_deref())?;
+    let request = RunRequest {
+        cases: Some(vec![case_spec(Some(case))?]),
+        ..request::request(py, options, RUN_CASE)?
+    };
+    let testbed = request::testbed(py, &request, &[kind])?;
     let never = || false;
     let log = mcap
         .as_deref()
         .map(|path| harness::LogTo { path, stop: &never });
     let run = py.detach(|| {
         guard(|| {
-            setup
-                .run(&case, kind, seed, trajectory, true, log)
+            testbed
+                .run(&testbed.cases()[0], kind, seed, trajectory, true, log)
                 .map_err(error::harness)
         })
     })?;
@@ -82,26 +92,27 @@ pub(crate) fn run_case(
 }
 
 /// The trajectory `run_case(case, ..., seed, trajectory)` follows (the same for every
-/// controller).
+/// controller); `options` are `run_case`'s that choose it (`assets`, `robot`, `preset`,
+/// `hold_joints`).
 #[pyfunction]
-#[pyo3(signature = (seed = 0, case = None, trajectory = 0, *, assets = None, robot = None, hold_joints = None))]
+#[pyo3(signature = (seed = 0, case = None, trajectory = 0, **options))]
 pub(crate) fn sample_trajectory(
     py: Python<'_>,
     seed: u64,
     case: Option<&Bound<'_, PyAny>>,
     trajectory: u64,
-    assets: Option<PathBuf>,
-    robot: Option<PathBuf>,
-    hold_joints: Option<Vec<usize>>,
+    options: Option<&Bound<'_, PyDict>>,
 ) -> PyResult<PyQuintic> {
-    let target = params::assets_and_robot(assets, robot)?;
-    let options = params::run_options(&target.1, None, None, hold_joints)?;
-    let (case, setup) = case_and_setup(case, target, options, &[], None)?;
+    let request = RunRequest {
+        cases: Some(vec![case_spec(case)?]),
+        ..request::request(py, options, SAMPLE_TRAJECTORY)?
+    };
+    let testbed = request::testbed(py, &request, &[])?;
     py.detach(|| {
         guard(|| {
-            setup
+            testbed
                 .closed_loop()
-                .trajectory(case.id, seed, trajectory)
+                .trajectory(testbed.cases()[0].id, seed, trajectory)
                 .map(|quintic| PyQuintic { quintic })
                 .map_err(error::harness)
         })

@@ -10,6 +10,7 @@ mod case;
 mod control;
 mod convert;
 mod custom;
+mod engine;
 mod episode;
 mod error;
 mod experiment;
@@ -18,6 +19,7 @@ mod params;
 mod pickle;
 mod plant;
 mod report;
+mod request;
 mod run;
 
 use pyo3::prelude::*;
@@ -43,6 +45,11 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(params::read_parameters, m)?)?;
     // private (not in `__all__`): only pickle calls it
     m.setattr("_unpickle", wrap_pyfunction!(pickle::_unpickle, m)?)?;
+    m.add_function(wrap_pyfunction!(params::parameter_table, m)?)?;
+    m.add(
+        "REQUEST_KEYWORDS",
+        pyo3::types::PyTuple::new(m.py(), request::Keyword::ALL.map(request::Keyword::name))?,
+    )?;
     m.add(
         "CONTROLLERS",
         pyo3::types::PyTuple::new(m.py(), experiment::controller_names())?,

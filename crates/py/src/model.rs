@@ -108,7 +108,7 @@ impl PyModel {
         robot: Option<std::path::PathBuf>,
         assets: Option<std::path::PathBuf>,
     ) -> PyResult<Self> {
-        let (_, robot) = crate::params::assets_and_robot(assets, robot)?;
+        let (_, robot) = crate::request::assets_and_robot(assets, robot)?;
         Ok(Self::wrap(robot.model))
     }
 

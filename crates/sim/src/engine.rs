@@ -15,7 +15,7 @@ use crate::{SimError, SpeedGuard, State};
 /// An engine that integrates an arm: what [`EnginePlant`] needs of another simulator. Every
 /// vector is `nq` long, in the model's joint order. An error is the engine's own message; the
 /// plant reports it as [`SimError::EngineFailed`].
-pub trait Engine: Send {
+pub trait Engine: Send + Sync {
     /// The engine's name, for messages (`pybullet`).
     fn name(&self) -> &str;
 

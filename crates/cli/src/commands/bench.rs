@@ -6,9 +6,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use clap::Args;
 use harness::bench::{Bench, BenchPlan, Execution};
-use harness::{
-    Assets, CaseSpec, ControllerKind, ControllerParams, Preset, Realism, Robot, RunOptions, output,
-};
+use harness::{CaseSpec, ControllerKind, RunRequest, output};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::{Interrupt, parse_controller};
@@ -29,12 +27,6 @@ pub struct BenchArgs {
     /// Table II].
     #[arg(long, value_delimiter = ',', value_name = "CASES")]
     cases: Option<Vec<String>>,
-    /// A whole recipe: a preset's name (`paper` is `<assets>/presets/paper.toml`, the paper's
-    /// own recipe as printed, with its own weights and cases) or a preset file. It gives the
-    /// cases, the weights, the held joints and controller parameters over the robot's; each
-    /// of them given here wins, and a realism profile's parameters come over the preset's.
-    #[arg(long, value_name = "NAME|FILE")]
-    pub(super) preset: Option<String>,
     /// Trajectories per case (the paper: 50).
     #[arg(long, default_value_t = BenchPlan::default().trajectories, value_parser = clap::value_parser!(u64).range(1..), value_name = "N")]
     trajectories: u64,
@@ -59,47 +51,33 @@ pub struct BenchArgs {
     /// benchmark); a diverged run's log holds the steps before the divergence, marked `failed`.
     #[arg(long, value_name = "DIR")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers (default: the robot file's, the UR5's
-    /// `<assets>/weights/ur5_table1.safetensors`).
-    #[arg(long, value_name = "FILE")]
-    weights: Option<PathBuf>,
     #[command(flatten)]
-    paths: super::TrajectoryArgs,
-    #[command(flatten)]
-    pub(super) realism: super::RealismArgs,
-    #[command(flatten)]
-    pub(super) params: super::params::ParamArgs,
+    request: super::RequestArgs,
 }
 
-pub fn bench(
-    assets: Assets,
-    robot: Robot,
-    args: &BenchArgs,
-    params: ControllerParams,
-    realism: Realism,
-    preset: Option<Preset>,
-    interrupt: &Interrupt,
-) -> anyhow::Result<()> {
-    let default = BenchPlan::default();
-    let default_cases = preset.as_ref().map_or(default.cases, Preset::case_specs);
+impl BenchArgs {
+    /// The run request of these options over `common`'s.
+    pub(super) fn request(&self, common: &super::Common) -> RunRequest {
+        RunRequest {
+            cases: self
+                .cases
+                .as_ref()
+                .map(|specs| specs.iter().map(|s| CaseSpec::parse(s)).collect()),
+            ..self.request.request(common)
+        }
+    }
+}
+
+pub fn bench(request: RunRequest, args: &BenchArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
     let plan = BenchPlan {
-        cases: args.cases.as_ref().map_or(default_cases, |specs| {
-            specs.iter().map(|s| CaseSpec::parse(s)).collect()
-        }),
-        controllers: args.controllers.clone().unwrap_or(default.controllers),
+        controllers: args
+            .controllers
+            .clone()
+            .unwrap_or(BenchPlan::default().controllers),
         trajectories: args.trajectories,
         seed: args.seed,
     };
-    let mut options = robot.run_options(params);
-    if let Some(preset) = &preset {
-        options.hold_joints = preset.hold_joints.clone();
-    }
-    let options = RunOptions {
-        realism,
-        ..args.paths.apply(options)
-    };
-    let weights = args.weights.clone().or_else(|| preset.map(|p| p.weights));
-    let bench = Bench::new(assets, robot, plan, options, weights.as_deref())?;
+    let bench = Bench::new(&request, plan)?;
     // fail on an unusable output folder before hours of work, not after
     output::prepare_dir(&args.out)?;
     let progress = Progress::new(bench.runs() as u64);

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use harness::procedures::calibrate::{self, CalibrationPlan};
-use harness::{Assets, ControllerParams, Robot, output};
+use harness::{ControllerParams, RunRequest, output};
 
 /// Calibrate the paper's setup on seed 1: backstepping's gains (Kp = Kd) on case 2 to the
 /// paper's 30 mm, then the friction on case 3 to its 6 mm, for each friction model; print every
@@ -26,7 +26,9 @@ pub struct CalibrateArgs {
     write: Option<PathBuf>,
 }
 
-pub fn calibrate(assets: Assets, robot: &Robot, args: &CalibrateArgs) -> anyhow::Result<()> {
+pub fn calibrate(request: &RunRequest, args: &CalibrateArgs) -> anyhow::Result<()> {
+    let testbed = request.resolve(&[])?;
+    let (assets, robot) = (testbed.assets(), testbed.robot());
     if let Some(dir) = &args.write {
         output::prepare_dir(dir)?;
     }
@@ -39,7 +41,7 @@ pub fn calibrate(assets: Assets, robot: &Robot, args: &CalibrateArgs) -> anyhow:
         "calibrating on seed {}, {} trajectories per evaluation (backstepping, mean RMS tool error)",
         plan.seed, plan.trajectories
     );
-    let result = calibrate::calibrate(&assets, robot, &plan, &mut |e| {
+    let result = calibrate::calibrate(assets, robot, &plan, &mut |e| {
         println!(
             "  {:<34} {:>10.4}: {:>8.3} mm (target {} mm)",
             e.what,

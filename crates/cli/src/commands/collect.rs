@@ -5,9 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::Args;
-use harness::{
-    Assets, CaseSpec, CollectOptions, ControllerKind, ControllerParams, Robot, Testbed, output,
-};
+use harness::{CaseSpec, CollectRequest, ControllerKind, RunRequest, output};
 
 use super::Interrupt;
 
@@ -71,52 +69,52 @@ pub struct CollectArgs {
     paths: super::TrajectoryArgs,
 }
 
+impl CollectArgs {
+    /// The run request of these options over `common`'s: the case, the held joints and the
+    /// collecting backstepping's gains.
+    pub(super) fn request(&self, common: &super::Common) -> RunRequest {
+        let gains = [("kp", self.kp), ("kd", self.kd)];
+        RunRequest {
+            cases: Some(vec![CaseSpec::parse(&self.case)]),
+            hold_joints: self.paths.joints(),
+            params: gains
+                .into_iter()
+                .filter_map(|(name, value)| Some((name.to_owned(), toml::Value::Float(value?))))
+                .collect(),
+            ..common.request()
+        }
+    }
+}
+
 pub fn collect(
-    assets: Assets,
-    robot: Robot,
+    request: RunRequest,
     args: &CollectArgs,
     interrupt: &Interrupt,
 ) -> anyhow::Result<()> {
-    let case = assets.case_on(&CaseSpec::parse(&args.case), &robot)?;
-    let recipe = robot.file.collect.clone();
-    let base = robot.params();
-    let options = args.paths.apply(robot.run_options(ControllerParams {
-        kp: args.kp.unwrap_or(base.kp),
-        kd: args.kd.unwrap_or(base.kd),
-        ..base.clone()
-    }));
-    let setup = Testbed::new(
-        assets,
-        robot,
-        options,
-        &[ControllerKind::Backstepping],
-        None,
-    )?;
-    output::prepare_file(&args.out)?;
-    let trajectories = match args.trajectories {
-        Some(n) => usize::try_from(n).context("--trajectories is too large")?,
-        None => recipe.trajectories,
-    };
-    let options = CollectOptions {
+    let testbed = request.resolve(&[ControllerKind::Backstepping])?;
+    let case = &testbed.cases()[0];
+    let options = testbed.collect_options(&CollectRequest {
         seed: args.seed,
-        trajectories,
-        case: case.case.clone(),
-        dither: args.dither.unwrap_or(recipe.dither),
-        stride: args.stride.unwrap_or(recipe.stride),
-        window: args.window.or(recipe.window),
-        feedback: match &args.feedback {
-            Some(name) => name.parse()?,
-            None => recipe.feedback,
-        },
+        trajectories: args
+            .trajectories
+            .map(usize::try_from)
+            .transpose()
+            .context("--trajectories is too large")?,
+        dither: args.dither,
+        stride: args.stride,
+        window: args.window,
+        feedback: args.feedback.as_deref().map(str::parse).transpose()?,
         threads: args.threads,
-    };
+        ..CollectRequest::default()
+    })?;
+    output::prepare_file(&args.out)?;
     eprintln!(
         "collect: {} trajectories of the {} under {} ...",
-        trajectories,
-        setup.robot().name(),
+        options.trajectories,
+        testbed.robot().name(),
         case.case.name
     );
-    let dataset = setup.collect(&options).with_context(|| {
+    let dataset = testbed.collect(&options).with_context(|| {
         format!(
             "collecting under case `{}` ({})",
             case.case.name, case.origin

@@ -11,7 +11,7 @@ mod run;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use harness::{Assets, ControllerKind, RobotSpec};
+use harness::{ControllerKind, RobotSpec, RunRequest};
 
 pub use interrupt::Interrupt;
 
@@ -56,33 +56,67 @@ enum Command {
 
 /// Runs the chosen command.
 pub fn dispatch(cli: Cli, interrupt: &Interrupt) -> anyhow::Result<()> {
-    let assets = Assets::locate(cli.common.assets.as_deref())?;
-    let robot = assets.robot(&RobotSpec::parse(&cli.common.robot))?;
+    let common = &cli.common;
     match cli.command {
-        Command::Bench(args) => {
-            let realism = args.realism.resolve(&assets)?;
-            let preset = args
-                .preset
-                .as_deref()
-                .map(|p| assets.preset(p))
-                .transpose()?;
-            let base = match &preset {
-                Some(preset) => {
-                    preset.check_robot(&robot)?;
-                    preset.params_over(robot.params())?
-                }
-                None => robot.params().clone(),
-            };
-            let params = args.params.resolve(&realism.params_over(&base)?)?;
-            bench::bench(assets, robot, &args, params, realism, preset, interrupt)
+        Command::Bench(args) => bench::bench(args.request(common), &args, interrupt),
+        Command::Run(args) => run::run(args.request(common), &args, interrupt),
+        Command::Collect(args) => collect::collect(args.request(common), &args, interrupt),
+        Command::Calibrate(args) => calibrate::calibrate(&common.request(), &args),
+    }
+}
+
+impl Common {
+    /// The request of these options alone: the assets folder and the robot.
+    fn request(&self) -> RunRequest {
+        RunRequest {
+            assets: self.assets.clone(),
+            robot: Some(RobotSpec::parse(&self.robot)),
+            ..RunRequest::default()
         }
-        Command::Run(args) => {
-            let realism = args.realism.resolve(&assets)?;
-            let params = args.params.resolve(&realism.params_over(robot.params())?)?;
-            run::run(assets, robot, &args, params, realism, interrupt)
+    }
+}
+
+/// The options of a run request that `bench` and `run` share: the weights, a preset, the
+/// held joints, the realism profile and the controller parameters.
+#[derive(Debug, Args)]
+struct RequestArgs {
+    /// Weights of the learned controllers (default: the robot file's, the UR5's
+    /// `<assets>/weights/ur5_table1.safetensors`).
+    #[arg(long, value_name = "FILE")]
+    weights: Option<PathBuf>,
+    /// A whole recipe: a preset's name (`paper` is `<assets>/presets/paper.toml`, the paper's
+    /// own recipe as printed, with its own weights and cases) or a preset file. It gives the
+    /// cases, the weights, the held joints and controller parameters over the robot's; each
+    /// of them given here wins, and a realism profile's parameters come over the preset's.
+    #[arg(long, value_name = "NAME|FILE")]
+    preset: Option<String>,
+    #[command(flatten)]
+    paths: TrajectoryArgs,
+    /// The arm as it is built and sensed: a realism profile's name (`ur5` is
+    /// `<assets>/realism/ur5.toml`: a plant off the controllers' model, encoders, delayed
+    /// drives) or a profile's path, either followed by `:plant`, `:sensors` or `:actuators`
+    /// for that effect alone; `ideal` is the plant the controllers model, read and driven
+    /// exactly. A profile's controller parameters come under --params and the flags
+    /// [default: ideal].
+    #[arg(long, value_name = "NAME|FILE[:EFFECT]")]
+    realism: Option<String>,
+    #[command(flatten)]
+    params: params::ParamArgs,
+}
+
+impl RequestArgs {
+    /// These options over `common`'s (the assets folder and the robot), as a run request.
+    fn request(&self, common: &Common) -> RunRequest {
+        let (params_file, params) = self.params.given();
+        RunRequest {
+            preset: self.preset.clone(),
+            realism: self.realism.clone(),
+            params_file,
+            params,
+            hold_joints: self.paths.joints(),
+            weights: self.weights.clone(),
+            ..common.request()
         }
-        Command::Collect(args) => collect::collect(assets, robot, &args, interrupt),
-        Command::Calibrate(args) => calibrate::calibrate(assets, &robot, &args),
     }
 }
 
@@ -114,35 +148,9 @@ fn parse_joints(s: &str) -> Result<HeldJoints, String> {
 }
 
 impl TrajectoryArgs {
-    /// `options` holding these joints, if given.
-    fn apply(&self, mut options: harness::RunOptions) -> harness::RunOptions {
-        if let Some(HeldJoints(joints)) = &self.hold_joints {
-            options.hold_joints = joints.clone();
-        }
-        options
-    }
-}
-
-/// The arm `bench` and `run` meet.
-#[derive(Debug, Clone, Args)]
-struct RealismArgs {
-    /// The arm as it is built and sensed: a realism profile's name (`ur5` is
-    /// `<assets>/realism/ur5.toml`: a plant off the controllers' model, encoders, delayed
-    /// drives) or a profile's path, either followed by `:plant`, `:sensors` or `:actuators`
-    /// for that effect alone; `ideal` is the plant the controllers model, read and driven
-    /// exactly. A profile's controller parameters come under --params and the flags
-    /// [default: ideal].
-    #[arg(long, value_name = "NAME|FILE[:EFFECT]")]
-    realism: Option<String>,
-}
-
-impl RealismArgs {
-    /// The profile named, or the ideal arm.
-    fn resolve(&self, assets: &Assets) -> Result<harness::Realism, harness::HarnessError> {
-        match &self.realism {
-            Some(spec) => assets.realism(spec),
-            None => Ok(harness::Realism::ideal()),
-        }
+    /// The joints given, if any.
+    fn joints(&self) -> Option<Vec<usize>> {
+        self.hold_joints.as_ref().map(|HeldJoints(j)| j.clone())
     }
 }
 

@@ -20,14 +20,10 @@ pub(super) struct ParamArgs {
 }
 
 impl ParamArgs {
-    /// The parameters: `base` (the robot's), under the file's values, under the flags given on
-    /// the command line.
-    pub(super) fn resolve(&self, base: &ControllerParams) -> anyhow::Result<ControllerParams> {
-        let params = match &self.file {
-            Some(path) => base.over_file(path)?,
-            None => base.clone(),
-        };
-        Ok(params.over_table(&self.flags.0)?)
+    /// The parameter file and the flags given on the command line, by parameter name: what
+    /// the run request layers over the robot's, the preset's and the realism profile's.
+    pub(super) fn given(&self) -> (Option<PathBuf>, toml::Table) {
+        (self.file.clone(), self.flags.0.clone())
     }
 }
 

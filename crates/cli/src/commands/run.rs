@@ -4,9 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 use harness::mcap_log::RunStatus;
-use harness::{
-    Assets, CaseSpec, ControllerKind, ControllerParams, LogTo, Realism, Robot, RunOptions, Testbed,
-};
+use harness::{CaseSpec, ControllerKind, LogTo, RunRequest};
 
 use super::{Interrupt, parse_controller};
 
@@ -40,47 +38,32 @@ pub struct RunArgs {
     /// Write the full MCAP log of the run to this file.
     #[arg(long, value_name = "FILE")]
     mcap: Option<PathBuf>,
-    /// Weights of the learned controllers (default: the robot file's, the UR5's
-    /// `<assets>/weights/ur5_table1.safetensors`).
-    #[arg(long, value_name = "FILE")]
-    weights: Option<PathBuf>,
     /// Threads the learned controller's nets run on, this one included. The nets are
     /// independent, so the numbers do not change; each extra thread keeps a core busy.
     #[arg(long, default_value_t = 1, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..), value_name = "N")]
     net_threads: usize,
     #[command(flatten)]
-    paths: super::TrajectoryArgs,
-    #[command(flatten)]
-    pub(super) realism: super::RealismArgs,
-    #[command(flatten)]
-    pub(super) params: super::params::ParamArgs,
+    request: super::RequestArgs,
 }
 
-pub fn run(
-    assets: Assets,
-    robot: Robot,
-    args: &RunArgs,
-    params: ControllerParams,
-    realism: Realism,
-    interrupt: &Interrupt,
-) -> anyhow::Result<()> {
-    let case = assets.case_on(&CaseSpec::parse(&args.case), &robot)?;
-    let options = args.paths.apply(RunOptions {
-        net_threads: args.net_threads,
-        realism,
-        ..robot.run_options(params)
-    });
-    let setup = Testbed::new(
-        assets,
-        robot,
-        options,
-        &[args.controller],
-        args.weights.as_deref(),
-    )?;
+impl RunArgs {
+    /// The run request of these options over `common`'s.
+    pub(super) fn request(&self, common: &super::Common) -> RunRequest {
+        RunRequest {
+            cases: Some(vec![CaseSpec::parse(&self.case)]),
+            net_threads: Some(self.net_threads),
+            ..self.request.request(common)
+        }
+    }
+}
+
+pub fn run(request: RunRequest, args: &RunArgs, interrupt: &Interrupt) -> anyhow::Result<()> {
+    let testbed = request.resolve(&[args.controller])?;
+    let case = &testbed.cases()[0];
     let stop = || interrupt.is_raised();
     let log = args.mcap.as_deref().map(|path| LogTo { path, stop: &stop });
-    let run = setup.run(
-        &case,
+    let run = testbed.run(
+        case,
         args.controller,
         args.seed,
         args.trajectory,

@@ -9,7 +9,7 @@ use std::path::Path;
 
 use cli_support::{assert_exit_code, run, run_ok, scratch_dir, stderr};
 use harness::bench::{Bench, BenchPlan, Execution};
-use harness::{Assets, CaseSpec, ControllerKind, ControllerParams, RobotSpec};
+use harness::{CaseSpec, ControllerKind, RobotSpec, RunRequest};
 use serde_json::Value;
 
 fn assets_dir() -> std::path::PathBuf {
@@ -77,16 +77,17 @@ fn bench_runs_the_named_arm_as_the_library_does() {
     assert_eq!(summary["hold_joints"], serde_json::json!([6]));
     assert_eq!(summary["joint_names"].as_array().unwrap().len(), 7);
 
-    let assets = Assets::locate(None).unwrap();
-    let robot = assets.robot(&RobotSpec::Name("panda".into())).unwrap();
-    let options = robot.run_options(ControllerParams::default());
+    let request = RunRequest {
+        robot: Some(RobotSpec::Name("panda".into())),
+        cases: Some(vec![CaseSpec::Number(1), CaseSpec::Number(3)]),
+        ..RunRequest::default()
+    };
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(1), CaseSpec::Number(3)],
         controllers: vec![ControllerKind::Backstepping],
         trajectories: 2,
         seed: 0,
     };
-    let report = Bench::new(assets, robot, plan, options, None)
+    let report = Bench::new(&request, plan)
         .unwrap()
         .run(&Execution::default())
         .unwrap();

@@ -18,11 +18,9 @@ use crate::closed_loop::StoppedRun;
 use crate::closed_loop::custom_controller::{ControllerFactory, CustomController};
 use crate::closed_loop::record::RunRecord;
 use crate::error::HarnessError;
-use crate::recipe::assets::Assets;
-use crate::recipe::case_spec::{CaseSpec, NamedCase};
+use crate::recipe::case_spec::NamedCase;
 use crate::recipe::controller_id::{ControllerId, ControllerKind};
-use crate::recipe::robot::Robot;
-use crate::recipe::run_options::RunOptions;
+use crate::recipe::request::RunRequest;
 use crate::recipe::testbed::{Testbed, in_run};
 
 pub use paper::{PaperRow, paper_row};
@@ -31,11 +29,10 @@ pub use report::{
     BenchStatus, CaseReport, ControllerReport, Report, ReportSummary, RunOutcome, RunRow, STATISTIC,
 };
 
-/// What to run: every case × controller × trajectory `0..trajectories` under `seed`.
+/// What to run on a request's testbed: every case of the request × controller × trajectory
+/// `0..trajectories` under `seed`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BenchPlan {
-    /// The cases, in table order.
-    pub cases: Vec<CaseSpec>,
     /// The built-in controllers, in table order (the custom ones of
     /// [`Bench::with_controller`] follow them).
     pub controllers: Vec<ControllerKind>,
@@ -46,10 +43,10 @@ pub struct BenchPlan {
 }
 
 impl Default for BenchPlan {
-    /// The paper's: cases 1–5 of Table II, backstepping and learned, 50 trajectories, seed 0.
+    /// The paper's: backstepping and learned, 50 trajectories, seed 0 (on the request's cases,
+    /// Table II's five unless it names others).
     fn default() -> BenchPlan {
         BenchPlan {
-            cases: CaseSpec::paper(),
             controllers: vec![ControllerKind::Backstepping, ControllerKind::Learned],
             trajectories: 50,
             seed: 0,
@@ -91,7 +88,6 @@ impl Default for Execution<'_> {
 pub struct Bench {
     testbed: Testbed,
     plan: BenchPlan,
-    cases: Vec<NamedCase>,
     custom: Vec<CustomController>,
 }
 
@@ -103,49 +99,45 @@ struct Task {
     trajectory: u64,
 }
 
-/// Keeps the first of each key, in order.
-fn dedup<T, K: PartialEq>(items: Vec<T>, key: impl Fn(&T) -> K) -> Vec<T> {
-    let mut out: Vec<T> = Vec::with_capacity(items.len());
-    for item in items {
-        if !out.iter().any(|o| key(o) == key(&item)) {
-            out.push(item);
-        }
-    }
-    out
-}
-
 impl Bench {
-    /// Resolves the plan's cases in `assets` and fits them to `robot` (a case named twice runs
-    /// once), then loads, when a learned controller is planned, the network bank (`weights`,
-    /// or the robot's shipped model), with `options` (usually [`Robot::run_options`]). The plan
-    /// may name no controller when [`Bench::with_controller`] adds one before the run.
-    pub fn new(
-        assets: Assets,
-        robot: Robot,
-        mut plan: BenchPlan,
-        options: RunOptions,
-        weights: Option<&Path>,
-    ) -> Result<Bench, HarnessError> {
-        if plan.cases.is_empty() {
+    /// The plan on the testbed `request` resolves ([`RunRequest::resolve`]: its cases, a case
+    /// named twice once, and the weights when a learned controller is planned). The plan may
+    /// name no controller when [`Bench::with_controller`] adds one before the run.
+    pub fn new(request: &RunRequest, plan: BenchPlan) -> Result<Bench, HarnessError> {
+        if request.cases.as_ref().is_some_and(Vec::is_empty) {
             return Err(HarnessError::EmptyPlan { what: "case" });
         }
+        let plan = Bench::checked(plan)?;
+        let testbed = request.resolve(&plan.controllers)?;
+        Bench::on(testbed, plan)
+    }
+
+    /// The plan on `testbed` (its cases; the weights loaded if a learned controller is planned).
+    pub fn on(testbed: Testbed, plan: BenchPlan) -> Result<Bench, HarnessError> {
+        if testbed.cases().is_empty() {
+            return Err(HarnessError::EmptyPlan { what: "case" });
+        }
+        Ok(Bench {
+            testbed,
+            plan: Bench::checked(plan)?,
+            custom: Vec::new(),
+        })
+    }
+
+    /// `plan` with its controllers deduplicated (the first of each kept, in order); a plan of
+    /// no trajectory is refused.
+    fn checked(mut plan: BenchPlan) -> Result<BenchPlan, HarnessError> {
         if plan.trajectories == 0 {
             return Err(HarnessError::EmptyPlan { what: "trajectory" });
         }
-        let cases = plan
-            .cases
-            .iter()
-            .map(|spec| assets.case_on(spec, &robot))
-            .collect::<Result<Vec<_>, _>>()?;
-        let cases = dedup(cases, |c| c.case.name.clone());
-        plan.controllers = dedup(plan.controllers, |k| *k);
-        let testbed = Testbed::new(assets, robot, options, &plan.controllers, weights)?;
-        Ok(Bench {
-            testbed,
-            plan,
-            cases,
-            custom: Vec::new(),
-        })
+        let mut controllers = Vec::with_capacity(plan.controllers.len());
+        for kind in plan.controllers {
+            if !controllers.contains(&kind) {
+                controllers.push(kind);
+            }
+        }
+        plan.controllers = controllers;
+        Ok(plan)
     }
 
     /// Adds the custom controller `name` to the plan, after the built-ins and the custom ones
@@ -188,7 +180,7 @@ impl Bench {
 
     /// The resolved cases (deduplicated by name).
     pub fn cases(&self) -> &[NamedCase] {
-        &self.cases
+        self.testbed.cases()
     }
 
     /// The robot, closed loop and weights.
@@ -203,7 +195,7 @@ impl Bench {
 
     fn tasks(&self) -> Vec<Task> {
         let (controllers, trajectories) = (self.controllers().len(), self.plan.trajectories);
-        (0..self.cases.len())
+        (0..self.cases().len())
             .flat_map(|case| {
                 (0..controllers).flat_map(move |controller| {
                     (0..trajectories).map(move |trajectory| Task {
@@ -285,8 +277,10 @@ impl Bench {
                 .filter(|r| !r.is_ideal()),
             statistic: STATISTIC.to_owned(),
             part: execution.part,
+            plant: Some(self.testbed.closed_loop().options().plant.name().to_owned())
+                .filter(|_| !self.testbed.closed_loop().options().plant.is_rapier()),
             cases: self
-                .cases
+                .cases()
                 .iter()
                 .map(|c| {
                     report::case_report(
@@ -309,7 +303,7 @@ impl Bench {
         controllers: &[ControllerId],
         execution: &Execution<'_>,
     ) -> Result<RunRow, HarnessError> {
-        let case = &self.cases[task.case];
+        let case = &self.cases()[task.case];
         let name = &case.case.name;
         let seed = self.plan.seed;
         let id = &controllers[task.controller];
@@ -357,8 +351,8 @@ impl Bench {
                     error.to_string(),
                 ))
             }
-            // a custom controller that fails fails its own run; the others go on
-            Err(StoppedRun { error, partial }) if error.is_controller_failure() => {
+            // a custom controller or another engine that fails fails its own run; the others go on
+            Err(StoppedRun { error, partial }) if error.is_run_failure() => {
                 if let Some(partial) = partial {
                     write_log(&partial, Some(&error))?;
                 }

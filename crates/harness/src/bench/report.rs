@@ -291,6 +291,9 @@ pub struct ReportSummary {
     /// exact sensors and drives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub realism: Option<crate::realism::Realism>,
+    /// The plant's engine when it is not Rapier's (`pybullet`); absent for the Rapier plant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub plant: Option<String>,
     /// What the statistics are.
     pub statistic: String,
     /// The part of a split plan these runs are ([`super::Part`]), absent for a whole plan.

@@ -5,12 +5,13 @@
 
 use controllers::{Quintic, Reference};
 use dynamics::{Data, Model};
-use sim::{Plant, PlantConfig};
 
 use crate::closed_loop::metrics::{TrackingAccumulator, TrackingMetrics};
 use crate::error::HarnessError;
+use crate::plant::{self, PlantChoice, PlantInputs, TorquePlant};
 use crate::realism::{Actuators, Realism, RealismSeeds, Sensors};
 use crate::recipe::case::Case;
+use crate::recipe::case_spec::NamedCase;
 use crate::seed::Stream;
 
 /// What the controllers read after a step: the sensors' readings and the torque the drives
@@ -28,6 +29,15 @@ pub struct Measured<'a> {
     pub tau_applied: &'a [f64],
 }
 
+/// The arm an episode's plant is built as: the realism profile, the plant's engine and the
+/// robot's URDF (which another engine loads).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Arm<'a> {
+    pub realism: &'a Realism,
+    pub plant: &'a PlantChoice,
+    pub urdf: Option<&'a str>,
+}
+
 /// A plant under a case's conditions, started at rest on a trajectory's start, or on the
 /// desired state of a later step ([`Episode::over`]).
 ///
@@ -38,7 +48,7 @@ pub struct Measured<'a> {
 pub struct Episode {
     model: Model,
     fk: Data,
-    plant: Plant,
+    plant: Box<dyn TorquePlant>,
     case: Case,
     trajectory: Quintic,
     /// The steps this episode runs: `first..end` of the trajectory's.
@@ -83,13 +93,19 @@ impl Episode {
         substeps: usize,
         steps: std::ops::Range<usize>,
     ) -> Result<Episode, HarnessError> {
+        let named = NamedCase::new(case.clone(), "inline".to_owned());
+        let arm = Arm {
+            realism: &Realism::ideal(),
+            plant: &PlantChoice::Rapier,
+            urdf: None,
+        };
         Episode::on_arm(
             model,
-            case,
+            &named,
             trajectory,
             substeps,
             steps,
-            &Realism::ideal(),
+            arm,
             RealismSeeds::default(),
         )
     }
@@ -99,13 +115,14 @@ impl Episode {
     /// drawn from `draws` (the trajectory's streams, the same for every controller).
     pub(crate) fn on_arm(
         model: &Model,
-        case: &Case,
+        named: &NamedCase,
         trajectory: Quintic,
         substeps: usize,
         steps: std::ops::Range<usize>,
-        realism: &Realism,
+        arm: Arm<'_>,
         draws: RealismSeeds,
     ) -> Result<Episode, HarnessError> {
+        let (case, realism) = (&named.case, arm.realism);
         if steps.is_empty() || steps.end > trajectory.steps() {
             return Err(HarnessError::InvalidWindow {
                 first: steps.start,
@@ -121,32 +138,18 @@ impl Episode {
         }
         let nq = model.nq();
         let dt = trajectory.dt();
-        let joints = realism.plant.per_joint(model.name(), &realism.name, nq)?;
-        let plant_model =
-            realism
-                .plant
-                .plant_model(model, &joints, &mut draws.rng(Stream::PlantError))?;
-        let mut damping = case.damping_of(nq)?;
-        if joints.viscous.iter().any(|&b| b > 0.0) {
-            for (d, b) in damping.iter_mut().zip(&joints.viscous) {
-                *d += b;
-            }
-        }
-        let stribeck = joints
-            .stribeck
-            .iter()
-            .any(|s| s.static_excess > 0.0)
-            .then_some(joints.stribeck);
-        let mut plant = Plant::new(
-            &plant_model,
-            PlantConfig {
+        let mut plant = plant::build(
+            arm.plant,
+            PlantInputs {
+                model,
+                urdf: arm.urdf,
+                case: named,
                 dt,
                 substeps,
-                friction: Some(case.friction_of(nq)?),
-                friction_model: case.friction_model,
-                damping: Some(damping),
-                stribeck,
-                ..PlantConfig::default()
+                realism,
+                plant_error_rng: draws.rng(Stream::PlantError),
+                seed: draws.seed,
+                trajectory: draws.trajectory,
             },
         )?;
         let sensors = (!realism.sensors.is_exact())

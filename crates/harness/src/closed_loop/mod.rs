@@ -21,11 +21,13 @@ use controllers::{
     Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
     MomentumObserver, OnlineMode, Quintic, SlotineLi, TrajectorySampler,
 };
+use std::sync::Arc;
+
 use dynamics::Model;
 use rand_chacha::ChaCha8Rng;
 
 use crate::closed_loop::custom_controller::{Checked, ControllerContext, CustomController};
-use crate::closed_loop::episode::Episode;
+use crate::closed_loop::episode::{Arm, Episode};
 use crate::closed_loop::record::{PayloadTracking, RunRecord, StepLog};
 use crate::error::HarnessError;
 use crate::realism::RealismSeeds;
@@ -80,6 +82,8 @@ impl From<StoppedRun> for HarnessError {
 #[derive(Debug, Clone)]
 pub struct ClosedLoop {
     model: Model,
+    /// The robot's URDF text, which another engine than Rapier loads.
+    urdf: Option<Arc<str>>,
     bank: Option<nn::Bank>,
     options: RunOptions,
 }
@@ -101,9 +105,17 @@ impl ClosedLoop {
         options.realism.validate(model.name(), model.nq())?;
         Ok(ClosedLoop {
             model,
+            urdf: None,
             bank: None,
             options,
         })
+    }
+
+    /// Gives the plant the robot's URDF text `urdf` (that of `model`), which a custom plant's
+    /// engine loads ([`crate::PlantContext::urdf`]).
+    pub fn with_urdf(mut self, urdf: &str) -> ClosedLoop {
+        self.urdf = Some(Arc::from(urdf));
+        self
     }
 
     /// Adds the network bank the learned controllers start from, checking that it fits the
@@ -175,13 +187,18 @@ impl ClosedLoop {
         trajectory: Quintic,
     ) -> Result<Episode, HarnessError> {
         let steps = 0..trajectory.steps();
+        let arm = Arm {
+            realism: &self.options.realism,
+            plant: &self.options.plant,
+            urdf: self.urdf.as_deref(),
+        };
         Episode::on_arm(
             &self.model,
-            &case.case,
+            case,
             trajectory,
             self.options.substeps,
             steps,
-            &self.options.realism,
+            arm,
             RealismSeeds {
                 seed,
                 case_id: case.id,

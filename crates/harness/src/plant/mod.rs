@@ -1,6 +1,243 @@
-//! The plant a run meets: how a realism profile's plant differs from the controllers' model
-//! ([`plant_error`]).
+//! The plant door: the closed loop steps a [`TorquePlant`], whatever simulates it. The Rapier
+//! plant ([`sim::Plant`]) is the default; another engine comes through a [`CustomPlant`]: a
+//! factory that builds, for each run, an engine ([`sim::Engine`]) from the run's
+//! [`PlantContext`], which [`sim::EnginePlant`] wraps in the Rapier plant's checks. Either way
+//! the plant is built for the run from the same inputs: the case's friction,
+//! damping and friction model, and a realism profile's plant effects ([`plant_error`]: the
+//! inertia draws, armature, viscous friction and Stribeck rise), so every engine meets the
+//! same arm. The payload events, the effort clamp and saturation count, the sensors and drives
+//! of a profile and the logs sit outside the door and work unchanged.
 
 pub mod plant_error;
 
+use std::fmt;
+use std::sync::Arc;
+
+use dynamics::{FrictionModel, Model, Payload};
+use rand_chacha::ChaCha8Rng;
+use sim::{EnginePlant, Plant, PlantConfig, SimError, State, Stribeck};
+
+use crate::error::HarnessError;
+use crate::realism::Realism;
+use crate::recipe::case_spec::NamedCase;
+
 pub use plant_error::PlantError;
+
+/// What the closed loop needs of a plant: reset it, give it a payload, step it with a torque
+/// command (clamped to the effort limits by the plant), and read its state.
+pub trait TorquePlant: Send + Sync + fmt::Debug {
+    /// Puts the arm at `(q, qd)`, time and steps at zero.
+    fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), SimError>;
+    /// The payload at the tool frame from the next step on.
+    fn set_payload(&mut self, payload: &Payload) -> Result<(), SimError>;
+    /// One control step with the command `tau`.
+    fn step(&mut self, tau: &[f64]) -> Result<(), SimError>;
+    /// The state after the latest step or reset.
+    fn state(&self) -> &State;
+    /// The payload carried now.
+    fn payload(&self) -> &Payload;
+}
+
+impl TorquePlant for Plant {
+    fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), SimError> {
+        Plant::reset(self, q, qd).map(drop)
+    }
+
+    fn set_payload(&mut self, payload: &Payload) -> Result<(), SimError> {
+        Plant::set_payload(self, payload)
+    }
+
+    fn step(&mut self, tau: &[f64]) -> Result<(), SimError> {
+        Plant::step(self, tau).map(drop)
+    }
+
+    fn state(&self) -> &State {
+        Plant::state(self)
+    }
+
+    fn payload(&self) -> &Payload {
+        Plant::payload(self)
+    }
+}
+
+impl TorquePlant for EnginePlant {
+    fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<(), SimError> {
+        EnginePlant::reset(self, q, qd).map(drop)
+    }
+
+    fn set_payload(&mut self, payload: &Payload) -> Result<(), SimError> {
+        EnginePlant::set_payload(self, payload)
+    }
+
+    fn step(&mut self, tau: &[f64]) -> Result<(), SimError> {
+        EnginePlant::step(self, tau).map(drop)
+    }
+
+    fn state(&self) -> &State {
+        EnginePlant::state(self)
+    }
+
+    fn payload(&self) -> &Payload {
+        EnginePlant::payload(self)
+    }
+}
+
+/// Which plant the runs meet.
+#[derive(Clone, Default)]
+pub enum PlantChoice {
+    /// The Rapier plant, [`sim::Plant`].
+    #[default]
+    Rapier,
+    /// An engine you bring.
+    Custom(CustomPlant),
+}
+
+impl PlantChoice {
+    /// `rapier`, or the custom plant's name.
+    pub fn name(&self) -> &str {
+        match self {
+            PlantChoice::Rapier => "rapier",
+            PlantChoice::Custom(custom) => &custom.name,
+        }
+    }
+
+    /// Whether it is the Rapier plant.
+    pub fn is_rapier(&self) -> bool {
+        matches!(self, PlantChoice::Rapier)
+    }
+}
+
+impl fmt::Debug for PlantChoice {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "PlantChoice({})", self.name())
+    }
+}
+
+impl PartialEq for PlantChoice {
+    /// Plants are the same when their names are.
+    fn eq(&self, other: &PlantChoice) -> bool {
+        self.name() == other.name()
+    }
+}
+
+/// Builds a custom plant's engine for one run; an error stops the benchmark (it would fail every
+/// run alike: an effect the engine cannot apply, an option it does not know).
+pub type PlantFactory =
+    Arc<dyn Fn(&PlantContext<'_>) -> Result<Box<dyn sim::Engine>, HarnessError> + Send + Sync>;
+
+/// An engine you bring: its name (in tables and logs) and its factory.
+#[derive(Clone)]
+pub struct CustomPlant {
+    /// Its name (`pybullet`).
+    pub name: String,
+    /// What builds its engine for each run.
+    pub factory: PlantFactory,
+}
+
+/// What a custom plant's factory is given for one run: the arm the Rapier plant would be built
+/// as.
+#[derive(Debug, Clone, Copy)]
+pub struct PlantContext<'a> {
+    /// The plant's model: the robot's bodies as the realism profile draws them (the URDF's on
+    /// the ideal arm), its armature, no payload.
+    pub model: &'a Model,
+    /// The robot's URDF text, where the closed loop was built from a robot file.
+    pub urdf: Option<&'a str>,
+    /// The control period (s) and the plant's substeps in it.
+    pub dt: f64,
+    /// Substeps per control period.
+    pub substeps: usize,
+    /// Friction per joint (N·m or N): Coulomb, or the threshold of the paper's rule.
+    pub friction: &'a [f64],
+    /// How the friction values act.
+    pub friction_model: FrictionModel,
+    /// Viscous damping per joint (N·m·s/rad or N·s/m), the profile's viscous friction included.
+    pub damping: &'a [f64],
+    /// The Stribeck rise of each joint's friction bound, if the profile gives one.
+    pub stribeck: Option<&'a [Stribeck]>,
+    /// The run's case.
+    pub case: &'a NamedCase,
+    /// The benchmark's master seed.
+    pub seed: u64,
+    /// The trajectory index within the case.
+    pub trajectory: u64,
+}
+
+/// Everything a run's plant is built from.
+pub(crate) struct PlantInputs<'a> {
+    /// The robot's model (no payload), which the profile perturbs.
+    pub model: &'a Model,
+    /// The robot's URDF, for another engine.
+    pub urdf: Option<&'a str>,
+    pub case: &'a NamedCase,
+    pub dt: f64,
+    pub substeps: usize,
+    pub realism: &'a Realism,
+    /// The trajectory's plant-error stream (the same for every controller).
+    pub plant_error_rng: ChaCha8Rng,
+    pub seed: u64,
+    pub trajectory: u64,
+}
+
+/// The plant of one run under `choice`: the case's friction and damping on the model the
+/// realism profile draws, a Stribeck rise if it gives one; Rapier's plant or the custom
+/// engine's.
+pub(crate) fn build(
+    choice: &PlantChoice,
+    mut inputs: PlantInputs<'_>,
+) -> Result<Box<dyn TorquePlant>, HarnessError> {
+    let (model, realism, case) = (inputs.model, inputs.realism, &inputs.case.case);
+    let nq = model.nq();
+    let joints = realism.plant.per_joint(model.name(), &realism.name, nq)?;
+    let plant_model = realism
+        .plant
+        .plant_model(model, &joints, &mut inputs.plant_error_rng)?;
+    let mut damping = case.damping_of(nq)?;
+    if joints.viscous.iter().any(|&b| b > 0.0) {
+        for (d, b) in damping.iter_mut().zip(&joints.viscous) {
+            *d += b;
+        }
+    }
+    let stribeck = joints
+        .stribeck
+        .iter()
+        .any(|s| s.static_excess > 0.0)
+        .then_some(joints.stribeck);
+    let friction = case.friction_of(nq)?;
+    Ok(match choice {
+        PlantChoice::Rapier => Box::new(Plant::new(
+            &plant_model,
+            PlantConfig {
+                dt: inputs.dt,
+                substeps: inputs.substeps,
+                friction: Some(friction),
+                friction_model: case.friction_model,
+                damping: Some(damping),
+                stribeck,
+                ..PlantConfig::default()
+            },
+        )?),
+        PlantChoice::Custom(custom) => {
+            let context = PlantContext {
+                model: &plant_model,
+                urdf: inputs.urdf,
+                dt: inputs.dt,
+                substeps: inputs.substeps,
+                friction: &friction,
+                friction_model: case.friction_model,
+                damping: &damping,
+                stribeck: stribeck.as_deref(),
+                case: inputs.case,
+                seed: inputs.seed,
+                trajectory: inputs.trajectory,
+            };
+            let engine = (custom.factory)(&context)?;
+            Box::new(EnginePlant::new(
+                &plant_model,
+                inputs.dt,
+                PlantConfig::default().speed_guard,
+                engine,
+            )?)
+        }
+    })
+}

@@ -29,6 +29,7 @@ use crate::recipe::controller_id::ControllerKind;
 use crate::recipe::joint_values::JointValues;
 use crate::recipe::params::ControllerParams;
 use crate::recipe::robot::Robot;
+use crate::recipe::testbed::Testbed;
 
 /// The paper's Table III backstepping means the calibration aims at (m).
 pub const CASE_2_TARGET: f64 = 0.030;
@@ -222,17 +223,22 @@ fn mean_error(
     params: ControllerParams,
     plan: &CalibrationPlan,
 ) -> Result<f64, HarnessError> {
-    let bench = Bench::new(
+    let backstepping = [ControllerKind::Backstepping];
+    let testbed = Testbed::new(
         assets.clone(),
         robot.clone(),
+        robot.run_options(params),
+        &backstepping,
+        None,
+    )?
+    .with_cases(&[CaseSpec::Inline(Box::new(case.clone()))])?;
+    let bench = Bench::on(
+        testbed,
         BenchPlan {
-            cases: vec![CaseSpec::Inline(Box::new(case.clone()))],
-            controllers: vec![ControllerKind::Backstepping],
+            controllers: backstepping.to_vec(),
             trajectories: plan.trajectories,
             seed: plan.seed,
         },
-        robot.run_options(params),
-        None,
     )?;
     let report = bench.run(&Execution {
         threads: plan.threads,

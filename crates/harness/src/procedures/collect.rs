@@ -28,6 +28,7 @@ use crate::recipe::assets::Assets;
 use crate::recipe::case::Case;
 use crate::recipe::case_spec::CaseSpec;
 use crate::recipe::robot::Robot;
+use crate::recipe::testbed::Testbed;
 use crate::seed::{self, Stream};
 
 /// Which torque drives the arm along the quintic while collecting.
@@ -111,6 +112,58 @@ impl CollectOptions {
             window: None,
             feedback: CollectFeedback::None,
             threads: 0,
+        })
+    }
+}
+
+/// A data collection as a front end asks for it (`idlearn collect`'s flags): each field left
+/// `None` takes the robot file's `[collect]` recipe, the one its shipped weights were trained on
+/// ([`Testbed::collect_options`]).
+#[derive(Debug, Clone, Default)]
+pub struct CollectRequest {
+    /// Master seed of the trajectories.
+    pub seed: u64,
+    /// The case to collect under.
+    pub case: Option<Case>,
+    /// Number of trajectories.
+    pub trajectories: Option<usize>,
+    /// Acceleration dither (rad/s²).
+    pub dither: Option<f64>,
+    /// Keep every `stride`-th control step.
+    pub stride: Option<usize>,
+    /// Steps of each trajectory's window.
+    pub window: Option<usize>,
+    /// The torque that drives the arm.
+    pub feedback: Option<CollectFeedback>,
+    /// Worker threads; 0 is one per core.
+    pub threads: usize,
+}
+
+impl Testbed {
+    /// The collection `request` asks for on this testbed's robot: its values over the robot
+    /// file's `[collect]` recipe, under the first of the testbed's cases unless it gives one.
+    pub fn collect_options(
+        &self,
+        request: &CollectRequest,
+    ) -> Result<CollectOptions, HarnessError> {
+        let recipe = &self.robot().file.collect;
+        let case = match &request.case {
+            Some(case) => case.clone(),
+            None => self
+                .cases()
+                .first()
+                .map(|c| c.case.clone())
+                .ok_or(HarnessError::EmptyPlan { what: "case" })?,
+        };
+        Ok(CollectOptions {
+            seed: request.seed,
+            trajectories: request.trajectories.unwrap_or(recipe.trajectories),
+            case,
+            dither: request.dither.unwrap_or(recipe.dither),
+            stride: request.stride.unwrap_or(recipe.stride),
+            window: request.window.or(recipe.window),
+            feedback: request.feedback.unwrap_or(recipe.feedback),
+            threads: request.threads,
         })
     }
 }
@@ -266,7 +319,6 @@ fn inertia_diagonal(model: &dynamics::Model, q: &[f64]) -> Result<Vec<f64>, Harn
 mod tests {
     use super::*;
     use crate::recipe::robot::RobotSpec;
-    use crate::recipe::testbed::Testbed;
 
     /// The paper's collection (§IV-B) commands exactly the nominal inverse dynamics at each
     /// row's measured state and its quintic's desired acceleration: no feedback of the

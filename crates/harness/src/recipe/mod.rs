@@ -1,4 +1,4 @@
-//! Files and arguments → one run request → a testbed: where the robots, cases, presets,
+//! Files and arguments → one run request ([`request`]) → a testbed: where the robots, cases, presets,
 //! realism profiles and weights come from ([`assets`]), what each file holds ([`robot`],
 //! [`case`], [`preset`]), how a user names them ([`case_spec`], [`controller_id`]), the
 //! controller parameters ([`params`]), the settings every run of an experiment shares
@@ -12,6 +12,7 @@ pub mod joint_values;
 pub mod params;
 pub mod path_check;
 pub mod preset;
+pub mod request;
 pub mod robot;
 pub mod run_options;
 pub mod testbed;

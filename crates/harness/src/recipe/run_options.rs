@@ -3,6 +3,7 @@
 use controllers::{JointBox, WorkspaceMargins};
 use sim::PlantConfig;
 
+use crate::plant::PlantChoice;
 use crate::realism::Realism;
 use crate::recipe::params::ControllerParams;
 use crate::recipe::path_check::PathTest;
@@ -36,6 +37,8 @@ pub struct RunOptions {
     pub offset_reference_q: Vec<f64>,
     /// The arm the runs meet: its plant, sensors and drives; [`Realism::ideal`] by default.
     pub realism: Realism,
+    /// The engine that simulates the plant: Rapier's by default.
+    pub plant: PlantChoice,
 }
 
 impl Default for RunOptions {
@@ -51,6 +54,7 @@ impl Default for RunOptions {
             hold_joints: vec![WRIST_3],
             offset_reference_q: controllers::LearnedConfig::default().offset_reference_q,
             realism: Realism::ideal(),
+            plant: PlantChoice::Rapier,
         }
     }
 }

@@ -1,4 +1,5 @@
-//! What both front ends build first ([`Testbed`]), and a single run with its optional MCAP log.
+//! What a run request resolves to ([`Testbed`]: the robot, its closed loop, the weights and
+//! the cases), and a single run with its optional MCAP log.
 
 use std::path::Path;
 
@@ -9,17 +10,21 @@ use crate::mcap_log::{self, RunMetadata, RunStatus};
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::{CaseSpec, NamedCase};
 use crate::recipe::controller_id::ControllerKind;
+use crate::recipe::preset::Preset;
 use crate::recipe::robot::Robot;
 use crate::recipe::run_options::RunOptions;
 
-/// The assets, the robot, the closed-loop [`ClosedLoop`] with its options, and the network bank
-/// when a learned controller is to run.
+/// The assets, the robot, the [`ClosedLoop`] with its options and, when a learned controller
+/// is to run, the network bank; the cases and the preset of the request it was resolved from
+/// ([`crate::RunRequest::resolve`]).
 #[derive(Debug, Clone)]
 pub struct Testbed {
     assets: Assets,
     robot: Robot,
     harness: ClosedLoop,
     weights_sha256: Option<String>,
+    cases: Vec<NamedCase>,
+    preset: Option<Preset>,
 }
 
 /// Where a run's MCAP log goes, and what stops writing it early.
@@ -51,7 +56,7 @@ impl Testbed {
         kinds: &[ControllerKind],
         weights: Option<&Path>,
     ) -> Result<Testbed, HarnessError> {
-        let harness = ClosedLoop::new(robot.model.clone(), options)?;
+        let harness = ClosedLoop::new(robot.model.clone(), options)?.with_urdf(&robot.urdf);
         let (harness, weights_sha256) = if kinds.iter().any(|k| k.needs_bank()) {
             let file = robot.weights(weights)?;
             let in_file = |source: HarnessError| HarnessError::Weights {
@@ -71,7 +76,39 @@ impl Testbed {
             robot,
             harness,
             weights_sha256,
+            cases: Vec::new(),
+            preset: None,
         })
+    }
+
+    /// This testbed with the cases `specs` name, resolved in its assets and fitted to its
+    /// robot; a case named twice (by name) is kept once.
+    pub fn with_cases(mut self, specs: &[CaseSpec]) -> Result<Testbed, HarnessError> {
+        let mut cases: Vec<NamedCase> = Vec::with_capacity(specs.len());
+        for spec in specs {
+            let case = self.case(spec)?;
+            if !cases.iter().any(|c| c.case.name == case.case.name) {
+                cases.push(case);
+            }
+        }
+        self.cases = cases;
+        Ok(self)
+    }
+
+    /// This testbed, resolved under `preset`.
+    pub(crate) fn with_preset(mut self, preset: Option<Preset>) -> Testbed {
+        self.preset = preset;
+        self
+    }
+
+    /// The cases of the request it was resolved from, in its order.
+    pub fn cases(&self) -> &[NamedCase] {
+        &self.cases
+    }
+
+    /// The preset of the request, if it named one.
+    pub fn preset(&self) -> Option<&Preset> {
+        self.preset.as_ref()
     }
 
     /// Where the robot, cases and weights came from.

@@ -44,12 +44,11 @@ fn each_baseline_beats_backstepping_on_the_unknown_payload() {
 #[test]
 fn the_baselines_bench_is_the_same_on_one_and_two_threads() {
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(3), CaseSpec::Number(5)],
         controllers: BASELINES.to_vec(),
         trajectories: 2,
         seed: 4,
     };
-    let bench = common::ur5_bench(plan);
+    let bench = common::ur5_bench(&[CaseSpec::Number(3), CaseSpec::Number(5)], plan);
     let run = |threads| {
         bench
             .run(&Execution {

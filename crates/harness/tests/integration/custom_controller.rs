@@ -22,7 +22,6 @@ fn backstepping(context: &ControllerContext<'_>) -> Result<Backstepping, Harness
 
 fn plan(controllers: Vec<ControllerKind>) -> BenchPlan {
     BenchPlan {
-        cases: vec![CaseSpec::Number(1)],
         controllers,
         trajectories: 2,
         seed: 0,
@@ -40,9 +39,12 @@ fn without_controller(line: &str) -> String {
 fn a_custom_controller_wrapping_backstepping_gives_the_built_in_rows() {
     let factory: ControllerFactory =
         Arc::new(|context| Ok(Box::new(backstepping(context)?) as Box<dyn Controller>));
-    let bench = common::ur5_bench(plan(vec![ControllerKind::Backstepping]))
-        .with_controller("wrapped", factory)
-        .unwrap();
+    let bench = common::ur5_bench(
+        &[CaseSpec::Number(1)],
+        plan(vec![ControllerKind::Backstepping]),
+    )
+    .with_controller("wrapped", factory)
+    .unwrap();
     assert_eq!(
         bench
             .controllers()
@@ -150,13 +152,16 @@ fn a_failing_custom_controller_fails_its_own_runs_only() {
             reason: "no model".into(),
         })
     });
-    let bench: Bench = common::ur5_bench(plan(vec![ControllerKind::Backstepping]))
-        .with_controller("raises", raises)
-        .unwrap()
-        .with_controller("nan", nan)
-        .unwrap()
-        .with_controller("unbuilt", unbuilt)
-        .unwrap();
+    let bench: Bench = common::ur5_bench(
+        &[CaseSpec::Number(1)],
+        plan(vec![ControllerKind::Backstepping]),
+    )
+    .with_controller("raises", raises)
+    .unwrap()
+    .with_controller("nan", nan)
+    .unwrap()
+    .with_controller("unbuilt", unbuilt)
+    .unwrap();
     let dir = std::env::temp_dir().join(format!("idlearn-custom-{}", std::process::id()));
     let logs = dir.join("mcap");
     let report = bench
@@ -214,7 +219,12 @@ fn a_failing_custom_controller_fails_its_own_runs_only() {
 fn custom_names_are_checked_when_added() {
     let factory: ControllerFactory =
         Arc::new(|context| Ok(Box::new(backstepping(context)?) as Box<dyn Controller>));
-    let bench = || common::ur5_bench(plan(vec![ControllerKind::Backstepping]));
+    let bench = || {
+        common::ur5_bench(
+            &[CaseSpec::Number(1)],
+            plan(vec![ControllerKind::Backstepping]),
+        )
+    };
     for bad in ["", "Mine", "learned", "a,b"] {
         assert!(matches!(
             bench().with_controller(bad, factory.clone()),

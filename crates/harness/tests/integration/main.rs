@@ -11,4 +11,5 @@ mod paper_equations;
 mod parts;
 mod realism;
 mod report_serde;
+mod request;
 mod robots;

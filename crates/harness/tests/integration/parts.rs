@@ -10,9 +10,10 @@ use harness::{CaseSpec, ControllerKind};
 
 use crate::common;
 
+const CASES: [CaseSpec; 2] = [CaseSpec::Number(1), CaseSpec::Number(3)];
+
 fn plan(seed: u64) -> BenchPlan {
     BenchPlan {
-        cases: vec![CaseSpec::Number(1), CaseSpec::Number(3)],
         controllers: vec![ControllerKind::Backstepping, ControllerKind::Observer],
         trajectories: 3,
         seed,
@@ -20,7 +21,7 @@ fn plan(seed: u64) -> BenchPlan {
 }
 
 fn parts(seed: u64, count: usize) -> Vec<Report> {
-    let bench = common::ur5_bench(plan(seed));
+    let bench = common::ur5_bench(&CASES, plan(seed));
     (0..count)
         .map(|index| {
             bench
@@ -43,7 +44,7 @@ fn mismatch(result: Result<Report, HarnessError>) -> String {
 
 #[test]
 fn merged_parts_are_the_whole_plan_byte_for_byte() {
-    let whole = common::ur5_bench(plan(0))
+    let whole = common::ur5_bench(&CASES, plan(0))
         .run(&Execution::default())
         .unwrap();
     let mut split = parts(0, 5);
@@ -71,7 +72,7 @@ fn reports_that_are_not_one_split_are_refused() {
     let other_seed = parts(1, 2);
     let mixed = mismatch(Report::merge(vec![split[0].clone(), other_seed[1].clone()]));
     assert!(mixed.contains("part 1 is of another plan"), "{mixed}");
-    let whole = common::ur5_bench(plan(0))
+    let whole = common::ur5_bench(&CASES, plan(0))
         .run(&Execution::default())
         .unwrap();
     let not_a_part = mismatch(Report::merge(vec![whole]));

@@ -53,9 +53,8 @@ fn on(realism: Realism) -> RunOptions {
     }
 }
 
-fn bench_csv(plan: &BenchPlan, options: RunOptions, threads: usize) -> String {
-    harness::bench::Bench::new(common::assets(), common::ur5(), plan.clone(), options, None)
-        .unwrap()
+fn bench_csv(cases: &[CaseSpec], plan: &BenchPlan, options: RunOptions, threads: usize) -> String {
+    common::ur5_bench_on(cases, plan.clone(), options)
         .run(&Execution {
             threads,
             ..Execution::default()
@@ -74,30 +73,30 @@ fn a_profile_of_zeros_gives_the_ideal_runs_csv_byte_for_byte() {
         "the profile is parsed, not the default"
     );
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(1), CaseSpec::Number(4)],
         controllers: KINDS.to_vec(),
         trajectories: 2,
         seed: 0,
     };
-    let ideal = bench_csv(&plan, RunOptions::default(), 2);
+    let cases = [CaseSpec::Number(1), CaseSpec::Number(4)];
+    let ideal = bench_csv(&cases, &plan, RunOptions::default(), 2);
     assert_eq!(ideal.lines().count(), 1 + 2 * 2 * 3, "{ideal}");
-    assert_eq!(bench_csv(&plan, on(zeros), 2), ideal);
+    assert_eq!(bench_csv(&cases, &plan, on(zeros), 2), ideal);
 }
 
 #[test]
 fn a_ur5_realism_bench_is_the_same_on_one_and_two_threads() {
     let ur5 = common::assets().realism("ur5").unwrap();
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(2)],
         controllers: KINDS.to_vec(),
         trajectories: 2,
         seed: 3,
     };
-    let one = bench_csv(&plan, on(ur5.clone()), 1);
-    assert_eq!(one, bench_csv(&plan, on(ur5), 2));
+    let cases = [CaseSpec::Number(2)];
+    let one = bench_csv(&cases, &plan, on(ur5.clone()), 1);
+    assert_eq!(one, bench_csv(&cases, &plan, on(ur5), 2));
     assert_ne!(
         one,
-        bench_csv(&plan, RunOptions::default(), 2),
+        bench_csv(&cases, &plan, RunOptions::default(), 2),
         "the profile changes the runs"
     );
 }

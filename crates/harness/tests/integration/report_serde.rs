@@ -11,12 +11,11 @@ use harness::{CaseSpec, ControllerKind};
 #[test]
 fn a_report_with_a_diverged_run_round_trips_through_cbor() {
     let plan = BenchPlan {
-        cases: vec![CaseSpec::Number(2)],
         controllers: vec![ControllerKind::Backstepping, ControllerKind::Adaptive],
         trajectories: 2,
         seed: 3,
     };
-    let bench = common::ur5_bench(plan);
+    let bench = common::ur5_bench(&[CaseSpec::Number(2)], plan);
     let mut report = bench.run(&Execution::default()).unwrap();
     report.runs.push(RunRow::diverged(
         "case2",

@@ -26,9 +26,21 @@ pub fn case(n: u64) -> NamedCase {
     assets().case_on(&CaseSpec::Number(n), &ur5()).unwrap()
 }
 
-/// The benchmark of `plan` on the repository's UR5 at the default options.
-pub fn ur5_bench(plan: harness::bench::BenchPlan) -> harness::bench::Bench {
-    harness::bench::Bench::new(assets(), ur5(), plan, RunOptions::default(), None).unwrap()
+/// The benchmark of `plan` over `cases` on the repository's UR5 at the default options.
+pub fn ur5_bench(cases: &[CaseSpec], plan: harness::bench::BenchPlan) -> harness::bench::Bench {
+    ur5_bench_on(cases, plan, RunOptions::default())
+}
+
+/// The benchmark of `plan` over `cases` on the repository's UR5 under `options`.
+pub fn ur5_bench_on(
+    cases: &[CaseSpec],
+    plan: harness::bench::BenchPlan,
+    options: RunOptions,
+) -> harness::bench::Bench {
+    let testbed = ur5_setup(options, &plan.controllers)
+        .with_cases(cases)
+        .unwrap();
+    harness::bench::Bench::on(testbed, plan).unwrap()
 }
 
 /// The repository's UR5 under `options`, ready to run `kinds` (with the shipped

@@ -1,0 +1,169 @@
+//! The run request layers the robot file, a preset, a realism profile, a parameter file and its
+//! own values in that order, each over the one before: every parameter is checked against the
+//! topmost layer that sets it, read from the files' own TOML here, not through the harness.
+#![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use harness::{CaseSpec, ControllerKind, ControllerParams, HarnessError, RunRequest};
+
+fn assets_file(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../assets")
+        .join(path)
+}
+
+/// The `[params]` table of a TOML file of the assets folder (empty where it has none).
+fn params_of(path: &str) -> toml::Table {
+    let text = std::fs::read_to_string(assets_file(path)).unwrap();
+    let table: toml::Table = text.parse().unwrap();
+    table
+        .get("params")
+        .and_then(toml::Value::as_table)
+        .cloned()
+        .unwrap_or_default()
+}
+
+#[test]
+fn each_parameter_is_the_topmost_layers_that_sets_it() {
+    let dir = std::env::temp_dir().join(format!("idlearn-request-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("params.toml");
+    // the file sets one of the preset's parameters, one of the profile's, and one of its own
+    std::fs::write(&file, "window = 7\nsgd_steps = 2\nki = 1234.0\n").unwrap();
+    let explicit: toml::Table = "window = 9\nkd = 12.5\n".parse().unwrap();
+    let request = RunRequest {
+        preset: Some("paper".to_owned()),
+        realism: Some("ur5".to_owned()),
+        params_file: Some(file.clone()),
+        params: explicit.clone(),
+        ..RunRequest::default()
+    };
+    let testbed = request.resolve(&[]).unwrap();
+    let got = testbed.closed_loop().options().params.to_table();
+
+    let mut expected = ControllerParams::default().to_table();
+    for layer in [
+        params_of("robots/ur5.toml"),
+        params_of("presets/paper.toml"),
+        params_of("realism/ur5.toml"),
+        std::fs::read_to_string(&file).unwrap().parse().unwrap(),
+        explicit,
+    ] {
+        for (name, value) in layer {
+            expected.insert(name, value);
+        }
+    }
+    for (name, value) in &expected {
+        let number = |v: &toml::Value| v.as_float().or_else(|| v.as_integer().map(|i| i as f64));
+        match (number(value), number(&got[name])) {
+            (Some(a), Some(b)) => assert_eq!(a, b, "{name}"),
+            _ => assert_eq!(value, &got[name], "{name}"),
+        }
+    }
+    // the layers each reached the result: the preset's, the profile's and the file's own
+    assert_eq!(got["net_input"].as_str(), Some("desired"));
+    assert_eq!(got["polyak_c"].as_float(), Some(1.0));
+    assert_eq!(got["sgd_steps"].as_integer(), Some(2));
+    assert_eq!(got["window"].as_integer(), Some(9));
+    // the preset's held joints, cases and weights, none given beside it
+    assert_eq!(
+        testbed.closed_loop().options().hold_joints,
+        Vec::<usize>::new()
+    );
+    let names: Vec<&str> = testbed
+        .cases()
+        .iter()
+        .map(|c| c.case.name.as_str())
+        .collect();
+    assert_eq!(names.len(), 5, "{names:?}");
+    assert!(testbed.preset().is_some());
+    assert_eq!(testbed.closed_loop().options().realism.name, "ur5");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_value_given_beside_the_preset_wins_and_the_robots_are_the_default() {
+    let request = RunRequest {
+        preset: Some("paper".to_owned()),
+        hold_joints: Some(vec![0, 5]),
+        cases: Some(vec![
+            CaseSpec::Number(2),
+            CaseSpec::Number(2),
+            CaseSpec::Number(3),
+        ]),
+        ..RunRequest::default()
+    };
+    let testbed = request.resolve(&[]).unwrap();
+    assert_eq!(testbed.closed_loop().options().hold_joints, [0, 5]);
+    let names: Vec<&str> = testbed
+        .cases()
+        .iter()
+        .map(|c| c.case.name.as_str())
+        .collect();
+    assert_eq!(names, ["case2", "case3"], "a case named twice runs once");
+
+    let plain = RunRequest::default().resolve(&[]).unwrap();
+    let robot = plain.robot();
+    assert_eq!(plain.closed_loop().options().params, *robot.params());
+    assert_eq!(
+        plain.closed_loop().options().hold_joints,
+        robot.file.hold_joints
+    );
+    assert_eq!(plain.cases().len(), 5, "Table II's cases");
+    assert!(
+        plain.weights_sha256().is_none(),
+        "no learned controller asked for"
+    );
+    let learned = RunRequest::default()
+        .resolve(&[ControllerKind::Learned])
+        .unwrap();
+    assert!(learned.weights_sha256().is_some());
+}
+
+#[test]
+fn a_request_is_checked_once_and_names_what_is_wrong() {
+    let resolve = |request: RunRequest| request.resolve(&[]).unwrap_err();
+    let err = resolve(RunRequest {
+        net_threads: Some(0),
+        ..RunRequest::default()
+    });
+    assert!(
+        matches!(&err, HarnessError::InvalidParameter { name, .. } if name == "net_threads"),
+        "{err}"
+    );
+    let err = resolve(RunRequest {
+        params: "kp = -1.0".parse().unwrap(),
+        ..RunRequest::default()
+    });
+    assert!(err.to_string().contains("kp"), "{err}");
+    let err = resolve(RunRequest {
+        params: "kpp = 1.0".parse().unwrap(),
+        ..RunRequest::default()
+    });
+    assert!(
+        matches!(err, HarnessError::UnknownParameter { .. }),
+        "{err}"
+    );
+    let err = resolve(RunRequest {
+        preset: Some("nope".to_owned()),
+        ..RunRequest::default()
+    });
+    assert!(matches!(err, HarnessError::UnknownPreset { .. }), "{err}");
+    let err = resolve(RunRequest {
+        realism: Some("mars".to_owned()),
+        ..RunRequest::default()
+    });
+    assert!(matches!(err, HarnessError::UnknownRealism { .. }), "{err}");
+    let err = resolve(RunRequest {
+        params_file: Some(PathBuf::from("/nonexistent/params.toml")),
+        ..RunRequest::default()
+    });
+    assert!(matches!(err, HarnessError::Io { .. }), "{err}");
+    let err = resolve(RunRequest {
+        robot: Some(harness::RobotSpec::parse("ur10")),
+        preset: Some("paper".to_owned()),
+        ..RunRequest::default()
+    });
+    assert!(err.to_string().contains("for the robot `ur5`"), "{err}");
+}
