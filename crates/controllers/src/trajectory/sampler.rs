@@ -52,28 +52,7 @@ impl<C: PathCheck> TrajectorySampler<C> {
         duration: f64,
         steps: usize,
     ) -> Result<TrajectorySampler<C>, ControllerError> {
-        let nq = check.model().nq();
-        for (what, len) in [
-            ("joint_box.lower", joint_box.lower.len()),
-            ("joint_box.upper", joint_box.upper.len()),
-        ] {
-            if len != nq {
-                return Err(ControllerError::SizeMismatch {
-                    what,
-                    expected: nq,
-                    got: len,
-                });
-            }
-        }
-        for (lo, hi) in joint_box.lower.iter().zip(&joint_box.upper) {
-            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
-                return Err(ControllerError::InvalidParameter {
-                    what: "joint_box",
-                    value: *lo,
-                    reason: "each lower bound must be finite and below its upper bound",
-                });
-            }
-        }
+        joint_box.check(check.model().nq())?;
         // validates duration and steps once
         Quintic::new(&joint_box.lower, &joint_box.upper, duration, steps)?;
         Ok(TrajectorySampler {
@@ -93,14 +72,7 @@ impl<C: PathCheck> TrajectorySampler<C> {
         mut self,
         hold_joints: &[usize],
     ) -> Result<TrajectorySampler<C>, ControllerError> {
-        let nq = self.joint_box.lower.len();
-        if let Some(&j) = hold_joints.iter().find(|&&j| j >= nq) {
-            return Err(ControllerError::InvalidParameter {
-                what: "hold_joints",
-                value: j as f64,
-                reason: "a joint index of the arm",
-            });
-        }
+        check_joint_indices("hold_joints", hold_joints, self.joint_box.lower.len())?;
         self.hold_joints = hold_joints.to_vec();
         Ok(self)
     }
@@ -154,6 +126,34 @@ impl TrajectorySampler {
 }
 
 impl JointBox {
+    /// Checks the box against an `nq`-joint arm: one bound of each per joint
+    /// ([`ControllerError::SizeMismatch`]), each lower bound finite and below its upper bound
+    /// ([`ControllerError::InvalidParameter`]).
+    pub fn check(&self, nq: usize) -> Result<(), ControllerError> {
+        for (what, len) in [
+            ("joint_box.lower", self.lower.len()),
+            ("joint_box.upper", self.upper.len()),
+        ] {
+            if len != nq {
+                return Err(ControllerError::SizeMismatch {
+                    what,
+                    expected: nq,
+                    got: len,
+                });
+            }
+        }
+        for (lo, hi) in self.lower.iter().zip(&self.upper) {
+            if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+                return Err(ControllerError::InvalidParameter {
+                    what: "joint_box",
+                    value: *lo,
+                    reason: "each lower bound must be finite and below its upper bound",
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// Each joint's URDF range, or `[−π, π]` where it is unbounded: the box of any arm's
     /// [`crate::LimitsCheck`] sampler.
     pub fn of_limits(model: &Model) -> JointBox {
@@ -171,5 +171,21 @@ impl JointBox {
             })
             .unzip();
         JointBox { lower, upper }
+    }
+}
+
+/// Checks that every index in `joints` names a joint of an `nq`-joint arm.
+pub(super) fn check_joint_indices(
+    what: &'static str,
+    joints: &[usize],
+    nq: usize,
+) -> Result<(), ControllerError> {
+    match joints.iter().find(|&&j| j >= nq) {
+        Some(&j) => Err(ControllerError::InvalidParameter {
+            what,
+            value: j as f64,
+            reason: "a joint index of the arm",
+        }),
+        None => Ok(()),
     }
 }

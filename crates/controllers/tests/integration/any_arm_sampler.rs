@@ -24,7 +24,7 @@ fn sampler(model: &Model) -> TrajectorySampler<LimitsCheck> {
 }
 
 /// Re-checks `path` at `points` points against `limits`, independently of `LimitsCheck`.
-fn assert_within(model: &Model, path: &Quintic, limits: &PathLimits, points: usize) {
+pub(crate) fn assert_within(model: &Model, path: &Quintic, limits: &PathLimits, points: usize) {
     let nq = model.nq();
     let mut data = Data::new(model);
     let (mut q, mut qd, mut qdd) = (vec![0.0; nq], vec![0.0; nq], vec![0.0; nq]);

@@ -8,7 +8,7 @@ use idlearn_controllers as controllers;
 
 use controllers::seed::{self, Stream};
 use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS};
-use controllers::{TrajectorySampler, WorkspaceMargins};
+use controllers::{Quintic, TrajectorySampler, WorkspaceMargins};
 use nalgebra::{Matrix4, Vector3};
 
 use crate::robots::ur5 as model;
@@ -24,7 +24,7 @@ const DH: [(f64, f64, f64); 6] = [
 ];
 
 /// Base-from-DH-frame-i transforms, i = 0 ..= 6 (frame 0 the base).
-fn dh_frames(q: &[f64]) -> Vec<Matrix4<f64>> {
+pub(crate) fn dh_frames(q: &[f64]) -> Vec<Matrix4<f64>> {
     let mut frames = vec![Matrix4::identity()];
     for (i, &(a, d, alpha)) in DH.iter().enumerate() {
         let (ct, st) = (q[i].cos(), q[i].sin());
@@ -42,7 +42,7 @@ fn dh_frames(q: &[f64]) -> Vec<Matrix4<f64>> {
     frames
 }
 
-fn origin(t: &Matrix4<f64>) -> Vector3<f64> {
+pub(crate) fn origin(t: &Matrix4<f64>) -> Vector3<f64> {
     Vector3::new(t[(0, 3)], t[(1, 3)], t[(2, 3)])
 }
 
@@ -90,14 +90,67 @@ fn dh_kinematics_agree_with_the_model() {
     }
 }
 
+/// Re-checks `path` at every control step against `margins` with the DH kinematics and returns
+/// the smallest `|det J|` of the tool Jacobian along it.
+pub(crate) fn assert_keeps_margins(
+    model: &dynamics::Model,
+    path: &Quintic,
+    margins: &WorkspaceMargins,
+    label: &str,
+) -> f64 {
+    let mut data = dynamics::Data::new(model);
+    let mut q = [0.0; 6];
+    let (mut qd, mut qdd) = ([0.0f64; 6], [0.0f64; 6]);
+    let mut smallest_det = f64::INFINITY;
+    for k in 0..=path.steps() {
+        path.sample(path.time_of_step(k), &mut q, &mut qd, &mut qdd)
+            .unwrap();
+        let m = measure_dh(&q);
+        assert!(
+            m.sin_wrist >= margins.min_abs_sin_wrist,
+            "wrist, {label} step {k}"
+        );
+        assert!(
+            m.sin_elbow >= margins.min_abs_sin_elbow,
+            "elbow, {label} step {k}"
+        );
+        assert!(
+            m.shoulder >= margins.min_shoulder_distance,
+            "shoulder, {label} step {k}"
+        );
+        assert!(
+            m.reach >= margins.min_reach && m.reach <= margins.max_reach,
+            "reach {}, {label} step {k}",
+            m.reach
+        );
+        assert!(m.height >= margins.min_height, "height, {label} step {k}");
+        for j in 0..6 {
+            assert!(qd[j].abs() <= margins.max_speed_fraction * 3.15 + 1e-12);
+            assert!(qdd[j].abs() <= margins.max_acceleration + 1e-12);
+        }
+        let jac = dynamics::tool_jacobian(model, &mut data, &q).unwrap();
+        let square = nalgebra::Matrix6::from_iterator(jac.iter().copied());
+        smallest_det = smallest_det.min(square.determinant().abs());
+    }
+    smallest_det
+}
+
+/// The smallest `|det J|` the margins allow: the UR5's `|det J| = |a2·a3·sin q3·sin q5| ·
+/// (shoulder distance)` (see `jacobian_determinant_factors_into_the_three_singularities`), so
+/// the margins bound it from below by 0.425 · 0.39225 · 0.2 · 0.2 · 0.1 at the defaults.
+pub(crate) fn smallest_determinant(margins: &WorkspaceMargins) -> f64 {
+    0.425
+        * 0.39225
+        * margins.min_abs_sin_elbow
+        * margins.min_abs_sin_wrist
+        * margins.min_shoulder_distance
+}
+
 #[test]
 fn sampled_paths_respect_every_margin_at_every_step() {
     let model = model();
     let margins = WorkspaceMargins::default();
     let mut sampler = TrajectorySampler::paper(&model).unwrap();
-    let mut data = dynamics::Data::new(&model);
-    let mut q = [0.0; 6];
-    let (mut qd, mut qdd) = ([0.0f64; 6], [0.0f64; 6]);
     let mut smallest_det = f64::INFINITY;
     for index in 0..12 {
         let mut rng = seed::rng(42, Stream::Trajectory, &[0, index]);
@@ -106,48 +159,10 @@ fn sampled_paths_respect_every_margin_at_every_step() {
             (path.duration(), path.steps()),
             (PAPER_DURATION, PAPER_STEPS)
         );
-        for k in 0..=path.steps() {
-            path.sample(path.time_of_step(k), &mut q, &mut qd, &mut qdd)
-                .unwrap();
-            let m = measure_dh(&q);
-            assert!(
-                m.sin_wrist >= margins.min_abs_sin_wrist,
-                "wrist, path {index} step {k}"
-            );
-            assert!(
-                m.sin_elbow >= margins.min_abs_sin_elbow,
-                "elbow, path {index} step {k}"
-            );
-            assert!(
-                m.shoulder >= margins.min_shoulder_distance,
-                "shoulder, path {index} step {k}"
-            );
-            assert!(
-                m.reach >= margins.min_reach && m.reach <= margins.max_reach,
-                "reach {}",
-                m.reach
-            );
-            assert!(
-                m.height >= margins.min_height,
-                "height, path {index} step {k}"
-            );
-            for j in 0..6 {
-                assert!(qd[j].abs() <= margins.max_speed_fraction * 3.15 + 1e-12);
-                assert!(qdd[j].abs() <= margins.max_acceleration + 1e-12);
-            }
-            let jac = dynamics::tool_jacobian(&model, &mut data, &q).unwrap();
-            let square = nalgebra::Matrix6::from_iterator(jac.iter().copied());
-            smallest_det = smallest_det.min(square.determinant().abs());
-        }
+        let label = format!("path {index}");
+        smallest_det = smallest_det.min(assert_keeps_margins(&model, &path, &margins, &label));
     }
-    // The UR5's |det J| = |a2·a3·sin q3·sin q5| · (shoulder distance) (see
-    // `jacobian_determinant_factors_into_the_three_singularities`), so the margins bound it
-    // from below by 0.425 · 0.39225 · 0.2 · 0.2 · 0.1.
-    let bound = 0.425
-        * 0.39225
-        * margins.min_abs_sin_elbow
-        * margins.min_abs_sin_wrist
-        * margins.min_shoulder_distance;
+    let bound = smallest_determinant(&margins);
     assert!(
         smallest_det >= bound * (1.0 - 1e-9),
         "min |det J| {smallest_det:e} < {bound:e}"
