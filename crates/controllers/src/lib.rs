@@ -47,6 +47,7 @@ pub use metrics::{Summary, TrackingAccumulator, TrackingMetrics, improvement_per
 pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;
 pub use trajectory::{
-    JointBox, LimitsCheck, PathCheck, PathLimits, Quintic, Rejection, TrajectorySampler,
-    WorkspaceCheck, WorkspaceMargins,
+    IkSettings, JointBox, LimitsCheck, PathCheck, PathLimits, PositionIk, Quintic, Rejection,
+    ToolPointSampler, ToolPointSettings, ToolShell, TrajectorySampler, WorkspaceCheck,
+    WorkspaceMargins,
 };

@@ -1,7 +1,12 @@
 //! Point-to-point joint trajectories (quintic polynomials) and the random, singularity-free
-//! start/target sampler of the paper's data generation and test runs (paper §IV-B).
+//! start/target samplers of the paper's data generation and test runs (paper §IV-B). Two
+//! families share the quintic and the path checks ([`PathCheck`]):
+//! - joint-space points ([`TrajectorySampler`], below);
+//! - tool points in a workspace shell, each solved by position-only inverse kinematics from a
+//!   home posture ([`ToolPointSampler`], the paper's "from one random point in the workspace to
+//!   another"; [`ToolShell`] and [`PositionIk`] give the shell and the solver).
 //!
-//! # Sampling choice
+//! # Joint-space points
 //! Start and target are drawn uniformly in a joint-space box ([`JointBox`]) and the straight
 //! joint-space quintic between them is accepted only if every one of
 //! [`WorkspaceMargins::path_checks`] evenly spaced points along it (ends included) passes the
@@ -23,15 +28,19 @@
 //!   [`Quintic::peak_acceleration`]) at most 80 % of the URDF velocity limit and at most 4 rad/s².
 
 mod check;
+mod ik;
 mod limits_check;
 mod quintic;
 mod sampler;
+mod tool_points;
 mod workspace;
 
 pub use check::PathCheck;
+pub use ik::{IkSettings, IkSolution, PositionIk};
 pub use limits_check::{LimitsCheck, PathLimits, Rejection};
 pub use quintic::Quintic;
 pub use sampler::{JointBox, TrajectorySampler};
+pub use tool_points::{ToolPointPath, ToolPointSampler, ToolPointSettings, ToolShell};
 pub use workspace::{WorkspaceCheck, WorkspaceMargins, WorkspaceMeasures};
 
 /// The paper's trajectory duration (s), §IV-D.

@@ -154,6 +154,14 @@ impl JointBox {
         Ok(())
     }
 
+    /// Whether `q` lies in the box, bounds included.
+    pub fn contains(&self, q: &[f64]) -> bool {
+        q.len() == self.lower.len()
+            && q.iter()
+                .zip(self.lower.iter().zip(&self.upper))
+                .all(|(qj, (lo, hi))| lo <= qj && qj <= hi)
+    }
+
     /// Each joint's URDF range, or `[−π, π]` where it is unbounded: the box of any arm's
     /// [`crate::LimitsCheck`] sampler.
     pub fn of_limits(model: &Model) -> JointBox {

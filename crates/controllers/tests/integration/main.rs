@@ -8,4 +8,5 @@ mod checks;
 mod learned_bank;
 mod paper_equations;
 mod robots;
+mod tool_points;
 mod trajectories;
