@@ -99,6 +99,30 @@ fn every_end_solves_its_point_in_the_shell_with_wrist_3_at_home() {
 }
 
 #[test]
+fn wrist_3_stays_at_home_unheld_as_the_tool_lies_on_its_axis() {
+    // The UR5's tool origin is on the axis of wrist 3 (DH frame 6 is d6 along z5), so the
+    // position Jacobian's last column is zero and position-only steps never turn it: the
+    // paper's "acceleration values of sixth joints ... mostly zero" (§IV-C) without holding it.
+    let home = ToolPointSettings::default().home;
+    let frames = dh_frames(&home);
+    let on_axis =
+        (origin(&frames[6]) - origin(&frames[5])).cross(&frames[5].fixed_view::<3, 1>(0, 2));
+    assert!(on_axis.norm() < 1e-15);
+    let mut free = ToolPointSampler::paper(&ur5()).unwrap();
+    for i in 0..20 {
+        let path = free
+            .sample(&mut seed::rng(12, Stream::Trajectory, &[0, i]))
+            .unwrap();
+        for q in [path.start(), path.target()] {
+            assert!(
+                (q[WRIST_3] - home[WRIST_3]).abs() < 1e-12,
+                "path {i}: {q:?}"
+            );
+        }
+    }
+}
+
+#[test]
 fn tool_points_of_other_arms_pass_their_limits_check() {
     // the UR10 is the UR5 scaled by about 1.4 (1.3 m reach); the Panda keeps the UR5's shell
     // (0.855 m reach) about its higher shoulder, from Franka's "ready" pose
