@@ -47,6 +47,7 @@ pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;
 pub use standard_normal::standard_normal;
 pub use trajectory::{
-    JointBox, LimitsCheck, PathCheck, PathLimits, Quintic, Rejection, TrajectorySampler,
-    WorkspaceCheck, WorkspaceMargins,
+    IkSettings, JointBox, LimitsCheck, PathCheck, PathLimits, PositionIk, Quintic, Rejection,
+    ToolPointSampler, ToolPointSettings, ToolShell, TrajectorySampler, WorkspaceCheck,
+    WorkspaceMargins,
 };

@@ -8,6 +8,7 @@ mod checks;
 mod learned_bank;
 mod paper_equations;
 mod robots;
+mod tool_points;
 mod trajectories;
 
 /// A seeded stream of the tests' own: seed and indices mixed into ChaCha8's 64-bit seed
