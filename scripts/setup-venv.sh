@@ -4,6 +4,7 @@
 #   scripts/setup-venv.sh test       + Pinocchio, safetensors, mcap, gymnasium, matplotlib, mypy
 #   scripts/setup-venv.sh torch      + PyTorch (training and torch parity tests)
 #   scripts/setup-venv.sh sweep      + Ray and Ray Tune (idlearn.sweep on Ray, its tests)
+#   scripts/setup-venv.sh plants     + PyBullet and MuJoCo (idlearn.plants, their tests)
 # Each set is installed once; a stamp file holding the requirement file's hash skips reinstalls.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -27,6 +28,7 @@ for extra in "$@"; do
     test) install_set test ;;
     torch) install_set test; install_set torch ;;
     sweep) install_set sweep ;;
-    *) echo "setup-venv: unknown requirement set '$extra' (base, test, torch, sweep)" >&2; exit 2 ;;
+    plants) install_set plants ;;
+    *) echo "setup-venv: unknown requirement set '$extra' (base, test, torch, sweep, plants)" >&2; exit 2 ;;
   esac
 done
