@@ -7,9 +7,9 @@ plant's bodies in, a payload link on the tool frame) and given a ``<mujoco><comp
 fusestatic="false"/></mujoco>`` element: MuJoCo otherwise fuses the bodies attached by fixed
 joints into their parents, and the tool frame the payload hangs on would be gone. The payload
 is that link's body: its mass, centre of mass and inertia are written into the compiled model
-at run time, the body is marked as not sharing its frame with its inertia
-(``body_sameframe``, which MuJoCo's kinematics would otherwise trust and skip the centre of
-mass), and ``mj_setConst`` recomputes what the compiler derived from the masses.
+at run time, and ``mj_setConst`` recomputes what the compiler derived from them, the body's
+``body_sameframe`` flag included (MuJoCo's kinematics trust it, and with the compiled flag
+would keep the centre of mass on the body frame).
 
 The integrator is MuJoCo's semi-implicit Euler (``mjINT_EULER``, joint damping implicit), at
 ``timestep = dt / substeps``: the method of idlearn's Rapier plant, whose one-step error is
@@ -114,8 +114,6 @@ class MujocoPlant:
         self._qpos = np.array([int(j.qposadr[0]) for j in joints])
         self._dofs = np.array([int(j.dofadr[0]) for j in joints])
         self._payload = int(model.body(_urdf.PAYLOAD_LINK).id)
-        # the payload's centre of mass moves off its body frame at run time
-        model.body_sameframe[self._payload] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
 
         model.opt.timestep = setup.dt / setup.substeps
         model.opt.integrator = _INTEGRATORS[options["integrator"]]
