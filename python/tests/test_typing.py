@@ -41,6 +41,7 @@ def test_package_passes_mypy_strict(request: pytest.FixtureRequest) -> None:
         )
     ]
     files += [str(p) for p in sorted((PACKAGE / "sweep").glob("*.py"))]
+    files += [str(p) for p in sorted((PACKAGE / "plants").glob("*.py"))]
     cache = request.config.cache.mkdir("mypy") if request.config.cache else None
     cache_args = ["--cache-dir", str(cache)] if cache else ["--no-incremental"]
     done = subprocess.run(
