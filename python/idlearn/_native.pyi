@@ -1,8 +1,7 @@
 """Type stubs of the native module built from crates/py (checked by ``mypy.stubtest``)."""
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from os import PathLike
-from collections.abc import Callable
 from typing import Any, Final, Literal, NotRequired, Protocol, TypedDict, Unpack, final
 
 import numpy as np
@@ -28,6 +27,7 @@ __all__ = [
     "SimError",
     "State",
     "WeightsError",
+    "__version__",
     "bench",
     "case",
     "default_parameters",
@@ -35,7 +35,6 @@ __all__ = [
     "read_parameters",
     "run_case",
     "sample_trajectory",
-    "__version__",
 ]
 
 __version__: Final[str]

@@ -27,8 +27,9 @@ profile as :func:`idlearn.run_case` takes it, e.g. ``"ur5"``) the encoders' read
 the plant's state and tool position. The info dict holds the plant's true ``q``, ``qd`` and tool
 position ``p_actual`` on every step.
 
-Reward: ``−‖p_d − p‖`` (m) after the step, with the plant's true tool position. An episode is truncated after the trajectory's 1540
-steps; it terminates early, with reward ``−divergence_penalty``, if the plant diverges.
+Reward: ``−‖p_d − p‖`` (m) after the step, with the plant's true tool position. An episode is
+truncated after the trajectory's 1540 steps; it terminates early, with reward
+``−divergence_penalty``, if the plant diverges.
 
 ``render_mode="rgb_array"`` draws the arm (its link origins from the model's forward
 kinematics), the desired tool path and the tool's desired and actual positions with matplotlib.
@@ -55,7 +56,8 @@ _F64 = npt.NDArray[np.float64]
 class UR5TrackingEnv(gym.Env[_F32, _F32]):
     """The UR5 plant following a random quintic of a Table II case under torque control."""
 
-    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}
+    # gymnasium's Env declares `metadata` so, an attribute each subclass replaces
+    metadata: dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 30}  # noqa: RUF012
 
     def __init__(
         self,

@@ -4,15 +4,15 @@ axis scales so the arm is not distorted."""
 
 from __future__ import annotations
 
+import io
+
 import matplotlib
 
 matplotlib.use("Agg")
 
-import io  # noqa: E402
-
-import numpy as np  # noqa: E402
-import numpy.typing as npt  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
+import numpy as np
+import numpy.typing as npt
+from matplotlib.figure import Figure
 
 _F64 = npt.NDArray[np.float64]
 

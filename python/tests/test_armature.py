@@ -14,11 +14,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import idlearn
-
-import pinocchio as pin
 
 URDF = Path(__file__).resolve().parents[2] / "assets" / "ur5" / "ur5.urdf"
 TOL = 1e-10

@@ -1,4 +1,5 @@
-"""The bad-input suite at the Python boundary (the Rust side: ``crates/cli/tests/integration/bad_input/``).
+"""The bad-input suite at the Python boundary (the Rust side:
+``crates/cli/tests/integration/bad_input/``).
 
 Each row is one bad input given to the package: it must raise the documented class of the
 ``idlearn.Error`` tree with a message naming the offending link, joint, tensor, key, path or

@@ -77,7 +77,7 @@ def test_a_factory_that_cannot_reach_a_worker_is_refused_before_any_starts() -> 
     # in one process a lambda is fine
     report = idlearn.bench(cases=[1], controllers=[local], trajectories=1)
     assert report.runs[0]["status"] == "ok"
-    with pytest.raises(idlearn.InputError, match="do not pickle.*module-level"):
+    with pytest.raises(idlearn.InputError, match=r"do not pickle.*module-level"):
         idlearn.bench(cases=[1], controllers=[local], trajectories=1, workers=2)
     # a partial of an importable class pickles
     partial = ("partial", functools.partial(NumpyBackstepping))
@@ -111,7 +111,7 @@ def test_a_worker_that_fails_fails_the_call_with_its_error() -> None:
         idlearn.bench(
             cases=[OneHereUnknownThere(1)], controllers=["backstepping"], trajectories=2, workers=2
         )
-    with pytest.raises(idlearn.Error, match="worker 0 exited .code 1. before it returned"):
+    with pytest.raises(idlearn.Error, match=r"worker 0 exited .code 1. before it returned"):
         idlearn.bench(
             cases=[1], controllers=[("nowhere", UnpicklesNowhere())], trajectories=2, workers=2
         )

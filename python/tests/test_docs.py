@@ -13,6 +13,7 @@
 from __future__ import annotations
 
 import csv
+import functools
 import io
 import os
 import re
@@ -136,7 +137,7 @@ def test_every_readme_command_runs(tmp_path: Path) -> None:
             argv = [str(pip_venv / "bin" / "python"), "-m", *argv]
         elif argv[0] == "python":
             argv[0] = str(pip_venv / "bin" / "python") if pip_venv else sys.executable
-        if command in SMALL and SMALL[command]:
+        if SMALL.get(command):
             argv += shlex.split(SMALL[command])
         if "bench" in argv and "--out" not in argv:
             argv += ["--out", str(tmp_path / "results")]
@@ -151,8 +152,8 @@ def test_every_readme_python_block_runs() -> None:
     assert blocks
     for body in blocks:
         out = io.StringIO()
-        namespace: dict[str, object] = {"print": lambda *a, **k: print(*a, file=out, **k)}
-        exec(compile(body, "README.md", "exec"), namespace)  # noqa: S102
+        namespace: dict[str, object] = {"print": functools.partial(print, file=out)}
+        exec(compile(body, "README.md", "exec"), namespace)
         assert out.getvalue()
 
 
@@ -209,7 +210,10 @@ def test_every_item_of_the_paper_map_exists() -> None:
     for path, item in items:
         source = (ROOT / path).read_text()
         for name in item.split("::"):
-            defined = rf"\b(fn|struct|enum|trait|type|const|mod|impl|def|class)\s+{name}\b|^\s*{name}\s*[=:(]"
+            defined = (
+                rf"\b(fn|struct|enum|trait|type|const|mod|impl|def|class)\s+{name}\b"
+                rf"|^\s*{name}\s*[=:(]"
+            )
             assert re.search(defined, source, re.M), (
                 f"docs/paper-map.md: {path} defines no `{name}`"
             )

@@ -7,15 +7,13 @@ from __future__ import annotations
 import warnings
 from typing import Any
 
+import gymnasium as gym
 import numpy as np
 import pytest
+from gymnasium.utils.env_checker import check_env
 
 import idlearn
-
-import gymnasium as gym
-from gymnasium.utils.env_checker import check_env  # noqa: E402
-
-import idlearn.env  # noqa: E402  (registers the id)
+import idlearn.env
 
 
 @pytest.mark.parametrize("normalize_actions", [False, True])
@@ -42,7 +40,7 @@ def test_make_vec_steps_copies_of_the_environment() -> None:
     np.testing.assert_array_equal(obs, expected)
     action = np.zeros((2, 6), dtype=np.float32)  # the arm falls under gravity
     for _ in range(3):
-        obs, reward, terminated, truncated, _ = envs.step(action)
+        obs, _, terminated, truncated, _ = envs.step(action)
         expected = [env.step(action[0])[0] for env in single]
     np.testing.assert_array_equal(obs, expected)
     assert not terminated.any() and not truncated.any()

@@ -9,11 +9,10 @@ import warnings
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import idlearn
-
-import pinocchio as pin
 
 URDF = Path(__file__).resolve().parents[2] / "assets" / "robots" / "panda" / "panda.urdf"
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")

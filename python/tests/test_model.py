@@ -12,11 +12,10 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import idlearn
-
-import pinocchio as pin
 
 URDF = Path(__file__).resolve().parents[2] / "assets" / "ur5" / "ur5.urdf"
 TOL = 1e-10
@@ -168,7 +167,7 @@ def test_payload_matches_pinocchio_with_the_inertia_added_at_tool0(reference) ->
 
 
 def test_joint_torque_regressor_matches_pinocchio(model: idlearn.Model, reference) -> None:
-    m, d, tool = reference
+    m, d, _ = reference
     # the parameters: Pinocchio's Inertia.toDynamicParameters per joint, same order
     expected = np.concatenate([m.inertias[j].toDynamicParameters() for j in range(1, m.njoints)])
     np.testing.assert_allclose(model.dynamic_parameters(), expected, atol=1e-12, rtol=0)
@@ -199,7 +198,6 @@ def test_joint_torque_regressor_matches_pinocchio(model: idlearn.Model, referenc
 
 
 def test_gravity_vector_is_settable(reference) -> None:
-    m0, _, _ = reference
     model = idlearn.Model.ur5()
     np.testing.assert_array_equal(model.world_gravity, [0.0, 0.0, -9.81])
     model.world_gravity = [0.0, 0.0, 0.0]

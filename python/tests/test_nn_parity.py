@@ -7,19 +7,19 @@ session); torch is the reference and is needed only here.
 
 from __future__ import annotations
 
+import io
 import json
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
-
 import safetensors.numpy as safetensors_numpy
 import torch
 
-from idlearn.training import Bank, StackedBank, TrainConfig, load_bank, sha256_file, train  # noqa: E402
-from idlearn.training.dataset import Dataset  # noqa: E402
-from idlearn.training.synthetic import generate  # noqa: E402
+from idlearn.training import Bank, StackedBank, TrainConfig, load_bank, sha256_file, train
+from idlearn.training.dataset import Dataset
+from idlearn.training.synthetic import generate
 
 ROOT = Path(__file__).resolve().parents[2]
 PARITY = ROOT / "target" / "release" / "examples" / "nn_parity"
@@ -58,7 +58,7 @@ def trained(tmp_path_factory: pytest.TempPathFactory) -> Path:
     generate(4000, seed=1).save(dataset)
     weights = directory / "bank.safetensors"
     config = TrainConfig(epochs=3, batch_size=128, seed=2, hidden=(32, 32), threads=1, split="row")
-    train(dataset, weights, config=config, log=open("/dev/null", "w"))
+    train(dataset, weights, config=config, log=io.StringIO())
     return weights
 
 
@@ -168,7 +168,7 @@ def test_optimizer_steps_equal_torch(
         # equals torch's to a small fraction of its size
         step_torch, step_rust = want - start, got - start
         step_size = float(np.max(np.abs(step_torch)))
-        if name.endswith("weight") or name.endswith("bias"):
+        if name.endswith(("weight", "bias")):
             assert step_size > 100 * RTOL * scale, name
             assert float(np.max(np.abs(step_rust - step_torch))) <= 1e-3 * step_size, name
 
@@ -209,7 +209,7 @@ def test_trainer_is_deterministic_and_its_manifest_describes_the_run(tmp_path: P
     generate(2000, seed=4).save(dataset)
     # rows of one long path held out at random: the loss the old trainer reported
     config = TrainConfig(epochs=4, batch_size=64, seed=5, hidden=(16, 16), threads=1, split="row")
-    sink = open("/dev/null", "w")
+    sink = io.StringIO()
     first = train(dataset, tmp_path / "a.safetensors", config=config, log=sink)
     second = train(dataset, tmp_path / "b.safetensors", config=config, log=sink)
     assert first["weights"]["sha256"] == second["weights"]["sha256"]
@@ -244,7 +244,7 @@ def test_trajectory_split_holds_out_whole_trajectories_and_keeps_the_best_epoch(
     dataset, unseen = tmp_path / "data.safetensors", tmp_path / "test.safetensors"
     generate(3000, seed=4, trajectories=30).save(dataset)
     generate(600, seed=9, trajectories=6).save(unseen)
-    sink = open("/dev/null", "w")
+    sink = io.StringIO()
     config = TrainConfig(
         epochs=6, batch_size=64, seed=5, hidden=(16, 16), threads=1, lr=3e-2, patience=2
     )
@@ -317,7 +317,7 @@ def test_a_seven_joint_arm_trains_its_robot_files_nets_end_to_end(
     config = TrainConfig(
         epochs=2, batch_size=64, seed=3, hidden=(16, 16), threads=1, val_fraction=0.25
     )
-    manifest = train(dataset, weights, config=config, log=open("/dev/null", "w"))
+    manifest = train(dataset, weights, config=config, log=io.StringIO())
     bank, _ = load_bank(weights)
     joints = range(7)
     assert bank.layout.inputs == tuple(

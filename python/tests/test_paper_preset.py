@@ -58,7 +58,7 @@ def test_its_weights_follow_table_i_and_section_iv_b() -> None:
     # 1540 steps in 5 s (§IV-D)
     assert float(data["duration"]) == 5.0
     assert idlearn.PAPER_STEPS == 1540
-    assert idlearn.PAPER_DT * idlearn.PAPER_STEPS == pytest.approx(5.0, rel=1e-15)
+    assert pytest.approx(5.0, rel=1e-15) == idlearn.PAPER_DT * idlearn.PAPER_STEPS
 
 
 def test_its_online_parameters_are_eqs_12_and_13_as_printed() -> None:
@@ -113,7 +113,7 @@ def test_the_callers_arguments_win_over_the_preset() -> None:
 
 
 def test_an_unknown_preset_is_refused_naming_those_there_are() -> None:
-    with pytest.raises(idlearn.InputError, match="unknown preset `nope`.*available: paper"):
+    with pytest.raises(idlearn.InputError, match=r"unknown preset `nope`.*available: paper"):
         idlearn.bench(cases=[1], trajectories=1, preset="nope")
 
 

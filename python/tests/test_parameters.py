@@ -69,7 +69,7 @@ def table_defaults(page: str, name_cell: int) -> dict[str, str]:
         names = [n for n in names if n in TUNED]
         values = [v.strip(" `") for v in re.sub(r"\(.*\)", "", cells[-1]).split(",")]
         if names and len(names) == len(values):
-            found.update(zip(names, values))
+            found.update(zip(names, values, strict=True))
     return found
 
 

@@ -106,7 +106,9 @@ def test_a_state_and_a_trajectory_round_trip() -> None:
     assert np.array_equal(again.start, quintic.start)
     assert again.steps == quintic.steps and again.duration == quintic.duration
     for k in (0, 100, 1539):
-        for a, b in zip(again.sample(k * idlearn.PAPER_DT), quintic.sample(k * idlearn.PAPER_DT)):
+        for a, b in zip(
+            again.sample(k * idlearn.PAPER_DT), quintic.sample(k * idlearn.PAPER_DT), strict=True
+        ):
             assert np.array_equal(a, b)
 
 

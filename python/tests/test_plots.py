@@ -7,13 +7,12 @@ import sys
 from pathlib import Path
 from typing import Any
 
+import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
 import idlearn
-
-import matplotlib.pyplot as plt
-from idlearn import plots  # noqa: E402
+from idlearn import plots
 
 WEIGHTS = Path(__file__).resolve().parents[2] / "assets/weights/ur5_table1.safetensors"
 # both of the paper's controllers once the shipped weights exist; the weight-free ablation before

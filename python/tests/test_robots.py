@@ -9,11 +9,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 import idlearn
-
-import pinocchio as pin
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 ROBOTS: dict[str, tuple[Path, str, dict[str, float]]] = {

@@ -6,10 +6,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import scipy.stats as stats
 
 import idlearn
-
-import scipy.stats as stats
 
 
 @pytest.fixture(scope="module")

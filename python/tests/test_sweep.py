@@ -309,7 +309,7 @@ def test_the_summary_plot_draws_each_groups_mean(
     monkeypatch.setattr(plt, "close", figures.append)
     plot_summary(tmp_path, "learning_rate", "offset_rate", tmp_path / "grid.png")
     (figure,) = figures
-    for ax, c in zip(figure.axes, (0.1, 0.3)):
+    for ax, c in zip(figure.axes, (0.1, 0.3), strict=True):
         lines = {line.get_label(): line for line in ax.get_lines()}
         assert set(lines) == {"2 learned", "4 learned"}
         for case in ("2", "4"):

@@ -7,13 +7,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import mypy  # noqa: F401  (the stub and strict checks below run it)
 import pytest
 
 import idlearn
 
 PACKAGE = Path(idlearn.__file__).parent
-
-import mypy  # noqa: F401  (the stub and strict checks below run it)
 
 
 def test_stubtest_finds_no_difference() -> None:

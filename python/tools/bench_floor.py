@@ -37,7 +37,8 @@ def estimate_file(criterion: Path, bench: str, round_name: str, name: str) -> Pa
     path = criterion / bench / round_name / name
     if not path.exists():
         sys.exit(
-            f"bench_floor: no criterion file at {path}: run its bench with --save-baseline {round_name}"
+            f"bench_floor: no criterion file at {path}: "
+            f"run its bench with --save-baseline {round_name}"
         )
     return path
 
@@ -153,7 +154,8 @@ def main() -> None:
     rounds = [Parts(args.criterion, name) for name in names]
 
     print(
-        f"parts on this machine, µs per control step ({args.cores} cores; criterion medians, rounds {args.rounds}):"
+        f"parts on this machine, µs per control step ({args.cores} cores; "
+        f"criterion medians, rounds {args.rounds}):"
     )
     width = max(len(label) for label, _ in rounds[0].rows)
     for i, (label, _) in enumerate(rounds[0].rows):
@@ -171,7 +173,8 @@ def main() -> None:
         diverged = sum(r["status"] != "ok" for r in runs)
         note = f"  ({diverged} runs stopped early, counted whole)" if diverged else ""
         print(
-            f"{name:<8} {len(runs):>5} {wall:>7.1f} {spread:>15} {wall / mean:>5.2f} ({ratios}){note}"
+            f"{name:<8} {len(runs):>5} {wall:>7.1f} {spread:>15} "
+            f"{wall / mean:>5.2f} ({ratios}){note}"
         )
 
 

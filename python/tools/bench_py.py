@@ -15,6 +15,7 @@
 from __future__ import annotations
 
 import argparse
+import functools
 import statistics
 import subprocess
 import tempfile
@@ -68,11 +69,15 @@ def run_vs_cli(repeats: int) -> None:
     for kind in kinds:
         args = ["run", "--case", "2", "--controller", kind, "--seed", "0", "--trajectory", "0"]
         cli = timed(
-            lambda: subprocess.run([str(BINARY), *args], check=True, capture_output=True), repeats
+            functools.partial(
+                subprocess.run, [str(BINARY), *args], check=True, capture_output=True
+            ),
+            repeats,
         )
-        py = timed(lambda: idlearn.run_case(2, kind, seed=0, trajectory=0), repeats)
+        py = timed(functools.partial(idlearn.run_case, 2, kind, seed=0, trajectory=0), repeats)
         print(
-            f"run_case(2, {kind!r}): Python {py * 1e3:.1f} ms, CLI `idlearn run` {cli * 1e3:.1f} ms "
+            f"run_case(2, {kind!r}): Python {py * 1e3:.1f} ms, "
+            f"CLI `idlearn run` {cli * 1e3:.1f} ms "
             f"(medians of {repeats}); ratio Python/CLI {py / cli:.3f}"
         )
     with tempfile.TemporaryDirectory() as out:

@@ -5,8 +5,8 @@ not a test).
 
 Runs the same study (4 configurations x 5 cases x N trajectories of the learned controller,
 seed 1) on 1 local worker thread, on ``--workers`` local threads and on a local Ray instance
-with ``--workers`` CPUs (started by the study, and already running), checks that the tables are byte-identical and prints each wall
-time, runs per second and the speed-up over one worker.
+with ``--workers`` CPUs (started by the study, and already running), checks that the tables
+are byte-identical and prints each wall time, runs per second and the speed-up over one worker.
 """
 
 from __future__ import annotations

@@ -124,6 +124,11 @@ def states(model: pin.Model, urdf: str, tool: str, rng: np.random.Generator) -> 
     tool_id = model.getFrameId(tool)
     joints = range(1, model.njoints)
     names = [model.names[j] for j in joints]
+    index_v = {n: model.idx_vs[j] for n, j in zip(names, joints, strict=True)}
+
+    def by_name(v: np.ndarray) -> dict[str, float]:
+        return {n: float(v[index_v[n]]) for n in names}
+
     out = []
     for _ in range(STATES):
         angle = rng.uniform(-math.pi, math.pi, size=model.nv)
@@ -145,8 +150,6 @@ def states(model: pin.Model, urdf: str, tool: str, rng: np.random.Generator) -> 
         pin.updateFramePlacements(model, data)
         jac = pin.computeFrameJacobian(model, data, q, tool_id, pin.LOCAL_WORLD_ALIGNED)
         jac = np.vstack([jac[3:], jac[:3]])
-        iv = {n: model.idx_vs[j] for n, j in zip(names, joints)}
-        by_name = lambda v: {n: float(v[iv[n]]) for n in names}
         out.append(
             {
                 "q": by_name(angle),
@@ -155,9 +158,13 @@ def states(model: pin.Model, urdf: str, tool: str, rng: np.random.Generator) -> 
                 "tau": by_name(tau),
                 "tau_in": by_name(tau_in),
                 "aba_qdd": by_name(aba),
-                "mass_matrix": {a: {b: float(mass[iv[a], iv[b]]) for b in names} for a in names},
-                "tool_jacobian": {n: jac[:, iv[n]].tolist() for n in names},
-                "world_from_body": {n: pose(data.oMi[j]) for n, j in zip(names, joints)},
+                "mass_matrix": {
+                    a: {b: float(mass[index_v[a], index_v[b]]) for b in names} for a in names
+                },
+                "tool_jacobian": {n: jac[:, index_v[n]].tolist() for n in names},
+                "world_from_body": {
+                    n: pose(data.oMi[j]) for n, j in zip(names, joints, strict=True)
+                },
                 "world_from_tool": pose(data.oMf[tool_id]),
             }
         )

@@ -134,7 +134,7 @@ def main() -> None:
     out.append(visual((0.0, 0.0, bl / 2), br, bl, "z"))
     out.append("  </link>")
     parent = "base_link"
-    for i, (link, joint) in enumerate(zip(LINKS, JOINTS)):
+    for i, (link, joint) in enumerate(zip(LINKS, JOINTS, strict=True)):
         joint_origin = '<origin xyz="0 0 0" rpy="0 0 0"/>' if i == 0 else origin(i - 1)
         out += [
             f'  <joint name="{joint}" type="revolute">',

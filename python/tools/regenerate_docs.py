@@ -499,7 +499,10 @@ def ladder_row(label: str, flags: str, study: str) -> list[str]:
     cases = list(cases_of(load(study)).values())
     learned = [controller(c, "learned") for c in cases]
     bs = [controller(c, "backstepping") for c in cases]
-    means = lambda cs: " / ".join(sig(mean(c) * MM, 2) if c["rms_tool_error"] else "-" for c in cs)
+
+    def means(cs: list[dict[str, Any]]) -> str:
+        return " / ".join(sig(mean(c) * MM, 2) if c["rms_tool_error"] else "-" for c in cs)
+
     lost = (
         f"{sum(c['diverged'] for c in learned)}, {sum(c['runs_with_saturation'] for c in learned)}"
     )
@@ -654,14 +657,15 @@ def stiff_finding() -> str:
     stiffer = {n: controller(stiff[n], "backstepping") for n in names}
     lower = [case_number(main[n]) for n in names if mean(stiffer[n]) < mean(learned[n])]
     hard = [n for n in names if case_number(main[n]) not in lower]
+    learned_lower = ratio_range([mean(stiffer[n]) / mean(learned[n]) for n in hard])
     return (
         f"- Backstepping at its own best gain (`Kp = Kd = {STIFF_GAIN:g}`, chosen on seed 1; the "
         f"calibrated 21.1 puts case 2 at the paper's 30 mm) is "
         f"{ratio_range([mean(calibrated[n]) / mean(stiffer[n]) for n in names])} better than "
         f"the calibrated one"
         + (f", the lowest of all in case {', '.join(lower)}" if lower else "")
-        + f"; the learned controller stays {ratio_range([mean(stiffer[n]) / mean(learned[n]) for n in hard])} "
-        f"lower in case{'s' if len(hard) > 1 else ''} {', '.join(case_number(main[n]) for n in hard)}."
+        + f"; the learned controller stays {learned_lower} lower in "
+        f"case{'s' if len(hard) > 1 else ''} {', '.join(case_number(main[n]) for n in hard)}."
     )
 
 
@@ -683,7 +687,8 @@ def paper_finding() -> str:
         f"training, eqs. 12–13 as printed) loses the arm: {lost} of its {runs} learned runs "
         f"diverge and the others' mean errors are {sig(min(means))}–{sig(max(means))} mm "
         f"([docs/results.md](docs/results.md#the-papers-recipe-run-whole)). Of our departures "
-        f"from it, switched on alone ([the deviation ladder](docs/results.md#the-deviation-ladder)), "
+        f"from it, switched on alone "
+        f"([the deviation ladder](docs/results.md#the-deviation-ladder)), "
         f"the {keeps} loses the fewest runs ({alone[keeps][1]}) with a mean of "
         f"{sig(alone[keeps][0], 2)} mm; the lowest mean of any single one is "
         f"{sig(lowest, 2)} mm, {sig(lowest / shipped, 2)}× the shipped recipe's "
@@ -729,12 +734,14 @@ def realistic_finding() -> str:
     }
     effect_lost = sum(lost_by_effect.values())
     lost_where = ", ".join(f"{n} on {e}" for e, n in lost_by_effect.items() if n) or "none"
+    of_observer = ratio_range([mean(learned[n]) / mean(observer[n]) for n in names])
     return (
         f"- On the realistic UR5 ([docs/realism.md](docs/realism.md)) the lowest mean error is "
-        f"{won}. The learned controller's mean is {ratio_range([mean(learned[n]) / mean(observer[n]) for n in names])} "
+        f"{won}. The learned controller's mean is {of_observer} "
         f"the observer's and {ratio_range([mean(bs[n]) / mean(learned[n]) for n in names])} "
-        f"lower than backstepping's; it loses {lost} of {runs} runs on seed 0 and {lost1} on seed 1 "
-        f"(diverged or saturating), with its online step retuned for this arm on seed 1. "
+        f"lower than backstepping's; it loses {lost} of {runs} runs on seed 0 and {lost1} "
+        f"on seed 1 (diverged or saturating), with its online step retuned for this arm on "
+        f"seed 1. "
         f"Each effect alone, the observer's mean is the lower in {observer_wins} of "
         f"{len(EFFECTS) * len(names)} effect × case rows, and the learned controller loses "
         f"{effect_lost} of {len(EFFECTS) * runs} runs there ({lost_where})."

@@ -3,8 +3,10 @@ test references would otherwise need as a 131 MB wheel of meshes): every mesh-ge
 ``<visual>`` and ``<collision>`` is removed (primitive shapes stay), and a comment naming the
 source goes on top. Joints, inertias, limits, ``<mimic>`` and everything else are untouched.
 
-Usage (from the repository root, the wheel unpacked):
-``python3 python/tools/strip_urdf_meshes.py SOURCE.urdf "SOURCE NOTE" > assets/robots/NAME/NAME.urdf``
+Usage (from the repository root, the wheel unpacked)::
+
+    python3 python/tools/strip_urdf_meshes.py SOURCE.urdf "SOURCE NOTE" \
+        > assets/robots/NAME/NAME.urdf
 
 The shipped files:
 - ``panda/panda.urdf``: ``robots/panda_description/urdf/panda.urdf``, note "The Franka Emika

@@ -11,10 +11,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-from matplotlib.ticker import NullFormatter  # noqa: E402
+import matplotlib.pyplot as plt
+from matplotlib.ticker import NullFormatter
 
-from .table import read_rows  # noqa: E402
+from .table import read_rows
 
 
 def plot_summary(
@@ -36,7 +36,7 @@ def plot_summary(
     figure, axes = plt.subplots(
         1, len(panels), figsize=(4.2 * len(panels), 3.6), sharey=True, squeeze=False
     )
-    for ax, value in zip(axes[0], panels):
+    for ax, value in zip(axes[0], panels, strict=True):
         lines: dict[str, list[tuple[float, float]]] = {}
         for r in rows:
             if panel is None or r[panel] == value:

@@ -23,8 +23,8 @@ before any work::
 
 ``configurations = [{...}, ...]`` lists configurations instead of a grid (one of the two, or
 neither for the defaults alone). Parameters left out take the robot's defaults
-(:func:`idlearn.default_parameters` of ``robot``), as ``idlearn --robot R bench`` does. ``[search]`` describes a Ray Tune search
-(:func:`idlearn.sweep.tune`).
+(:func:`idlearn.default_parameters` of ``robot``), as ``idlearn --robot R bench`` does.
+``[search]`` describes a Ray Tune search (:func:`idlearn.sweep.tune`).
 
 The study expands into *chunks*, one per (configuration, case, seed), in a fixed order: a chunk
 is one ``idlearn.bench`` call over that case's trajectories, and the unit of parallel work,
@@ -105,7 +105,7 @@ class Study:
         if self.grid:
             names = list(self.grid)
             points = [
-                dict(zip(names, values))
+                dict(zip(names, values, strict=True))
                 for values in itertools.product(*(self.grid[n] for n in names))
             ]
         elif self.configurations_list:

@@ -6,7 +6,7 @@ The study's ``[search]`` table names the space and the budget::
     [search]
     samples = 24          # configurations drawn, besides the study's base configuration
     seed = 0              # the draws' random state: the same seed draws the same configurations
-    [search.space]        # per parameter: loguniform, uniform, randint = [low, high] or choice = [...]
+    [search.space]        # each: loguniform, uniform, randint = [low, high], or choice = [...]
     learning_rate = { loguniform = [5e-4, 1e-2] }
     offset_rate = { uniform = [0.02, 0.6] }
 
@@ -73,8 +73,9 @@ def _space(search: Mapping[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for name, spec in space.items():
         if not isinstance(spec, dict) or len(spec) != 1 or next(iter(spec)) not in DISTRIBUTIONS:
+            choices = " | ".join(DISTRIBUTIONS)
             raise _native.InputError(
-                f"study: search space `{name}` must be one of {{{' | '.join(DISTRIBUTIONS)} = [...]}}"
+                f"study: search space `{name}` must be one of {{{choices} = [...]}}"
             )
         kind, args = next(iter(spec.items()))
         if kind == "choice":
@@ -188,7 +189,7 @@ def tune(
                 ]
             )
     best_score, best_point, _ = rows[0]
-    best = {**base, **dict(zip(names, best_point))}
+    best = {**base, **dict(zip(names, best_point, strict=True))}
     best_file = root / "best.toml"
     best_file.write_text(_native.parameters_toml(**best))
     return TuneResult(

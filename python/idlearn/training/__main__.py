@@ -35,7 +35,10 @@ def main(argv: list[str] | None = None) -> None:
         "--nets",
         type=int,
         default=defaults.n_nets,
-        help="nets for joints 0..NETS-1 with Table I's 17 inputs (default: the dataset's robot's net joints)",
+        help=(
+            "nets for joints 0..NETS-1 with Table I's 17 inputs "
+            "(default: the dataset's robot's net joints)"
+        ),
     )
     parser.add_argument("--threads", type=int, help="torch threads (default: torch's choice)")
     parser.add_argument(

@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import itertools
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -104,7 +105,7 @@ class Mlp(nn.Module):
     def __init__(self, widths: tuple[int, ...]) -> None:
         super().__init__()
         modules: list[nn.Module] = []
-        for i, (n_in, n_out) in enumerate(zip(widths[:-1], widths[1:])):
+        for i, (n_in, n_out) in enumerate(itertools.pairwise(widths)):
             modules.append(nn.Linear(n_in, n_out))
             if i + 2 < len(widths):
                 modules.append(nn.Tanh())
@@ -182,7 +183,7 @@ class StackedBank(nn.Module):
 
     def __init__(self, bank: Bank) -> None:
         super().__init__()
-        layers = list(zip(*(net.linears() for net in bank.nets())))
+        layers = list(zip(*(net.linears() for net in bank.nets()), strict=True))
         self.weights = nn.ParameterList(
             [
                 nn.Parameter(torch.stack([lin.weight.detach() for lin in group]).clone())
@@ -200,9 +201,9 @@ class StackedBank(nn.Module):
         """Standardised ``[B, n_inputs]`` to standardised ``[K, B, 1]``."""
         h = x_norm.unsqueeze(0).expand(len(self.weights[0]), -1, -1)
         last = len(self.weights) - 1
-        for l, (w, b) in enumerate(zip(self.weights, self.biases)):
+        for i, (w, b) in enumerate(zip(self.weights, self.biases, strict=True)):
             h = torch.baddbmm(b, h, w.transpose(1, 2))
-            if l < last:
+            if i < last:
                 h = torch.tanh(h)
         return h
 
@@ -210,7 +211,7 @@ class StackedBank(nn.Module):
     def copy_to(self, bank: Bank) -> None:
         """Writes the stacked parameters back into the separate nets of ``bank``."""
         for k, net in enumerate(bank.nets()):
-            for lin, w, b in zip(net.linears(), self.weights, self.biases):
+            for lin, w, b in zip(net.linears(), self.weights, self.biases, strict=True):
                 lin.weight.copy_(w[k])
                 lin.bias.copy_(b[k, 0])
 
@@ -245,7 +246,7 @@ def load_bank(path: Path) -> tuple[Bank, dict[str, str]]:
     outputs = tuple(int(o.removeprefix("tau")) for o in metadata["outputs"].split(","))
     n_layers = sum(1 for name in tensors if name.startswith("net0.") and name.endswith(".weight"))
     hidden = tuple(
-        int(tensors[f"net0.layers.{2 * l}.weight"].shape[0]) for l in range(n_layers - 1)
+        int(tensors[f"net0.layers.{2 * i}.weight"].shape[0]) for i in range(n_layers - 1)
     )
     bank = Bank(BankLayout(inputs, outputs, hidden))
     bank.load_state_dict(tensors, strict=True)

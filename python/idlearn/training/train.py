@@ -61,7 +61,7 @@ def split_rows(
     """Training and validation row indices, and what the manifest records of the split."""
     if config.split == "row":
         order = rng.permutation(n)
-        n_val = int(round(config.val_fraction * n))
+        n_val = round(config.val_fraction * n)
         return np.sort(order[n_val:]), np.sort(order[:n_val]), {"kind": "row"}
     if config.split != "trajectory":
         raise ValueError(f"split must be 'trajectory' or 'row', not {config.split!r}")
@@ -73,7 +73,7 @@ def split_rows(
         )
     length = n // count
     order = rng.permutation(count)
-    val_trajectories = np.sort(order[: int(round(config.val_fraction * count))])
+    val_trajectories = np.sort(order[: round(config.val_fraction * count)])
     held = np.zeros(n, dtype=bool)
     for t in val_trajectories:
         held[t * length : (t + 1) * length] = True
@@ -182,8 +182,8 @@ def train(
         val_text = f"{history['val_loss'][-1]:.4e}" if n_val else "-"
         test_text = f"  test {history['test_loss'][-1]:.4e}" if test is not None else ""
         print(
-            f"epoch {epoch}/{config.epochs}  train {history['train_loss'][-1]:.4e}  val {val_text}{test_text}  "
-            f"({elapsed:.2f} s)",
+            f"epoch {epoch}/{config.epochs}  train {history['train_loss'][-1]:.4e}  "
+            f"val {val_text}{test_text}  ({elapsed:.2f} s)",
             file=log,
             flush=True,
         )
