@@ -12,6 +12,10 @@ step "python environment (.venv)"
 bash scripts/setup-venv.sh torch sweep
 export PATH="$root/.venv/bin:$PATH"
 
+step "ruff format --check, ruff check (python/, examples/)"
+ruff format --check python examples
+ruff check python examples
+
 step "cargo fmt --check"
 cargo fmt --all -- --check
 
