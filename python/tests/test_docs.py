@@ -2,9 +2,9 @@
 
 - every generated block (results tables, findings, the CLI's help) equals what its command
   prints from the committed results in docs/results/, so a number changed by hand fails;
-- the committed results are what the studies give: the main job is re-run whole and compared
-  byte for byte, every other study on its first trajectories, row by row, and each summary's
-  means and standard deviations are recomputed from its runs;
+- the committed results are what the experiments give: the main job is re-run whole and
+  compared byte for byte, every other experiment on its first trajectories, row by row, and
+  each summary's means and standard deviations are recomputed from its runs;
 - every fenced command of README.md runs (with small arguments), every relative link in
   README.md and docs/ resolves, and the reference pages carry no dates or history;
 - every ``file::item`` that docs/paper-map.md names exists.
@@ -54,27 +54,30 @@ def test_a_number_changed_by_hand_is_found(tmp_path: Path) -> None:
 
 
 def test_the_main_job_reproduces_its_committed_results(tmp_path: Path) -> None:
-    docs.run_study("main", tmp_path)
+    docs.run_experiment("main", tmp_path)
     for name in docs.MAIN_FILES:
         assert (tmp_path / name).read_bytes() == (docs.RESULTS / "main" / name).read_bytes(), name
 
 
-@pytest.mark.parametrize("study", [s for s in docs.STUDIES if s != "main"])
-def test_each_study_reproduces_its_first_trajectories(study: str, tmp_path: Path) -> None:
-    docs.run_study(study, tmp_path, trajectories=2)
+@pytest.mark.parametrize("experiment", [s for s in docs.EXPERIMENTS if s != "main"])
+def test_each_experiment_reproduces_its_first_trajectories(experiment: str, tmp_path: Path) -> None:
+    docs.run_experiment(experiment, tmp_path, trajectories=2)
     with (tmp_path / "runs.csv").open(newline="") as f:
         fresh = list(csv.DictReader(f))
-    committed = {(r["case"], r["controller"], r["trajectory"]): r for r in docs.load_runs(study)}
+    committed = {
+        (r["case"], r["controller"], r["trajectory"]): r for r in docs.load_runs(experiment)
+    }
     assert fresh
     for row in fresh:
         assert row == committed[(row["case"], row["controller"], row["trajectory"])]
 
 
-@pytest.mark.parametrize("study", list(docs.STUDIES))
-def test_each_summary_is_the_statistics_of_its_runs(study: str) -> None:
-    runs = docs.load_runs(study)
-    summary = docs.load(study)
-    assert summary["trajectories"] == 50 and summary["seed"] == docs.STUDIES[study].get("seed", 0)
+@pytest.mark.parametrize("experiment", list(docs.EXPERIMENTS))
+def test_each_summary_is_the_statistics_of_its_runs(experiment: str) -> None:
+    runs = docs.load_runs(experiment)
+    summary = docs.load(experiment)
+    seed = docs.EXPERIMENTS[experiment].get("seed", 0)
+    assert summary["trajectories"] == 50 and summary["seed"] == seed
     assert summary["status"] == "complete" and summary["runs_completed"] == summary["runs_planned"]
     for case in summary["cases"]:
         for c in case["controllers"]:
@@ -223,4 +226,4 @@ def test_the_ladder_ends_at_the_shipped_defaults() -> None:
     # the paper's recipe with every departure switched on is the shipped recipe: its runs are
     # the main job's, row for row
     assert docs.load_runs("ladder-to-model") == docs.load_runs("main")
-    assert docs.STUDIES["ladder-to-model"]["preset"] == "paper"
+    assert docs.EXPERIMENTS["ladder-to-model"]["preset"] == "paper"

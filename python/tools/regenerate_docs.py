@@ -1,15 +1,16 @@
 """Writes every results table of README.md and docs/ from the committed benchmark results.
 
-    python python/tools/regenerate_docs.py --run     # re-run every study into docs/results/
+    python python/tools/regenerate_docs.py --run     # re-run every experiment into docs/results/
     python python/tools/regenerate_docs.py           # rewrite the generated blocks from them
     python python/tools/regenerate_docs.py --check   # exit 1 if a generated block is stale
 
-A study is one ``idlearn.bench`` call (``STUDIES``); ``--run`` writes its ``Report`` to
-``docs/results/<study>/`` exactly as ``idlearn bench --out`` would. A generated block is the
+An experiment is one ``idlearn.bench`` call (``EXPERIMENTS``); ``--run`` writes its ``Report``
+to ``docs/results/<experiment>/`` exactly as ``idlearn bench --out`` would. A generated block is the
 text between ``<!-- generated: NAME -->`` and ``<!-- /generated -->`` in a Markdown file; its
 content is a pure function of the committed results (and, for ``cli-help``, of the ``idlearn``
 binary's help), so a number changed by hand in a table is found by ``--check``
-(``python/tests/test_docs.py`` runs it, and re-runs the studies to check the results files).
+(``python/tests/test_docs.py`` runs it, and re-runs the experiments to check the results
+files).
 """
 
 from __future__ import annotations
@@ -38,9 +39,9 @@ STIFF_GAIN = 200.0
 #: The effects of a realism profile, each run alone.
 EFFECTS = ("plant", "sensors", "actuators")
 
-#: Each study's ``idlearn.bench`` keywords, beyond the defaults (seed 0, 50 trajectories of
-#: cases 1-5, the robot's shipped weights).
-STUDIES: dict[str, dict[str, Any]] = {
+#: Each experiment's ``idlearn.bench`` keywords, beyond the defaults (seed 0, 50 trajectories
+#: of cases 1-5, the robot's shipped weights).
+EXPERIMENTS: dict[str, dict[str, Any]] = {
     "main": {},
     "baselines": {"controllers": ["backstepping", "pid", "adaptive", "observer"]},
     "ablations": {"controllers": ["frozen", "scratch", "offset-only"]},
@@ -114,25 +115,25 @@ LADDER_ALONE: list[tuple[str, str, str, dict[str, Any]]] = [
 ]
 
 
-def ladder_studies() -> dict[str, dict[str, Any]]:
-    """The ladder's studies: ``ladder-<rung>`` each rung alone, ``ladder-to-<rung>`` the rungs
-    up to it together."""
+def ladder_experiments() -> dict[str, dict[str, Any]]:
+    """The ladder's experiments: ``ladder-<rung>`` each rung alone, ``ladder-to-<rung>`` the
+    rungs up to it together."""
     base = {"preset": "paper", "controllers": ["backstepping", "learned"]}
-    studies = {
+    experiments = {
         f"ladder-{name}": {**base, **kwargs} for name, _, _, kwargs in [*LADDER_ALONE, *LADDER]
     }
     together: dict[str, Any] = dict(base)
     for name, _, _, kwargs in LADDER:
         together = {**together, **kwargs}
-        studies[f"ladder-to-{name}"] = dict(together)
-    return studies
+        experiments[f"ladder-to-{name}"] = dict(together)
+    return experiments
 
 
-STUDIES.update(ladder_studies())
+EXPERIMENTS.update(ladder_experiments())
 
-#: The files of a study that are committed (``runs.json`` repeats ``runs.csv`` with the
+#: The files of an experiment that are committed (``runs.json`` repeats ``runs.csv`` with the
 #: trajectories' end points; only the main job's is kept, to check the main job byte for byte).
-STUDY_FILES = ("runs.csv", "summary.json", "table3.md")
+EXPERIMENT_FILES = ("runs.csv", "summary.json", "table3.md")
 MAIN_FILES = ("runs.csv", "runs.json", "summary.json", "table3.md")
 
 #: ``idlearn`` commands whose ``--help`` docs/cli.md shows.
@@ -142,35 +143,36 @@ MM = 1e3
 LEARNED_KINDS = ("learned", "frozen", "scratch", "offset-only")
 
 
-def study_files(name: str) -> tuple[str, ...]:
-    return MAIN_FILES if name == "main" else STUDY_FILES
+def experiment_files(name: str) -> tuple[str, ...]:
+    return MAIN_FILES if name == "main" else EXPERIMENT_FILES
 
 
-def run_study(name: str, out: Path, trajectories: int | None = None) -> None:
-    """Runs study ``name`` (with ``trajectories`` per case instead of 50, if given) into ``out``."""
+def run_experiment(name: str, out: Path, trajectories: int | None = None) -> None:
+    """Runs experiment ``name`` (with ``trajectories`` per case instead of 50, if given) into
+    ``out``."""
     import idlearn
 
-    options = dict(STUDIES[name])
+    options = dict(EXPERIMENTS[name])
     if trajectories is not None:
         options["trajectories"] = trajectories
     report = idlearn.bench(**options)
     out.mkdir(parents=True, exist_ok=True)
     report.write(out)
     for path in out.iterdir():
-        if path.name not in study_files(name):
+        if path.name not in experiment_files(name):
             path.unlink()
 
 
 @functools.cache
 def load(name: str) -> dict[str, Any]:
-    """The committed ``summary.json`` of study ``name``."""
+    """The committed ``summary.json`` of experiment ``name``."""
     summary: dict[str, Any] = json.loads((RESULTS / name / "summary.json").read_text())
     return summary
 
 
 @functools.cache
 def load_runs(name: str) -> list[dict[str, str]]:
-    """The committed ``runs.csv`` of study ``name``, one dict per row."""
+    """The committed ``runs.csv`` of experiment ``name``, one dict per row."""
     with (RESULTS / name / "runs.csv").open(newline="") as f:
         return list(csv.DictReader(f))
 
@@ -390,17 +392,17 @@ def block_realistic() -> str:
 
 def block_realistic_effects() -> str:
     """docs/results.md: the learned controller and the observer on each effect alone."""
-    studies = {
+    experiments = {
         "all": cases_of(load("realistic")),
         **{e: cases_of(load(f"realistic-{e}")) for e in EFFECTS},
     }
     header = ["case"]
-    for effect in studies:
+    for effect in experiments:
         header += [f"{effect}: learned", f"{effect}: observer"]
     rows = []
-    for name, case in studies["all"].items():
+    for name, case in experiments["all"].items():
         row = [case_number(case)]
-        for cases in studies.values():
+        for cases in experiments.values():
             cells = {k: controller(cases[name], k) for k in ("learned", "observer")}
             winner = best(cells)
             row += [cell(cells[k], k == winner) for k in ("learned", "observer")]
@@ -493,10 +495,10 @@ def block_findings() -> str:
     return "\n".join(lines)
 
 
-def ladder_row(label: str, flags: str, study: str) -> list[str]:
+def ladder_row(label: str, flags: str, experiment: str) -> list[str]:
     """A ladder row: the learned and backstepping means of cases 1-5 (mm) and the learned runs
     lost (diverged, saturating) of the 250."""
-    cases = list(cases_of(load(study)).values())
+    cases = list(cases_of(load(experiment)).values())
     learned = [controller(c, "learned") for c in cases]
     bs = [controller(c, "backstepping") for c in cases]
 
@@ -613,10 +615,10 @@ DEVIATIONS: list[tuple[str, str, str, str | None]] = [
 ]
 
 
-def learned_summary(study: str) -> tuple[float, int]:
+def learned_summary(experiment: str) -> tuple[float, int]:
     """The learned controller's mean over cases 1-5 of its case means (mm) and its runs lost
     (diverged or saturating) of the 250."""
-    learned = [controller(c, "learned") for c in load(study)["cases"]]
+    learned = [controller(c, "learned") for c in load(experiment)["cases"]]
     kept = [mean(c) * MM for c in learned if c["rms_tool_error"] is not None]
     lost = sum(c["diverged"] + c["runs_with_saturation"] for c in learned)
     return sum(kept) / len(kept), lost
@@ -814,17 +816,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--run",
         nargs="*",
-        metavar="STUDY",
-        help=f"re-run these studies (default: all of {', '.join(STUDIES)}) first",
+        metavar="EXPERIMENT",
+        help=f"re-run these experiments (default: all of {', '.join(EXPERIMENTS)}) first",
     )
     parser.add_argument(
         "--check", action="store_true", help="change nothing; exit 1 if a block is stale"
     )
     args = parser.parse_args(argv)
     if args.run is not None:
-        for name in args.run or STUDIES:
-            print(f"running study `{name}`", file=sys.stderr)
-            run_study(name, RESULTS / name)
+        for name in args.run or EXPERIMENTS:
+            print(f"running experiment `{name}`", file=sys.stderr)
+            run_experiment(name, RESULTS / name)
     if args.check:
         paths = stale()
         for path in paths:
