@@ -6,12 +6,13 @@
 
 An experiment is one ``idlearn.bench`` call (``EXPERIMENTS``); ``--run`` writes its ``Report``
 to ``docs/results/<experiment>/`` exactly as ``idlearn bench --out`` would. A generated block is
-the text between ``<!-- generated: NAME -->`` and ``<!-- /generated -->`` in a Markdown file.
-Its text is the template ``docs/templates/NAME.md`` (Jinja) filled with the values
-``BLOCKS[NAME]`` computes from the committed results (and, for ``cli-help``, from the
-``idlearn`` binary's help): the prose lives in the template, the numbers come from here. So a
-number changed by hand in a table is found by ``--check`` (``python/tests/test_docs.py`` runs
-it, and re-runs the experiments to check the results files).
+the text between ``<!-- generated: NAME -->`` and ``<!-- /generated -->`` in a Markdown file,
+where ``PAGES`` puts it. Its text is the template ``docs/templates/NAME.md`` (Jinja) filled with
+the values ``BLOCKS[NAME]`` computes from the committed results (and, for ``cli-help``, from
+the ``idlearn`` binary's help): the prose lives in the template, the numbers come from here. So
+a number changed by hand in a table, or a block whose marker was deleted, is found by
+``--check`` (``python/tests/test_docs.py`` runs it, and re-runs the experiments to check the
+results files).
 """
 
 from __future__ import annotations
@@ -580,12 +581,12 @@ def realistic_finding() -> dict[str, Any]:
     }
 
 
-def block_cli_help() -> dict[str, Any]:
-    """docs/cli.md: ``idlearn --help`` and each command's, as the binary prints them."""
+def block_cli_help(binary: Path) -> dict[str, Any]:
+    """docs/cli.md: ``idlearn --help`` and each command's, as ``binary`` prints them."""
     helps = []
     for command in CLI_COMMANDS:
         done = subprocess.run(
-            [str(BINARY), *command, "--help"],
+            [str(binary), *command, "--help"],
             capture_output=True,
             text=True,
             check=True,
@@ -608,7 +609,26 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "arms": block_arms,
     "realistic": block_realistic,
     "realistic-effects": block_realistic_effects,
-    "cli-help": block_cli_help,
+    "cli-help": lambda: block_cli_help(BINARY),
+}
+
+#: Where the blocks are: each page and its blocks, in the page's order. A marker elsewhere, or
+#: one missing (a block deleted and typed over), is stale.
+PAGES: dict[str, list[str]] = {
+    "README.md": ["table3", "findings"],
+    "docs/cli.md": ["cli-help"],
+    "docs/paper-map.md": ["deviations"],
+    "docs/results.md": [
+        "table3",
+        "ablations",
+        "paper-recipe",
+        "ladder-alone",
+        "ladder-together",
+        "baselines",
+        "arms",
+        "realistic",
+        "realistic-effects",
+    ],
 }
 
 MARKER = re.compile(r"(<!-- generated: ([a-z0-9-]+) -->\n)(.*?)(<!-- /generated -->)", re.S)
@@ -632,9 +652,10 @@ def environment() -> jinja2.Environment:
     return env
 
 
-def block(name: str) -> str:
-    """Block ``name``'s text: its template filled with its values, ending in one newline."""
-    values = BLOCKS[name]()
+def block(name: str, blocks: dict[str, Callable[[], dict[str, Any]]] | None = None) -> str:
+    """Block ``name``'s text: its template filled with its values (from ``blocks``, default
+    ``BLOCKS``), ending in one newline."""
+    values = (blocks or BLOCKS)[name]()
     return environment().get_template(f"{name}.md").render(values).rstrip("\n") + "\n"
 
 
@@ -644,24 +665,45 @@ def documents() -> list[Path]:
     return [ROOT / "README.md", *docs]
 
 
-def render(text: str, cache: dict[str, str]) -> str:
-    """``text`` with every generated block rewritten."""
+def markers(text: str) -> list[str]:
+    """The names of the generated blocks in ``text``, in order."""
+    return [m.group(2) for m in MARKER.finditer(text)]
+
+
+def misplaced(texts: dict[str, str]) -> list[str]:
+    """What differs between the blocks ``texts`` (page → its text) hold and ``PAGES``."""
+    problems = []
+    for page, text in texts.items():
+        found, expected = markers(text), PAGES.get(page, [])
+        if found != expected:
+            problems.append(f"{page} has the blocks {found}, not {expected}")
+    problems += [f"{page} is missing" for page in PAGES if page not in texts]
+    return problems
+
+
+def render(text: str, cache: dict[str, str], binary: Path = BINARY) -> str:
+    """``text`` with every generated block rewritten (``binary`` the ``idlearn`` whose help
+    the CLI block shows)."""
+    blocks = {**BLOCKS, "cli-help": lambda: block_cli_help(binary)}
 
     def replace(m: re.Match[str]) -> str:
         name = m.group(2)
         if name not in BLOCKS:
             raise KeyError(f"unknown generated block `{name}` (known: {', '.join(BLOCKS)})")
         if name not in cache:
-            cache[name] = block(name)
+            cache[name] = block(name, blocks)
         return f"{m.group(1)}{cache[name]}{m.group(4)}"
 
     return MARKER.sub(replace, text)
 
 
-def stale() -> list[Path]:
-    """The documents whose generated blocks differ from what their commands print now."""
+def stale(binary: Path = BINARY) -> list[str]:
+    """The pages whose generated blocks differ from what their commands print now, or that
+    lack or misplace a block (empty if every block is current)."""
+    texts = {str(p.relative_to(ROOT)): p.read_text() for p in documents()}
     cache: dict[str, str] = {}
-    return [p for p in documents() if render(p.read_text(), cache) != p.read_text()]
+    changed = [page for page, text in texts.items() if render(text, cache, binary) != text]
+    return [f"stale generated block in {page}" for page in changed] + misplaced(texts)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -677,24 +719,30 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--check", action="store_true", help="change nothing; exit 1 if a block is stale"
     )
+    parser.add_argument(
+        "--binary", type=Path, default=BINARY, help=f"the idlearn binary (default: {BINARY})"
+    )
     args = parser.parse_args(argv)
     if args.run is not None:
         for name in args.run or EXPERIMENTS:
             print(f"running experiment `{name}`", file=sys.stderr)
             run_experiment(name, RESULTS / name)
     if args.check:
-        paths = stale()
-        for path in paths:
-            print(f"stale generated block in {path.relative_to(ROOT)}", file=sys.stderr)
-        return 1 if paths else 0
+        problems = stale(args.binary)
+        for problem in problems:
+            print(problem, file=sys.stderr)
+        return 1 if problems else 0
     cache: dict[str, str] = {}
     for path in documents():
         text = path.read_text()
-        new = render(text, cache)
+        new = render(text, cache, args.binary)
         if new != text:
             path.write_text(new)
             print(f"rewrote {path.relative_to(ROOT)}", file=sys.stderr)
-    return 0
+    problems = misplaced({str(p.relative_to(ROOT)): p.read_text() for p in documents()})
+    for problem in problems:
+        print(problem, file=sys.stderr)
+    return 1 if problems else 0
 
 
 if __name__ == "__main__":
