@@ -205,12 +205,43 @@ def ratio_range(ratios: Iterable[float]) -> str:
     return f"{lo}×" if lo == hi else f"{lo}–{hi}×"
 
 
+def sci(x: float, digits: int = 2) -> str:
+    """``x`` to ``digits`` significant figures with an exponent (``3.7e-3``)."""
+    mantissa, exponent = f"{x:.{digits - 1}e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
+
+
+def uniform(values: list[Any], start: int, stop: int) -> Any:
+    """The one value of ``values[start:stop]`` (a profile's per-joint list that a page prints
+    once for several joints), refused if they differ."""
+    distinct = set(values[start:stop])
+    if len(distinct) != 1:
+        raise ValueError(f"joints {start + 1}-{stop} differ: {values[start:stop]}")
+    return distinct.pop()
+
+
+def power_of_two(n: int) -> int:
+    """The exponent ``k`` of ``n = 2^k``, refused if there is none."""
+    if n <= 0 or n & (n - 1):
+        raise ValueError(f"{n} is not a power of two")
+    return n.bit_length() - 1
+
+
 FILTERS: dict[str, Callable[..., Any]] = {
     "fmt": format,
     "sig": sig,
     "mean_std": mean_std,
     "ratio_range": ratio_range,
+    "sci": sci,
+    "uniform": uniform,
+    "power_of_two": power_of_two,
 }
+
+
+def fail(message: str) -> str:
+    """Stops a template that meets values its prose does not describe."""
+    raise ValueError(message)
+
 
 # ---- what the blocks compare ----------------------------------------------------------------
 
@@ -581,6 +612,33 @@ def realistic_finding() -> dict[str, Any]:
     }
 
 
+def block_realism_profile() -> dict[str, Any]:
+    """docs/realism.md: the UR5 profile's values, as the realistic experiment ran them."""
+    import idlearn
+
+    profile = load("realistic")["realism"]
+    counts = profile["sensors"]["counts_per_revolution"]
+    # one encoder count differentiated over a control period, and the RMS of that
+    # quantisation noise in motion (the difference of two uniform errors: count / sqrt(6))
+    count_rate = 2 * math.pi / counts / idlearn.PAPER_DT
+    return {
+        **profile,
+        "dt": idlearn.PAPER_DT,
+        "rate_hz": 1 / idlearn.PAPER_DT,
+        "count_rate": count_rate,
+        "quantisation_rms": count_rate / math.sqrt(6),
+    }
+
+
+def block_realism_params() -> dict[str, Any]:
+    """docs/realism.md: the controller parameters the realistic UR5 runs with, where they
+    differ from the ideal arm's (the main job's)."""
+    ideal, real = load("main")["parameters"], load("realistic")["parameters"]
+    if set(ideal) != set(real):
+        raise ValueError(f"the two runs record different parameters: {set(ideal) ^ set(real)}")
+    return {"changed": {k: (ideal[k], real[k]) for k in ideal if ideal[k] != real[k]}}
+
+
 def block_cli_help(binary: Path) -> dict[str, Any]:
     """docs/cli.md: ``idlearn --help`` and each command's, as ``binary`` prints them."""
     helps = []
@@ -609,6 +667,8 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "arms": block_arms,
     "realistic": block_realistic,
     "realistic-effects": block_realistic_effects,
+    "realism-profile": block_realism_profile,
+    "realism-params": block_realism_params,
     "cli-help": lambda: block_cli_help(BINARY),
 }
 
@@ -618,6 +678,7 @@ PAGES: dict[str, list[str]] = {
     "README.md": ["table3", "findings"],
     "docs/cli.md": ["cli-help"],
     "docs/paper-map.md": ["deviations"],
+    "docs/realism.md": ["realism-profile", "realism-params"],
     "docs/results.md": [
         "table3",
         "ablations",
@@ -649,6 +710,7 @@ def environment() -> jinja2.Environment:
     env.filters.update(FILTERS)
     # metres to the tables' millimetres
     env.globals["mm"] = MM
+    env.globals["fail"] = fail
     return env
 
 
