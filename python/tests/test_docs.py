@@ -1,10 +1,15 @@
 """The docs check: README.md and docs/ say what the code and the committed results say.
 
-- every generated block (results tables, findings, the CLI's help) equals what its command
-  prints from the committed results in docs/results/, so a number changed by hand fails;
+- every generated block (results tables, findings, the UR5 profile, the CLI's help) equals
+  what its template prints filled from the committed results in docs/results/ (and from the
+  ``idlearn`` binary built here), so a number changed by hand fails; the blocks found on the
+  pages are those the generator places, so a block deleted and typed over fails too;
 - the committed results are what the experiments give: the main job is re-run whole and
-  compared byte for byte, every other experiment on its first trajectories, row by row, and
-  each summary's means and standard deviations are recomputed from its runs;
+  compared byte for byte, every other experiment on a spread part of its runs (1/25 of them,
+  late trajectories included), row by row, and every statistic of each summary (means, spreads,
+  final errors, improvements, wins and the Wilcoxon test) is recomputed from its runs;
+- the numbers the prose states outside the blocks (the README's floor ratio and I-SSGPR
+  ranking, the ladder's last rung) are those of the pages they come from;
 - every fenced command of README.md runs (with small arguments), every relative link in
   README.md and docs/ resolves, and the reference pages carry no dates or history;
 - every ``file::item`` that docs/paper-map.md names exists.
@@ -15,16 +20,20 @@ from __future__ import annotations
 import csv
 import functools
 import io
+import json
 import os
 import re
 import shlex
 import subprocess
 import sys
 import venv
+import zlib
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
+import scipy.stats
 
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "python" / "tools"))
@@ -38,13 +47,42 @@ REFERENCE_PAGES = [
     ROOT / "assets" / "weights" / "README.md",
 ]
 ALL_PAGES = [*REFERENCE_PAGES, *sorted((ROOT / "docs" / "record").rglob("*.md"))]
+#: An experiment other than the main job is re-run on part k of this many.
+PARTS = 25
 
 
-def test_every_generated_block_is_what_its_command_prints() -> None:
-    assert docs.stale() == [], "run `python python/tools/regenerate_docs.py`"
+@pytest.fixture(scope="module")
+def idlearn_binary() -> Path:
+    """The ``idlearn`` binary of this tree, built now, whose ``--help`` the CLI block must
+    show: the build of the README's ``cargo run --release -p idlearn-cli`` (the same
+    features, so whichever of the two comes first builds it for both)."""
+    done = subprocess.run(
+        ["cargo", "build", "--release", "--locked", "-p", "idlearn-cli", "--message-format=json"],
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        timeout=1800,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr[-3000:]
+    executables = [
+        message["executable"]
+        for message in map(json.loads, done.stdout.splitlines())
+        if message.get("reason") == "compiler-artifact" and message.get("executable")
+    ]
+    (binary,) = [Path(e) for e in executables if Path(e).name == "idlearn"]
+    return binary
 
 
-def test_a_number_changed_by_hand_is_found(tmp_path: Path) -> None:
+def pages() -> dict[str, str]:
+    return {str(p.relative_to(ROOT)): p.read_text() for p in docs.documents()}
+
+
+def test_every_generated_block_is_what_its_command_prints(idlearn_binary: Path) -> None:
+    assert docs.stale(idlearn_binary) == [], "run `python python/tools/regenerate_docs.py`"
+
+
+def test_a_number_changed_by_hand_is_found() -> None:
     text = README.read_text()
     m = docs.MARKER.search(text)
     assert m is not None and m.group(2) == "table3"
@@ -53,23 +91,128 @@ def test_a_number_changed_by_hand_is_found(tmp_path: Path) -> None:
     assert docs.render(edited, {}) == text
 
 
+def test_the_pages_hold_the_generators_blocks() -> None:
+    assert docs.misplaced(pages()) == []
+    placed = {name for names in docs.PAGES.values() for name in names}
+    assert placed == set(docs.BLOCKS)
+    # one template a block, and the shared ones (`_cells.md`) besides
+    templates = {p.stem for p in docs.TEMPLATES.glob("*.md") if not p.name.startswith("_")}
+    assert templates == set(docs.BLOCKS)
+
+
+def test_a_block_deleted_and_typed_over_is_found() -> None:
+    text = README.read_text()
+    (findings,) = [m for m in docs.MARKER.finditer(text) if m.group(2) == "findings"]
+    typed = text.replace(findings.group(0), findings.group(3).replace("249", "250"))
+    # nothing rewrites the typed text; the missing marker is what finds it
+    assert docs.render(typed, {}) == typed
+    assert docs.misplaced({**pages(), "README.md": typed}) == [
+        "README.md has the blocks ['table3'], not ['table3', 'findings']"
+    ]
+
+
 def test_the_main_job_reproduces_its_committed_results(tmp_path: Path) -> None:
     docs.run_experiment("main", tmp_path)
     for name in docs.MAIN_FILES:
         assert (tmp_path / name).read_bytes() == (docs.RESULTS / "main" / name).read_bytes(), name
 
 
+def part_of(experiment: str) -> int:
+    """The part of ``experiment`` the check re-runs: fixed by its name (not Python's salted
+    hash), spread over the experiments."""
+    return zlib.crc32(experiment.encode()) % PARTS
+
+
+def settings(summary: dict[str, Any]) -> dict[str, Any]:
+    """What a summary records of how it was run (robot, weights, parameters, profile, cases),
+    not of which runs or what they gave."""
+    counts = ("status", "runs_planned", "runs_completed", "part", "cases")
+    return {
+        **{k: v for k, v in summary.items() if k not in counts},
+        "cases": [{k: v for k, v in c.items() if k != "controllers"} for c in summary["cases"]],
+    }
+
+
 @pytest.mark.parametrize("experiment", [s for s in docs.EXPERIMENTS if s != "main"])
-def test_each_experiment_reproduces_its_first_trajectories(experiment: str, tmp_path: Path) -> None:
-    docs.run_experiment(experiment, tmp_path, trajectories=2)
+def test_each_experiment_reproduces_a_spread_part_of_its_runs(
+    experiment: str, tmp_path: Path
+) -> None:
+    k = part_of(experiment)
+    docs.run_experiment(experiment, tmp_path, part=(k, PARTS))
     with (tmp_path / "runs.csv").open(newline="") as f:
         fresh = list(csv.DictReader(f))
-    committed = {
-        (r["case"], r["controller"], r["trajectory"]): r for r in docs.load_runs(experiment)
-    }
-    assert fresh
+    committed = docs.load_runs(experiment)
+    by_run = {(r["case"], r["controller"], r["trajectory"]): r for r in committed}
+    # every 25th run of the plan from the k-th: trajectories k and k + 25 of each case and
+    # controller
+    assert len(fresh) * PARTS == len(committed)
+    assert {int(r["trajectory"]) for r in fresh} == {k, k + PARTS}
     for row in fresh:
-        assert row == committed[(row["case"], row["controller"], row["trajectory"])]
+        assert row == by_run[(row["case"], row["controller"], row["trajectory"])]
+    fresh_summary = json.loads((tmp_path / "summary.json").read_text())
+    assert settings(fresh_summary) == settings(docs.load(experiment))
+
+
+@functools.cache
+def t_quantile(df: int) -> float:
+    """Student's t 0.975 quantile with ``df`` degrees of freedom, by scipy (the half-width of
+    the 95 % interval of a mean is this times ``s / sqrt(n)``)."""
+    return float(scipy.stats.t.ppf(0.975, df))
+
+
+def summary_of(values: np.ndarray) -> dict[str, Any] | None:
+    """The statistics ``controllers::Summary`` gives of ``values``: the sample std and
+    variance (``n - 1``; 0 for one value) and Student's t interval of the mean (none for one
+    value)."""
+    if not len(values):
+        return None
+    n, mean = len(values), values.mean()
+    std = values.std(ddof=1) if n > 1 else 0.0
+    half = t_quantile(n - 1) * std / np.sqrt(n) if n > 1 else None
+    low, high = (mean - half, mean + half) if half is not None else (None, None)
+    return {
+        "n": n,
+        "mean": mean,
+        "std": std,
+        "variance": std**2,
+        "min": values.min(),
+        "max": values.max(),
+        "median": np.median(values),
+        "ci95_low": low,
+        "ci95_high": high,
+    }
+
+
+def assert_summary(recorded: dict[str, Any] | None, expected: dict[str, Any] | None) -> None:
+    if expected is None or recorded is None:
+        assert recorded == expected
+        return
+    assert set(recorded) == set(expected)
+    assert recorded["n"] == expected["n"]
+    assert (recorded["min"], recorded["max"]) == (expected["min"], expected["max"])
+    for key in ("mean", "median"):
+        np.testing.assert_allclose(recorded[key], expected[key], rtol=1e-12, err_msg=key)
+    # the spreads sum squares, the interval inverts a distribution: looser
+    for key in ("std", "variance", "ci95_low", "ci95_high"):
+        if expected[key] is None:
+            assert recorded[key] is None, key
+        else:
+            np.testing.assert_allclose(recorded[key], expected[key], rtol=1e-9, err_msg=key)
+
+
+def wilcoxon(x: np.ndarray, y: np.ndarray) -> dict[str, Any] | None:
+    """The two-sided signed-rank test as ``controllers::statistics::wilcoxon`` defines it, by
+    scipy: zero differences dropped, exact for at most 50 pairs without tied ``|d|``, else the
+    normal approximation with the tie-corrected variance, no continuity correction."""
+    keep = x != y
+    x, y = x[keep], y[keep]
+    if not len(x):
+        return None
+    exact = len(x) <= 50 and len(np.unique(np.abs(x - y))) == len(x)
+    result = scipy.stats.wilcoxon(
+        x, y, zero_method="wilcox", correction=False, method="exact" if exact else "asymptotic"
+    )
+    return {"n": len(x), "statistic": result.statistic, "p_value": result.pvalue, "exact": exact}
 
 
 @pytest.mark.parametrize("experiment", list(docs.EXPERIMENTS))
@@ -79,22 +222,66 @@ def test_each_summary_is_the_statistics_of_its_runs(experiment: str) -> None:
     seed = docs.EXPERIMENTS[experiment].get("seed", 0)
     assert summary["trajectories"] == 50 and summary["seed"] == seed
     assert summary["status"] == "complete" and summary["runs_completed"] == summary["runs_planned"]
+    assert summary["runs_planned"] == len(runs)
     for case in summary["cases"]:
+        mine = [r for r in runs if r["case"] == case["case"]]
+
+        def ok(kind: str, metric: str, rows: list[dict[str, str]] = mine) -> dict[int, float]:
+            """``metric`` of each run of ``kind`` that finished, by trajectory."""
+            return {
+                int(r["trajectory"]): float(r[metric])
+                for r in rows
+                if r["controller"] == kind and r["status"] == "ok"
+            }
+
+        kinds = [c["controller"] for c in case["controllers"]]
         for c in case["controllers"]:
-            rows = [
-                r for r in runs if r["case"] == case["case"] and r["controller"] == c["controller"]
-            ]
-            ok = np.array([float(r["rms_tool_error_m"]) for r in rows if r["status"] == "ok"])
+            rows = [r for r in mine if r["controller"] == c["controller"]]
+            finished = [r for r in rows if r["status"] == "ok"]
             assert len(rows) == c["runs"] == 50
-            assert len(rows) - len(ok) == c["diverged"]
-            assert sum(int(r["saturated_steps"]) > 0 for r in rows) == c["runs_with_saturation"]
-            if not len(ok):
-                assert c["rms_tool_error"] is None
+            assert len(rows) - len(finished) == c["diverged"]
+            assert sum(int(r["saturated_steps"]) > 0 for r in finished) == c["runs_with_saturation"]
+            for metric, column in (
+                ("rms_tool_error", "rms_tool_error_m"),
+                ("final_tool_error", "final_tool_error_m"),
+                ("rms_joint_error", "rms_joint_error_rad"),
+            ):
+                values = np.array(list(ok(c["controller"], column).values()))
+                assert_summary(c[metric], summary_of(values))
+            joints = [f"rms_joint_error_rad_{j}" for j in summary["joint_names"]]
+            per_joint = [
+                summary_of(np.array(list(ok(c["controller"], j).values()))) for j in joints
+            ]
+            per_joint = [s for s in per_joint if s is not None]
+            for recorded, expected in zip(c["rms_joint_errors"], per_joint, strict=True):
+                assert_summary(recorded, expected)
+            if c["controller"] == "backstepping" or "backstepping" not in kinds:
+                assert c["improvement_percent"] is None and c["against_backstepping"] is None
                 continue
-            np.testing.assert_allclose(c["rms_tool_error"]["mean"], ok.mean(), rtol=1e-12)
-            # the summary's convention: the sample std of a single value is 0
-            std = ok.std(ddof=1) if len(ok) > 1 else 0.0
-            np.testing.assert_allclose(c["rms_tool_error"]["std"], std, rtol=1e-9)
+            # paired with backstepping on the trajectories both finished
+            errors = ok(c["controller"], "rms_tool_error_m")
+            baseline = ok("backstepping", "rms_tool_error_m")
+            both = sorted(set(errors) & set(baseline))
+            x, y = np.array([errors[t] for t in both]), np.array([baseline[t] for t in both])
+            paired = c["against_backstepping"]
+            assert (paired["n"], paired["wins"]) == (len(both), int((x < y).sum()))
+            expected = wilcoxon(x, y)
+            if expected is None or paired["wilcoxon"] is None:
+                assert paired["wilcoxon"] == expected
+            else:
+                assert paired["wilcoxon"]["n"] == expected["n"]
+                assert paired["wilcoxon"]["exact"] == expected["exact"]
+                assert paired["wilcoxon"]["statistic"] == expected["statistic"]
+                np.testing.assert_allclose(
+                    paired["wilcoxon"]["p_value"], expected["p_value"], rtol=1e-9
+                )
+            mine_mean = np.mean(list(errors.values())) if errors else None
+            if mine_mean is None:
+                assert c["improvement_percent"] is None
+            else:
+                # (1 - mine / backstepping) · 100 on the means over every finished run
+                improvement = (1 - mine_mean / np.mean(list(baseline.values()))) * 100
+                np.testing.assert_allclose(c["improvement_percent"], improvement, rtol=1e-12)
 
 
 def test_readme_is_short() -> None:
@@ -227,3 +414,69 @@ def test_the_ladder_ends_at_the_shipped_defaults() -> None:
     # the main job's, row for row
     assert docs.load_runs("ladder-to-model") == docs.load_runs("main")
     assert docs.EXPERIMENTS["ladder-to-model"]["preset"] == "paper"
+
+
+def prose(page: Path) -> str:
+    """``page`` outside its generated blocks, its lines joined (a sentence may wrap)."""
+    return " ".join(docs.MARKER.sub("", page.read_text()).split())
+
+
+def test_the_readme_floor_ratio_is_the_performance_pages() -> None:
+    (said,) = re.findall(r"the main job runs at about ([\d.]+) times its floor", prose(README))
+    performance = prose(ROOT / "docs" / "performance.md")
+    (measured,) = re.findall(r"the main job runs at ([\d.]+) times its floor", performance)
+    assert docs.sig(float(measured), 2) == said
+    # the performance page's figure is the record's newest measurement of the main job
+    record = (ROOT / "docs" / "record" / "performance.md").read_text()
+    newest = re.search(r"^\| main job \| \d+ \| [\d.]+ s \| .*? s \| ([\d.]+) \(", record, re.M)
+    assert newest is not None and newest.group(1) == measured
+
+
+ISSGPR_KINDS = ("backstepping", "learned", "observer", "issgpr")
+
+
+def issgpr_table() -> dict[str, dict[str, str]]:
+    """The lab record's Table III of the I-SSGPR example: case → controller → its mean, in mm
+    as the table prints it."""
+    text = (ROOT / "docs" / "record" / "custom-controllers.md").read_text()
+    header = "| case | " + " | ".join(ISSGPR_KINDS) + " | issgpr impr. |"
+    rows: dict[str, dict[str, str]] = {}
+    for line in text[text.index(header) :].splitlines()[2:]:
+        if not line.startswith("|"):
+            break
+        case, *cells, _ = (c.strip() for c in line.strip("|").split("|"))
+        rows[case] = {k: cell.split(" ± ")[0] for k, cell in zip(ISSGPR_KINDS, cells, strict=True)}
+    return rows
+
+
+def test_the_issgpr_ranking_is_its_tables() -> None:
+    table = issgpr_table()
+    main, baselines = docs.cases_of(docs.load("main")), docs.cases_of(docs.load("baselines"))
+    assert list(table) == list(main)
+    for name, row in table.items():
+        # the table's built-ins are the committed results, at the table's decimals
+        for kind, summary in (("backstepping", main), ("learned", main), ("observer", baselines)):
+            committed = docs.mean(docs.controller(summary[name], kind)) * docs.MM
+            assert row[kind] == f"{committed:.3f}", (name, kind)
+    mm = {name: {k: float(v) for k, v in row.items()} for name, row in table.items()}
+    hard = [name for name in mm if name != "case1"]
+    assert "I-SSGPR, beats backstepping but not the learned controller" in prose(README)
+    assert all(row["issgpr"] < row["backstepping"] for row in mm.values())
+    assert all(row["issgpr"] >= row["learned"] for row in mm.values())
+    assert (
+        "It beats backstepping in every case but stays above the learned controller and the "
+        "observer in cases 2–5" in prose(ROOT / "docs" / "custom-controllers.md")
+    )
+    assert hard == ["case2", "case3", "case4", "case5"]
+    assert all(mm[n]["issgpr"] > max(mm[n]["learned"], mm[n]["observer"]) for n in hard)
+
+
+def test_the_ladders_last_rung_is_its_results() -> None:
+    said = re.findall(
+        r"the last rung, the shipped model, takes every case below ([\d.]+) mm with no run lost",
+        prose(ROOT / "docs" / "results.md"),
+    )
+    (bound,) = said
+    learned = [docs.controller(c, "learned") for c in docs.load("ladder-to-model")["cases"]]
+    assert max(docs.mean(c) * docs.MM for c in learned) < float(bound)
+    assert sum(docs.lost(c) for c in learned) == 0
