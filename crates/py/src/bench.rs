@@ -133,7 +133,8 @@ fn worker_kwargs<'py>(
 /// core), with the GIL released. `cases`, `controllers`, `trajectories` and `seed` left `None`
 /// are the paper's (cases 1–5, backstepping and learned, 50, 0). The keyword-only controller
 /// parameters are those of `run_case` (and of `idlearn bench`); `mcap` is `--mcap DIR`,
-/// `robot` `--robot`, `realism` `--realism` (as `run_case`'s; the summary's `realism` names
+/// `weights`, `assets`, `robot`, `hold_joints` and `realism` are `--weights`, `--assets`,
+/// `--robot`, `--hold-joints` and `--realism` (as `run_case`'s; the summary's `realism` names
 /// the profile unless it is ideal). A `controllers` entry may also be a custom controller,
 /// `(name, make)`: `make(context)` returns, for each run, an object with
 /// `torque(q, qd, q_d, qd_d, qdd_d) -> tau` and `observe(qdd, tau_applied)` (optional
@@ -146,7 +147,7 @@ fn worker_kwargs<'py>(
 /// must be importable: a module-level function or class, or a `functools.partial` of one),
 /// and merges their parts into the report one process gives, byte for byte. `preset` is
 /// `--preset` (`"paper"`: the paper's own recipe, its cases, weights, held joints and
-/// parameters, each of which an argument given here overrides). `part=(i, n)`
+/// parameters, each of which an argument given here overrides). `part`, a pair `(i, n)`,
 /// runs only part `i` of `n` (every `n`-th run from the `i`-th) for `Report.merge`. Ctrl-C
 /// stops it early: the runs in flight finish, their logs are finished, and the report returned
 /// is `interrupted`. Returns a `Report`.

@@ -28,9 +28,14 @@ pub(crate) fn controller_names() -> Vec<&'static str> {
 /// `idlearn run --case ... --controller ... --seed ... --trajectory ...` does (the same library
 /// call), and returns every per-step signal; `mcap` also writes the run's MCAP log there (a run
 /// the plant loses raises `DivergenceError` naming its log of the steps before). The
-/// keyword-only controller parameters (`kp`, `kd`, `offset_rate`, `learning_rate`, `polyak_c`,
-/// `window`, `draws`, `sgd_steps`, `net_input`) are those of `idlearn run` (`--kp`, ...); each
-/// left out or `None` is its default, `default_parameters()`. `net_threads` (`--net-threads`)
+/// keyword-only controller parameters, every name of `default_parameters()` (`kp`, `kd`,
+/// `offset_rate`, `offset_scale`, `learning_rate`, `polyak_c`, `window`, `draws`, `sgd_steps`,
+/// `net_input`, `offset_target`, `ki`, `observer_gain`, `adaptation_gain`,
+/// `friction_adaptation_gain`), are those of `idlearn run` (`--kp`, ...); each left out or
+/// `None` is its default, `default_parameters()`. `weights` (`--weights`) is the learned
+/// controllers' network bank (default: the robot's shipped weights) and `hold_joints`
+/// (`--hold-joints`) the joints the trajectory holds at their start angle (default: the
+/// robot's, the UR5's wrist 3). `net_threads` (`--net-threads`)
 /// spreads a learned controller's nets over that many threads, this one included: the same
 /// numbers, faster on free cores, each extra thread spinning while it waits for the next step.
 /// `assets` is `--assets`, `robot` `--robot` (a name or a robot file; the UR5 by default),
