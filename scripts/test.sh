@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's whole test suite: lint gates, Rust tests, the Python package and pytest.
 # Installs what it needs by itself (a venv under .venv with the test requirements, PyTorch
-# included for the parity tests, Ray for the sweep tests, and the package built by
+# included for the parity tests, Ray for the sweep tests, PyBullet and MuJoCo for the plant
+# tests, and the package built by
 # `maturin develop`).
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -9,8 +10,12 @@ cd "$root"
 step() { printf '\n== %s\n' "$*"; }
 
 step "python environment (.venv)"
-bash scripts/setup-venv.sh torch sweep
+bash scripts/setup-venv.sh torch sweep plants
 export PATH="$root/.venv/bin:$PATH"
+
+step "ruff format --check, ruff check (python/, examples/)"
+ruff format --check python examples
+ruff check python examples
 
 step "cargo fmt --check"
 cargo fmt --all -- --check

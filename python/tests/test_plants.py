@@ -39,7 +39,7 @@ def bodies_of(model: idlearn.Model, urdf: str) -> list[dict[str, Any]]:
     from its ten dynamic parameters (about the body origin, RBDA 2.63's parallel axes back)."""
     child = {j.get("name"): j.find("child").get("link") for j in ET.fromstring(urdf).iter("joint")}  # type: ignore[union-attr]
     bodies = []
-    for name, pi in zip(model.joint_names, model.dynamic_parameters().reshape(-1, 10)):
+    for name, pi in zip(model.joint_names, model.dynamic_parameters().reshape(-1, 10), strict=True):
         mass, com = pi[0], pi[1:4] / pi[0]
         xx, xy, yy, xz, yz, zz = pi[4:]
         at_origin = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
@@ -391,7 +391,8 @@ def test_pybullets_default_loading_is_pybullets_arm(ur5: idlearn.Model) -> None:
 
 
 def test_pybullets_substep_trap_multiplies_the_motor_force(ur5: idlearn.Model) -> None:
-    # with numSubSteps = 4 an undivided motor force acts four times: 0.5 N·m of friction holds 1.6 N·m
+    # with numSubSteps = 4 an undivided motor force acts four times: 0.5 N·m of friction
+    # holds 1.6 N·m
     plant = make(
         "pybullet",
         friction=stuck_but(0, 0.5),

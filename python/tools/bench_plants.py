@@ -15,8 +15,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-import idlearn
 import numpy as np
+
+import idlearn
 from idlearn import plants
 
 Q = np.array([0.1, -1.2, 1.0, -0.5, 1.4, 0.3])
@@ -58,7 +59,7 @@ def main() -> None:
         "wrist_3_joint": "wrist_3_link",
     }
     bodies = []
-    for name, pi in zip(model.joint_names, model.dynamic_parameters().reshape(-1, 10)):
+    for name, pi in zip(model.joint_names, model.dynamic_parameters().reshape(-1, 10), strict=True):
         mass, com = pi[0], pi[1:4] / pi[0]
         xx, xy, yy, xz, yz, zz = pi[4:]
         at_origin = np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])

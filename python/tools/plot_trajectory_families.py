@@ -10,7 +10,7 @@ each joint's motion over a path, |q_target - q_start|.
     .venv/bin/python python/tools/plot_trajectory_families.py [--csv FILE] [--out PNG]
 
 Without ``--csv`` it writes the CSV first with the controllers crate's example
-(``cargo run --release -p idlearn-controllers --example trajectory_families``).
+(``cargo run --release -p idlearn-harness --example trajectory_families``).
 """
 
 from __future__ import annotations
@@ -24,8 +24,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
 ROOT = Path(__file__).resolve().parents[2]
 FAMILIES = {
@@ -94,7 +94,7 @@ def joint_violins(ax, values: np.ndarray) -> None:
 def figure(csv: Path, out: Path) -> None:
     shell, shoulder, rows = read(csv)
     fig, axes = plt.subplots(2, 4, figsize=(17, 8.5), constrained_layout=True)
-    for row, (family, title) in zip(axes, FAMILIES.items()):
+    for row, (family, title) in zip(axes, FAMILIES.items(), strict=True):
         data = rows[family]
         points, q = data[:, :3], data[:, 3:]
         n_paths = len(data) // 2
@@ -145,7 +145,7 @@ def main() -> None:
         return
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp) / "trajectory-families.csv"
-        command = ["cargo", "run", "--release", "-q", "-p", "idlearn-controllers"]
+        command = ["cargo", "run", "--release", "-q", "-p", "idlearn-harness"]
         command += ["--example", "trajectory_families", "--", str(csv)]
         subprocess.run(command, cwd=ROOT, check=True)
         figure(csv, args.out)

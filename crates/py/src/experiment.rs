@@ -56,9 +56,11 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
 /// `plant` (the plant's engine: `"rapier"`, the default, an engine of `idlearn.plants` such as
 /// `"pybullet"` or `"mujoco"`, or a `(name, make)` pair, `make(context)` returning an object
 /// with `reset(q, qd)`, `set_payload(mass, com, inertia)` and `step(tau) -> (q, qd)`) with its
-/// `plant_options` (a dict); and the controller parameters of `idlearn run` (`kp`, `kd`,
-/// `offset_rate`, ..., every name of `default_parameters()`). The GIL is released while it
-/// runs but for a Python plant's steps.
+/// `plant_options` (a dict); and the controller parameters of `idlearn run`, the names of
+/// `default_parameters()`: `kp`, `kd`, `offset_rate`, `offset_scale`, `learning_rate`,
+/// `polyak_c`, `window`, `draws`, `sgd_steps`, `net_input`, `offset_target`, `ki`,
+/// `observer_gain`, `adaptation_gain`, `friction_adaptation_gain`. The GIL is released while
+/// it runs but for a Python plant's steps.
 #[pyfunction]
 #[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, mcap = None, **options))]
 pub(crate) fn run_case(

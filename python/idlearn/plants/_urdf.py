@@ -211,7 +211,7 @@ def rewrite(
 
     if len(bodies) != len(joint_names):
         raise ValueError(f"{len(bodies)} bodies for {len(joint_names)} joints")
-    for name, body in zip(joint_names, bodies):
+    for name, body in zip(joint_names, bodies, strict=True):
         moving = _attr(joints[name], "child", "link")
         if body.get("link") != moving:
             raise ValueError(

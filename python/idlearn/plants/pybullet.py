@@ -211,7 +211,7 @@ class PyBulletPlant:
         joint_damping = (
             setup.damping if self._options["joint_damping"] == "pybullet" else 0 * setup.damping
         )
-        for j, b in zip(self._joints, joint_damping):
+        for j, b in zip(self._joints, joint_damping, strict=True):
             # one call each: changeDynamics drops jointDamping when maxJointVelocity comes with it
             pybullet.changeDynamics(self._body, j, jointDamping=float(b), physicsClientId=client)
             pybullet.changeDynamics(
@@ -227,7 +227,7 @@ class PyBulletPlant:
         else:
             self._motors = [i for i in range(setup.nq) if setup.friction[i] > 0]
         self._set_motors(setup.friction)
-        for j, q_i, qd_i in zip(self._joints, self._q, self._qd):
+        for j, q_i, qd_i in zip(self._joints, self._q, self._qd, strict=True):
             pybullet.resetJointState(self._body, j, q_i, qd_i, physicsClientId=client)
 
     def _set_motors(self, bound: _F64) -> None:
@@ -249,7 +249,7 @@ class PyBulletPlant:
         """Puts the arm at ``(q, qd)``."""
         self._q = joint_vector(q, "q", self._setup.nq).copy()
         self._qd = joint_vector(qd, "qd", self._setup.nq).copy()
-        for j, q_i, qd_i in zip(self._joints, self._q, self._qd):
+        for j, q_i, qd_i in zip(self._joints, self._q, self._qd, strict=True):
             pybullet.resetJointState(self._body, j, q_i, qd_i, physicsClientId=self._client)
 
     def set_payload(self, mass: float, com: npt.ArrayLike, inertia: npt.ArrayLike) -> None:

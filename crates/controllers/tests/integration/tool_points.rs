@@ -9,7 +9,7 @@
 
 use idlearn_controllers as controllers;
 
-use controllers::seed::{self, Stream};
+use crate::rng as seeded;
 use controllers::trajectory::{PAPER_DURATION, PAPER_STEPS, ToolPointPath};
 use controllers::{
     ControllerError, IkSettings, JointBox, LimitsCheck, PathLimits, PositionIk, ToolPointSampler,
@@ -48,11 +48,7 @@ fn paper_sampler() -> ToolPointSampler {
 /// The paths of trajectories `0..n` of case 0 under `master`.
 fn sample_paths(sampler: &mut ToolPointSampler, master: u64, n: u64) -> Vec<ToolPointPath> {
     (0..n)
-        .map(|i| {
-            sampler
-                .sample_path(&mut seed::rng(master, Stream::Trajectory, &[0, i]))
-                .unwrap()
-        })
+        .map(|i| sampler.sample_path(&mut seeded(master, &[0, i])).unwrap())
         .collect()
 }
 
@@ -110,9 +106,7 @@ fn wrist_3_stays_at_home_unheld_as_the_tool_lies_on_its_axis() {
     assert!(on_axis.norm() < 1e-15);
     let mut free = ToolPointSampler::paper(&ur5()).unwrap();
     for i in 0..20 {
-        let path = free
-            .sample(&mut seed::rng(12, Stream::Trajectory, &[0, i]))
-            .unwrap();
+        let path = free.sample(&mut seeded(12, &[0, i])).unwrap();
         for q in [path.start(), path.target()] {
             assert!(
                 (q[WRIST_3] - home[WRIST_3]).abs() < 1e-12,
@@ -164,9 +158,7 @@ fn tool_points_of_other_arms_pass_their_limits_check() {
         dynamics::forward_kinematics(&model, &mut data, &home).unwrap();
         let shoulder = data.world_from_body[1].translation.vector;
         for i in 0..8 {
-            let sampled = sampler
-                .sample_path(&mut seed::rng(2, Stream::Trajectory, &[0, i]))
-                .unwrap();
+            let sampled = sampler.sample_path(&mut seeded(2, &[0, i])).unwrap();
             for (q, point) in [
                 (sampled.path.start(), sampled.start_point),
                 (sampled.path.target(), sampled.target_point),
@@ -267,7 +259,7 @@ fn same_seed_same_quintic_other_seed_other_quintic() {
     let mut sampler = paper_sampler();
     let mut draw = |master: u64, index: u64| {
         sampler
-            .sample_path(&mut seed::rng(master, Stream::Trajectory, &[1, index]))
+            .sample_path(&mut seeded(master, &[1, index]))
             .unwrap()
     };
     let a = draw(5, 0);
@@ -278,9 +270,7 @@ fn same_seed_same_quintic_other_seed_other_quintic() {
     assert_ne!(a.path, c.path);
     assert_ne!(a.path, d.path);
     // a fresh sampler gives the same path too
-    let fresh = paper_sampler()
-        .sample(&mut seed::rng(5, Stream::Trajectory, &[1, 0]))
-        .unwrap();
+    let fresh = paper_sampler().sample(&mut seeded(5, &[1, 0])).unwrap();
     assert_eq!(fresh, a.path);
 }
 
@@ -328,9 +318,7 @@ fn a_point_out_of_reach_is_redrawn_and_a_shell_past_the_arm_refused() {
     let mut partly = with_shell(shell(0.5, 1.1)).unwrap();
     let mut beyond = 0;
     for i in 0..40 {
-        let sampled = partly
-            .sample_path(&mut seed::rng(4, Stream::Trajectory, &[0, i]))
-            .unwrap();
+        let sampled = partly.sample_path(&mut seeded(4, &[0, i])).unwrap();
         for (q, point) in [
             (sampled.path.start(), sampled.start_point),
             (sampled.path.target(), sampled.target_point),
@@ -439,7 +427,7 @@ fn ik_from_home_converges_on_nearby_points_in_few_steps() {
     let distance = 0.02;
     let predicted = ((settings.tolerance / distance).ln() / rate.ln()).ceil() as usize;
     let at_home = dh_tool(&home);
-    let mut rng = seed::rng(9, Stream::Trajectory, &[]);
+    let mut rng = seeded(9, &[]);
     for _ in 0..20 {
         let direction = Vector3::from_fn(|_, _| rand::Rng::random_range(&mut rng, -1.0..1.0));
         let point = at_home + direction.normalize() * distance;
@@ -478,7 +466,7 @@ fn the_step_is_damped_least_squares_on_a_finite_difference_jacobian() {
     let mut ik = PositionIk::new(&ur5(), settings.clone(), &[WRIST_3]).unwrap();
     let free = [0, 1, 2, 3, 4];
     let lambda_sq = settings.damping * settings.damping;
-    let mut rng = seed::rng(10, Stream::Trajectory, &[]);
+    let mut rng = seeded(10, &[]);
     let mut dq = [0.0; 6];
     let mut clamped = 0;
     for _ in 0..30 {
@@ -549,9 +537,7 @@ fn a_solution_outside_the_joint_box_is_redrawn() {
     assert!(paper_sampler().solve(&behind).unwrap().is_some());
     assert_eq!(sampler.solve(&behind).unwrap(), None);
     for i in 0..20 {
-        let path = sampler
-            .sample(&mut seed::rng(8, Stream::Trajectory, &[0, i]))
-            .unwrap();
+        let path = sampler.sample(&mut seeded(8, &[0, i])).unwrap();
         for q in [path.start(), path.target()] {
             assert!((-1.5..=1.5).contains(&q[0]), "path {i}: base at {}", q[0]);
         }

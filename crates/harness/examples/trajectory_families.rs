@@ -3,7 +3,7 @@
 //! `python/tools/plot_trajectory_families.py`):
 //!
 //! ```text
-//! cargo run --release -p idlearn-controllers --example trajectory_families -- OUT.csv [N]
+//! cargo run --release -p idlearn-harness --example trajectory_families -- OUT.csv [N]
 //! ```
 //!
 //! - `joint_box`: today's sampler, [`TrajectorySampler::paper`] with wrist 3 held at its random
@@ -18,8 +18,8 @@
 use std::error::Error;
 use std::fmt::Write as _;
 
-use idlearn_controllers::seed::{self, Stream};
-use idlearn_controllers::{ToolPointSampler, TrajectorySampler};
+use controllers::{ToolPointSampler, TrajectorySampler};
+use harness::seed::{self, Stream};
 
 /// Wrist 3, held by both families.
 const WRIST_3: usize = 5;
