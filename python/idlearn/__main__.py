@@ -119,6 +119,13 @@ def _parser() -> argparse.ArgumentParser:
         "(default: the robot file's; the UR5's 5, wrist 3, as in the paper)",
     )
     bench.add_argument(
+        "--trajectory-family",
+        choices=["joint_box", "tool_points"],
+        help="which points the trajectories join: random joint-space points (joint_box) or "
+        "tool points solved by inverse kinematics (tool_points) (default: the preset's, or the "
+        "robot file's)",
+    )
+    bench.add_argument(
         "--realism",
         metavar="NAME|FILE[:EFFECT]",
         help="the arm as it is built and sensed: a realism profile's name (ur5 is "
@@ -175,6 +182,7 @@ _KEYWORDS = (
     "assets",
     "robot",
     "hold_joints",
+    "trajectory_family",
     "realism",
     "preset",
     "plant",

@@ -31,6 +31,7 @@ __all__ = [
     "__version__",
     "bench",
     "case",
+    "collect",
     "default_parameters",
     "parameter_table",
     "parameters_toml",
@@ -50,8 +51,8 @@ PAPER_STEPS: Final[int]
 """The paper's control steps per trajectory."""
 REQUEST_KEYWORDS: Final[tuple[str, ...]]
 """The run request's keywords every binding shares (beside the controller parameters):
-assets, robot, preset, realism, params_file, weights, hold_joints, net_threads, plant,
-plant_options."""
+assets, robot, preset, realism, params_file, weights, hold_joints, trajectory_family,
+net_threads, plant, plant_options."""
 
 _F64 = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -462,6 +463,7 @@ class Episode:
         robot: _StrPath | None = None,
         preset: str | None = None,
         hold_joints: Sequence[int] | None = None,
+        trajectory_family: Literal["joint_box", "tool_points"] | None = None,
         realism: _StrPath | None = None,
         plant: _PlantEntry | None = None,
         plant_options: dict[str, Any] | None = None,
@@ -535,6 +537,7 @@ def run_case(
     params_file: _StrPath | None = None,
     weights: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
+    trajectory_family: Literal["joint_box", "tool_points"] | None = None,
     net_threads: int | None = None,
     plant: _PlantEntry | None = None,
     plant_options: dict[str, Any] | None = None,
@@ -549,7 +552,28 @@ def sample_trajectory(
     robot: _StrPath | None = None,
     preset: str | None = None,
     hold_joints: Sequence[int] | None = None,
+    trajectory_family: Literal["joint_box", "tool_points"] | None = None,
 ) -> Quintic: ...
+def collect(
+    out: _StrPath,
+    *,
+    seed: int = 0,
+    case: _CaseSpec | None = None,
+    trajectories: int | None = None,
+    dither: float | None = None,
+    stride: int | None = None,
+    window: int | None = None,
+    feedback: Literal["backstepping", "none"] | None = None,
+    threads: int = 0,
+    assets: _StrPath | None = None,
+    robot: _StrPath | None = None,
+    hold_joints: Sequence[int] | None = None,
+    trajectory_family: Literal["joint_box", "tool_points"] | None = None,
+    plant: _PlantEntry | None = None,
+    plant_options: dict[str, Any] | None = None,
+    kp: float | None = None,
+    kd: float | None = None,
+) -> int: ...
 def case(
     spec: _CaseSpec | None = None, *, assets: _StrPath | None = None, robot: _StrPath | None = None
 ) -> _CaseInfo: ...
@@ -600,6 +624,7 @@ def bench(
     params_file: _StrPath | None = None,
     weights: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
+    trajectory_family: Literal["joint_box", "tool_points"] | None = None,
     plant: _PlantEntry | None = None,
     plant_options: dict[str, Any] | None = None,
     **params: Unpack[_Tuning],

@@ -69,7 +69,8 @@ pub use recipe::path_check::{AnyCheck, PathTest};
 pub use recipe::preset::Preset;
 pub use recipe::request::RunRequest;
 pub use recipe::robot::{
-    CollectSettings, DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, TrajectorySettings, WeightsFile,
+    CollectSettings, DEFAULT_ROBOT, Robot, RobotFile, RobotSpec, TrajectoryFamily,
+    TrajectorySettings, WeightsFile,
 };
 pub use recipe::run_options::RunOptions;
 pub use recipe::testbed::{LogTo, LoggedRun, Testbed};

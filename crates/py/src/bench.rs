@@ -98,6 +98,7 @@ const BENCH: Accepts = Accepts {
         Keyword::ParamsFile,
         Keyword::Weights,
         Keyword::HoldJoints,
+        Keyword::TrajectoryFamily,
         Keyword::Plant,
         Keyword::PlantOptions,
     ],
@@ -148,7 +149,7 @@ fn worker_kwargs<'py>(
 /// whatever `threads` is: `workers` > 1 runs the plan in that many processes (each on
 /// `threads` threads, 1 by default there), the arguments sent by pickle (a factory must be
 /// importable: a module-level function or class, or a `functools.partial` of one), and merges
-/// their parts into the report one process gives, byte for byte. `part=(i, n)` runs only part
+/// their parts into the report one process gives, byte for byte. `part`, `(i, n)`, runs only part
 /// `i` of `n` (every `n`-th run from the `i`-th) for `Report.merge`. Ctrl-C stops it early:
 /// the runs in flight finish, their logs are finished, and the report returned is
 /// `interrupted`. Returns a `Report`.

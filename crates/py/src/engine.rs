@@ -14,6 +14,7 @@ use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::convert::{self, read_exact};
 use crate::error::input_error;
+use crate::model::PyModel;
 
 /// The plants a name can give: Rapier's, and the engines of `idlearn.plants`.
 fn plant_names(py: Python<'_>) -> PyResult<Vec<String>> {
@@ -87,8 +88,8 @@ pub(crate) fn plant_choice(
     }))
 }
 
-/// The context dict of a run (the keys `idlearn.plants` documents) and the engine `make`
-/// builds from it.
+/// The context dict of a run (the keys `idlearn.plants` documents, and `model`, the plant's
+/// `idlearn.Model`) and the engine `make` builds from it.
 fn build(
     py: Python<'_>,
     make: &Bound<'_, PyAny>,
@@ -103,6 +104,7 @@ fn build(
         ));
     };
     let dict = PyDict::new(py);
+    dict.set_item("model", Py::new(py, PyModel::wrap(model.clone()))?)?;
     dict.set_item("urdf", urdf)?;
     dict.set_item("tool_frame", &model.tool().name)?;
     dict.set_item("joint_names", model.joint_names().collect::<Vec<_>>())?;

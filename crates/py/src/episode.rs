@@ -19,6 +19,7 @@ const EPISODE: Accepts = Accepts {
         Keyword::Robot,
         Keyword::Preset,
         Keyword::HoldJoints,
+        Keyword::TrajectoryFamily,
         Keyword::Realism,
         Keyword::Plant,
         Keyword::PlantOptions,
@@ -30,7 +31,8 @@ const EPISODE: Accepts = Accepts {
 /// engine): the case's payload schedule, the desired motion and the tool error, exactly as in
 /// `run_case`. Trajectory `trajectory` of `case` under `seed`, the plant at rest on its start;
 /// `options` are `run_case`'s that choose the trajectory and the arm (`assets`, `robot`,
-/// `preset`, `hold_joints`, `realism`, `plant`, `plant_options`): `state` is the plant's true
+/// `preset`, `hold_joints`, `trajectory_family`, `realism`, `plant`, `plant_options`): `state`
+/// is the plant's true
 /// state, `measured()` what a controller may read.
 #[pyclass(module = "idlearn", name = "Episode")]
 pub struct PyEpisode {

@@ -37,6 +37,7 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
         Keyword::Robot,
         Keyword::Preset,
         Keyword::HoldJoints,
+        Keyword::TrajectoryFamily,
     ],
     params: false,
 };
@@ -51,7 +52,8 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
 /// optionally followed by `:plant`, `:sensors` or `:actuators`; the ideal arm by default: on a
 /// profile whose sensors or drives are not exact the run also returns what the controller read,
 /// `measured_q`, ..., and its log has `/joint_states/measured`), `params_file` (`--params`),
-/// `weights` (`--weights`), `hold_joints` (`--hold-joints`), `net_threads` (`--net-threads`:
+/// `weights` (`--weights`), `hold_joints` (`--hold-joints`), `trajectory_family`
+/// (`--trajectory-family`: `"joint_box"` or `"tool_points"`), `net_threads` (`--net-threads`:
 /// the learned controller's nets on that many threads, this one included, the same numbers),
 /// `plant` (the plant's engine: `"rapier"`, the default, an engine of `idlearn.plants` such as
 /// `"pybullet"` or `"mujoco"`, or a `(name, make)` pair, `make(context)` returning an object
@@ -95,7 +97,7 @@ pub(crate) fn run_case(
 
 /// The trajectory `run_case(case, ..., seed, trajectory)` follows (the same for every
 /// controller); `options` are `run_case`'s that choose it (`assets`, `robot`, `preset`,
-/// `hold_joints`).
+/// `hold_joints`, `trajectory_family`).
 #[pyfunction]
 #[pyo3(signature = (seed = 0, case = None, trajectory = 0, **options))]
 pub(crate) fn sample_trajectory(
@@ -117,6 +119,79 @@ pub(crate) fn sample_trajectory(
                 .trajectory(testbed.cases()[0].id, seed, trajectory)
                 .map(|quintic| PyQuintic { quintic })
                 .map_err(error::harness)
+        })
+    })
+}
+
+/// What `collect` takes beside its file, seed, case and recipe.
+const COLLECT: Accepts = Accepts {
+    keywords: &[
+        Keyword::Assets,
+        Keyword::Robot,
+        Keyword::HoldJoints,
+        Keyword::TrajectoryFamily,
+        Keyword::Plant,
+        Keyword::PlantOptions,
+    ],
+    params: true,
+};
+
+/// The paper's data collection (§IV-B), as `idlearn collect` makes it (the same library
+/// call): the dataset `python -m idlearn.training` trains on, written to `out` (a safetensors
+/// file, atomically). `trajectories`, `dither`, `stride`, `window` and `feedback`
+/// (`"backstepping"` or `"none"`, the paper's) left `None` are the robot file's `[collect]`
+/// recipe; `case` is the conditions collected under (case 1 by default); `options` are
+/// `run_case`'s that choose the arm and its trajectories (`assets`, `robot`, `hold_joints`,
+/// `trajectory_family`, `plant`, `plant_options`) and the collecting backstepping's `kp` and
+/// `kd`. Returns the number of samples written.
+#[pyfunction]
+#[pyo3(signature = (out, *, seed = 0, case = None, trajectories = None, dither = None, stride = None, window = None, feedback = None, threads = 0, **options))]
+#[expect(
+    clippy::too_many_arguments,
+    reason = "the arguments of the Python function `collect`, `idlearn collect`'s flags"
+)]
+pub(crate) fn collect(
+    py: Python<'_>,
+    out: PathBuf,
+    seed: u64,
+    case: Option<&Bound<'_, PyAny>>,
+    trajectories: Option<usize>,
+    dither: Option<f64>,
+    stride: Option<usize>,
+    window: Option<usize>,
+    feedback: Option<String>,
+    threads: usize,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<usize> {
+    let request = RunRequest {
+        cases: Some(vec![case_spec(case)?]),
+        ..request::request(py, options, COLLECT)?
+    };
+    let feedback = feedback
+        .as_deref()
+        .map(str::parse::<harness::CollectFeedback>)
+        .transpose()
+        .map_err(error::harness)?;
+    let testbed = request::testbed(py, &request, &[])?;
+    py.detach(|| {
+        guard(|| {
+            let collection = testbed
+                .collect_options(&harness::CollectRequest {
+                    seed,
+                    trajectories,
+                    dither,
+                    stride,
+                    window,
+                    feedback,
+                    threads,
+                    ..harness::CollectRequest::default()
+                })
+                .map_err(error::harness)?;
+            harness::output::prepare_file(&out).map_err(error::harness)?;
+            let dataset = testbed.collect(&collection).map_err(error::harness)?;
+            let bytes = dataset.to_safetensors().map_err(error::harness)?;
+            harness::output::write_atomic(&out, &bytes).map_err(error::harness)?;
+            Ok(dataset.len())
         })
     })
 }

@@ -39,6 +39,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(experiment::run_case, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench, m)?)?;
     m.add_function(wrap_pyfunction!(experiment::sample_trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(experiment::collect, m)?)?;
     m.add_function(wrap_pyfunction!(case::case, m)?)?;
     m.add_function(wrap_pyfunction!(params::default_parameters, m)?)?;
     m.add_function(wrap_pyfunction!(params::parameters_toml, m)?)?;

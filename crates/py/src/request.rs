@@ -32,6 +32,8 @@ pub(crate) enum Keyword {
     Weights,
     /// `hold_joints`: the joints the trajectories hold (`--hold-joints`).
     HoldJoints,
+    /// `trajectory_family`: which points the trajectories join (`--trajectory-family`).
+    TrajectoryFamily,
     /// `net_threads`: the threads of a learned controller's nets (`--net-threads`).
     NetThreads,
     /// `plant`: the plant's engine, a name or `(name, make)` (`--plant`).
@@ -42,7 +44,7 @@ pub(crate) enum Keyword {
 
 impl Keyword {
     /// Every keyword, in the order the stubs list them.
-    pub(crate) const ALL: [Keyword; 10] = [
+    pub(crate) const ALL: [Keyword; 11] = [
         Keyword::Assets,
         Keyword::Robot,
         Keyword::Preset,
@@ -50,6 +52,7 @@ impl Keyword {
         Keyword::ParamsFile,
         Keyword::Weights,
         Keyword::HoldJoints,
+        Keyword::TrajectoryFamily,
         Keyword::NetThreads,
         Keyword::Plant,
         Keyword::PlantOptions,
@@ -65,6 +68,7 @@ impl Keyword {
             Keyword::ParamsFile => "params_file",
             Keyword::Weights => "weights",
             Keyword::HoldJoints => "hold_joints",
+            Keyword::TrajectoryFamily => "trajectory_family",
             Keyword::NetThreads => "net_threads",
             Keyword::Plant => "plant",
             Keyword::PlantOptions => "plant_options",
@@ -124,6 +128,14 @@ pub(crate) fn request(
                         "hold_joints must be a sequence of joint indices (0, 1, ...), not {value}"
                     ))
                 })?);
+            }
+            Some(Keyword::TrajectoryFamily) => {
+                let name: String = value.extract().map_err(|_| {
+                    input_error(format!(
+                        "trajectory_family must be `joint_box` or `tool_points`, not {value}"
+                    ))
+                })?;
+                request.trajectory_family = Some(name.parse().map_err(error::harness)?);
             }
             Some(Keyword::NetThreads) => {
                 request.net_threads = Some(value.extract::<usize>().map_err(|_| {

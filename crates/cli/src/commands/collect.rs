@@ -77,6 +77,7 @@ impl CollectArgs {
         RunRequest {
             cases: Some(vec![CaseSpec::parse(&self.case)]),
             hold_joints: self.paths.joints(),
+            trajectory_family: self.paths.trajectory_family,
             params: gains
                 .into_iter()
                 .filter_map(|(name, value)| Some((name.to_owned(), toml::Value::Float(value?))))

@@ -11,7 +11,7 @@ mod run;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use harness::{ControllerKind, RobotSpec, RunRequest};
+use harness::{ControllerKind, RobotSpec, RunRequest, TrajectoryFamily};
 
 pub use interrupt::Interrupt;
 
@@ -114,6 +114,7 @@ impl RequestArgs {
             params_file,
             params,
             hold_joints: self.paths.joints(),
+            trajectory_family: self.paths.trajectory_family,
             weights: self.weights.clone(),
             ..common.request()
         }
@@ -127,6 +128,16 @@ struct TrajectoryArgs {
     /// `none` [default: the robot file's; the UR5's wrist 3, as in the paper].
     #[arg(long, value_name = "JOINTS", value_parser = parse_joints)]
     hold_joints: Option<HeldJoints>,
+    /// Which points the trajectories join: `joint_box`, random joint-space points of the
+    /// robot file's box, or `tool_points`, random tool points of a workspace shell each solved
+    /// by position-only inverse kinematics from a home posture (the paper's §IV-B reading)
+    /// [default: the preset's, or the robot file's: joint_box].
+    #[arg(long, value_name = "FAMILY", value_parser = parse_family)]
+    trajectory_family: Option<TrajectoryFamily>,
+}
+
+fn parse_family(s: &str) -> Result<TrajectoryFamily, String> {
+    s.parse().map_err(|e: harness::HarnessError| e.to_string())
 }
 
 /// A parsed `--hold-joints` list.

@@ -19,7 +19,7 @@ pub mod record;
 
 use controllers::{
     Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
-    MomentumObserver, OnlineMode, Quintic, SlotineLi, TrajectorySampler,
+    MomentumObserver, OnlineMode, Quintic, SlotineLi, ToolPointSampler, TrajectorySampler,
 };
 use std::sync::Arc;
 
@@ -30,10 +30,11 @@ use crate::closed_loop::custom_controller::{Checked, ControllerContext, CustomCo
 use crate::closed_loop::episode::{Arm, Episode};
 use crate::closed_loop::record::{PayloadTracking, RunRecord, StepLog};
 use crate::error::HarnessError;
-use crate::realism::RealismSeeds;
+use crate::realism::{Realism, RealismSeeds};
 use crate::recipe::case_spec::NamedCase;
 use crate::recipe::controller_id::{ControllerId, ControllerKind};
 use crate::recipe::path_check::AnyCheck;
+use crate::recipe::robot::TrajectoryFamily;
 use crate::recipe::run_options::RunOptions;
 use crate::seed::{self, Stream};
 
@@ -147,23 +148,35 @@ impl ClosedLoop {
         self.sample_trajectory(seed::rng(seed, Stream::Trajectory, &[case_id, index]))
     }
 
-    /// A quintic drawn with the harness's box and margins from `rng`.
+    /// A quintic of the options' family drawn from `rng`.
     pub(crate) fn sample_trajectory(&self, mut rng: ChaCha8Rng) -> Result<Quintic, HarnessError> {
         Ok(Self::sampler(&self.model, &self.options)?.sample(&mut rng)?)
     }
 
     /// The sampler of `options`' trajectories on `model`.
-    fn sampler(
-        model: &Model,
-        options: &RunOptions,
-    ) -> Result<TrajectorySampler<AnyCheck>, HarnessError> {
-        Ok(TrajectorySampler::new(
-            options.path_test.check(model)?,
-            options.joint_box.clone(),
-            options.duration,
-            options.steps,
-        )?
-        .holding(&options.hold_joints)?)
+    fn sampler(model: &Model, options: &RunOptions) -> Result<Sampler, HarnessError> {
+        let check = options.path_test.check(model)?;
+        Ok(match options.trajectory_family {
+            TrajectoryFamily::JointBox => Sampler::JointBox(
+                TrajectorySampler::new(
+                    check,
+                    options.joint_box.clone(),
+                    options.duration,
+                    options.steps,
+                )?
+                .holding(&options.hold_joints)?,
+            ),
+            TrajectoryFamily::ToolPoints => Sampler::ToolPoints(Box::new(
+                ToolPointSampler::new(
+                    check,
+                    options.joint_box.clone(),
+                    options.tool_points.clone(),
+                    options.duration,
+                    options.steps,
+                )?
+                .holding(&options.hold_joints)?,
+            )),
+        })
     }
 
     /// The episode of trajectory `index` of `case` under `seed`: the plant at rest on its start.
@@ -204,6 +217,37 @@ impl ClosedLoop {
                 case_id: case.id,
                 trajectory: index,
             },
+        )
+    }
+
+    /// The episode of a data collection's trajectory `index` of `case`: `trajectory` over
+    /// `steps`, on the options' plant (Rapier's, or another engine's) with exact sensors and
+    /// drives, as the paper collects in its simulator.
+    pub(crate) fn collection_episode(
+        &self,
+        case: &NamedCase,
+        trajectory: Quintic,
+        steps: std::ops::Range<usize>,
+        index: u64,
+    ) -> Result<Episode, HarnessError> {
+        let arm = Arm {
+            realism: &Realism::ideal(),
+            plant: &self.options.plant,
+            urdf: self.urdf.as_deref(),
+        };
+        let draws = RealismSeeds {
+            seed: 0,
+            case_id: case.id,
+            trajectory: index,
+        };
+        Episode::on_arm(
+            &self.model,
+            case,
+            trajectory,
+            self.options.substeps,
+            steps,
+            arm,
+            draws,
         )
     }
 
@@ -440,6 +484,21 @@ impl ClosedLoop {
             });
         }
         Ok(())
+    }
+}
+
+/// The sampler of a run's family.
+enum Sampler {
+    JointBox(TrajectorySampler<AnyCheck>),
+    ToolPoints(Box<ToolPointSampler<AnyCheck>>),
+}
+
+impl Sampler {
+    fn sample(&mut self, rng: &mut ChaCha8Rng) -> Result<Quintic, controllers::ControllerError> {
+        match self {
+            Sampler::JointBox(s) => s.sample(rng),
+            Sampler::ToolPoints(s) => s.sample(rng),
+        }
     }
 }
 

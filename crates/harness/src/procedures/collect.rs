@@ -21,12 +21,11 @@ use rand::Rng;
 use rayon::prelude::*;
 
 use crate::closed_loop::ClosedLoop;
-use crate::closed_loop::episode::Episode;
 use crate::error::HarnessError;
 use crate::procedures::dataset::Dataset;
 use crate::recipe::assets::Assets;
 use crate::recipe::case::Case;
-use crate::recipe::case_spec::CaseSpec;
+use crate::recipe::case_spec::{CaseSpec, NamedCase};
 use crate::recipe::robot::Robot;
 use crate::recipe::testbed::Testbed;
 use crate::seed::{self, Stream};
@@ -222,6 +221,7 @@ impl ClosedLoop {
     ) -> Result<Vec<Dataset>, HarnessError> {
         let nq = self.model().nq();
         let steps = self.options().steps;
+        let case = NamedCase::new(options.case.clone(), "collection".to_owned());
         (0..options.trajectories as u64)
             .into_par_iter()
             .map(|i| {
@@ -229,13 +229,8 @@ impl ClosedLoop {
                     self.sample_trajectory(seed::rng(options.seed, Stream::Collection, &[i]))?;
                 let first = seed::rng(options.seed, Stream::CollectionWindow, &[i])
                     .random_range(0..=steps - window);
-                let mut episode = Episode::over(
-                    self.model(),
-                    &options.case,
-                    trajectory,
-                    self.options().substeps,
-                    first..first + window,
-                )?;
+                let mut episode =
+                    self.collection_episode(&case, trajectory, first..first + window, i)?;
                 let mut nominal = self.model().clone();
                 nominal.set_payload(options.case.controller_payload())?;
                 let inertia = inertia_diagonal(&nominal, episode.state().q.as_slice())?;

@@ -15,7 +15,7 @@ use crate::error::HarnessError;
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::CaseSpec;
 use crate::recipe::params::ControllerParams;
-use crate::recipe::robot::Robot;
+use crate::recipe::robot::{Robot, TrajectoryFamily};
 
 /// The folder of the presets in an assets folder.
 pub(crate) const PRESETS_DIR: &str = "presets";
@@ -38,6 +38,9 @@ pub struct Preset {
     pub cases: Vec<String>,
     /// Joints the trajectories hold at their start angle.
     pub hold_joints: Vec<usize>,
+    /// Which points the trajectories join, over the robot file's family.
+    #[serde(default)]
+    pub trajectory_family: Option<TrajectoryFamily>,
     /// Controller parameters over the robot's.
     #[serde(default)]
     pub params: toml::Table,

@@ -8,8 +8,8 @@
 //! | layer | gives |
 //! |---|---|
 //! | the defaults ([`crate::ControllerParams::default`]) | every parameter |
-//! | the robot file (`[params]`, `hold_joints`, `weights`) | the arm's parameters, held joints, weights |
-//! | a preset (`--preset`) | its cases, weights, held joints, `[params]` |
+//! | the robot file (`[params]`, `hold_joints`, `weights`, `[trajectories]`) | the arm's parameters, held joints, weights, trajectories |
+//! | a preset (`--preset`) | its cases, weights, held joints, trajectory family, `[params]` |
 //! | a realism profile (`--realism`) | its `[params]` |
 //! | a parameter file (`--params`) | its lines |
 //! | the request's own values (flags, keywords) | each value given |
@@ -26,7 +26,7 @@ use crate::realism::Realism;
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::CaseSpec;
 use crate::recipe::controller_id::ControllerKind;
-use crate::recipe::robot::RobotSpec;
+use crate::recipe::robot::{RobotSpec, TrajectoryFamily};
 use crate::recipe::testbed::Testbed;
 
 /// What a run (or a benchmark, or a data collection) is to run on, as a front end's user gave
@@ -49,6 +49,9 @@ pub struct RunRequest {
     pub params: toml::Table,
     /// Joints the trajectories hold at their start angle (`--hold-joints`).
     pub hold_joints: Option<Vec<usize>>,
+    /// Which points the trajectories join (`--trajectory-family`): the preset's, or the
+    /// robot file's, by default.
+    pub trajectory_family: Option<TrajectoryFamily>,
     /// The learned controllers' weights (`--weights`).
     pub weights: Option<PathBuf>,
     /// Threads a learned controller's nets run on (`--net-threads`); 1 by default.
@@ -92,6 +95,12 @@ impl RunRequest {
             .or_else(|| preset.as_ref().map(|p| p.hold_joints.clone()))
         {
             options.hold_joints = joints;
+        }
+        if let Some(family) = self
+            .trajectory_family
+            .or_else(|| preset.as_ref().and_then(|p| p.trajectory_family))
+        {
+            options.trajectory_family = family;
         }
         if let Some(threads) = self.net_threads {
             if threads == 0 {

@@ -29,7 +29,7 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use controllers::JointBox;
+use controllers::{JointBox, ToolPointSettings};
 use dynamics::Model;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
@@ -143,6 +143,52 @@ pub struct TrajectorySettings {
     pub upper: Option<Vec<f64>>,
     /// The test every path passes.
     pub check: PathTest,
+    /// Which points the quintics join: random joint-space points of the box (`joint_box`, the
+    /// default) or tool points solved by inverse kinematics (`tool_points`).
+    #[serde(default)]
+    pub family: TrajectoryFamily,
+    /// The tool-point family's home posture, shell and solver (the UR5's by default).
+    #[serde(default)]
+    pub tool_points: ToolPointSettings,
+}
+
+/// Which points a run's quintic joins (both families pass the same path check).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TrajectoryFamily {
+    /// Start and target drawn uniformly in the joint box
+    /// ([`controllers::TrajectorySampler`]).
+    #[default]
+    JointBox,
+    /// Tool points drawn in a workspace shell, each solved by position-only damped
+    /// least-squares inverse kinematics from a home posture, the held joints at home
+    /// ([`controllers::ToolPointSampler`]): the paper's "from one random point in the workspace
+    /// to another" (§IV-B).
+    ToolPoints,
+}
+
+impl TrajectoryFamily {
+    /// `joint_box` or `tool_points`, as robot files, presets, flags and keywords name it.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrajectoryFamily::JointBox => "joint_box",
+            TrajectoryFamily::ToolPoints => "tool_points",
+        }
+    }
+}
+
+impl std::str::FromStr for TrajectoryFamily {
+    type Err = HarnessError;
+
+    fn from_str(name: &str) -> Result<TrajectoryFamily, HarnessError> {
+        [TrajectoryFamily::JointBox, TrajectoryFamily::ToolPoints]
+            .into_iter()
+            .find(|f| f.name() == name)
+            .ok_or_else(|| HarnessError::InvalidParameter {
+                name: "trajectory_family".to_owned(),
+                message: format!("`{name}` is neither `joint_box` nor `tool_points`"),
+            })
+    }
 }
 
 /// A robot file's `[collect]`: what `idlearn collect` does unless told otherwise.
@@ -338,6 +384,8 @@ impl Robot {
         RunOptions {
             offset_reference_q: self.file.reference_q.clone().unwrap_or_else(middle),
             path_test: self.file.trajectories.check.clone(),
+            trajectory_family: self.file.trajectories.family,
+            tool_points: self.file.trajectories.tool_points.clone(),
             hold_joints: self.file.hold_joints.clone(),
             joint_box,
             ..RunOptions::with_params(params)

@@ -1,12 +1,13 @@
 //! Settings shared by every run of an experiment.
 
-use controllers::{JointBox, WorkspaceMargins};
+use controllers::{JointBox, ToolPointSettings, WorkspaceMargins};
 use sim::PlantConfig;
 
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
 use crate::recipe::params::ControllerParams;
 use crate::recipe::path_check::PathTest;
+use crate::recipe::robot::TrajectoryFamily;
 
 /// The UR5's wrist 3, which the paper's trajectories leave still.
 const WRIST_3: usize = 5;
@@ -29,6 +30,10 @@ pub struct RunOptions {
     pub joint_box: JointBox,
     /// The test every trajectory passes (the UR5's workspace by default).
     pub path_test: PathTest,
+    /// Which points the trajectories join: joint-space points (the default) or tool points.
+    pub trajectory_family: TrajectoryFamily,
+    /// The tool-point family's settings.
+    pub tool_points: ToolPointSettings,
     /// Joints the trajectories hold at their start angle (0-based); default `[5]`, wrist 3, as
     /// in the paper, whose training data left it still and whose Table I gives it no net.
     pub hold_joints: Vec<usize>,
@@ -51,6 +56,8 @@ impl Default for RunOptions {
             net_threads: 1,
             joint_box: JointBox::default(),
             path_test: PathTest::Ur5Workspace(WorkspaceMargins::default()),
+            trajectory_family: TrajectoryFamily::JointBox,
+            tool_points: ToolPointSettings::default(),
             hold_joints: vec![WRIST_3],
             offset_reference_q: controllers::LearnedConfig::default().offset_reference_q,
             realism: Realism::ideal(),

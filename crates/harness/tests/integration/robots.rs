@@ -8,7 +8,7 @@ use crate::common;
 use controllers::{LimitsCheck, PathLimits};
 use harness::{
     Assets, CaseSpec, ControllerKind, ControllerParams, HarnessError, JointValues, RobotSpec,
-    RunOptions, Testbed,
+    RunOptions, Testbed, TrajectoryFamily,
 };
 
 const SHIPPED: [&str; 3] = ["ur5", "ur10", "panda"];
@@ -160,6 +160,52 @@ fn other_arms_draw_paths_that_pass_their_limits() {
         (panda.joint_box().lower[3], panda.joint_box().upper[3]),
         (limits.lower, limits.upper)
     );
+}
+
+/// The tool-point family on every shipped arm, asked for by name: each trajectory's ends put
+/// the tool, by forward kinematics here, inside the robot file's shell about the home
+/// posture's shoulder (a point the inverse kinematics solved), the held joints at home, and a
+/// seed gives one trajectory; the joint-space family's trajectories are others.
+#[test]
+fn every_shipped_arm_draws_tool_point_trajectories_by_name() {
+    for name in SHIPPED {
+        let request = |family| harness::RunRequest {
+            robot: Some(RobotSpec::parse(name)),
+            trajectory_family: Some(family),
+            cases: Some(vec![CaseSpec::Number(1)]),
+            ..harness::RunRequest::default()
+        };
+        let testbed = request(TrajectoryFamily::ToolPoints).resolve(&[]).unwrap();
+        let options = testbed.closed_loop().options();
+        let settings = &options.tool_points;
+        let model = &testbed.robot().model;
+        let mut data = dynamics::Data::new(model);
+        dynamics::forward_kinematics(model, &mut data, &settings.home).unwrap();
+        let shoulder = data.world_from_body[1].translation.vector;
+        let joint_space = request(TrajectoryFamily::JointBox).resolve(&[]).unwrap();
+        for i in 0..4 {
+            let path = testbed.closed_loop().trajectory(1, 0, i).unwrap();
+            assert_eq!(path, testbed.closed_loop().trajectory(1, 0, i).unwrap());
+            assert_ne!(path, joint_space.closed_loop().trajectory(1, 0, i).unwrap());
+            for end in [path.start(), path.target()] {
+                dynamics::forward_kinematics(model, &mut data, end).unwrap();
+                let offset = data.world_from_tool.translation.vector - shoulder;
+                // the solver's tolerance (1e-6 m) past the shell's bounds at most
+                let grown = controllers::ToolShell {
+                    min_radius: settings.shell.min_radius - 1e-5,
+                    max_radius: settings.shell.max_radius + 1e-5,
+                    min_height: settings.shell.min_height - 1e-5,
+                    max_height: settings.shell.max_height + 1e-5,
+                    min_axis_distance: settings.shell.min_axis_distance - 1e-5,
+                };
+                assert!(grown.contains(&offset), "{name} path {i}: {offset:?}");
+                for &j in &options.hold_joints {
+                    assert_eq!(end[j], settings.home[j], "{name} held joint {j}");
+                }
+            }
+        }
+    }
+    assert!("joint-box".parse::<TrajectoryFamily>().is_err());
 }
 
 #[test]
