@@ -474,11 +474,15 @@ def test_the_registry_names_every_plant_and_the_extra_to_install(
 
 
 class RapierPlant:
-    """idlearn's Rapier plant behind the plants' protocol (for checking ``hand_run``)."""
+    """idlearn's Rapier plant behind the plants' protocol, built from the door's context: the
+    plant's model (inertias and armature as the realism profile draws them), friction,
+    damping and friction model; it cannot apply a Stribeck rise."""
 
     def __init__(self, ctx: Mapping[str, Any]) -> None:
+        if ctx["stribeck"] is not None:
+            raise ValueError("rapier-in-python cannot apply stribeck friction")
         self.plant = idlearn.Plant(
-            idlearn.Model.ur5(),
+            ctx["model"],
             dt=ctx["dt"],
             substeps=ctx["substeps"],
             friction=ctx["friction"],
@@ -497,53 +501,55 @@ class RapierPlant:
         return state.q, state.qd
 
 
-def hand_run(
-    factory: Factory, case: int, controller: str, seed: int = 0, trajectory: int = 0
-) -> float:
-    """The RMS tool error of one run of ``case`` under a built-in ``controller`` on a plant from
-    ``factory``, closed by hand as idlearn's episode closes it: the plant at rest on q_d(0) with
-    the case's payload; step k applies the payload event of step k (k > 0), the controller reads
-    the state and the reference at k·dt, the torque is clamped to the effort limits and held
-    over the period, the controller observes the finite-difference acceleration and the applied
-    torque, and the tool position is scored against FK(q_d((k+1)·dt))."""
-    info = idlearn.case(case)
-    model = idlearn.Model.ur5()
-    quintic = idlearn.sample_trajectory(seed, case, trajectory)
-    control = idlearn.Controller(controller, case, seed, trajectory)
-    plant = factory(
-        context(
-            model,
-            friction=info["friction"],
-            damping=info["damping"],
-            friction_model=info["friction_model"],
-            case=info["name"],
-            seed=seed,
-            trajectory=trajectory,
-        )
+def plant_effects_profile(tmp_path: Path) -> Path:
+    """The UR5 profile's plant effects but its Stribeck rise: inertia draws, armature, viscous
+    friction; exact sensors and drives."""
+    text = (ASSETS / "realism" / "ur5.toml").read_text()
+    plant = text.split("[plant]")[1].split("[sensors]")[0]
+    kept = [line for line in plant.splitlines() if not line.startswith("stribeck")]
+    path = tmp_path / "plant.toml"
+    path.write_text('name = "plant-effects"\n[plant]\n' + "\n".join(kept) + "\n")
+    return path
+
+
+@pytest.mark.parametrize(
+    "case, controller, realism",
+    [
+        (5, "learned", None),
+        (4, "backstepping", None),
+        (2, "observer", "ur5:sensors"),
+        (2, "learned", "ur5:actuators"),
+        (3, "learned", "plant-effects"),
+    ],
+)
+def test_a_python_rapier_behind_the_door_is_the_built_in_plant_bit_for_bit(
+    tmp_path: Path, case: int, controller: str, realism: str | None
+) -> None:
+    # payload events (case 5), friction and damping (cases 3-4), a profile's sensors, drives
+    # and plant draws all reach a plant through the door as they reach Rapier's own
+    profile = str(plant_effects_profile(tmp_path)) if realism == "plant-effects" else realism
+    built_in = idlearn.run_case(case, controller, seed=1, trajectory=2, realism=profile)
+    door = idlearn.run_case(
+        case,
+        controller,
+        seed=1,
+        trajectory=2,
+        realism=profile,
+        plant=("rapier-in-python", RapierPlant),
     )
+    for signal in ("q", "qd", "qdd", "tau_applied", "tau_command", "payload_mass"):
+        np.testing.assert_array_equal(getattr(door, signal), getattr(built_in, signal), signal)
+    assert door.saturated_steps == built_in.saturated_steps
+    # the door places the tool by forward kinematics, Rapier by its link poses: one rounding
+    np.testing.assert_allclose(door.p_actual, built_in.p_actual, rtol=0, atol=1e-14)
+    assert door.rms_tool_error == pytest.approx(built_in.rms_tool_error, rel=1e-12, abs=1e-15)
 
-    def hold(payload: Mapping[str, Any]) -> None:
-        plant.set_payload(
-            payload["mass"], payload["com_in_tool"], np.diag(payload["inertia_diagonal"])
-        )
 
-    hold(info["payload"])
-    events = dict(info["events"])
-    dt, limits = quintic.dt, model.effort_limits
-    q, qd = quintic.start.copy(), np.zeros(6)
-    plant.reset(q, qd)
-    squares = 0.0
-    for k in range(quintic.steps):
-        if k > 0 and k in events:
-            hold(events[k])
-        q_d, qd_d, qdd_d = quintic.sample(k * dt)
-        tau = np.clip(control.torque(q, qd, q_d, qd_d, qdd_d), -limits, limits)
-        q_next, qd_next = plant.step(tau)
-        control.observe((qd_next - qd) / dt, tau)
-        error = model.fk(q_next)[:3, 3] - model.fk(quintic.sample((k + 1) * dt)[0])[:3, 3]
-        squares += float(error @ error)
-        q, qd = q_next, qd_next
-    return float(np.sqrt(squares / quintic.steps))
+def test_an_effect_the_engine_cannot_apply_is_refused_by_name() -> None:
+    with pytest.raises(idlearn.InputError, match=r"rapier-in-python.*stribeck"):
+        idlearn.run_case(2, "backstepping", realism="ur5", plant=("rapier-in-python", RapierPlant))
+    with pytest.raises(idlearn.InputError, match="pybullet cannot apply armature"):
+        idlearn.run_case(2, "backstepping", realism="ur5:plant", plant="pybullet")
 
 
 CASES = [1, 2, 3, 4, 5]
@@ -553,12 +559,6 @@ CONTROLLERS = ["backstepping", "learned"]
 @pytest.fixture(scope="module")
 def rapier_runs() -> dict[tuple[int, str], float]:
     return {(c, k): idlearn.run_case(c, k).rms_tool_error for c in CASES for k in CONTROLLERS}
-
-
-def test_the_hand_loop_is_run_case_on_rapier(rapier_runs: dict[tuple[int, str], float]) -> None:
-    for case, controller in ((1, "learned"), (5, "backstepping")):
-        ours = hand_run(RapierPlant, case, controller)
-        assert ours == pytest.approx(rapier_runs[case, controller], rel=1e-9)
 
 
 #: Relative |RMS error − Rapier's| allowed, per engine and controller. Both engines integrate to
@@ -580,12 +580,91 @@ PARITY = {
 
 @pytest.mark.parametrize("engine", ENGINES)
 @pytest.mark.parametrize("controller", CONTROLLERS)
-def test_the_closed_loop_reproduces_rapiers(
+def test_the_closed_loop_through_the_door_reproduces_rapiers(
     engine: str, controller: str, rapier_runs: dict[tuple[int, str], float]
 ) -> None:
     differences = {}
     for case in CASES:
-        ours = hand_run(plants.factory(engine), case, controller)
+        ours = idlearn.run_case(case, controller, plant=engine).rms_tool_error
         reference = rapier_runs[case, controller]
         differences[case] = abs(ours - reference) / reference
     assert max(differences.values()) < PARITY[engine, controller], differences
+
+
+class BadPlant(RapierPlant):
+    """Rapier behind the door, but its step ``fault`` from step 3 on: a wrong shape, a NaN, an
+    exception."""
+
+    fault = "shape"
+
+    def __init__(self, ctx: Mapping[str, Any]) -> None:
+        super().__init__(ctx)
+        self.steps = 0
+
+    def step(self, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        q, qd = super().step(tau)
+        self.steps += 1
+        if self.steps > 3 and self.fault == "shape":
+            return q[:5], qd
+        if self.steps > 3 and self.fault == "nan":
+            q = q.copy()
+            q[1] = np.nan
+        if self.steps > 3 and self.fault == "raise":
+            raise RuntimeError("the solver gave up")
+        return q, qd
+
+
+class NanPlant(BadPlant):
+    fault = "nan"
+
+
+class RaisingPlant(BadPlant):
+    fault = "raise"
+
+
+def test_a_plant_that_fails_a_step_fails_its_runs_only() -> None:
+    # the controllers' rows on the other plants' runs are untouched, and each failure names
+    # the engine, the step and what it did
+    plain = idlearn.bench(cases=[2], controllers=["backstepping"], trajectories=2)
+    for make, says in [
+        (BadPlant, "step()'s q has shape (5,)"),
+        (NanPlant, "step()'s q[1] = NaN is not finite"),
+        (RaisingPlant, "RuntimeError: the solver gave up"),
+    ]:
+        report = idlearn.bench(
+            cases=[2], controllers=["backstepping"], trajectories=2, plant=("bad", make)
+        )
+        assert [r["status"] for r in report.runs] == ["failed", "failed"], report.runs
+        for run in report.runs:
+            assert "engine `bad` failed at step 3" in run["error"], run["error"]
+            assert says in run["error"], run["error"]
+        assert report.summary["plant"] == "bad"
+    assert "plant" not in plain.summary
+    with pytest.raises(idlearn.SimError, match="engine `bad` failed at step 3"):
+        idlearn.run_case(2, "backstepping", plant=("bad", NanPlant))
+
+
+def test_unknown_plants_options_and_missing_engines_name_what_there_is(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    with pytest.raises(
+        idlearn.InputError, match=r"unknown plant `bullet` .*rapier, pybullet, mujoco"
+    ):
+        idlearn.run_case(1, "backstepping", plant="bullet")
+    with pytest.raises(idlearn.InputError, match=r"valid: .*loading"):
+        idlearn.run_case(1, "backstepping", plant="pybullet", plant_options={"inertias": "file"})
+    with pytest.raises(idlearn.InputError, match="plant_options without a plant"):
+        idlearn.run_case(1, "backstepping", plant_options={"loading": "default"})
+    with pytest.raises(idlearn.InputError, match="takes no plant_options"):
+        idlearn.run_case(1, "backstepping", plant="rapier", plant_options={"loading": "default"})
+    with pytest.raises(idlearn.InputError, match="plant must be"):
+        idlearn.run_case(1, "backstepping", plant=3)
+
+    def missing(name: str) -> Any:
+        raise ImportError(f"the {name} plant needs its engine: pip install idlearn[{name}]")
+
+    monkeypatch.setattr(plants, "factory", missing)
+    with pytest.raises(idlearn.InputError, match=r"pip install idlearn\[mujoco\]"):
+        idlearn.run_case(1, "backstepping", plant="mujoco")
+    # rapier is no engine of idlearn.plants: it needs no factory
+    assert idlearn.run_case(1, "backstepping", plant="rapier").rms_tool_error > 0

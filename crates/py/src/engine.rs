@@ -226,7 +226,7 @@ impl sim::Engine for PyEngine {
             let nq = q.len();
             let read = |i: usize, name: &str, buffer: &mut [f64]| -> Result<(), String> {
                 let item = pair.get_item(i).map_err(|e| message(py, &e))?;
-                read_exact(&item, name, &[nq], buffer).map_err(|e| message(py, &e))
+                read_exact(&item, name, &[nq], buffer).map_err(|e| e.value(py).to_string())
             };
             read(0, "step()'s q", q)?;
             read(1, "step()'s qd", qd)
