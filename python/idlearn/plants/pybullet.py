@@ -21,18 +21,16 @@ joint: a context with armature is refused.
 
 from __future__ import annotations
 
+import contextlib
+import ctypes
 import os
+import sys
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-
-try:
-    import pybullet
-except ImportError as error:  # pragma: no cover - the extra is installed by the test command
-    raise ImportError("the pybullet plant needs PyBullet: pip install idlearn[pybullet]") from error
 
 from . import _urdf
 from ._setup import (
@@ -43,6 +41,35 @@ from ._setup import (
     read_context,
     resolve_options,
 )
+
+
+@contextlib.contextmanager
+def _quiet() -> Iterator[None]:
+    """The process's standard output and error (file descriptors 1 and 2, where PyBullet's C++
+    side prints its build time and its loader's warnings) sent to /dev/null for the block."""
+    sys.stdout.flush()
+    sys.stderr.flush()
+    saved = [os.dup(1), os.dup(2)]
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        os.dup2(devnull, 2)
+        yield
+    finally:
+        # C's stdio holds what the block printed until it is flushed: flush it into /dev/null
+        ctypes.CDLL(None).fflush(None)
+        for fd, copy in zip((1, 2), saved, strict=True):
+            os.dup2(copy, fd)
+            os.close(copy)
+        os.close(devnull)
+
+
+try:
+    with _quiet():  # PyBullet prints its build time when imported
+        import pybullet
+except ImportError as error:  # pragma: no cover - the extra is installed by the test command
+    raise ImportError("the pybullet plant needs PyBullet: pip install idlearn[pybullet]") from error
+
 
 _F64 = npt.NDArray[np.float64]
 
@@ -148,7 +175,8 @@ class PyBulletPlant:
         self._q: _F64 = np.zeros(nq)
         self._qd: _F64 = np.zeros(nq)
         self._dir = tempfile.TemporaryDirectory(prefix="idlearn-pybullet-")
-        self._client: int = pybullet.connect(pybullet.DIRECT)
+        with _quiet():  # PyBullet prints its build time on a first connection
+            self._client: int = pybullet.connect(pybullet.DIRECT)
         # PyBullet caches a file it loaded by its name, and the arm is reloaded from one name
         pybullet.setPhysicsEngineParameter(enableFileCaching=0, physicsClientId=self._client)
         self._body = -1
@@ -184,7 +212,12 @@ class PyBulletPlant:
         with open(path, "w", encoding="utf-8") as file:
             file.write(self._robot.text())
         flags = pybullet.URDF_USE_INERTIA_FROM_FILE if self._options["inertia"] == "file" else 0
-        self._body = pybullet.loadURDF(path, useFixedBase=True, flags=flags, physicsClientId=client)
+        with _quiet():
+            # the loader prints a warning per link without <inertial> (the default loading's
+            # 1 kg unit-inertia tool0) on the process's standard output
+            self._body = pybullet.loadURDF(
+                path, useFixedBase=True, flags=flags, physicsClientId=client
+            )
         pybullet.setGravity(*setup.gravity, physicsClientId=client)
         pybullet.setTimeStep(setup.dt, physicsClientId=client)
         pybullet.setPhysicsEngineParameter(numSubSteps=self._substeps, physicsClientId=client)
