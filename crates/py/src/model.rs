@@ -85,8 +85,71 @@ impl PyModel {
     }
 }
 
-#[pymethods]
-impl PyModel {
+/// The `#[pymethods]` of `Model`: the methods written out under `methods`, and one method per
+/// rigid-body algorithm under `algorithms`, each reading `q` and the joint-space vectors it
+/// names, `(nq,)` each, into the model's scratch buffers ([`PyModel::eval`]: checked, no
+/// allocation on the Rust side) and returning the algorithm's result as an array. The closure
+/// gets the interpreter, the model, its workspace and the three buffers (`q`, `qd`, and the
+/// third vector, `qdd` or `tau`).
+macro_rules! model_methods {
+    (
+        methods { $($methods:tt)* }
+        algorithms {
+            $(
+                $(#[doc = $doc:literal])+
+                fn $name:ident(q $(, $qd:ident $(, $x:ident)?)?) -> $array:ty = $algorithm:expr;
+            )+
+        }
+    ) => {
+        #[pymethods]
+        impl PyModel {
+            $($methods)*
+            $(
+                $(#[doc = $doc])+
+                fn $name<'py>(
+                    &mut self,
+                    py: Python<'py>,
+                    q: &Bound<'py, PyAny>,
+                    $($qd: &Bound<'py, PyAny>, $($x: &Bound<'py, PyAny>,)?)?
+                ) -> PyResult<Bound<'py, $array>> {
+                    let qd = model_methods!(@argument $($qd)?);
+                    let x = model_methods!(@argument $($($x)?)?);
+                    self.eval(q, qd, x, |m, d, q, qd, x| typed(py, m, d, q, qd, x, $algorithm))
+                }
+            )+
+        }
+    };
+    (@argument $name:ident) => {
+        Some(($name, stringify!($name)))
+    };
+    (@argument) => {
+        None
+    };
+}
+
+/// Calls `algorithm` with the arguments [`model_methods!`] gives it: the closure's parameter
+/// types are this signature's.
+fn typed<'py, R>(
+    py: Python<'py>,
+    model: &dynamics::Model,
+    data: &mut dynamics::Data,
+    q: &[f64],
+    qd: &[f64],
+    x: &[f64],
+    algorithm: impl FnOnce(
+        Python<'py>,
+        &dynamics::Model,
+        &mut dynamics::Data,
+        &[f64],
+        &[f64],
+        &[f64],
+    ) -> Result<R, dynamics::DynamicsError>,
+) -> Result<R, dynamics::DynamicsError> {
+    algorithm(py, model, data, q, qd, x)
+}
+
+model_methods! {
+    methods {
     fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<crate::pickle::Reduced<'py>> {
         crate::pickle::reduce(py, "Model", &self.model)
     }
@@ -273,116 +336,12 @@ impl PyModel {
         guard(|| self.model.set_payload(payload).map_err(error::dynamics))
     }
 
-    /// Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` by the recursive Newton-Euler
-    /// algorithm (Featherstone, RBDA 5.3). Returns `(nq,)`.
-    fn rnea<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(
-            q,
-            Some((qd, "qd")),
-            Some((qdd, "qdd")),
-            |m, d, q, qd, qdd| {
-                dynamics::rnea(m, d, q, qd, qdd).map(|tau| convert::dvector(py, tau))
-            },
-        )
-    }
-
-    /// The joint-torque regressor `Y(q, qd, qdd)`, `(nq, 10 nq)`, linear in the inertial
-    /// parameters: `Y @ dynamic_parameters() + armature * qdd == rnea(q, qd, qdd)` (Pinocchio's
-    /// `computeJointTorqueRegressor` convention; the armature is no link's parameter).
-    fn joint_torque_regressor<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        qdd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(
-            q,
-            Some((qd, "qd")),
-            Some((qdd, "qdd")),
-            |m, d, q, qd, qdd| {
-                dynamics::joint_torque_regressor(m, d, q, qd, qdd).map(|y| convert::matrix(py, y))
-            },
-        )
-    }
-
     /// The ten inertial parameters of every body, payload included, `(10 nq,)`: per body
     /// `[m, m c_x, m c_y, m c_z, I_xx, I_xy, I_yy, I_xz, I_yz, I_zz]`, the centre of mass `c`
     /// and the inertia `I` about the body frame's origin, in the body frame (Pinocchio's
     /// `Inertia.toDynamicParameters()`).
     fn dynamic_parameters<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         convert::dvector(py, &dynamics::dynamic_parameters(&self.model))
-    }
-
-    /// Joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA 6.2).
-    /// Returns `(nq, nq)`, symmetric.
-    fn mass_matrix<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(q, None, None, |m, d, q, _, _| {
-            dynamics::crba(m, d, q).map(|mass| convert::matrix(py, mass))
-        })
-    }
-
-    /// Coriolis/centrifugal matrix `C(q, qd)` with `Mdot - 2C` skew-symmetric. Returns `(nq, nq)`.
-    fn coriolis<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(q, Some((qd, "qd")), None, |m, d, q, qd, _| {
-            dynamics::coriolis_matrix(m, d, q, qd).map(|c| convert::matrix(py, c))
-        })
-    }
-
-    /// Generalized gravity torque `g(q)`. Returns `(nq,)`.
-    fn gravity<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(q, None, None, |m, d, q, _, _| {
-            dynamics::gravity(m, d, q).map(|g| convert::dvector(py, g))
-        })
-    }
-
-    /// Nonlinear effects `C(q, qd) qd + g(q)`. Returns `(nq,)`.
-    fn nle<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(q, Some((qd, "qd")), None, |m, d, q, qd, _| {
-            dynamics::nonlinear_effects(m, d, q, qd).map(|h| convert::dvector(py, h))
-        })
-    }
-
-    /// Forward dynamics `qdd = M(q)⁻¹ (tau − C(q, qd) qd − g(q))`. Returns `(nq,)`.
-    fn forward_dynamics<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-        tau: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
-        self.eval(
-            q,
-            Some((qd, "qd")),
-            Some((tau, "tau")),
-            |m, d, q, qd, tau| {
-                dynamics::forward_dynamics(m, d, q, qd, tau).map(|qdd| convert::dvector(py, qdd))
-            },
-        )
     }
 
     /// Same as `forward_dynamics` (Pinocchio's name).
@@ -396,40 +355,6 @@ impl PyModel {
         self.forward_dynamics(py, q, qd, tau)
     }
 
-    /// World pose of the tool frame, a 4x4 homogeneous matrix.
-    fn fk<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(q, None, None, |m, d, q, _, _| {
-            dynamics::forward_kinematics(m, d, q).map(|()| convert::pose(py, &d.world_from_tool))
-        })
-    }
-
-    /// World poses of every moving body frame, `(nq, 4, 4)`.
-    fn body_poses<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray3<f64>>> {
-        self.eval(q, None, None, |m, d, q, _, _| {
-            dynamics::forward_kinematics(m, d, q).map(|()| convert::poses(py, &d.world_from_body))
-        })
-    }
-
-    /// Tool Jacobian in the world frame, `(6, nq)`, rows `[angular; linear]`, the linear part
-    /// being the velocity of the tool origin.
-    fn jacobian<'py>(
-        &mut self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
-        self.eval(q, None, None, |m, d, q, _, _| {
-            dynamics::tool_jacobian(m, d, q).map(|j| convert::matrix(py, j))
-        })
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "Model(name={:?}, nq={}, tool={:?})",
@@ -437,6 +362,56 @@ impl PyModel {
             self.model.nq(),
             self.model.tool().name
         )
+    }
+    }
+    algorithms {
+        /// Inverse dynamics `tau = M(q) qdd + C(q, qd) qd + g(q)` by the recursive Newton-Euler
+        /// algorithm (Featherstone, RBDA 5.3). Returns `(nq,)`.
+        fn rnea(q, qd, qdd) -> PyArray1<f64> = |py, m, d, q, qd, qdd| {
+            dynamics::rnea(m, d, q, qd, qdd).map(|tau| convert::dvector(py, tau))
+        };
+        /// The joint-torque regressor `Y(q, qd, qdd)`, `(nq, 10 nq)`, linear in the inertial
+        /// parameters: `Y @ dynamic_parameters() + armature * qdd == rnea(q, qd, qdd)`
+        /// (Pinocchio's `computeJointTorqueRegressor` convention; the armature is no link's
+        /// parameter).
+        fn joint_torque_regressor(q, qd, qdd) -> PyArray2<f64> = |py, m, d, q, qd, qdd| {
+            dynamics::joint_torque_regressor(m, d, q, qd, qdd).map(|y| convert::matrix(py, y))
+        };
+        /// Joint-space mass matrix `M(q)` by the composite-rigid-body algorithm (RBDA 6.2).
+        /// Returns `(nq, nq)`, symmetric.
+        fn mass_matrix(q) -> PyArray2<f64> = |py, m, d, q, _, _| {
+            dynamics::crba(m, d, q).map(|mass| convert::matrix(py, mass))
+        };
+        /// Coriolis/centrifugal matrix `C(q, qd)` with `Mdot - 2C` skew-symmetric. Returns
+        /// `(nq, nq)`.
+        fn coriolis(q, qd) -> PyArray2<f64> = |py, m, d, q, qd, _| {
+            dynamics::coriolis_matrix(m, d, q, qd).map(|c| convert::matrix(py, c))
+        };
+        /// Generalized gravity torque `g(q)`. Returns `(nq,)`.
+        fn gravity(q) -> PyArray1<f64> = |py, m, d, q, _, _| {
+            dynamics::gravity(m, d, q).map(|g| convert::dvector(py, g))
+        };
+        /// Nonlinear effects `C(q, qd) qd + g(q)`. Returns `(nq,)`.
+        fn nle(q, qd) -> PyArray1<f64> = |py, m, d, q, qd, _| {
+            dynamics::nonlinear_effects(m, d, q, qd).map(|h| convert::dvector(py, h))
+        };
+        /// Forward dynamics `qdd = M(q)⁻¹ (tau − C(q, qd) qd − g(q))`. Returns `(nq,)`.
+        fn forward_dynamics(q, qd, tau) -> PyArray1<f64> = |py, m, d, q, qd, tau| {
+            dynamics::forward_dynamics(m, d, q, qd, tau).map(|qdd| convert::dvector(py, qdd))
+        };
+        /// World pose of the tool frame, a 4x4 homogeneous matrix.
+        fn fk(q) -> PyArray2<f64> = |py, m, d, q, _, _| {
+            dynamics::forward_kinematics(m, d, q).map(|()| convert::pose(py, &d.world_from_tool))
+        };
+        /// World poses of every moving body frame, `(nq, 4, 4)`.
+        fn body_poses(q) -> PyArray3<f64> = |py, m, d, q, _, _| {
+            dynamics::forward_kinematics(m, d, q).map(|()| convert::poses(py, &d.world_from_body))
+        };
+        /// Tool Jacobian in the world frame, `(6, nq)`, rows `[angular; linear]`, the linear
+        /// part being the velocity of the tool origin.
+        fn jacobian(q) -> PyArray2<f64> = |py, m, d, q, _, _| {
+            dynamics::tool_jacobian(m, d, q).map(|j| convert::matrix(py, j))
+        };
     }
 }
 

@@ -157,7 +157,7 @@ impl ClosedLoop {
     fn sampler(model: &Model, options: &RunOptions) -> Result<Sampler, HarnessError> {
         let check = options.path_test.check(model)?;
         Ok(match options.trajectory_family {
-            TrajectoryFamily::JointBox => Sampler::JointBox(
+            TrajectoryFamily::JointBox => Sampler::JointBox(Box::new(
                 TrajectorySampler::new(
                     check,
                     options.joint_box.clone(),
@@ -165,7 +165,7 @@ impl ClosedLoop {
                     options.steps,
                 )?
                 .holding(&options.hold_joints)?,
-            ),
+            )),
             TrajectoryFamily::ToolPoints => Sampler::ToolPoints(Box::new(
                 ToolPointSampler::new(
                     check,
@@ -489,7 +489,7 @@ impl ClosedLoop {
 
 /// The sampler of a run's family.
 enum Sampler {
-    JointBox(TrajectorySampler<AnyCheck>),
+    JointBox(Box<TrajectorySampler<AnyCheck>>),
     ToolPoints(Box<ToolPointSampler<AnyCheck>>),
 }
 
