@@ -111,7 +111,9 @@ pub struct PayloadEvent {
     pub payload: PayloadSpec,
 }
 
-/// One operating condition of Table II.
+/// One operating condition of Table II. Every field but `name` may be left out and then takes
+/// the ideal arm's value: no payload, the payload known, no friction (Coulomb), no damping, no
+/// events (`docs/cases.md` tabulates them).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Case {
@@ -120,25 +122,42 @@ pub struct Case {
     /// One line for tables and logs; empty when the file gives none.
     #[serde(default)]
     pub description: String,
-    /// The payload at step 0.
+    /// The payload at step 0; none (0 kg) by default.
+    #[serde(default = "no_payload")]
     pub payload: PayloadSpec,
     /// Whether backstepping models the true initial payload; if not, it assumes
-    /// [`NOMINAL_PAYLOAD_MASS`] at the tool origin. It never learns of events.
+    /// [`NOMINAL_PAYLOAD_MASS`] at the tool origin. It never learns of events. True by
+    /// default: the controllers know the arm.
+    #[serde(default = "known")]
     pub controller_knows_payload: bool,
     /// Friction (N·m), non-negative, per joint or one value for every joint (which a robot
     /// file's `joint_scale` multiplies): the Coulomb friction torque, or the threshold of the
-    /// paper's rule (see [`Case::friction_model`]).
+    /// paper's rule (see [`Case::friction_model`]); 0 by default.
+    #[serde(default = "none_per_joint")]
     pub friction: JointValues,
     /// How `friction` acts: `"coulomb"` (constant friction, the default) or `"paper"` (the
     /// paper's §IV-D rule, `max(threshold, |tau|/3)`, [`dynamics::FrictionModel`]).
     #[serde(default, with = "friction_model_name")]
     pub friction_model: FrictionModel,
     /// Viscous damping (N·m·s/rad), non-negative, per joint or one value for every joint (as
-    /// [`Case::friction`]).
+    /// [`Case::friction`]); 0 by default.
+    #[serde(default = "none_per_joint")]
     pub damping: JointValues,
-    /// Payload changes, in increasing step order.
+    /// Payload changes, in increasing step order; none by default.
     #[serde(default)]
     pub events: Vec<PayloadEvent>,
+}
+
+fn no_payload() -> PayloadSpec {
+    PayloadSpec::point_mass(0.0)
+}
+
+fn known() -> bool {
+    true
+}
+
+fn none_per_joint() -> JointValues {
+    JointValues::All(0.0)
 }
 
 impl Case {
@@ -315,6 +334,34 @@ mod tests {
         let typo = without.replace("controller_knows_payload", "controller_know_payload");
         assert!(matches!(
             Case::from_toml_str(&typo, "typo"),
+            Err(CaseError::Malformed { .. })
+        ));
+    }
+
+    #[test]
+    fn a_case_of_a_name_alone_is_the_ideal_arm() {
+        let case = Case::from_toml_str("name = \"x\"", "name only").unwrap();
+        assert_eq!(case.name, "x");
+        assert_eq!(case.payload.to_payload(), Payload::none());
+        assert!(case.controller_knows_payload);
+        assert_eq!(case.controller_payload(), Payload::none());
+        assert_eq!(case.friction_of(6).unwrap(), [0.0; 6]);
+        assert_eq!(case.damping_of(6).unwrap(), [0.0; 6]);
+        assert_eq!(case.friction_model, FrictionModel::Coulomb);
+        assert!(case.events.is_empty() && case.description.is_empty());
+        // the paper's case 1 is the ideal arm but its known 0.2 kg
+        let case_1 = paper_cases().remove(0);
+        assert_eq!(
+            Case {
+                name: case_1.name.clone(),
+                description: case_1.description.clone(),
+                payload: case_1.payload.clone(),
+                ..case
+            },
+            case_1
+        );
+        assert!(matches!(
+            Case::from_toml_str("friction = 1.0", "no name"),
             Err(CaseError::Malformed { .. })
         ));
     }
