@@ -639,6 +639,19 @@ def block_realism_params() -> dict[str, Any]:
     return {"changed": {k: (ideal[k], real[k]) for k in ideal if ideal[k] != real[k]}}
 
 
+def block_pybullet_options() -> dict[str, Any]:
+    """docs/plants.md: the PyBullet plant's options, each one's exact value and PyBullet's
+    default, as the plant declares them."""
+    from idlearn.plants.pybullet import OPTIONS
+
+    return {
+        "options": [
+            {"name": name, "exact": option.exact, "default": option.default, "doc": option.doc}
+            for name, option in OPTIONS.items()
+        ]
+    }
+
+
 def block_cli_help(binary: Path) -> dict[str, Any]:
     """docs/cli.md: ``idlearn --help`` and each command's, as ``binary`` prints them."""
     helps = []
@@ -669,6 +682,7 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "realistic-effects": block_realistic_effects,
     "realism-profile": block_realism_profile,
     "realism-params": block_realism_params,
+    "pybullet-options": block_pybullet_options,
     "cli-help": lambda: block_cli_help(BINARY),
 }
 
@@ -678,6 +692,7 @@ PAGES: dict[str, list[str]] = {
     "README.md": ["table3", "findings"],
     "docs/cli.md": ["cli-help"],
     "docs/paper-map.md": ["deviations"],
+    "docs/plants.md": ["pybullet-options"],
     "docs/realism.md": ["realism-profile", "realism-params"],
     "docs/results.md": [
         "table3",
