@@ -84,6 +84,38 @@ fn sgd_then_predict(c: &mut Criterion) {
     }
 }
 
+/// The minibatch step of the realistic profile's learned controller: `steps` SGD steps on a
+/// batch of the newest sample and its draws from the window, then the prediction, the Polyak
+/// cap computed and above the rate (as `…_window1_polyak_unbound`). Its floor is
+/// `steps × (2 read + 1 update) + 1 read` passes over the weights
+/// (`bank_weights_read_pass`, `bank_weights_update_pass`).
+fn minibatch_steps_then_predict(c: &mut Criterion) {
+    let step = StepSize {
+        lr: 1e-3,
+        polyak_c: 0.25,
+    };
+    for (batch, steps) in [(2, 1), (2, 3), (4, 1), (4, 3)] {
+        let (mut bank, mut data, window, x) = setup(batch);
+        let mut tau = [0.0; 5];
+        c.bench_function(
+            &format!("bank_sgd_steps{steps}_then_predict_batch{batch}_polyak_unbound"),
+            |b| {
+                b.iter(|| {
+                    bank.sgd_steps_then_predict(
+                        &mut data,
+                        &window,
+                        step,
+                        steps,
+                        black_box(&x),
+                        &mut tau,
+                    )
+                    .unwrap()
+                });
+            },
+        );
+    }
+}
+
 /// The bank spread over two threads ([`ParallelBank`]): the caller's and one worker.
 fn parallel(c: &mut Criterion) {
     let (bank, _, window, x) = setup(1);
@@ -189,6 +221,7 @@ criterion_group!(
     predict,
     predict_and_sgd,
     sgd_then_predict,
+    minibatch_steps_then_predict,
     parallel,
     predict_and_adam,
     adam_after_long_run,
