@@ -190,24 +190,34 @@ pub(crate) fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
-/// `y += a_0 r_0 + a_1 r_1 + … + a_{R−1} r_{R−1}` (∂L/∂x = Wᵀδ over `R` rows of `W`): one pass
-/// over `y`, each element taking the `R` products in row order by fused multiply-adds. Eight
-/// rows, then four, give every element the very sums that passes of four rows would (the same
-/// multiply-adds in the same order) in half the passes over `y`.
+/// `y_b += a_b[0] r_0 + a_b[1] r_1 + … + a_b[R−1] r_{R−1}` for `B` samples (∂L/∂x = Wᵀδ over
+/// `R` rows of `W`): one pass over the rows and every `y_b`, each element taking the `R`
+/// products in row order by fused multiply-adds, each load of a weight serving the `B`
+/// samples. Eight rows, then four, give every element the very sums that passes of four rows
+/// would (the same multiply-adds in the same order) in half the passes over `y`, and a sample
+/// gets the same sums in a pass with others as alone.
 #[inline(always)]
-pub(crate) fn add_scaled_rows<S: Simd, const R: usize>(
+pub(crate) fn add_scaled_rows<S: Simd, const R: usize, const B: usize>(
     simd: S,
-    a: [f32; R],
+    a: [[f32; R]; B],
     rows: [&[f32]; R],
-    y: &mut [f32],
+    y: [&mut [f32]; B],
 ) {
     // loops, not array `map`, for the reason given at `dot_rows`
-    let mut av = [simd.splat_f32s(0.0); R];
-    for r in 0..R {
-        av[r] = simd.splat_f32s(a[r]);
+    let mut av = [[simd.splat_f32s(0.0); R]; B];
+    for b in 0..B {
+        for r in 0..R {
+            av[b][r] = simd.splat_f32s(a[b][r]);
+        }
     }
-    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
-    let n = y_head.len();
+    let n = S::as_simd_f32s(rows[0]).0.len();
+    let mut y_heads: [&mut [S::f32s]; B] = [(); B].map(|()| &mut [][..]);
+    let mut y_tails: [&mut [f32]; B] = [(); B].map(|()| &mut [][..]);
+    for (b, yb) in y.into_iter().enumerate() {
+        let (head, tail) = S::as_mut_simd_f32s(yb);
+        y_heads[b] = &mut head[..n];
+        y_tails[b] = tail;
+    }
     let mut heads: [&[S::f32s]; R] = [&[]; R];
     let mut tails: [&[f32]; R] = [&[]; R];
     for r in 0..R {
@@ -216,19 +226,66 @@ pub(crate) fn add_scaled_rows<S: Simd, const R: usize>(
         tails[r] = tail;
     }
     for j in 0..n {
-        let mut acc = y_head[j];
-        for r in 0..R {
-            acc = simd.mul_add_e_f32s(av[r], heads[r][j], acc);
+        let mut acc = [simd.splat_f32s(0.0); B];
+        for b in 0..B {
+            acc[b] = y_heads[b][j];
         }
-        y_head[j] = acc;
+        for r in 0..R {
+            let w = heads[r][j];
+            for b in 0..B {
+                acc[b] = simd.mul_add_e_f32s(av[b][r], w, acc[b]);
+            }
+        }
+        for b in 0..B {
+            y_heads[b][j] = acc[b];
+        }
     }
     // the leftover elements as one masked vector, in the same order of operations
-    if !y_tail.is_empty() {
-        let mut acc = simd.partial_load_f32s(y_tail);
-        for r in 0..R {
-            acc = simd.mul_add_e_f32s(av[r], simd.partial_load_f32s(tails[r]), acc);
+    if !tails[0].is_empty() {
+        let mut acc = [simd.splat_f32s(0.0); B];
+        for b in 0..B {
+            acc[b] = simd.partial_load_f32s(y_tails[b]);
         }
-        simd.partial_store_f32s(y_tail, acc);
+        for r in 0..R {
+            let w = simd.partial_load_f32s(tails[r]);
+            for b in 0..B {
+                acc[b] = simd.mul_add_e_f32s(av[b][r], w, acc[b]);
+            }
+        }
+        for b in 0..B {
+            simd.partial_store_f32s(y_tails[b], acc[b]);
+        }
+    }
+}
+
+/// [`add_scaled_rows`] of `R` rows for every sample of a batch, two samples a pass:
+/// `y_s += Σ_r δ_s[r] rows[r]`, `y` holding the samples' `∂L/∂x` row after row, sample `s`'s
+/// coefficients `delta[s · stride + r]`. Each load of a weight serves two samples, and each
+/// sample's sums are the ones it would get alone.
+#[inline(always)]
+pub(crate) fn add_scaled_rows_batch<S: Simd, const R: usize>(
+    simd: S,
+    delta: &[f32],
+    stride: usize,
+    rows: [&[f32]; R],
+    y: &mut [f32],
+) {
+    let n = rows[0].len();
+    let coefficients = |d: &[f32]| {
+        let mut a = [0.0f32; R];
+        a.copy_from_slice(&d[..R]);
+        a
+    };
+    let mut y_pairs = y.chunks_exact_mut(2 * n);
+    let mut d_pairs = delta.chunks(2 * stride);
+    for (yp, dp) in (&mut y_pairs).zip(&mut d_pairs) {
+        let (y0, y1) = yp.split_at_mut(n);
+        let a = [coefficients(dp), coefficients(&dp[stride..])];
+        add_scaled_rows(simd, a, rows, [y0, y1]);
+    }
+    let y_last = y_pairs.into_remainder();
+    if let Some(d) = d_pairs.next().filter(|_| !y_last.is_empty()) {
+        add_scaled_rows(simd, [coefficients(d)], rows, [y_last]);
     }
 }
 
@@ -478,7 +535,7 @@ mod tests {
             let [r0, r1, r2, r3] = self.rows else {
                 return [f32::NAN; 4];
             };
-            add_scaled_rows(simd, self.a, [r0, r1, r2, r3], self.y);
+            add_scaled_rows(simd, [self.a], [&**r0, &**r1, &**r2, &**r3], [&mut *self.y]);
             axpy4_rows::<S, true>(simd, self.a, self.x, self.x_next, [r0, r1, r2, r3])
         }
     }
@@ -544,12 +601,12 @@ mod tests {
         fn with_simd<S: Simd>(self, simd: S) -> (Vec<f32>, Vec<f32>) {
             let rows: [&[f32]; 8] = std::array::from_fn(|r| &self.rows[r][..]);
             let mut once = vec![0.5f32; 19];
-            add_scaled_rows(simd, self.a, rows, &mut once);
+            add_scaled_rows(simd, [self.a], rows, [&mut once[..]]);
             let mut twice = vec![0.5f32; 19];
             for half in 0..2 {
                 let a: [f32; 4] = std::array::from_fn(|r| self.a[4 * half + r]);
                 let rows: [&[f32]; 4] = std::array::from_fn(|r| rows[4 * half + r]);
-                add_scaled_rows(simd, a, rows, &mut twice);
+                add_scaled_rows(simd, [a], rows, [&mut twice[..]]);
             }
             (once, twice)
         }

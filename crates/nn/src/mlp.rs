@@ -171,27 +171,27 @@ impl Mlp {
             let (lower_deltas, upper_deltas) = deltas.split_at_mut(l);
             let grad_input = &mut grad_input[..batch * n_in];
             grad_input.fill(0.0);
-            for (gx, d) in grad_input
-                .chunks_exact_mut(n_in)
-                .zip(upper_deltas[0].chunks_exact(n_out))
-            {
-                // rows in blocks of eight, then one of four, each block one pass over ∂L/∂x
-                let w = layer.weight();
-                let (eights, fours) = (n_out / 8 * 8, n_out / 4 * 4);
-                let blocks = w[..eights * n_in].chunks_exact(8 * n_in);
-                for (wb, db) in blocks.zip(d.chunks_exact(8)) {
-                    let mut a = [0.0f32; 8];
-                    a.copy_from_slice(db);
-                    kernels::add_scaled_rows(simd, a, kernels::block_rows::<8>(wb, n_in), gx);
-                }
-                if fours > eights {
-                    let rows = kernels::block_rows::<4>(&w[eights * n_in..fours * n_in], n_in);
-                    let db = &d[eights..fours];
-                    kernels::add_scaled_rows(simd, [db[0], db[1], db[2], db[3]], rows, gx);
-                }
-                let rows = w[fours * n_in..].chunks_exact(n_in);
-                for (row, &dr) in rows.zip(&d[fours..]) {
-                    kernels::axpy(dr, row, gx);
+            let delta = &upper_deltas[0][..batch * n_out];
+            // rows in blocks of eight, then one of four, then one at a time, each block one
+            // pass over every sample's ∂L/∂x: the block is read from memory once for the
+            // batch, and each sample's sums are the ones it would get alone
+            let w = layer.weight();
+            let (eights, fours) = (n_out / 8 * 8, n_out / 4 * 4);
+            let blocks = w[..eights * n_in].chunks_exact(8 * n_in);
+            for (i, wb) in (0..).step_by(8).zip(blocks) {
+                let rows = kernels::block_rows::<8>(wb, n_in);
+                kernels::add_scaled_rows_batch(simd, &delta[i..], n_out, rows, grad_input);
+            }
+            if fours > eights {
+                let rows = kernels::block_rows::<4>(&w[eights * n_in..fours * n_in], n_in);
+                kernels::add_scaled_rows_batch(simd, &delta[eights..], n_out, rows, grad_input);
+            }
+            for (r, row) in (fours..).zip(w[fours * n_in..].chunks_exact(n_in)) {
+                for (gx, d) in grad_input
+                    .chunks_exact_mut(n_in)
+                    .zip(delta.chunks_exact(n_out))
+                {
+                    kernels::axpy(d[r], row, gx);
                 }
             }
             let x = &activations[l - 1][..batch * n_in];
