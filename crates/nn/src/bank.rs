@@ -190,8 +190,10 @@ impl Bank {
     /// The loss of net k is paper eq. (8) on standardised torque, averaged over the batch
     /// like `torch.nn.MSELoss()`: `L_k = (1/B) Σ_b (f_k(x̃_b) − τ̃_bk)²`, so
     /// `∂L_k/∂f_k(x̃_b) = (2/B)(f_k(x̃_b) − τ̃_bk)`. The nets share no parameter, so one step on
-    /// `Σ_k L_k` equals a separate step of each net on its own loss. The losses before the
-    /// step are left in [`BankData::losses`]. No allocation.
+    /// `Σ_k L_k` equals a separate step of each net on its own loss. The minibatch goes
+    /// through each pass at once: the forward pass, the backward pass and the update each read
+    /// a weight matrix once for all its samples. The losses before the step are left in
+    /// [`BankData::losses`]. No allocation.
     pub fn step(
         &mut self,
         data: &mut BankData,

@@ -348,6 +348,96 @@ pub(crate) fn axpy4_rows<S: Simd, const DOT: bool>(
     out
 }
 
+/// A plain SGD step of a minibatch of `B` samples on four rows of `W ← W − lr Σ_b δ_b x_bᵀ`,
+/// every weight read and written once for the whole batch: `row_r += rate · g_r`,
+/// `rate = −lr`, `g_r = Σ_b δ_br x_b`, each element in the order of operations of forming the
+/// gradient row and then stepping it ([`crate::Sgd`]'s update of a row): `g = 0`,
+/// `g += δ_br x_bj` sample after sample, then `w += rate · g`, every product and sum rounded on
+/// its own, so that the result is that of the row-by-row update bit for bit. `delta[b]` holds
+/// sample `b`'s four `δ_br`, `x[b]` its input (as long as a row). With `DOT`, also returns each
+/// updated row's dot product with `x_next`, as [`axpy4_rows`] does; without, zeros.
+#[inline(always)]
+pub(crate) fn sgd4_rows<S: Simd, const B: usize, const DOT: bool>(
+    simd: S,
+    rate: f32,
+    delta: [[f32; 4]; B],
+    x: [&[f32]; B],
+    x_next: &[f32],
+    rows: [&mut [f32]; 4],
+) -> [f32; 4] {
+    // loops, not array `map`, for the reason given at `dot_rows`
+    let rate = simd.splat_f32s(rate);
+    let zero = simd.splat_f32s(0.0);
+    let mut dv = [[zero; 4]; B];
+    let mut x_heads: [&[S::f32s]; B] = [&[]; B];
+    let mut x_tails: [&[f32]; B] = [&[]; B];
+    for b in 0..B {
+        for r in 0..4 {
+            dv[b][r] = simd.splat_f32s(delta[b][r]);
+        }
+        let (head, tail) = S::as_simd_f32s(x[b]);
+        x_heads[b] = head;
+        x_tails[b] = tail;
+    }
+    let n = x_heads[0].len();
+    for head in &mut x_heads {
+        *head = &head[..n];
+    }
+    let (next_head, next_tail) = S::as_simd_f32s(x_next);
+    let next_head = if DOT { &next_head[..n] } else { next_head };
+    let [r0, r1, r2, r3] = rows;
+    let (h0, t0) = S::as_mut_simd_f32s(r0);
+    let (h1, t1) = S::as_mut_simd_f32s(r1);
+    let (h2, t2) = S::as_mut_simd_f32s(r2);
+    let (h3, t3) = S::as_mut_simd_f32s(r3);
+    let heads = [&mut h0[..n], &mut h1[..n], &mut h2[..n], &mut h3[..n]];
+    let mut acc = [zero; 4];
+    for j in 0..n {
+        // loaded once for the four rows (a store to a row would force a reload)
+        let mut xj = [zero; B];
+        for b in 0..B {
+            xj[b] = x_heads[b][j];
+        }
+        for r in 0..4 {
+            let mut g = zero;
+            for b in 0..B {
+                g = simd.add_f32s(g, simd.mul_f32s(dv[b][r], xj[b]));
+            }
+            let w = simd.add_f32s(heads[r][j], simd.mul_f32s(rate, g));
+            heads[r][j] = w;
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next_head[j], acc[r]);
+            }
+        }
+    }
+    // the leftover elements as one masked vector, in the same order of operations
+    if !t0.is_empty() {
+        let mut xj = [zero; B];
+        for b in 0..B {
+            xj[b] = simd.partial_load_f32s(x_tails[b]);
+        }
+        let next = simd.partial_load_f32s(if DOT { next_tail } else { &[] });
+        for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
+            let mut g = zero;
+            for b in 0..B {
+                g = simd.add_f32s(g, simd.mul_f32s(dv[b][r], xj[b]));
+            }
+            let w = simd.add_f32s(simd.partial_load_f32s(tail), simd.mul_f32s(rate, g));
+            simd.partial_store_f32s(tail, w);
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next, acc[r]);
+            }
+        }
+    }
+    let mut out = [0.0f32; 4];
+    if DOT {
+        for r in 0..4 {
+            out[r] = simd.reduce_sum_f32s(acc[r]);
+        }
+    }
+    out
+}
+
 /// Flushes a subnormal value to zero (keeps zero, normal values, infinities and NaN).
 ///
 /// x86 computes on subnormal operands through slow microcode assists; state that decays
@@ -518,75 +608,185 @@ mod tests {
         }
     }
 
-    /// `add_scaled_rows` of four rows, then `axpy4_rows` with the dot products, on 11-element rows (a SIMD chunk and
-    /// a tail at every level).
-    struct Axpy4s<'a> {
+    /// `add_scaled_rows` of four rows, on 11-element rows (a SIMD chunk and a tail at every
+    /// level).
+    struct AddScaledRows<'a> {
         a: [f32; 4],
-        rows: &'a mut [Vec<f32>],
+        rows: &'a [Vec<f32>],
         y: &'a mut [f32],
-        x: &'a [f32],
-        x_next: &'a [f32],
     }
 
-    impl pulp::WithSimd for Axpy4s<'_> {
-        type Output = [f32; 4];
+    impl pulp::WithSimd for AddScaledRows<'_> {
+        type Output = ();
         #[inline(always)]
-        fn with_simd<S: Simd>(self, simd: S) -> [f32; 4] {
-            let [r0, r1, r2, r3] = self.rows else {
-                return [f32::NAN; 4];
-            };
-            add_scaled_rows(simd, [self.a], [&**r0, &**r1, &**r2, &**r3], [&mut *self.y]);
-            axpy4_rows::<S, true>(simd, self.a, self.x, self.x_next, [r0, r1, r2, r3])
+        fn with_simd<S: Simd>(self, simd: S) {
+            let rows: [&[f32]; 4] = std::array::from_fn(|r| &self.rows[r][..]);
+            add_scaled_rows(simd, [self.a], rows, [self.y]);
         }
     }
 
     #[test]
-    fn add_scaled_rows_adds_four_scaled_rows_and_axpy4_rows_adds_x_to_each_row() {
+    fn add_scaled_rows_adds_four_scaled_rows() {
         let rows: Vec<Vec<f32>> = (0..4)
             .map(|r| (0..11).map(|j| (r * 11 + j) as f32 * 0.5).collect())
             .collect();
-        let x: Vec<f32> = (0..11).map(|j| j as f32 * 0.25 - 1.0).collect();
-        let x_next: Vec<f32> = (0..11).map(|j| 0.75 - (j % 3) as f32 * 0.5).collect();
         let a = [0.5f32, -1.0, 2.0, 0.25];
-        let mut results = Vec::new();
         for simd in [false, true] {
-            let (mut updated, mut y) = (rows.clone(), vec![1.0f32; 11]);
-            let pass = Axpy4s {
+            let mut y = vec![1.0f32; 11];
+            let pass = AddScaledRows {
                 a,
-                rows: &mut updated,
+                rows: &rows,
                 y: &mut y,
-                x: &x,
-                x_next: &x_next,
             };
-            let dots = if simd {
-                pulp::Arch::new().dispatch(pass)
+            if simd {
+                pulp::Arch::new().dispatch(pass);
             } else {
-                pulp::WithSimd::with_simd(pass, pulp::Scalar::new())
-            };
-            results.push((updated, y, dots));
-        }
-        for (updated, y, dots) in results {
+                pulp::WithSimd::with_simd(pass, pulp::Scalar::new());
+            }
             for j in 0..11 {
                 let reference: f64 = 1.0
                     + (0..4)
                         .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
                         .sum::<f64>();
                 assert!((f64::from(y[j]) - reference).abs() < 1e-5, "y[{j}]");
-                for r in 0..4 {
-                    let reference = f64::from(rows[r][j]) + f64::from(a[r]) * f64::from(x[j]);
-                    assert!((f64::from(updated[r][j]) - reference).abs() < 1e-5);
-                }
-            }
-            for r in 0..4 {
-                let reference: f64 = (0..11)
-                    .map(|j| f64::from(updated[r][j]) * f64::from(x_next[j]))
-                    .sum();
-                assert!((f64::from(dots[r]) - reference).abs() < 1e-4, "row {r}");
             }
         }
         let mut y1 = vec![1.0f32; 11];
         axpy(2.0, &rows[1], &mut y1);
         assert_eq!(y1[3], 1.0 + 2.0 * rows[1][3]);
+    }
+
+    /// Four 11-element rows (a SIMD chunk and a tail at every level) stepped for a batch of
+    /// `x.len() / 11` samples, `axpy4_rows` for one sample, `sgd4_rows` for two to four, with
+    /// the dot products of the updated rows with `x_next`.
+    struct Step4Rows<'a> {
+        rate: f32,
+        delta: &'a [[f32; 4]],
+        x: &'a [f32],
+        x_next: &'a [f32],
+        rows: &'a mut [Vec<f32>],
+    }
+
+    impl pulp::WithSimd for Step4Rows<'_> {
+        type Output = [f32; 4];
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> [f32; 4] {
+            let Self {
+                rate,
+                delta,
+                x,
+                x_next,
+                rows,
+            } = self;
+            let [r0, r1, r2, r3] = rows else {
+                return [f32::NAN; 4];
+            };
+            let rows = [&mut r0[..], &mut r1[..], &mut r2[..], &mut r3[..]];
+            let xb = |b: usize| &x[b * 11..(b + 1) * 11];
+            match delta.len() {
+                1 => {
+                    let c = delta[0].map(|d| rate * d);
+                    axpy4_rows::<S, true>(simd, c, x, x_next, rows)
+                }
+                2 => {
+                    let d = [delta[0], delta[1]];
+                    sgd4_rows::<S, 2, true>(simd, rate, d, [xb(0), xb(1)], x_next, rows)
+                }
+                3 => {
+                    let d = [delta[0], delta[1], delta[2]];
+                    let x = [xb(0), xb(1), xb(2)];
+                    sgd4_rows::<S, 3, true>(simd, rate, d, x, x_next, rows)
+                }
+                _ => {
+                    let d = [delta[0], delta[1], delta[2], delta[3]];
+                    let x = [xb(0), xb(1), xb(2), xb(3)];
+                    sgd4_rows::<S, 4, true>(simd, rate, d, x, x_next, rows)
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_sample_steps_by_fused_multiply_adds_and_a_batch_as_the_gradient_row_then_the_step() {
+        let rows: Vec<Vec<f32>> = (0..4)
+            .map(|r| {
+                (0..11)
+                    .map(|j| ((r * 11 + j) as f32 * 0.37).sin())
+                    .collect()
+            })
+            .collect();
+        let x_next: Vec<f32> = (0..11).map(|j| 0.75 - (j % 3) as f32 * 0.5).collect();
+        let rate = -0.05f32;
+        let bits =
+            |v: &[Vec<f32>]| -> Vec<u32> { v.iter().flatten().map(|w| w.to_bits()).collect() };
+        for batch in 1..=4 {
+            let x: Vec<f32> = (0..batch * 11)
+                .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
+                .collect();
+            let delta: Vec<[f32; 4]> = (0..batch)
+                .map(|b| std::array::from_fn(|r| ((b * 4 + r) as f32 * 0.7).cos()))
+                .collect();
+            // the same operations one element at a time: one sample's `w + (rate δ) x` by a
+            // fused multiply-add where the level has FMA (f32::mul_add rounds once), a
+            // product and a sum on the scalar level; a batch's gradient row `g = 0, g += δ x`
+            // sample by sample, then `w + rate g`, on every level
+            let expected = |fused: bool| {
+                let mut expected = rows.clone();
+                for (r, row) in expected.iter_mut().enumerate() {
+                    for (j, w) in row.iter_mut().enumerate() {
+                        let xbj = |b: usize| x[b * 11 + j];
+                        if batch == 1 {
+                            let c = rate * delta[0][r];
+                            *w = if fused {
+                                c.mul_add(xbj(0), *w)
+                            } else {
+                                c * xbj(0) + *w
+                            };
+                        } else {
+                            let g = (0..batch).fold(0.0f32, |g, b| g + delta[b][r] * xbj(b));
+                            *w += rate * g;
+                        }
+                    }
+                }
+                expected
+            };
+            let run = |simd: bool| {
+                let mut updated = rows.clone();
+                let pass = Step4Rows {
+                    rate,
+                    delta: &delta,
+                    x: &x,
+                    x_next: &x_next,
+                    rows: &mut updated,
+                };
+                let dots = if simd {
+                    pulp::Arch::new().dispatch(pass)
+                } else {
+                    pulp::WithSimd::with_simd(pass, pulp::Scalar::new())
+                };
+                (updated, dots)
+            };
+            let (scalar, _) = run(false);
+            assert_eq!(
+                bits(&scalar),
+                bits(&expected(false)),
+                "batch {batch}, scalar"
+            );
+            let (updated, dots) = run(true);
+            #[cfg(target_arch = "x86_64")]
+            if pulp::x86::V3::try_new().is_some() {
+                assert_eq!(bits(&updated), bits(&expected(true)), "batch {batch}, AVX2");
+            }
+            for r in 0..4 {
+                let reference: f64 = (0..11)
+                    .map(|j| f64::from(updated[r][j]) * f64::from(x_next[j]))
+                    .sum();
+                assert!(
+                    (f64::from(dots[r]) - reference).abs() < 1e-5,
+                    "batch {batch}, row {r}"
+                );
+            }
+        }
     }
 
     /// Eight rows in one pass and the same rows in two passes of four, on 19-element rows.

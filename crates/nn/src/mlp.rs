@@ -203,7 +203,11 @@ impl Mlp {
 
     /// The optimizer step from the gradient of the last [`Mlp::backward`] on `input`
     /// (`batch` samples): layer `l`'s `∂L/∂W = Σ_b δ_b x_bᵀ` and `∂L/∂b = Σ_b δ_b`, each weight
-    /// row handed to `opt` (plain SGD on one sample fuses the outer product into the update).
+    /// row handed to `opt`. Plain SGD fuses the update into the gradient's loop, four rows at a
+    /// time, each weight read and written once for a minibatch of up to four samples: one
+    /// sample's rank-one step `w += (−lr δ) x` by fused multiply-adds (`kernels::axpy4_rows`),
+    /// two to four samples' `w += −lr Σ_b δ_b x_b` in the order of operations of the row's
+    /// gradient handed to [`crate::Sgd`] (`kernels::sgd4_rows`, so bitwise the unfused update).
     /// `offset` is the flat index of this MLP's first parameter.
     ///
     /// Online, this is paper eq. 8's step: `L` is the indirect loss
@@ -234,7 +238,7 @@ impl Mlp {
             ..
         } = data;
         let n_layers = self.layers.len();
-        let fused_rate = opt.plain_rate().filter(|_| batch == 1);
+        let plain_rate = opt.plain_rate();
         let mut layer_offset = offset;
         for (l, layer) in self.layers.iter_mut().enumerate() {
             let (n_in, n_out, n_params) =
@@ -263,20 +267,41 @@ impl Mlp {
             let row_grad = &mut row_grad[..n_in];
             for (i, rows) in (0..n_out).step_by(4).zip(weight.chunks_mut(4 * n_in)) {
                 let n_rows = rows.len() / n_in;
-                match fused_rate.filter(|_| n_rows == 4) {
+                match plain_rate.filter(|_| n_rows == 4 && batch <= FUSED_BATCH) {
                     Some(rate) => {
-                        let c = [0, 1, 2, 3].map(|r| rate * delta_l[i + r]);
                         let (r0, rest) = rows.split_at_mut(n_in);
                         let (r1, rest) = rest.split_at_mut(n_in);
                         let (r2, r3) = rest.split_at_mut(n_in);
                         let rows = [r0, r1, r2, r3];
-                        if let Some((x_next, y)) = &mut predict {
-                            let d = kernels::axpy4_rows::<S, true>(simd, c, x, x_next, rows);
+                        let x_next = predict.as_ref().map_or(&[][..], |(x_next, _)| x_next);
+                        let samples = Samples {
+                            delta: &delta_l[i..],
+                            n_out,
+                            x,
+                            n_in,
+                        };
+                        // the batch's size as a constant, so that its coefficients stay in
+                        // registers
+                        let d = match (batch, predict.is_some()) {
+                            (1, dot) => {
+                                let c = [0, 1, 2, 3].map(|r| rate * delta_l[i + r]);
+                                if dot {
+                                    kernels::axpy4_rows::<S, true>(simd, c, x, x_next, rows)
+                                } else {
+                                    kernels::axpy4_rows::<S, false>(simd, c, x, x_next, rows)
+                                }
+                            }
+                            (2, false) => samples.sgd4::<S, 2, false>(simd, rate, x_next, rows),
+                            (2, true) => samples.sgd4::<S, 2, true>(simd, rate, x_next, rows),
+                            (3, false) => samples.sgd4::<S, 3, false>(simd, rate, x_next, rows),
+                            (3, true) => samples.sgd4::<S, 3, true>(simd, rate, x_next, rows),
+                            (_, false) => samples.sgd4::<S, 4, false>(simd, rate, x_next, rows),
+                            (_, true) => samples.sgd4::<S, 4, true>(simd, rate, x_next, rows),
+                        };
+                        if let Some((_, y)) = &mut predict {
                             for r in 0..4 {
                                 y[i + r] = bias[i + r] + d[r];
                             }
-                        } else {
-                            kernels::axpy4_rows::<S, false>(simd, c, x, &[], rows);
                         }
                     }
                     None => {
@@ -334,6 +359,40 @@ impl Mlp {
             }
         }
         norm_sq
+    }
+}
+
+/// The largest minibatch whose plain SGD step goes through the fused kernels
+/// (`kernels::axpy4_rows`, `kernels::sgd4_rows`); a larger one forms each weight row's gradient
+/// in a buffer and hands it to the optimizer, with the same result.
+const FUSED_BATCH: usize = 4;
+
+/// The samples of a minibatch for four rows of a layer's step: their `δ` of the four rows
+/// (sample `b`'s at `delta[b · n_out..]`) and their inputs (`x`, `[batch, n_in]`).
+struct Samples<'a> {
+    delta: &'a [f32],
+    n_out: usize,
+    x: &'a [f32],
+    n_in: usize,
+}
+
+impl Samples<'_> {
+    /// `kernels::sgd4_rows` on the first `B` samples.
+    #[inline(always)]
+    fn sgd4<S: Simd, const B: usize, const DOT: bool>(
+        &self,
+        simd: S,
+        rate: f32,
+        x_next: &[f32],
+        rows: [&mut [f32]; 4],
+    ) -> [f32; 4] {
+        let mut delta = [[0.0; 4]; B];
+        let mut x: [&[f32]; B] = [&[]; B];
+        for b in 0..B {
+            delta[b].copy_from_slice(&self.delta[b * self.n_out..b * self.n_out + 4]);
+            x[b] = &self.x[b * self.n_in..(b + 1) * self.n_in];
+        }
+        kernels::sgd4_rows::<S, B, DOT>(simd, rate, delta, x, x_next, rows)
     }
 }
 

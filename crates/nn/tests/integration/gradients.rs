@@ -19,7 +19,7 @@ pub(crate) fn small_bank(seed: u64) -> Bank {
 /// 13 rows go through the backward pass's block of eight, its block of four and a single row
 /// (13 = 8 + 4 + 1), and its 11 inputs through a SIMD vector and a tail, which the small
 /// bank's six and five never reach (the first layer is not back-propagated through).
-fn block_bank(seed: u64) -> Bank {
+pub(crate) fn block_bank(seed: u64) -> Bank {
     bank_with_hidden(seed, vec![11, 13])
 }
 

@@ -4,6 +4,7 @@
 
 mod fuzz_regressions;
 mod gradients;
+mod minibatch;
 mod parallel;
 mod polyak_step;
 mod weights;
