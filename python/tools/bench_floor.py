@@ -11,12 +11,20 @@ A job's floor is what its runs cannot take less than, shared out over the cores:
 - `plant[case]`: the median step of `plant_alone/<case>`, the case's episode (the Rapier plant
   with its friction and damping, the reference and the metrics) replaying a backstepping run's
   torques with no controller;
-- `nets[learned]`: the bank's memory floor, two read passes and one update pass over its weights
-  (`bank_weights_read_pass`, `bank_weights_update_pass`), the fewest an online step can make; a
-  controller without nets adds nothing (its own law is part of the ratio).
+- `nets[learned]`: the bank's memory floor, in passes over its weights (`bank_weights_read_pass`,
+  `bank_weights_update_pass`): each of the job's `sgd_steps` reads every weight twice (the
+  minibatch's forward and backward passes) and writes it once (the update, which the prediction
+  rides on), `sgd_steps × (2 read + 1 update)`; a minibatch with draws from the window counts
+  one read pass more, `sgd_steps × (2 read + 1 update) + 1 read`, the floor of the batched step.
+  With the main job's one step on the newest sample that is 2 read + 1 update passes, the fewest
+  an online step can make. A controller without nets adds nothing (its own law is part of the
+  ratio).
 
-Each job's runs and their cases come from its `runs.csv`; every run is counted at the whole
-trajectory's steps (a diverged run's are fewer, so it is flagged). Standard library only.
+Each job's runs and their cases come from its `runs.csv`, its `sgd_steps` and `draws` from its
+`summary.json`; every run is counted at the whole trajectory's steps (a diverged run's are
+fewer, so it is flagged). The plant's part is the ideal arm's in every job (a realistic job's
+perturbed plant, sensors and drives add to its ratio). Each job's wall time is also given
+against the first job's (the main job in `scripts/bench-floor.sh`). Standard library only.
 """
 
 from __future__ import annotations
@@ -28,9 +36,19 @@ import os
 import sys
 from pathlib import Path
 
-#: How many passes over the bank's weights each controller's step cannot do without:
-#: (read passes, update passes). The online learners read twice and update once.
-NET_PASSES = {"learned": (2, 1), "scratch": (2, 1), "frozen": (1, 0)}
+#: The controllers that learn online, with `sgd_steps` SGD steps on a minibatch; the frozen
+#: model only predicts.
+ONLINE = ("learned", "scratch")
+
+
+def net_passes(controller: str, sgd_steps: int, draws: int) -> tuple[int, int]:
+    """How many passes over the bank's weights `controller`'s step cannot do without, as (read
+    passes, update passes), with `sgd_steps` steps on the newest sample and `draws` more."""
+    if controller in ONLINE:
+        return 2 * sgd_steps + (1 if draws > 0 else 0), sgd_steps
+    if controller == "frozen":
+        return 1, 0
+    return 0, 0
 
 
 def estimate_file(criterion: Path, bench: str, round_name: str, name: str) -> Path:
@@ -65,6 +83,11 @@ def per_step_us(criterion: Path, bench: str, round_name: str) -> float:
     return median_us(criterion, bench, round_name) / elements(criterion, bench, round_name)
 
 
+def against(value: float, floor: float) -> str:
+    """`value` (µs) and its ratio to `floor`."""
+    return f"{value:.1f} ({value / floor:.2f}×)"
+
+
 class Parts:
     """The parts of one round of benches, per control step (µs)."""
 
@@ -76,7 +99,6 @@ class Parts:
             f"case{n}": per_step_us(criterion, f"plant_alone/case{n}", round_name)
             for n in range(1, 6)
         }
-        self.nets = {kind: r * self.read + u * self.update for kind, (r, u) in NET_PASSES.items()}
 
         def median(bench: str) -> float:
             return median_us(criterion, bench, round_name)
@@ -99,11 +121,29 @@ class Parts:
             ),
             (
                 "nets' floor: 2 read passes + 1 update pass",
-                f"{self.nets['learned']:.1f} = 2 × {self.read:.1f} + {self.update:.1f}",
+                f"{self.nets('learned', 1, 0):.1f} = 2 × {self.read:.1f} + {self.update:.1f}",
             ),
             (
                 "nets' online step alone (bank_sgd_step_then_predict_window1_polyak_unbound)",
-                f"{median('bank_sgd_step_then_predict_window1_polyak_unbound'):.1f}",
+                against(
+                    median("bank_sgd_step_then_predict_window1_polyak_unbound"),
+                    self.nets("learned", 1, 0),
+                ),
+            ),
+            (
+                "nets' prediction alone (bank_predict), against one read pass",
+                against(median("bank_predict"), self.read),
+            ),
+            (
+                "nets' minibatch floor, 3 steps, 1 draw: 3 × (2 read + 1 update) + 1 read",
+                f"{self.nets('learned', 3, 1):.1f}",
+            ),
+            (
+                "nets' minibatch step alone (bank_sgd_steps3_then_predict_batch2_polyak_unbound)",
+                against(
+                    median("bank_sgd_steps3_then_predict_batch2_polyak_unbound"),
+                    self.nets("learned", 3, 1),
+                ),
             ),
             (
                 "controller steps alone: backstepping, learned (control_step)",
@@ -117,13 +157,21 @@ class Parts:
                 (f"{kind} closed loop, case 1: 1 run, 2 runs at once", f"{alone:.1f} {two:.1f}")
             )
 
-    def floor_s(self, runs: list[dict[str, str]], cores: int) -> float:
-        """The floor of `runs` (rows of a runs.csv) on `cores` cores, in seconds."""
+    def nets(self, controller: str, sgd_steps: int, draws: int) -> float:
+        """The nets' floor of one control step of `controller` (µs), see `net_passes`."""
+        reads, updates = net_passes(controller, sgd_steps, draws)
+        return reads * self.read + updates * self.update
+
+    def floor_s(self, runs: list[dict[str, str]], params: dict, cores: int) -> float:
+        """The floor of `runs` (rows of a runs.csv) with the job's parameters `params` (its
+        summary.json's) on `cores` cores, in seconds."""
         unknown = sorted({r["case"] for r in runs} - self.plant.keys())
         if unknown:
             sys.exit(f"bench_floor: cases without a plant_alone bench: {unknown}")
+        steps, draws = int(params["sgd_steps"]), int(params["draws"])
         total_us = sum(
-            self.steps * (self.plant[r["case"]] + self.nets.get(r["controller"], 0.0)) for r in runs
+            self.steps * (self.plant[r["case"]] + self.nets(r["controller"], steps, draws))
+            for r in runs
         )
         return total_us / 1e6 / cores
 
@@ -160,18 +208,24 @@ def main() -> None:
         values = " | ".join(r.rows[i][1] for r in rounds)
         print(f"  {label:<{width}}  {values}")
 
-    print(f"\n{'job':<8} {'runs':>5} {'wall s':>7} {'floor s':>15} {'wall/floor':>12}")
+    print(
+        f"\n{'job':<10} {'runs':>5} {'wall s':>7} {'floor s':>15} {'wall/floor':>12} "
+        f"{'wall/first':>10}"
+    )
+    first_wall = args.job[0][2]
     for name, folder, wall in args.job:
         with (folder / "runs.csv").open(newline="") as f:
             runs = list(csv.DictReader(f))
-        floors = [r.floor_s(runs, args.cores) for r in rounds]
+        params = json.loads((folder / "summary.json").read_text())["parameters"]
+        floors = [r.floor_s(runs, params, args.cores) for r in rounds]
         mean = sum(floors) / len(floors)
         spread = " | ".join(f"{f:.1f}" for f in floors)
         ratios = "–".join(f"{wall / f:.2f}" for f in sorted(floors, reverse=True))
         diverged = sum(r["status"] != "ok" for r in runs)
         note = f"  ({diverged} runs stopped early, counted whole)" if diverged else ""
         print(
-            f"{name:<8} {len(runs):>5} {wall:>7.1f} {spread:>15} {wall / mean:>5.2f} ({ratios}){note}"
+            f"{name:<10} {len(runs):>5} {wall:>7.1f} {spread:>15} {wall / mean:>5.2f} ({ratios}) "
+            f"{wall / first_wall:>5.2f}{note}"
         )
 
 
