@@ -190,24 +190,34 @@ pub(crate) fn axpy(a: f32, x: &[f32], y: &mut [f32]) {
     }
 }
 
-/// `y += a_0 r_0 + a_1 r_1 + … + a_{R−1} r_{R−1}` (∂L/∂x = Wᵀδ over `R` rows of `W`): one pass
-/// over `y`, each element taking the `R` products in row order by fused multiply-adds. Eight
-/// rows, then four, give every element the very sums that passes of four rows would (the same
-/// multiply-adds in the same order) in half the passes over `y`.
+/// `y_b += a_b[0] r_0 + a_b[1] r_1 + … + a_b[R−1] r_{R−1}` for `B` samples (∂L/∂x = Wᵀδ over
+/// `R` rows of `W`): one pass over the rows and every `y_b`, each element taking the `R`
+/// products in row order by fused multiply-adds, each load of a weight serving the `B`
+/// samples. Eight rows, then four, give every element the very sums that passes of four rows
+/// would (the same multiply-adds in the same order) in half the passes over `y`, and a sample
+/// gets the same sums in a pass with others as alone.
 #[inline(always)]
-pub(crate) fn add_scaled_rows<S: Simd, const R: usize>(
+pub(crate) fn add_scaled_rows<S: Simd, const R: usize, const B: usize>(
     simd: S,
-    a: [f32; R],
+    a: [[f32; R]; B],
     rows: [&[f32]; R],
-    y: &mut [f32],
+    y: [&mut [f32]; B],
 ) {
     // loops, not array `map`, for the reason given at `dot_rows`
-    let mut av = [simd.splat_f32s(0.0); R];
-    for r in 0..R {
-        av[r] = simd.splat_f32s(a[r]);
+    let mut av = [[simd.splat_f32s(0.0); R]; B];
+    for b in 0..B {
+        for r in 0..R {
+            av[b][r] = simd.splat_f32s(a[b][r]);
+        }
     }
-    let (y_head, y_tail) = S::as_mut_simd_f32s(y);
-    let n = y_head.len();
+    let n = S::as_simd_f32s(rows[0]).0.len();
+    let mut y_heads: [&mut [S::f32s]; B] = [(); B].map(|()| &mut [][..]);
+    let mut y_tails: [&mut [f32]; B] = [(); B].map(|()| &mut [][..]);
+    for (b, yb) in y.into_iter().enumerate() {
+        let (head, tail) = S::as_mut_simd_f32s(yb);
+        y_heads[b] = &mut head[..n];
+        y_tails[b] = tail;
+    }
     let mut heads: [&[S::f32s]; R] = [&[]; R];
     let mut tails: [&[f32]; R] = [&[]; R];
     for r in 0..R {
@@ -216,19 +226,66 @@ pub(crate) fn add_scaled_rows<S: Simd, const R: usize>(
         tails[r] = tail;
     }
     for j in 0..n {
-        let mut acc = y_head[j];
-        for r in 0..R {
-            acc = simd.mul_add_e_f32s(av[r], heads[r][j], acc);
+        let mut acc = [simd.splat_f32s(0.0); B];
+        for b in 0..B {
+            acc[b] = y_heads[b][j];
         }
-        y_head[j] = acc;
+        for r in 0..R {
+            let w = heads[r][j];
+            for b in 0..B {
+                acc[b] = simd.mul_add_e_f32s(av[b][r], w, acc[b]);
+            }
+        }
+        for b in 0..B {
+            y_heads[b][j] = acc[b];
+        }
     }
     // the leftover elements as one masked vector, in the same order of operations
-    if !y_tail.is_empty() {
-        let mut acc = simd.partial_load_f32s(y_tail);
-        for r in 0..R {
-            acc = simd.mul_add_e_f32s(av[r], simd.partial_load_f32s(tails[r]), acc);
+    if !tails[0].is_empty() {
+        let mut acc = [simd.splat_f32s(0.0); B];
+        for b in 0..B {
+            acc[b] = simd.partial_load_f32s(y_tails[b]);
         }
-        simd.partial_store_f32s(y_tail, acc);
+        for r in 0..R {
+            let w = simd.partial_load_f32s(tails[r]);
+            for b in 0..B {
+                acc[b] = simd.mul_add_e_f32s(av[b][r], w, acc[b]);
+            }
+        }
+        for b in 0..B {
+            simd.partial_store_f32s(y_tails[b], acc[b]);
+        }
+    }
+}
+
+/// [`add_scaled_rows`] of `R` rows for every sample of a batch, two samples a pass:
+/// `y_s += Σ_r δ_s[r] rows[r]`, `y` holding the samples' `∂L/∂x` row after row, sample `s`'s
+/// coefficients `delta[s · stride + r]`. Each load of a weight serves two samples, and each
+/// sample's sums are the ones it would get alone.
+#[inline(always)]
+pub(crate) fn add_scaled_rows_batch<S: Simd, const R: usize>(
+    simd: S,
+    delta: &[f32],
+    stride: usize,
+    rows: [&[f32]; R],
+    y: &mut [f32],
+) {
+    let n = rows[0].len();
+    let coefficients = |d: &[f32]| {
+        let mut a = [0.0f32; R];
+        a.copy_from_slice(&d[..R]);
+        a
+    };
+    let mut y_pairs = y.chunks_exact_mut(2 * n);
+    let mut d_pairs = delta.chunks(2 * stride);
+    for (yp, dp) in (&mut y_pairs).zip(&mut d_pairs) {
+        let (y0, y1) = yp.split_at_mut(n);
+        let a = [coefficients(dp), coefficients(&dp[stride..])];
+        add_scaled_rows(simd, a, rows, [y0, y1]);
+    }
+    let y_last = y_pairs.into_remainder();
+    if let Some(d) = d_pairs.next().filter(|_| !y_last.is_empty()) {
+        add_scaled_rows(simd, [coefficients(d)], rows, [y_last]);
     }
 }
 
@@ -276,6 +333,96 @@ pub(crate) fn axpy4_rows<S: Simd, const DOT: bool>(
         let next = simd.partial_load_f32s(if DOT { next_tail } else { &[] });
         for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
             let w = simd.mul_add_e_f32s(cv[r], xj, simd.partial_load_f32s(tail));
+            simd.partial_store_f32s(tail, w);
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next, acc[r]);
+            }
+        }
+    }
+    let mut out = [0.0f32; 4];
+    if DOT {
+        for r in 0..4 {
+            out[r] = simd.reduce_sum_f32s(acc[r]);
+        }
+    }
+    out
+}
+
+/// A plain SGD step of a minibatch of `B` samples on four rows of `W ← W − lr Σ_b δ_b x_bᵀ`,
+/// every weight read and written once for the whole batch: `row_r += rate · g_r`,
+/// `rate = −lr`, `g_r = Σ_b δ_br x_b`, each element in the order of operations of forming the
+/// gradient row and then stepping it ([`crate::Sgd`]'s update of a row): `g = 0`,
+/// `g += δ_br x_bj` sample after sample, then `w += rate · g`, every product and sum rounded on
+/// its own, so that the result is that of the row-by-row update bit for bit. `delta[b]` holds
+/// sample `b`'s four `δ_br`, `x[b]` its input (as long as a row). With `DOT`, also returns each
+/// updated row's dot product with `x_next`, as [`axpy4_rows`] does; without, zeros.
+#[inline(always)]
+pub(crate) fn sgd4_rows<S: Simd, const B: usize, const DOT: bool>(
+    simd: S,
+    rate: f32,
+    delta: [[f32; 4]; B],
+    x: [&[f32]; B],
+    x_next: &[f32],
+    rows: [&mut [f32]; 4],
+) -> [f32; 4] {
+    // loops, not array `map`, for the reason given at `dot_rows`
+    let rate = simd.splat_f32s(rate);
+    let zero = simd.splat_f32s(0.0);
+    let mut dv = [[zero; 4]; B];
+    let mut x_heads: [&[S::f32s]; B] = [&[]; B];
+    let mut x_tails: [&[f32]; B] = [&[]; B];
+    for b in 0..B {
+        for r in 0..4 {
+            dv[b][r] = simd.splat_f32s(delta[b][r]);
+        }
+        let (head, tail) = S::as_simd_f32s(x[b]);
+        x_heads[b] = head;
+        x_tails[b] = tail;
+    }
+    let n = x_heads[0].len();
+    for head in &mut x_heads {
+        *head = &head[..n];
+    }
+    let (next_head, next_tail) = S::as_simd_f32s(x_next);
+    let next_head = if DOT { &next_head[..n] } else { next_head };
+    let [r0, r1, r2, r3] = rows;
+    let (h0, t0) = S::as_mut_simd_f32s(r0);
+    let (h1, t1) = S::as_mut_simd_f32s(r1);
+    let (h2, t2) = S::as_mut_simd_f32s(r2);
+    let (h3, t3) = S::as_mut_simd_f32s(r3);
+    let heads = [&mut h0[..n], &mut h1[..n], &mut h2[..n], &mut h3[..n]];
+    let mut acc = [zero; 4];
+    for j in 0..n {
+        // loaded once for the four rows (a store to a row would force a reload)
+        let mut xj = [zero; B];
+        for b in 0..B {
+            xj[b] = x_heads[b][j];
+        }
+        for r in 0..4 {
+            let mut g = zero;
+            for b in 0..B {
+                g = simd.add_f32s(g, simd.mul_f32s(dv[b][r], xj[b]));
+            }
+            let w = simd.add_f32s(heads[r][j], simd.mul_f32s(rate, g));
+            heads[r][j] = w;
+            if DOT {
+                acc[r] = simd.mul_add_e_f32s(w, next_head[j], acc[r]);
+            }
+        }
+    }
+    // the leftover elements as one masked vector, in the same order of operations
+    if !t0.is_empty() {
+        let mut xj = [zero; B];
+        for b in 0..B {
+            xj[b] = simd.partial_load_f32s(x_tails[b]);
+        }
+        let next = simd.partial_load_f32s(if DOT { next_tail } else { &[] });
+        for (r, tail) in [t0, t1, t2, t3].into_iter().enumerate() {
+            let mut g = zero;
+            for b in 0..B {
+                g = simd.add_f32s(g, simd.mul_f32s(dv[b][r], xj[b]));
+            }
+            let w = simd.add_f32s(simd.partial_load_f32s(tail), simd.mul_f32s(rate, g));
             simd.partial_store_f32s(tail, w);
             if DOT {
                 acc[r] = simd.mul_add_e_f32s(w, next, acc[r]);
@@ -461,75 +608,185 @@ mod tests {
         }
     }
 
-    /// `add_scaled_rows` of four rows, then `axpy4_rows` with the dot products, on 11-element rows (a SIMD chunk and
-    /// a tail at every level).
-    struct Axpy4s<'a> {
+    /// `add_scaled_rows` of four rows, on 11-element rows (a SIMD chunk and a tail at every
+    /// level).
+    struct AddScaledRows<'a> {
         a: [f32; 4],
-        rows: &'a mut [Vec<f32>],
+        rows: &'a [Vec<f32>],
         y: &'a mut [f32],
-        x: &'a [f32],
-        x_next: &'a [f32],
     }
 
-    impl pulp::WithSimd for Axpy4s<'_> {
-        type Output = [f32; 4];
+    impl pulp::WithSimd for AddScaledRows<'_> {
+        type Output = ();
         #[inline(always)]
-        fn with_simd<S: Simd>(self, simd: S) -> [f32; 4] {
-            let [r0, r1, r2, r3] = self.rows else {
-                return [f32::NAN; 4];
-            };
-            add_scaled_rows(simd, self.a, [r0, r1, r2, r3], self.y);
-            axpy4_rows::<S, true>(simd, self.a, self.x, self.x_next, [r0, r1, r2, r3])
+        fn with_simd<S: Simd>(self, simd: S) {
+            let rows: [&[f32]; 4] = std::array::from_fn(|r| &self.rows[r][..]);
+            add_scaled_rows(simd, [self.a], rows, [self.y]);
         }
     }
 
     #[test]
-    fn add_scaled_rows_adds_four_scaled_rows_and_axpy4_rows_adds_x_to_each_row() {
+    fn add_scaled_rows_adds_four_scaled_rows() {
         let rows: Vec<Vec<f32>> = (0..4)
             .map(|r| (0..11).map(|j| (r * 11 + j) as f32 * 0.5).collect())
             .collect();
-        let x: Vec<f32> = (0..11).map(|j| j as f32 * 0.25 - 1.0).collect();
-        let x_next: Vec<f32> = (0..11).map(|j| 0.75 - (j % 3) as f32 * 0.5).collect();
         let a = [0.5f32, -1.0, 2.0, 0.25];
-        let mut results = Vec::new();
         for simd in [false, true] {
-            let (mut updated, mut y) = (rows.clone(), vec![1.0f32; 11]);
-            let pass = Axpy4s {
+            let mut y = vec![1.0f32; 11];
+            let pass = AddScaledRows {
                 a,
-                rows: &mut updated,
+                rows: &rows,
                 y: &mut y,
-                x: &x,
-                x_next: &x_next,
             };
-            let dots = if simd {
-                pulp::Arch::new().dispatch(pass)
+            if simd {
+                pulp::Arch::new().dispatch(pass);
             } else {
-                pulp::WithSimd::with_simd(pass, pulp::Scalar::new())
-            };
-            results.push((updated, y, dots));
-        }
-        for (updated, y, dots) in results {
+                pulp::WithSimd::with_simd(pass, pulp::Scalar::new());
+            }
             for j in 0..11 {
                 let reference: f64 = 1.0
                     + (0..4)
                         .map(|r| f64::from(a[r]) * f64::from(rows[r][j]))
                         .sum::<f64>();
                 assert!((f64::from(y[j]) - reference).abs() < 1e-5, "y[{j}]");
-                for r in 0..4 {
-                    let reference = f64::from(rows[r][j]) + f64::from(a[r]) * f64::from(x[j]);
-                    assert!((f64::from(updated[r][j]) - reference).abs() < 1e-5);
-                }
-            }
-            for r in 0..4 {
-                let reference: f64 = (0..11)
-                    .map(|j| f64::from(updated[r][j]) * f64::from(x_next[j]))
-                    .sum();
-                assert!((f64::from(dots[r]) - reference).abs() < 1e-4, "row {r}");
             }
         }
         let mut y1 = vec![1.0f32; 11];
         axpy(2.0, &rows[1], &mut y1);
         assert_eq!(y1[3], 1.0 + 2.0 * rows[1][3]);
+    }
+
+    /// Four 11-element rows (a SIMD chunk and a tail at every level) stepped for a batch of
+    /// `x.len() / 11` samples, `axpy4_rows` for one sample, `sgd4_rows` for two to four, with
+    /// the dot products of the updated rows with `x_next`.
+    struct Step4Rows<'a> {
+        rate: f32,
+        delta: &'a [[f32; 4]],
+        x: &'a [f32],
+        x_next: &'a [f32],
+        rows: &'a mut [Vec<f32>],
+    }
+
+    impl pulp::WithSimd for Step4Rows<'_> {
+        type Output = [f32; 4];
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> [f32; 4] {
+            let Self {
+                rate,
+                delta,
+                x,
+                x_next,
+                rows,
+            } = self;
+            let [r0, r1, r2, r3] = rows else {
+                return [f32::NAN; 4];
+            };
+            let rows = [&mut r0[..], &mut r1[..], &mut r2[..], &mut r3[..]];
+            let xb = |b: usize| &x[b * 11..(b + 1) * 11];
+            match delta.len() {
+                1 => {
+                    let c = delta[0].map(|d| rate * d);
+                    axpy4_rows::<S, true>(simd, c, x, x_next, rows)
+                }
+                2 => {
+                    let d = [delta[0], delta[1]];
+                    sgd4_rows::<S, 2, true>(simd, rate, d, [xb(0), xb(1)], x_next, rows)
+                }
+                3 => {
+                    let d = [delta[0], delta[1], delta[2]];
+                    let x = [xb(0), xb(1), xb(2)];
+                    sgd4_rows::<S, 3, true>(simd, rate, d, x, x_next, rows)
+                }
+                _ => {
+                    let d = [delta[0], delta[1], delta[2], delta[3]];
+                    let x = [xb(0), xb(1), xb(2), xb(3)];
+                    sgd4_rows::<S, 4, true>(simd, rate, d, x, x_next, rows)
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn one_sample_steps_by_fused_multiply_adds_and_a_batch_as_the_gradient_row_then_the_step() {
+        let rows: Vec<Vec<f32>> = (0..4)
+            .map(|r| {
+                (0..11)
+                    .map(|j| ((r * 11 + j) as f32 * 0.37).sin())
+                    .collect()
+            })
+            .collect();
+        let x_next: Vec<f32> = (0..11).map(|j| 0.75 - (j % 3) as f32 * 0.5).collect();
+        let rate = -0.05f32;
+        let bits =
+            |v: &[Vec<f32>]| -> Vec<u32> { v.iter().flatten().map(|w| w.to_bits()).collect() };
+        for batch in 1..=4 {
+            let x: Vec<f32> = (0..batch * 11)
+                .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.25)
+                .collect();
+            let delta: Vec<[f32; 4]> = (0..batch)
+                .map(|b| std::array::from_fn(|r| ((b * 4 + r) as f32 * 0.7).cos()))
+                .collect();
+            // the same operations one element at a time: one sample's `w + (rate δ) x` by a
+            // fused multiply-add where the level has FMA (f32::mul_add rounds once), a
+            // product and a sum on the scalar level; a batch's gradient row `g = 0, g += δ x`
+            // sample by sample, then `w + rate g`, on every level
+            let expected = |fused: bool| {
+                let mut expected = rows.clone();
+                for (r, row) in expected.iter_mut().enumerate() {
+                    for (j, w) in row.iter_mut().enumerate() {
+                        let xbj = |b: usize| x[b * 11 + j];
+                        if batch == 1 {
+                            let c = rate * delta[0][r];
+                            *w = if fused {
+                                c.mul_add(xbj(0), *w)
+                            } else {
+                                c * xbj(0) + *w
+                            };
+                        } else {
+                            let g = (0..batch).fold(0.0f32, |g, b| g + delta[b][r] * xbj(b));
+                            *w += rate * g;
+                        }
+                    }
+                }
+                expected
+            };
+            let run = |simd: bool| {
+                let mut updated = rows.clone();
+                let pass = Step4Rows {
+                    rate,
+                    delta: &delta,
+                    x: &x,
+                    x_next: &x_next,
+                    rows: &mut updated,
+                };
+                let dots = if simd {
+                    pulp::Arch::new().dispatch(pass)
+                } else {
+                    pulp::WithSimd::with_simd(pass, pulp::Scalar::new())
+                };
+                (updated, dots)
+            };
+            let (scalar, _) = run(false);
+            assert_eq!(
+                bits(&scalar),
+                bits(&expected(false)),
+                "batch {batch}, scalar"
+            );
+            let (updated, dots) = run(true);
+            #[cfg(target_arch = "x86_64")]
+            if pulp::x86::V3::try_new().is_some() {
+                assert_eq!(bits(&updated), bits(&expected(true)), "batch {batch}, AVX2");
+            }
+            for r in 0..4 {
+                let reference: f64 = (0..11)
+                    .map(|j| f64::from(updated[r][j]) * f64::from(x_next[j]))
+                    .sum();
+                assert!(
+                    (f64::from(dots[r]) - reference).abs() < 1e-5,
+                    "batch {batch}, row {r}"
+                );
+            }
+        }
     }
 
     /// Eight rows in one pass and the same rows in two passes of four, on 19-element rows.
@@ -544,12 +801,12 @@ mod tests {
         fn with_simd<S: Simd>(self, simd: S) -> (Vec<f32>, Vec<f32>) {
             let rows: [&[f32]; 8] = std::array::from_fn(|r| &self.rows[r][..]);
             let mut once = vec![0.5f32; 19];
-            add_scaled_rows(simd, self.a, rows, &mut once);
+            add_scaled_rows(simd, [self.a], rows, [&mut once[..]]);
             let mut twice = vec![0.5f32; 19];
             for half in 0..2 {
                 let a: [f32; 4] = std::array::from_fn(|r| self.a[4 * half + r]);
                 let rows: [&[f32]; 4] = std::array::from_fn(|r| rows[4 * half + r]);
-                add_scaled_rows(simd, a, rows, &mut twice);
+                add_scaled_rows(simd, [a], rows, [&mut twice[..]]);
             }
             (once, twice)
         }
