@@ -71,6 +71,8 @@ _PlantEntry = str | tuple[str, Callable[[Any], _CustomPlant]]
 gets each run's context."""
 _NetInput = Literal["desired", "reference"]
 _OffsetScale = Literal["inertia", "scalar"]
+_OnlineOptimizer = Literal["sgd", "adam"]
+_OnlineBatch = Literal["draws", "window"]
 
 class _Parameters(TypedDict):
     """The controller parameters, as ``summary.json`` of ``idlearn bench`` records them."""
@@ -87,6 +89,10 @@ class _Parameters(TypedDict):
     sgd_steps: int
     net_input: _NetInput
     offset_target: _NetInput
+    online_optimizer: NotRequired[_OnlineOptimizer]
+    """Absent from a summary at its default, ``"sgd"``."""
+    online_batch: NotRequired[_OnlineBatch]
+    """Absent from a summary at its default, ``"draws"``."""
     ki: float
     observer_gain: float
     adaptation_gain: float
@@ -107,6 +113,8 @@ class _Tuning(TypedDict, total=False):
     sgd_steps: int | None
     net_input: _NetInput | None
     offset_target: _NetInput | None
+    online_optimizer: _OnlineOptimizer | None
+    online_batch: _OnlineBatch | None
     ki: float | None
     observer_gain: float | None
     adaptation_gain: float | None

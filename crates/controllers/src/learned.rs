@@ -57,7 +57,7 @@
 //! (`idlearn run --net-threads 2`, bench `learned_step_net_threads2`).
 
 use dynamics::{Data, Model};
-use nn::{Bank, Normalizer, ParallelBank, SampleWindow, StepSize};
+use nn::{Adam, AdamConfig, Bank, BankData, Normalizer, ParallelBank, SampleWindow, StepSize};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -136,6 +136,32 @@ pub enum OffsetScale {
 
 named!(OffsetScale { Inertia => "inertia", Scalar => "scalar" }, "neither `inertia` nor `scalar`");
 
+/// The optimiser of the online steps of paper eq. 8 ([`LearnedConfig::online_optimizer`]); the
+/// paper names Adam for the offline training (Table I) and no optimiser for the online one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnlineOptimizer {
+    /// Plain SGD at `learning_rate`, with the Polyak cap of `polyak_c` (the default).
+    Sgd,
+    /// Adam (Kingma & Ba 2015; PyTorch's rule, `betas = (0.9, 0.999)`, `eps = 1e-8`) at
+    /// `learning_rate`, its moments kept over the run; Table I's offline optimiser online.
+    Adam,
+}
+
+named!(OnlineOptimizer { Sgd => "sgd", Adam => "adam" }, "neither `sgd` nor `adam`");
+
+/// Which samples an online step's minibatch holds ([`LearnedConfig::online_batch`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum OnlineBatch {
+    /// The newest sample and `draws` drawn from the window (the default).
+    Draws,
+    /// Every sample of the sliding window, each once (§III-C's window as one minibatch).
+    Window,
+}
+
+named!(OnlineBatch { Draws => "draws", Window => "window" }, "neither `draws` nor `window`");
+
 /// Parameters of the learned controller, with the documented defaults.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LearnedConfig {
@@ -172,6 +198,10 @@ pub struct LearnedConfig {
     /// [`AccelerationSignal::Reference`] (`qdd_ref`, so the outer loop acts through `w`);
     /// [`AccelerationSignal::Desired`] is eq. 12 as printed, `w ← w + η ⊙ (qdd_d − qdd_a)`.
     pub offset_target: AccelerationSignal,
+    /// The optimiser of the online steps; default [`OnlineOptimizer::Sgd`].
+    pub online_optimizer: OnlineOptimizer,
+    /// Which samples each online step's minibatch holds; default [`OnlineBatch::Draws`].
+    pub online_batch: OnlineBatch,
     /// Seed of the window draws (see [`LearnedConfig::draws`]).
     pub seed: u64,
     /// Threads the network bank runs on, the control loop's own included; default 1. The nets
@@ -196,6 +226,8 @@ impl Default for LearnedConfig {
             polyak_c: 0.25,
             net_input: AccelerationSignal::Reference,
             offset_target: AccelerationSignal::Reference,
+            online_optimizer: OnlineOptimizer::Sgd,
+            online_batch: OnlineBatch::Draws,
             seed: 0,
             net_threads: 1,
         }
@@ -239,6 +271,20 @@ impl LearnedConfig {
                 reason: "at least 1 thread",
             });
         }
+        if self.online_optimizer == OnlineOptimizer::Adam && self.polyak_c != 0.0 {
+            return Err(ControllerError::InvalidParameter {
+                what: "polyak_c",
+                value: self.polyak_c,
+                reason: "0 with online_optimizer = adam: the Polyak cap sizes SGD steps",
+            });
+        }
+        if self.online_optimizer == OnlineOptimizer::Adam && self.net_threads != 1 {
+            return Err(ControllerError::InvalidParameter {
+                what: "net_threads",
+                value: self.net_threads as f64,
+                reason: "1 with online_optimizer = adam: Adam's moments are the whole bank's",
+            });
+        }
         if self.window == 0 {
             return Err(ControllerError::InvalidParameter {
                 what: "window",
@@ -250,11 +296,32 @@ impl LearnedConfig {
     }
 }
 
-/// The network part: the bank on its threads, with its workspaces, and the online-learning
-/// state.
+/// The nets and their online optimiser: plain SGD on the bank's threads, or Adam on the bank
+/// on this thread (its moments and bias correction are the whole bank's).
+#[derive(Debug)]
+enum Nets {
+    Sgd(ParallelBank),
+    Adam {
+        bank: Bank,
+        data: BankData,
+        adam: Adam,
+    },
+}
+
+impl Nets {
+    fn config(&self) -> &nn::BankConfig {
+        match self {
+            Nets::Sgd(bank) => bank.config(),
+            Nets::Adam { bank, .. } => bank.config(),
+        }
+    }
+}
+
+/// The network part: the bank with its workspaces and online optimiser, and the
+/// online-learning state.
 #[derive(Debug)]
 struct Learner {
-    bank: ParallelBank,
+    bank: Nets,
     /// For each joint, the net predicting it.
     net_of_joint: Vec<Option<usize>>,
     input: Vec<f64>,
@@ -368,7 +435,10 @@ impl LearnedController {
         let bank = self
             .learner
             .as_ref()
-            .map(|l| l.bank.to_bank())
+            .map(|l| match &l.bank {
+                Nets::Sgd(bank) => bank.to_bank(),
+                Nets::Adam { bank, .. } => Ok(bank.clone()),
+            })
             .transpose()?;
         Ok(bank)
     }
@@ -407,8 +477,28 @@ impl Learner {
         let net_of_joint = net_of_joint(&bank, nq)?;
         let (n_in, n_out) = (bank.n_inputs(), bank.n_nets());
         let batch = 1 + config.draws;
+        let max_batch = match config.online_batch {
+            OnlineBatch::Draws => batch,
+            OnlineBatch::Window => config.window,
+        };
+        let nets = match config.online_optimizer {
+            OnlineOptimizer::Sgd => {
+                Nets::Sgd(ParallelBank::new(bank, max_batch, config.net_threads)?)
+            }
+            OnlineOptimizer::Adam => Nets::Adam {
+                data: BankData::new(&bank, max_batch),
+                adam: Adam::new(
+                    AdamConfig {
+                        lr: config.learning_rate,
+                        ..AdamConfig::default()
+                    },
+                    bank.n_params(),
+                ),
+                bank,
+            },
+        };
         Ok(Learner {
-            bank: ParallelBank::new(bank, batch, config.net_threads)?,
+            bank: nets,
             net_of_joint,
             input: vec![0.0; n_in],
             target: vec![0.0; n_out],
@@ -429,7 +519,10 @@ impl Learner {
         self.bank
             .config()
             .assemble_input(q, qd, qdd, &mut self.input)?;
-        self.bank.predict(&self.input, &mut self.output)?;
+        match &mut self.bank {
+            Nets::Sgd(bank) => bank.predict(&self.input, &mut self.output)?,
+            Nets::Adam { bank, data, .. } => bank.predict(data, &self.input, &mut self.output)?,
+        }
         for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
             *p = net.map_or(0.0, |k| self.output[k]);
         }
@@ -453,19 +546,35 @@ impl Learner {
         bank_config.assemble_input(q, qd, qdd_measured, &mut self.input)?;
         bank_config.assemble_target(tau_applied, &mut self.target)?;
         self.window.push(&self.input, &self.target)?;
-        self.batch.clear();
-        self.batch.push(&self.input, &self.target)?;
-        for _ in 0..config.draws {
-            let i = rng.random_range(0..self.window.len());
-            if let Some((x, y)) = self.window.iter().nth(i) {
-                self.batch.push(x, y)?;
+        let minibatch = match config.online_batch {
+            OnlineBatch::Window => &self.window,
+            OnlineBatch::Draws => {
+                self.batch.clear();
+                self.batch.push(&self.input, &self.target)?;
+                for _ in 0..config.draws {
+                    let i = rng.random_range(0..self.window.len());
+                    if let Some((x, y)) = self.window.iter().nth(i) {
+                        self.batch.push(x, y)?;
+                    }
+                }
+                &self.batch
+            }
+        };
+        match &mut self.bank {
+            Nets::Sgd(bank) => {
+                let step = StepSize {
+                    lr: config.learning_rate,
+                    polyak_c: config.polyak_c,
+                };
+                bank.queue_step(minibatch, step, config.sgd_steps)?;
+            }
+            // the steps before the next prediction, as the queued SGD steps run
+            Nets::Adam { bank, data, adam } => {
+                for _ in 0..config.sgd_steps {
+                    bank.step(data, minibatch, adam)?;
+                }
             }
         }
-        let step = StepSize {
-            lr: config.learning_rate,
-            polyak_c: config.polyak_c,
-        };
-        self.bank.queue_step(&self.batch, step, config.sgd_steps)?;
         Ok(())
     }
 }

@@ -42,7 +42,10 @@ pub use controller::{Controller, Reference, Telemetry};
 pub use dithered::Dithered;
 pub use error::ControllerError;
 pub use feedforward::Feedforward;
-pub use learned::{AccelerationSignal, LearnedConfig, LearnedController, OffsetScale, OnlineMode};
+pub use learned::{
+    AccelerationSignal, LearnedConfig, LearnedController, OffsetScale, OnlineBatch, OnlineMode,
+    OnlineOptimizer,
+};
 pub use observer::MomentumObserver;
 pub use pid::ComputedTorquePid;
 pub use standard_normal::standard_normal;

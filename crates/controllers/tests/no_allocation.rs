@@ -8,8 +8,8 @@
 use assert_no_alloc::{AllocDisabler, assert_no_alloc, reset_violation_count, violation_count};
 use idlearn_controllers::{
     AccelerationSignal, AdaptationGains, Backstepping, BacksteppingGains, ComputedTorquePid,
-    Controller, LearnedConfig, LearnedController, MomentumObserver, OnlineMode, Reference,
-    SlotineLi,
+    Controller, LearnedConfig, LearnedController, MomentumObserver, OnlineBatch, OnlineMode,
+    OnlineOptimizer, Reference, SlotineLi,
 };
 use nn::{Bank, BankConfig, Normalizer};
 
@@ -108,6 +108,34 @@ fn learned_steps_do_not_allocate() {
             allocations_in_steps(&mut c, 20),
             0,
             "{mode:?}, net at {input:?}, {draws} draws, {threads} threads, rate {lr}"
+        );
+    }
+}
+
+#[test]
+fn the_online_readings_steps_do_not_allocate() {
+    // Adam's steps and the whole window as the minibatch, past the window's length
+    let bank = Bank::new_random(&BankConfig::table_i(), Normalizer::identity(17, 5), 3).unwrap();
+    for (online_optimizer, online_batch, polyak_c) in [
+        (OnlineOptimizer::Adam, OnlineBatch::Draws, 0.0),
+        (OnlineOptimizer::Sgd, OnlineBatch::Window, 0.25),
+        (OnlineOptimizer::Adam, OnlineBatch::Window, 0.0),
+    ] {
+        let config = LearnedConfig {
+            online_optimizer,
+            online_batch,
+            polyak_c,
+            draws: 2,
+            window: 8,
+            ..LearnedConfig::default()
+        };
+        let mut c =
+            LearnedController::new(Some(bank.clone()), &model(), OnlineMode::Online, config)
+                .unwrap();
+        assert_eq!(
+            allocations_in_steps(&mut c, 20),
+            0,
+            "{online_optimizer} {online_batch}"
         );
     }
 }

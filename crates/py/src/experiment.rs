@@ -60,7 +60,8 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
 /// with `reset(q, qd)`, `set_payload(mass, com, inertia)` and `step(tau) -> (q, qd)`) with its
 /// `plant_options` (a dict); and the controller parameters of `idlearn run`, the names of
 /// `default_parameters()`: `kp`, `kd`, `offset_rate`, `offset_scale`, `learning_rate`,
-/// `polyak_c`, `window`, `draws`, `sgd_steps`, `net_input`, `offset_target`, `ki`,
+/// `polyak_c`, `window`, `draws`, `sgd_steps`, `net_input`, `offset_target`, `online_optimizer`,
+/// `online_batch`, `ki`,
 /// `observer_gain`, `adaptation_gain`, `friction_adaptation_gain`. The GIL is released while
 /// it runs but for a Python plant's steps.
 #[pyfunction]

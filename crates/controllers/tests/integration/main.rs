@@ -6,6 +6,7 @@ mod any_arm_sampler;
 mod baselines;
 mod checks;
 mod learned_bank;
+mod online_readings;
 mod paper_equations;
 mod robots;
 mod tool_points;

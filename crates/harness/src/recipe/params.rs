@@ -6,7 +6,7 @@ use std::path::Path;
 
 use controllers::{
     AccelerationSignal, AdaptationGains, BacksteppingGains, ComputedTorquePid, LearnedConfig,
-    MomentumObserver, OffsetScale, SlotineLi,
+    MomentumObserver, OffsetScale, OnlineBatch, OnlineOptimizer, SlotineLi,
 };
 use serde::{Deserialize, Serialize};
 
@@ -136,6 +136,14 @@ parameter_table! {
         /// the outer loop) or `desired` (`qdd_d`, eq. 12 as written).
         #[value_name = "TARGET"]
         pub offset_target: AccelerationSignal,
+        /// The optimiser of the online steps: `sgd` (plain SGD with the Polyak cap) or `adam`
+        /// (Adam at `learning_rate`, Table I's offline optimiser online; `polyak_c` 0).
+        #[value_name = "OPTIMIZER"]
+        pub online_optimizer: OnlineOptimizer,
+        /// What each online step's minibatch holds: `draws` (the newest sample and `draws`
+        /// drawn from the window) or `window` (every sample of the sliding window, once).
+        #[value_name = "BATCH"]
+        pub online_batch: OnlineBatch,
         /// The PID controller's integral gain `Ki` (1/s³), on top of the `Kp`, `Kd` loop; stable
         /// below `(Kp + Kd)·(Kd·Kp + 1)`.
         #[value_name = "GAIN"]
@@ -174,6 +182,8 @@ impl Default for ControllerParams {
             sgd_steps: learned.sgd_steps,
             net_input: learned.net_input,
             offset_target: learned.offset_target,
+            online_optimizer: learned.online_optimizer,
+            online_batch: learned.online_batch,
             ki: DEFAULT_KI,
             observer_gain: DEFAULT_OBSERVER_GAIN,
             adaptation_gain: DEFAULT_ADAPTATION_GAIN,
@@ -205,6 +215,8 @@ impl ControllerParams {
             sgd_steps: self.sgd_steps,
             net_input: self.net_input,
             offset_target: self.offset_target,
+            online_optimizer: self.online_optimizer,
+            online_batch: self.online_batch,
             ..LearnedConfig::default()
         }
     }
@@ -242,16 +254,24 @@ impl ControllerParams {
         }
     }
 
-    /// The parameters as a summary records them: [`ControllerParams::to_table`] without
-    /// `offset_scale` at its default, `inertia`, so that the summaries of runs at the defaults
-    /// keep the form they had before the parameter existed.
+    /// The parameters as a summary records them: [`ControllerParams::to_table`] without the
+    /// parameters of [`ControllerParams::OMITTED_AT_DEFAULT`] at their defaults, so that the
+    /// summaries of runs at the defaults keep the form they had before those parameters existed.
     pub fn summary_table(&self) -> toml::Table {
         let mut table = self.to_table();
-        if self.offset_scale == OffsetScale::Inertia {
-            table.remove("offset_scale");
+        let defaults = ControllerParams::default().to_table();
+        for name in ControllerParams::OMITTED_AT_DEFAULT {
+            if table.get(name) == defaults.get(name) {
+                table.remove(name);
+            }
         }
         table
     }
+
+    /// The parameters a summary leaves out at their defaults: those added after the first
+    /// committed results.
+    pub const OMITTED_AT_DEFAULT: [&'static str; 3] =
+        ["offset_scale", "online_optimizer", "online_batch"];
 
     /// The parameter names, in declaration order.
     pub fn names() -> Vec<String> {
@@ -376,6 +396,8 @@ mod tests {
                 "sgd_steps",
                 "net_input",
                 "offset_target",
+                "online_optimizer",
+                "online_batch",
                 "ki",
                 "observer_gain",
                 "adaptation_gain",
