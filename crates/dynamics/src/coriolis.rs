@@ -20,6 +20,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::{update_local, update_world};
@@ -35,8 +36,8 @@ pub fn coriolis_matrix<'d>(
     qd: &[f64],
 ) -> Result<&'d DMatrix<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
-    m.check_joint_vector("qd", qd)?;
+    check_vector("q", q, m.nq())?;
+    check_vector("qd", qd, m.nq())?;
     update_local(m, d, q);
     update_world(m, d);
 

@@ -2,6 +2,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::update_local;
@@ -12,7 +13,7 @@ use crate::model::Model;
 /// ([`Model::armature`]; as Pinocchio's `crba` adds `model.armature`).
 pub fn crba<'d>(m: &Model, d: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
+    check_vector("q", q, m.nq())?;
     update_local(m, d, q);
     mass_matrix(m, d);
     Ok(&d.mass_matrix)

@@ -88,14 +88,7 @@ impl Data {
     }
 
     /// Checks that `self` was built for a model with `m.nq()` coordinates.
-    pub(crate) fn check(&self, m: &Model) -> Result<(), crate::DynamicsError> {
-        if self.tau.len() != m.nq() {
-            return Err(crate::DynamicsError::SizeMismatch {
-                what: "data (built for another model)",
-                expected: m.nq(),
-                got: self.tau.len(),
-            });
-        }
-        Ok(())
+    pub(crate) fn check(&self, m: &Model) -> Result<(), crate::ArgumentError> {
+        crate::check::check_len("data (built for another model)", self.tau.len(), m.nq())
     }
 }

@@ -1,6 +1,7 @@
 //! Kinetic and potential energy, computed body by body (independently of `M`), for energy
 //! balance checks.
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::{update_local, update_world};
@@ -17,8 +18,8 @@ pub fn kinetic_energy(
     qd: &[f64],
 ) -> Result<f64, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
-    m.check_joint_vector("qd", qd)?;
+    check_vector("q", q, m.nq())?;
+    check_vector("qd", qd, m.nq())?;
     update_local(m, d, q);
     let mut twice_t = 0.0;
     for (i, joint) in m.joints.iter().enumerate() {
@@ -36,7 +37,7 @@ pub fn kinetic_energy(
 /// `i`'s centre of mass (payload included), zero at the world origin; `∂V/∂q = g(q)`.
 pub fn potential_energy(m: &Model, d: &mut Data, q: &[f64]) -> Result<f64, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
+    check_vector("q", q, m.nq())?;
     update_local(m, d, q);
     update_world(m, d);
     let g = m.gravity();

@@ -127,24 +127,10 @@ pub enum DynamicsError {
         /// The principal moments (kg·m²).
         principal: [f64; 3],
     },
-    /// A number is NaN or infinite.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// The quantity (e.g. `"q"`, `"body 2 inertia"`).
-        what: String,
-        /// The element index in that quantity.
-        index: usize,
-    },
-    /// A joint-space vector has the wrong length.
-    #[error("{what} has length {got}, expected {expected}")]
-    SizeMismatch {
-        /// The argument (`"q"`, `"qd"`, `"qdd"`, `"tau"`).
-        what: &'static str,
-        /// The model's `nq`.
-        expected: usize,
-        /// The length passed.
-        got: usize,
-    },
+    /// An argument or a model value is NaN or infinite, or a joint-space vector has the wrong
+    /// length.
+    #[error(transparent)]
+    Argument(#[from] crate::ArgumentError),
     /// A joint axis is zero or not unit length.
     #[error("joint `{joint}`: axis {axis:?} is not a unit vector")]
     BadAxis {

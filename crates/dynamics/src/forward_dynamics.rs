@@ -4,6 +4,7 @@
 
 use nalgebra::DVector;
 
+use crate::check::check_vector;
 use crate::crba;
 use crate::data::Data;
 use crate::error::DynamicsError;
@@ -19,7 +20,7 @@ pub fn forward_dynamics<'d>(
     qd: &[f64],
     tau: &[f64],
 ) -> Result<&'d DVector<f64>, DynamicsError> {
-    m.check_joint_vector("tau", tau)?;
+    check_vector("tau", tau, m.nq())?;
     nonlinear_effects(m, d, q, qd)?;
     crba::mass_matrix(m, d);
     for (i, x) in d.qdd.iter_mut().enumerate() {

@@ -5,6 +5,7 @@
 
 use nalgebra::Matrix6xX;
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::{update_local, update_world};
@@ -19,7 +20,7 @@ pub fn tool_jacobian<'d>(
     q: &[f64],
 ) -> Result<&'d Matrix6xX<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
+    check_vector("q", q, m.nq())?;
     update_local(m, d, q);
     update_world(m, d);
     let tool_body = m.tool().body;

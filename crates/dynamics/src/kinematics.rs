@@ -3,6 +3,7 @@
 
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion};
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::model::Model;
@@ -38,7 +39,7 @@ fn to_isometry(x: &Transform) -> Isometry3<f64> {
 /// world) and `d.world_from_tool`.
 pub fn forward_kinematics(m: &Model, d: &mut Data, q: &[f64]) -> Result<(), DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
+    check_vector("q", q, m.nq())?;
     update_local(m, d, q);
     update_world(m, d);
     for (out, x) in d.world_from_body.iter_mut().zip(&d.world) {

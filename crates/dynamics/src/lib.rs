@@ -30,6 +30,7 @@
 //! # }
 //! ```
 
+mod check;
 mod coriolis;
 mod crba;
 mod data;
@@ -51,6 +52,7 @@ mod spatial;
 mod trig;
 mod urdf;
 
+pub use check::{ArgumentError, check_finite, check_len, check_vector};
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use data::Data;

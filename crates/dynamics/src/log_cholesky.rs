@@ -19,8 +19,9 @@
 
 use nalgebra::{Cholesky, Matrix3, Vector3};
 
+use crate::check::check_finite;
 use crate::error::DynamicsError;
-use crate::model::{RigidInertia, check_finite, check_inertia};
+use crate::model::{RigidInertia, check_inertia};
 
 /// The log-Cholesky parameters of a [`RigidInertia`] (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -68,7 +69,7 @@ impl RigidInertia {
     /// The log-Cholesky parameters of this inertia (see the module docs).
     ///
     /// # Errors
-    /// [`DynamicsError::NonFinite`] or [`DynamicsError::NonPositiveMass`] for a bad mass or
+    /// [`crate::ArgumentError::NonFinite`] or [`DynamicsError::NonPositiveMass`] for a bad mass or
     /// centre of mass; [`DynamicsError::InertiaNotPositiveDefinite`] or
     /// [`DynamicsError::TriangleInequality`] for a rotational inertia that is not strictly
     /// physical (then `J` has no Cholesky factor).
@@ -117,7 +118,7 @@ impl RigidInertia {
     ///
     /// # Errors
     /// [`DynamicsError::InvalidSpread`] for a negative or non-finite spread;
-    /// [`DynamicsError::NonFinite`] for a non-finite draw; the errors of
+    /// [`crate::ArgumentError::NonFinite`] for a non-finite draw; the errors of
     /// [`RigidInertia::to_log_cholesky`] for an input that is not strictly physical; and those
     /// of the physicality check for a draw so far out that the result leaves floating-point
     /// range.

@@ -10,6 +10,7 @@ use std::path::Path;
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::check::{check_finite, check_vector};
 use crate::description::ModelDescription;
 use crate::error::DynamicsError;
 use crate::joint::JointModel;
@@ -211,7 +212,7 @@ impl Model {
             });
         }
         check_isometry(
-            &format!("tool frame `{}` placement", tool.name),
+            format!("tool frame `{}` placement", tool.name),
             &tool.body_from_frame,
         )?;
         let joints = bodies.iter().map(JointModel::new).collect();
@@ -391,10 +392,10 @@ impl Model {
     /// each `>= 0`.
     ///
     /// # Errors
-    /// [`DynamicsError::SizeMismatch`], [`DynamicsError::NonFinite`], or
+    /// [`crate::ArgumentError::SizeMismatch`], [`crate::ArgumentError::NonFinite`], or
     /// [`DynamicsError::InvalidJointParameter`] for a negative value.
     pub fn set_armature(&mut self, armature: &[f64]) -> Result<(), DynamicsError> {
-        self.check_joint_vector("armature", armature)?;
+        check_vector("armature", armature, self.nq())?;
         if let Some(i) = armature.iter().position(|&a| a < 0.0) {
             return Err(DynamicsError::InvalidJointParameter {
                 joint: self.bodies[i].joint_name.clone(),
@@ -411,7 +412,7 @@ impl Model {
     /// folded into the tool's body.
     ///
     /// # Errors
-    /// [`DynamicsError::NoSuchBody`] for `i >= nq()`; [`DynamicsError::NonFinite`],
+    /// [`DynamicsError::NoSuchBody`] for `i >= nq()`; [`crate::ArgumentError::NonFinite`],
     /// [`DynamicsError::NonPositiveMass`], [`DynamicsError::InertiaNotPositiveDefinite`] or
     /// [`DynamicsError::TriangleInequality`] for an inertia [`Model::new`] would refuse.
     pub fn set_body_inertia(
@@ -448,37 +449,11 @@ impl Model {
         };
         own.combined(&payload, &self.tool.body_from_frame)
     }
-
-    /// Checks that a joint-space argument has length `nq` and finite entries.
-    pub(crate) fn check_joint_vector(
-        &self,
-        what: &'static str,
-        v: &[f64],
-    ) -> Result<(), DynamicsError> {
-        if v.len() != self.nq() {
-            return Err(DynamicsError::SizeMismatch {
-                what,
-                expected: self.nq(),
-                got: v.len(),
-            });
-        }
-        check_finite(what, v)
-    }
 }
 
-pub(crate) fn check_finite(what: &str, v: &[f64]) -> Result<(), DynamicsError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(DynamicsError::NonFinite {
-            what: what.to_owned(),
-            index,
-        }),
-        None => Ok(()),
-    }
-}
-
-fn check_isometry(what: &str, x: &Isometry3<f64>) -> Result<(), DynamicsError> {
-    check_finite(what, x.translation.vector.as_slice())?;
-    check_finite(what, x.rotation.coords.as_slice())
+fn check_isometry(what: String, x: &Isometry3<f64>) -> Result<(), DynamicsError> {
+    check_finite(what.clone(), x.translation.vector.as_slice())?;
+    Ok(check_finite(what, x.rotation.coords.as_slice())?)
 }
 
 /// Symmetric, positive definite (semi-definite unless `strict`), and principal moments obeying
@@ -528,9 +503,9 @@ fn validate_body(i: usize, b: &Body) -> Result<(), DynamicsError> {
             axis: [axis.x, axis.y, axis.z],
         });
     }
-    check_isometry(&what("parent_from_joint"), &b.parent_from_joint)?;
+    check_isometry(what("parent_from_joint"), &b.parent_from_joint)?;
     let l = &b.limits;
-    check_finite(&what("friction, damping"), &[b.friction, b.damping])?;
+    check_finite(what("friction, damping"), &[b.friction, b.damping])?;
     let bad = |what: &'static str, value: f64| DynamicsError::InvalidJointParameter {
         joint: b.joint_name.clone(),
         what,
@@ -553,9 +528,9 @@ fn validate_body(i: usize, b: &Body) -> Result<(), DynamicsError> {
         return Err(bad("velocity limit", l.velocity));
     }
     let inertia = &b.inertia;
-    check_finite(&what("mass"), &[inertia.mass])?;
-    check_finite(&what("centre of mass"), inertia.com.as_slice())?;
-    check_finite(&what("inertia"), inertia.inertia_about_com.as_slice())?;
+    check_finite(what("mass"), &[inertia.mass])?;
+    check_finite(what("centre of mass"), inertia.com.as_slice())?;
+    check_finite(what("inertia"), inertia.inertia_about_com.as_slice())?;
     if inertia.mass <= 0.0 {
         return Err(DynamicsError::NonPositiveMass {
             what: what("").trim_end().to_owned(),

@@ -26,6 +26,7 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::update_local;
@@ -125,10 +126,10 @@ fn check(
     qdd_r: &[f64],
 ) -> Result<(), DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
-    m.check_joint_vector("qd", qd)?;
-    m.check_joint_vector("qd_r", qd_r)?;
-    m.check_joint_vector("qdd_r", qdd_r)
+    check_vector("q", q, m.nq())?;
+    check_vector("qd", qd, m.nq())?;
+    check_vector("qd_r", qd_r, m.nq())?;
+    Ok(check_vector("qdd_r", qdd_r, m.nq())?)
 }
 
 /// Forward pass: `d.v` (actual), `d.v_ref` and `d.a` (reference, gravity included as the base

@@ -3,6 +3,7 @@
 
 use nalgebra::DVector;
 
+use crate::check::check_vector;
 use crate::data::Data;
 use crate::error::DynamicsError;
 use crate::kinematics::update_local;
@@ -31,9 +32,9 @@ pub fn rnea<'d>(
     qdd: &[f64],
 ) -> Result<&'d DVector<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
-    m.check_joint_vector("qd", qd)?;
-    m.check_joint_vector("qdd", qdd)?;
+    check_vector("q", q, m.nq())?;
+    check_vector("qd", qd, m.nq())?;
+    check_vector("qdd", qdd, m.nq())?;
     pass(m, d, q, qd, qdd, Terms::All);
     Ok(&d.tau)
 }
@@ -47,8 +48,8 @@ pub fn nonlinear_effects<'d>(
     qd: &[f64],
 ) -> Result<&'d DVector<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
-    m.check_joint_vector("qd", qd)?;
+    check_vector("q", q, m.nq())?;
+    check_vector("qd", qd, m.nq())?;
     pass(m, d, q, qd, qd, Terms::NonlinearEffects);
     Ok(&d.nle)
 }
@@ -61,7 +62,7 @@ pub fn gravity<'d>(
     q: &[f64],
 ) -> Result<&'d DVector<f64>, DynamicsError> {
     d.check(m)?;
-    m.check_joint_vector("q", q)?;
+    check_vector("q", q, m.nq())?;
     pass(m, d, q, q, q, Terms::Gravity);
     Ok(&d.generalized_gravity)
 }

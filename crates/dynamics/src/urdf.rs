@@ -28,11 +28,10 @@ use std::collections::HashMap;
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
+use crate::check::check_finite;
 use crate::error::DynamicsError;
 use crate::locked::{LockReason, LockedJoint};
-use crate::model::{
-    Body, Frame, JointKind, JointLimits, Model, RigidInertia, check_finite, check_inertia,
-};
+use crate::model::{Body, Frame, JointKind, JointLimits, Model, RigidInertia, check_inertia};
 
 /// Deepest XML element nesting accepted. URDF needs five levels (robot, link, visual,
 /// geometry, mesh); extensions such as `<gazebo>` or `<transmission>` blocks add a few.
@@ -143,7 +142,7 @@ pub(crate) fn build(
         let joint = &robot.joints[j];
         let child = link_index[joint.child.link.as_str()];
         let what = format!("joint `{}` origin", joint.name);
-        let body_from_joint = body_from_link * pose(&what, &joint.origin)?;
+        let body_from_joint = body_from_link * pose(what, &joint.origin)?;
         let kind = match joint.joint_type {
             urdf_rs::JointType::Fixed => None,
             urdf_rs::JointType::Revolute | urdf_rs::JointType::Continuous => {
@@ -259,7 +258,7 @@ fn locked_joints(
                 m.joint
             )));
         }
-        check_finite(&format!("lock position of joint `{name}`"), &[*q])?;
+        check_finite(format!("lock position of joint `{name}`"), &[*q])?;
         requested.insert(name.as_str(), *q);
     }
     let mut locked = Vec::new();
@@ -278,7 +277,7 @@ fn locked_joints(
             let position =
                 m.multiplier.unwrap_or(1.0) * master.unwrap_or(0.0) + m.offset.unwrap_or(0.0);
             check_finite(
-                &format!("mimic joint `{}` position", joint.name),
+                format!("mimic joint `{}` position", joint.name),
                 &[position],
             )?;
             locked.push(LockedJoint {
@@ -322,7 +321,7 @@ fn displacement(
 
 /// The joint's axis, normalised; a non-finite or zero axis is an error.
 fn unit_axis(joint: &urdf_rs::Joint) -> Result<Unit<Vector3<f64>>, DynamicsError> {
-    check_finite(&format!("joint `{}` axis", joint.name), &joint.axis.xyz.0)?;
+    check_finite(format!("joint `{}` axis", joint.name), &joint.axis.xyz.0)?;
     Unit::try_new(Vector3::from(joint.axis.xyz.0), 1e-12).ok_or_else(|| DynamicsError::BadAxis {
         joint: joint.name.clone(),
         axis: joint.axis.xyz.0,
@@ -444,7 +443,7 @@ fn attribute(tag: &str, key: &str) -> Option<String> {
 }
 
 /// URDF `<origin xyz rpy>`: `Trans(xyz) · Rz(yaw) Ry(pitch) Rx(roll)`.
-fn pose(what: &str, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, DynamicsError> {
+fn pose(what: String, p: &urdf_rs::Pose) -> Result<Isometry3<f64>, DynamicsError> {
     check_finite(
         what,
         &[p.xyz[0], p.xyz[1], p.xyz[2], p.rpy[0], p.rpy[1], p.rpy[2]],
@@ -460,9 +459,9 @@ fn inertia(link: &urdf_rs::Link) -> Result<RigidInertia, DynamicsError> {
     let what = format!("link `{}` inertial", link.name);
     let inertial = &link.inertial;
     let i = &inertial.inertia;
-    let com_frame = pose(&what, &inertial.origin)?;
+    let com_frame = pose(what.clone(), &inertial.origin)?;
     let mass = inertial.mass.value;
-    check_finite(&what, &[mass, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz])?;
+    check_finite(what, &[mass, i.ixx, i.ixy, i.ixz, i.iyy, i.iyz, i.izz])?;
     let in_com_frame = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );

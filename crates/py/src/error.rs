@@ -132,8 +132,7 @@ impl Class {
 fn dynamics_class(err: &dynamics::DynamicsError) -> Class {
     use dynamics::DynamicsError as E;
     match err {
-        E::SizeMismatch { .. }
-        | E::NonFinite { .. }
+        E::Argument(_)
         | E::InvalidJointParameter {
             what: "armature", ..
         }

@@ -7,7 +7,7 @@
 use crate::common;
 
 use common::*;
-use dynamics::{Data, DynamicsError, Model};
+use dynamics::{ArgumentError, Data, DynamicsError, Model};
 use nalgebra::{DMatrix, DVector};
 
 const STATES: u64 = 10;
@@ -153,15 +153,18 @@ fn set_armature_refuses_bad_values() {
     let mut m = ur5();
     assert!(matches!(
         m.set_armature(&[0.1; 5]),
-        Err(DynamicsError::SizeMismatch {
-            what: "armature",
+        Err(DynamicsError::Argument(ArgumentError::SizeMismatch {
+            what,
             expected: 6,
             got: 5
-        })
+        })) if what == "armature"
     ));
     assert!(matches!(
         m.set_armature(&[0.1, 0.1, f64::NAN, 0.1, 0.1, 0.1]),
-        Err(DynamicsError::NonFinite { index: 2, .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite {
+            index: 2,
+            ..
+        }))
     ));
     let err = m
         .set_armature(&[0.1, 0.1, 0.1, -0.1, 0.1, 0.1])

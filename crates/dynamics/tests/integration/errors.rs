@@ -5,7 +5,7 @@
 use crate::common;
 
 use common::*;
-use dynamics::{Data, DynamicsError, Model, Payload};
+use dynamics::{ArgumentError, Data, DynamicsError, Model, Payload};
 use nalgebra::{Matrix3, Vector3};
 
 const INERTIAL: &str = r#"<inertial><origin xyz="0 0 0.1" rpy="0 0 0"/><mass value="1"/>
@@ -167,19 +167,25 @@ fn inertial_errors() {
 fn non_finite_numbers() {
     assert!(matches!(
         edit(r#"xyz="0 0 0.3""#, r#"xyz="0 nan 0.3""#),
-        Err(DynamicsError::NonFinite { index: 1, .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite {
+            index: 1,
+            ..
+        }))
     ));
     assert!(matches!(
         edit(r#"rpy="0.5 0 0""#, r#"rpy="0.5 0 inf""#),
-        Err(DynamicsError::NonFinite { index: 5, .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite {
+            index: 5,
+            ..
+        }))
     ));
     assert!(matches!(
         edit(r#"<mass value="1"/>"#, r#"<mass value="NaN"/>"#),
-        Err(DynamicsError::NonFinite { .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite { .. }))
     ));
     assert!(matches!(
         edit(r#"<axis xyz="0 1 0"/>"#, r#"<axis xyz="0 inf 0"/>"#),
-        Err(DynamicsError::NonFinite { .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite { .. }))
     ));
 }
 
@@ -267,22 +273,25 @@ fn joint_space_arguments_are_checked() {
     let ok = [0.0; 6];
     assert!(matches!(
         dynamics::rnea(&m, &mut d, &ok, &[0.0; 5], &ok),
-        Err(DynamicsError::SizeMismatch {
-            what: "qd",
+        Err(DynamicsError::Argument(ArgumentError::SizeMismatch {
+            what,
             expected: 6,
             got: 5
-        })
+        })) if what == "qd"
     ));
     let mut bad = ok;
     bad[3] = f64::NAN;
     assert!(matches!(
         dynamics::forward_dynamics(&m, &mut d, &ok, &ok, &bad),
-        Err(DynamicsError::NonFinite { index: 3, .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite {
+            index: 3,
+            ..
+        }))
     ));
     let other = random_tree(5, 3, false);
     assert!(matches!(
         dynamics::crba(&other, &mut d, &[0.0; 3]),
-        Err(DynamicsError::SizeMismatch { .. })
+        Err(DynamicsError::Argument(ArgumentError::SizeMismatch { .. }))
     ));
 }
 
@@ -302,11 +311,11 @@ fn payload_and_gravity_are_validated() {
     p.com_in_tool.x = f64::INFINITY;
     assert!(matches!(
         m.set_payload(p),
-        Err(DynamicsError::NonFinite { .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite { .. }))
     ));
     assert!(matches!(
         m.set_gravity(Vector3::new(0.0, f64::NAN, 0.0)),
-        Err(DynamicsError::NonFinite { .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite { .. }))
     ));
     assert_eq!(m.payload(), &Payload::none());
 }
@@ -365,7 +374,10 @@ fn every_check_of_a_body_and_a_payload_refuses_its_bad_value() {
     );
     let nan_origin = refused(&|b| b.parent_from_joint.translation.vector.y = f64::NAN);
     assert!(
-        matches!(nan_origin, DynamicsError::NonFinite { .. }),
+        matches!(
+            nan_origin,
+            DynamicsError::Argument(ArgumentError::NonFinite { .. })
+        ),
         "{nan_origin:?}"
     );
 

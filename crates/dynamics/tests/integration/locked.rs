@@ -10,7 +10,7 @@ use crate::common;
 
 use std::path::PathBuf;
 
-use dynamics::{Data, DynamicsError, LockReason, Model};
+use dynamics::{ArgumentError, Data, DynamicsError, LockReason, Model};
 
 const TOOL: &str = "panda_hand_tcp";
 
@@ -166,7 +166,10 @@ fn a_lock_that_cannot_be_done_is_a_typed_error_naming_the_joint() {
     );
     let err = build(&[lock("panda_joint1", f64::NAN)]).unwrap_err();
     assert!(
-        matches!(err, DynamicsError::NonFinite { .. }) && err.to_string().contains("panda_joint1"),
+        matches!(
+            err,
+            DynamicsError::Argument(ArgumentError::NonFinite { .. })
+        ) && err.to_string().contains("panda_joint1"),
         "{err}"
     );
     let orphan = xml.replace(

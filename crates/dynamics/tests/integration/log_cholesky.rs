@@ -8,7 +8,7 @@
 use crate::common;
 
 use common::*;
-use dynamics::{Data, DynamicsError, InertiaSpread, Model, Payload, RigidInertia};
+use dynamics::{ArgumentError, Data, DynamicsError, InertiaSpread, Model, Payload, RigidInertia};
 use nalgebra::{Matrix3, Matrix4, SymmetricEigen, Vector3};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
@@ -153,7 +153,10 @@ fn perturbation_refuses_bad_spreads_draws_and_bodies() {
     draws[4] = f64::NAN;
     assert!(matches!(
         r.perturbed(&spread(0.1), &draws),
-        Err(DynamicsError::NonFinite { index: 4, .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite {
+            index: 4,
+            ..
+        }))
     ));
     // a rod's inertia (triangle inequality with equality) has no log-Cholesky parameters
     let rod = RigidInertia {

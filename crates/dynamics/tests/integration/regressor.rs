@@ -10,7 +10,7 @@
 use crate::common;
 
 use common::*;
-use dynamics::{Data, DynamicsError, Model, Payload, RigidInertia};
+use dynamics::{ArgumentError, Data, DynamicsError, Model, Payload, RigidInertia};
 use nalgebra::{DVector, Matrix3, Vector3};
 
 const STATES: u64 = 12;
@@ -150,21 +150,23 @@ fn regressor_arguments_are_checked() {
         let err = dynamics::slotine_li_regressor(&m, &mut d, args[0], args[1], args[2], args[3])
             .unwrap_err();
         assert!(
-            matches!(err, DynamicsError::SizeMismatch { what, expected: 6, got: 5 } if what == which),
+            matches!(&err, DynamicsError::Argument(ArgumentError::SizeMismatch { what, expected: 6, got: 5 }) if what == which),
             "{which}: {err:?}"
         );
         let err = dynamics::slotine_li_torque(&m, &mut d, args[0], args[1], args[2], args[3])
             .unwrap_err();
-        assert!(matches!(err, DynamicsError::SizeMismatch { what, .. } if what == which));
+        assert!(
+            matches!(err, DynamicsError::Argument(ArgumentError::SizeMismatch { what, .. }) if what == which)
+        );
     }
     let nan = [0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0];
     assert!(matches!(
         dynamics::joint_torque_regressor(&m, &mut d, &ok, &ok, &nan),
-        Err(DynamicsError::NonFinite { .. })
+        Err(DynamicsError::Argument(ArgumentError::NonFinite { .. }))
     ));
     let other = random_tree(3, 4, false);
     assert!(matches!(
         dynamics::joint_torque_regressor(&other, &mut d, &ok[..4], &ok[..4], &ok[..4]),
-        Err(DynamicsError::SizeMismatch { .. })
+        Err(DynamicsError::Argument(ArgumentError::SizeMismatch { .. }))
     ));
 }

@@ -77,13 +77,17 @@ fn array_rows() -> Vec<ArrayRow> {
         Bad {
             name: "rnea: q too short",
             input: || rnea(&Q[..5], &Z, &Z),
-            variant: variant!(HarnessError::Dynamics(DynamicsError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 5, expected 6"],
         },
         Bad {
             name: "rnea: NaN in qd",
             input: || rnea(&Q, &with_nan(2), &Z),
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[2] is not finite"],
         },
         Bad {
@@ -93,7 +97,9 @@ fn array_rows() -> Vec<ArrayRow> {
                 dynamics::forward_dynamics(&m, &mut Data::new(&m), &Q, &Z, &with_inf(4, 1.0))?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[4] is not finite"],
         },
         Bad {
@@ -103,7 +109,9 @@ fn array_rows() -> Vec<ArrayRow> {
                 dynamics::crba(&m, &mut Data::new(&m), &[0.0; 7])?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 7, expected 6"],
         },
         Bad {
@@ -113,7 +121,9 @@ fn array_rows() -> Vec<ArrayRow> {
                 ur5().set_payload(Payload::point_mass(1.0, com))?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["payload", "[1] is not finite"],
         },
         Bad {

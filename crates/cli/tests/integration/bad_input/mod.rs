@@ -21,7 +21,7 @@ use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::path::{Path, PathBuf};
 
 use controllers::{Backstepping, BacksteppingGains, ControllerError, Quintic, Reference};
-use dynamics::{Data, DynamicsError, Model, Payload};
+use dynamics::{ArgumentError, Data, DynamicsError, Model, Payload};
 use harness::{
     Assets, Case, CaseError, CaseSpec, ClosedLoop, ControllerKind, HarnessError, Robot, RobotSpec,
     RunOptions, Testbed,

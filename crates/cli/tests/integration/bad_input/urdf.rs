@@ -67,7 +67,7 @@ fn urdf_rows() -> Vec<UrdfRow> {
         Bad {
             name: "non-finite origin",
             input: |u| edit(u, r#"xyz="-0.425 0 0""#, r#"xyz="-0.425 nan 0""#),
-            variant: variant!(DynamicsError::NonFinite { .. }),
+            variant: variant!(DynamicsError::Argument(ArgumentError::NonFinite { .. })),
             names: &["joint `elbow_joint` origin[1] is not finite"],
         },
         Bad {
