@@ -376,9 +376,10 @@ impl HarnessError {
     /// became non-finite): a result of a benchmark, not a failure of it.
     pub fn is_divergence(&self) -> bool {
         match self {
-            HarnessError::Sim(sim::SimError::Diverged { .. } | sim::SimError::NonFinite { .. }) => {
-                true
-            }
+            HarnessError::Sim(
+                sim::SimError::Diverged { .. }
+                | sim::SimError::Argument(dynamics::ArgumentError::NonFinite { .. }),
+            ) => true,
             HarnessError::InRun { source, .. } | HarnessError::Logged { source, .. } => {
                 source.is_divergence()
             }

@@ -146,10 +146,7 @@ fn dynamics_class(err: &dynamics::DynamicsError) -> Class {
 fn sim_class(err: &sim::SimError) -> Class {
     use sim::SimError as E;
     match err {
-        E::SizeMismatch { .. }
-        | E::NonFinite { .. }
-        | E::InvalidConfig { .. }
-        | E::InvalidJointParameter { .. } => Class::Input,
+        E::Argument(_) | E::InvalidConfig { .. } | E::InvalidJointParameter { .. } => Class::Input,
         E::Dynamics(inner) => dynamics_class(inner),
         E::Diverged { .. } | E::ResetRequired { .. } => Class::Divergence,
         _ => Class::Sim,

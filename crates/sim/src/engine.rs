@@ -5,10 +5,9 @@
 //! saturation, measures the acceleration by a backward difference of `qd`, places the tool by
 //! forward kinematics on the model, and guards the new state against divergence.
 
-use dynamics::{Data, Model, Payload};
+use dynamics::{Data, Model, Payload, check_vector};
 use nalgebra::DVector;
 
-use crate::plant::checks::check_vector;
 use crate::readout::{clamp_command, divergence, finish_step};
 use crate::{SimError, SpeedGuard, State};
 
@@ -115,7 +114,7 @@ impl EnginePlant {
     /// Puts the arm at `(q, qd)`, as [`crate::Plant::reset`] does.
     ///
     /// # Errors
-    /// [`SimError::SizeMismatch`] or [`SimError::NonFinite`] for a bad `q` or `qd`;
+    /// [`SimError::Argument`] for a `q` or `qd` of the wrong length or not finite;
     /// [`SimError::EngineFailed`] if the engine refuses.
     pub fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<&State, SimError> {
         check_vector("q", q, self.nq())?;

@@ -4,24 +4,10 @@
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum SimError {
-    /// A joint-space vector has the wrong length.
-    #[error("{what} has length {got}, expected {expected}")]
-    SizeMismatch {
-        /// The argument (`"q"`, `"qd"`, `"tau"`, `"friction"`, `"damping"`).
-        what: &'static str,
-        /// The plant's `nq`.
-        expected: usize,
-        /// The length passed.
-        got: usize,
-    },
-    /// An input is NaN or infinite.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// The argument (`"q"`, `"qd"`, `"tau"`, ...).
-        what: &'static str,
-        /// The element index in that argument.
-        index: usize,
-    },
+    /// A joint-space argument (`q`, `qd`, `tau`, `friction`, `damping`, `stribeck`) has the
+    /// wrong length, or an input is NaN or infinite.
+    #[error(transparent)]
+    Argument(#[from] dynamics::ArgumentError),
     /// A configuration value is out of range (`dt`, `substeps`, `max_speed`).
     #[error("plant configuration: {what} = {value} is out of range")]
     InvalidConfig {

@@ -81,6 +81,33 @@ fn the_saturated_step_count_is_the_steps_commanding_beyond_an_effort_limit() {
 }
 
 #[test]
+fn a_non_finite_torque_on_the_plant_is_a_divergence_and_a_wrong_length_is_not() {
+    // a controller whose torque turns NaN has lost the arm (a benchmark result); a torque of
+    // the wrong length, or a NaN the model rejects before the plant, is a bug of the caller
+    let mut plant = sim::Plant::new(&common::ur5().model, sim::PlantConfig::default()).unwrap();
+    let nan = HarnessError::from(
+        plant
+            .step(&[0.0, f64::NAN, 0.0, 0.0, 0.0, 0.0])
+            .unwrap_err(),
+    );
+    assert!(nan.is_divergence(), "{nan}");
+    let in_run = HarnessError::InRun {
+        run: "a run".to_owned(),
+        source: Box::new(nan),
+    };
+    assert!(in_run.is_divergence(), "{in_run}");
+    let short = HarnessError::from(plant.step(&[0.0; 5]).unwrap_err());
+    assert!(!short.is_divergence(), "{short}");
+    let model = sim::SimError::from(
+        common::ur5()
+            .model
+            .set_gravity(nalgebra::Vector3::new(0.0, 0.0, f64::NAN))
+            .unwrap_err(),
+    );
+    assert!(!HarnessError::from(model).is_divergence());
+}
+
+#[test]
 fn a_lost_runs_error_says_how_its_log_ended() {
     // case 2 with a payload of 500 kg that backstepping does not know: it loses the arm
     let mut heavy = common::case(2);

@@ -20,7 +20,7 @@ impl Plant {
     ///
     /// # Errors
     /// [`SimError::InvalidConfig`] for a non-positive or non-finite `dt`, a non-positive
-    /// `max_speed`, or zero `substeps` or `friction_iterations`; [`SimError::SizeMismatch`] or
+    /// `max_speed`, or zero `substeps` or `friction_iterations`; [`SimError::Argument`] or
     /// [`SimError::InvalidJointParameter`] for friction or damping overrides of the wrong
     /// length or with negative or non-finite entries, or Stribeck entries of the wrong length,
     /// with a negative or non-finite `static_excess` or a non-positive or non-finite

@@ -5,19 +5,18 @@
 //! (`checks`) each have their file.
 
 mod build;
-pub(crate) mod checks;
+mod checks;
 mod divergence;
 mod effort;
 mod joint;
 mod parameters;
 
-use dynamics::{Model, Payload};
+use dynamics::{Model, Payload, check_vector};
 use nalgebra::{DVector, Isometry3};
 use rapier3d_f64::prelude::{Multibody, MultibodyIndex, MultibodyJointSet, PhysicsWorld};
 
 use crate::convert;
 use crate::{FrictionModel, SimError, State, Stribeck};
-use checks::check_vector;
 use joint::Joint;
 
 /// A UR5 (or any serial/tree arm a [`dynamics::Model`] describes) simulated by Rapier's
@@ -133,7 +132,7 @@ impl Plant {
     /// cleared. Payload, friction and damping are kept.
     ///
     /// # Errors
-    /// [`SimError::SizeMismatch`] or [`SimError::NonFinite`] for a bad `q` or `qd`.
+    /// [`SimError::Argument`] for a `q` or `qd` of the wrong length or not finite.
     pub fn reset(&mut self, q: &[f64], qd: &[f64]) -> Result<&State, SimError> {
         check_vector("q", q, self.nq())?;
         check_vector("qd", qd, self.nq())?;
@@ -170,7 +169,7 @@ impl Plant {
     /// elsewhere. A prismatic joint's force pair acts at the body origin, so its moments cancel.
     ///
     /// # Errors
-    /// [`SimError::SizeMismatch`] / [`SimError::NonFinite`] for a bad `tau` (nothing is stepped);
+    /// [`SimError::Argument`] for a bad `tau` (nothing is stepped);
     /// [`SimError::Diverged`] if the new state is non-finite or a speed exceeds its guard;
     /// [`Plant::state`] then shows the offending state, and further steps give
     /// [`SimError::ResetRequired`] until a [`Plant::reset`].

@@ -29,7 +29,7 @@ impl Plant {
     /// it.
     ///
     /// # Errors
-    /// [`SimError::SizeMismatch`] or [`SimError::InvalidJointParameter`].
+    /// [`SimError::Argument`] for the wrong length, or [`SimError::InvalidJointParameter`].
     pub fn set_friction(&mut self, friction: &[f64]) -> Result<(), SimError> {
         check_joint_parameters(&self.joint_names, "friction", friction)?;
         self.friction.copy_from_slice(friction);
@@ -41,7 +41,7 @@ impl Plant {
     /// Replaces the viscous damping of every joint (N·m·s/rad or N·s/m).
     ///
     /// # Errors
-    /// [`SimError::SizeMismatch`] or [`SimError::InvalidJointParameter`].
+    /// [`SimError::Argument`] for the wrong length, or [`SimError::InvalidJointParameter`].
     pub fn set_damping(&mut self, damping: &[f64]) -> Result<(), SimError> {
         check_joint_parameters(&self.joint_names, "damping", damping)?;
         self.multibody_mut().damping_mut().copy_from_slice(damping);

@@ -7,7 +7,7 @@
 
 use std::sync::{Arc, Mutex};
 
-use dynamics::{Data, Model, Payload};
+use dynamics::{ArgumentError, Data, Model, Payload};
 use nalgebra::Vector3;
 use sim::{Engine, EnginePlant, Plant, PlantConfig, SimError, SpeedGuard};
 
@@ -293,11 +293,11 @@ fn an_engines_failure_is_its_own_and_a_runaway_speed_is_a_divergence() {
     );
     assert!(matches!(
         runaway.step(&[0.0; 5]),
-        Err(SimError::SizeMismatch { what: "tau", .. })
+        Err(SimError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "tau"
     ));
     assert!(matches!(
         runaway.reset(&[f64::NAN; 6], &[0.0; 6]),
-        Err(SimError::NonFinite { what: "q", .. })
+        Err(SimError::Argument(ArgumentError::NonFinite { what, .. })) if what == "q"
     ));
     assert!(matches!(
         EnginePlant::new(

@@ -4,7 +4,7 @@
 use crate::common;
 
 use common::{rng, uniform, ur5};
-use dynamics::Data;
+use dynamics::{ArgumentError, Data};
 use sim::{Plant, PlantConfig, SimError, SpeedGuard};
 
 #[test]
@@ -48,26 +48,26 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
     let nan = [0.0, 0.0, f64::NAN, 0.0, 0.0, 0.0];
     assert!(matches!(
         plant.step(&nan),
-        Err(SimError::NonFinite {
-            what: "tau",
+        Err(SimError::Argument(ArgumentError::NonFinite {
+            what,
             index: 2
-        })
+        })) if what == "tau"
     ));
     let inf = [0.0, 0.0, 0.0, 0.0, f64::INFINITY, 0.0];
     assert!(matches!(
         plant.step(&inf),
-        Err(SimError::NonFinite {
-            what: "tau",
+        Err(SimError::Argument(ArgumentError::NonFinite {
+            what,
             index: 4
-        })
+        })) if what == "tau"
     ));
     assert!(matches!(
         plant.step(&[0.0; 5]),
-        Err(SimError::SizeMismatch {
-            what: "tau",
+        Err(SimError::Argument(ArgumentError::SizeMismatch {
+            what,
             expected: 6,
             got: 5
-        })
+        })) if what == "tau"
     ));
     assert_eq!(
         plant.state(),
@@ -76,14 +76,14 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
     );
     assert!(matches!(
         plant.reset(&nan, &[0.0; 6]),
-        Err(SimError::NonFinite {
-            what: "q",
+        Err(SimError::Argument(ArgumentError::NonFinite {
+            what,
             index: 2
-        })
+        })) if what == "q"
     ));
     assert!(matches!(
         plant.reset(&[0.0; 6], &[0.0; 7]),
-        Err(SimError::SizeMismatch { what: "qd", .. })
+        Err(SimError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "qd"
     ));
     assert!(matches!(
         plant.set_friction(&[-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]),
@@ -94,10 +94,10 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
     ));
     assert!(matches!(
         plant.set_damping(&[0.0; 3]),
-        Err(SimError::SizeMismatch {
-            what: "damping",
+        Err(SimError::Argument(ArgumentError::SizeMismatch {
+            what,
             ..
-        })
+        })) if what == "damping"
     ));
     let bad_payload = dynamics::Payload {
         mass: -1.0,
@@ -149,10 +149,10 @@ fn bad_inputs_are_typed_errors_and_step_nothing() {
     };
     assert!(matches!(
         Plant::new(&model, short),
-        Err(SimError::SizeMismatch {
-            what: "friction",
+        Err(SimError::Argument(ArgumentError::SizeMismatch {
+            what,
             ..
-        })
+        })) if what == "friction"
     ));
 }
 

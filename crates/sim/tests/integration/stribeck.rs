@@ -7,7 +7,7 @@
 use crate::common;
 
 use common::one_joint;
-use dynamics::{Data, JointKind, Model};
+use dynamics::{ArgumentError, Data, JointKind, Model};
 use nalgebra::Vector3;
 use sim::{FrictionModel, Plant, PlantConfig, SimError, Stribeck};
 
@@ -148,11 +148,11 @@ fn bad_stribeck_entries_are_refused() {
     };
     assert!(matches!(
         Plant::new(&turntable(), bad(1.0, 0.1, 2)),
-        Err(SimError::SizeMismatch {
-            what: "stribeck",
+        Err(SimError::Argument(ArgumentError::SizeMismatch {
+            what,
             expected: 1,
             got: 2
-        })
+        })) if what == "stribeck"
     ));
     for (excess, velocity, what) in [
         (-1.0, 0.1, "stribeck static_excess"),

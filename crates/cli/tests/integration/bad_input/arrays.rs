@@ -129,37 +129,49 @@ fn array_rows() -> Vec<ArrayRow> {
         Bad {
             name: "plant: tau too long",
             input: || step(&Q, &Z, &[0.0; 7]),
-            variant: variant!(HarnessError::Sim(SimError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["tau has length 7, expected 6"],
         },
         Bad {
             name: "plant: NaN torque",
             input: || step(&Q, &Z, &with_nan(1)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[1] is not finite"],
         },
         Bad {
             name: "plant: +inf torque",
             input: || step(&Q, &Z, &with_inf(0, 1.0)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[0] is not finite"],
         },
         Bad {
             name: "plant: -inf torque",
             input: || step(&Q, &Z, &with_inf(5, -1.0)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[5] is not finite"],
         },
         Bad {
             name: "plant: q too short",
             input: || step(&Q[..2], &Z, &Z),
-            variant: variant!(HarnessError::Sim(SimError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 2, expected 6"],
         },
         Bad {
             name: "plant: NaN velocity",
             input: || step(&Q, &with_nan(3), &Z),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[3] is not finite"],
         },
         Bad {
