@@ -7,6 +7,8 @@
 //! actually applied (after saturation), which is what an online learner trains on (paper eq. 8)
 //! and what the offset update compares with its reference acceleration (paper eq. 12).
 
+use dynamics::{check_len, check_vector};
+
 use crate::error::ControllerError;
 
 /// The desired motion at one control step, each slice of length `nq`.
@@ -84,44 +86,12 @@ pub(crate) fn check_torque_args(
     reference: &Reference<'_>,
     tau: &[f64],
 ) -> Result<(), ControllerError> {
-    check_inputs(
-        nq,
-        &[
-            ("q", q),
-            ("qd", qd),
-            ("q_d", reference.q),
-            ("qd_d", reference.qd),
-            ("qdd_d", reference.qdd),
-        ],
-    )?;
-    if tau.len() != nq {
-        return Err(ControllerError::SizeMismatch {
-            what: "tau",
-            expected: nq,
-            got: tau.len(),
-        });
-    }
-    Ok(())
-}
-
-/// Checks that every slice in `args` has length `nq` and finite entries.
-pub(crate) fn check_inputs(
-    nq: usize,
-    args: &[(&'static str, &[f64])],
-) -> Result<(), ControllerError> {
-    for (what, v) in args {
-        if v.len() != nq {
-            return Err(ControllerError::SizeMismatch {
-                what,
-                expected: nq,
-                got: v.len(),
-            });
-        }
-        if let Some(index) = v.iter().position(|x| !x.is_finite()) {
-            return Err(ControllerError::NonFinite { what, index });
-        }
-    }
-    Ok(())
+    check_vector("q", q, nq)?;
+    check_vector("qd", qd, nq)?;
+    check_vector("q_d", reference.q, nq)?;
+    check_vector("qd_d", reference.qd, nq)?;
+    check_vector("qdd_d", reference.qdd, nq)?;
+    Ok(check_len("tau", tau.len(), nq)?)
 }
 
 /// Checks a control period `dt` (s): finite and positive.

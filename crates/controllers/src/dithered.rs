@@ -4,6 +4,7 @@
 //! along them; the dither makes it vary while the controller's feedback keeps the arm on the
 //! quintic (not in the paper; the data collection's option).
 
+use dynamics::check_len;
 use rand_chacha::ChaCha8Rng;
 
 use crate::controller::{Controller, Reference, Telemetry};
@@ -24,13 +25,7 @@ impl Dithered {
         scale: Vec<f64>,
         rng: ChaCha8Rng,
     ) -> Result<Dithered, ControllerError> {
-        if scale.len() != inner.nq() {
-            return Err(ControllerError::SizeMismatch {
-                what: "dither scale",
-                expected: inner.nq(),
-                got: scale.len(),
-            });
-        }
+        check_len("dither scale", scale.len(), inner.nq())?;
         Ok(Dithered { inner, scale, rng })
     }
 }

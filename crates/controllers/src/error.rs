@@ -10,24 +10,9 @@ pub enum ControllerError {
     /// The neural-network bank failed (shape check, load, update).
     #[error("neural network: {0}")]
     Nn(#[from] nn::NnError),
-    /// A joint-space vector has the wrong length.
-    #[error("{what} has length {got}, expected {expected}")]
-    SizeMismatch {
-        /// The argument (`"q"`, `"tau"`, `"friction"`, ...).
-        what: &'static str,
-        /// The length required (usually the model's `nq`).
-        expected: usize,
-        /// The length passed.
-        got: usize,
-    },
-    /// A number is NaN or infinite.
-    #[error("{what}[{index}] is not finite")]
-    NonFinite {
-        /// The quantity.
-        what: &'static str,
-        /// The element index in that quantity.
-        index: usize,
-    },
+    /// A joint-space argument has the wrong length, or a number is NaN or infinite.
+    #[error(transparent)]
+    Argument(#[from] dynamics::ArgumentError),
     /// A parameter is out of its documented range.
     #[error("{what} = {value} is out of range ({reason})")]
     InvalidParameter {

@@ -56,13 +56,13 @@
 //! thread per controller; more threads are for one arm's loop on free cores
 //! (`idlearn run --net-threads 2`, bench `learned_step_net_threads2`).
 
-use dynamics::{Data, Model};
+use dynamics::{Data, Model, check_vector};
 use nn::{Bank, Normalizer, ParallelBank, SampleWindow, StepSize};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use crate::backstepping::BacksteppingGains;
-use crate::controller::{Controller, Reference, Telemetry, check_inputs};
+use crate::controller::{Controller, Reference, Telemetry};
 use crate::error::ControllerError;
 use crate::outer_loop::checked_reference_acceleration;
 
@@ -246,7 +246,11 @@ impl LearnedConfig {
                 reason: "at least 1 sample",
             });
         }
-        check_inputs(nq, &[("offset_reference_q", &self.offset_reference_q)])
+        Ok(check_vector(
+            "offset_reference_q",
+            &self.offset_reference_q,
+            nq,
+        )?)
     }
 }
 
@@ -515,10 +519,8 @@ impl Controller for LearnedController {
         qdd_measured: &[f64],
         tau_applied: &[f64],
     ) -> Result<(), ControllerError> {
-        check_inputs(
-            self.nq(),
-            &[("qdd_measured", qdd_measured), ("tau_applied", tau_applied)],
-        )?;
+        check_vector("qdd_measured", qdd_measured, self.nq())?;
+        check_vector("tau_applied", tau_applied, self.nq())?;
         if !std::mem::replace(&mut self.pending, false) {
             return Ok(());
         }

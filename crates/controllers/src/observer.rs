@@ -16,11 +16,11 @@
 //! periods of the torque the plant applied; `K_O·dt ≤ 1` keeps the discrete filter free of
 //! overshoot.
 
-use dynamics::{Data, Model};
+use dynamics::{Data, Model, check_vector};
 use nalgebra::DVector;
 
 use crate::backstepping::BacksteppingGains;
-use crate::controller::{Controller, Reference, Telemetry, check_inputs, check_period};
+use crate::controller::{Controller, Reference, Telemetry, check_period};
 use crate::error::ControllerError;
 use crate::outer_loop::checked_reference_acceleration;
 
@@ -143,10 +143,8 @@ impl Controller for MomentumObserver {
         qdd_measured: &[f64],
         tau_applied: &[f64],
     ) -> Result<(), ControllerError> {
-        check_inputs(
-            self.nq(),
-            &[("qdd_measured", qdd_measured), ("tau_applied", tau_applied)],
-        )?;
+        check_vector("qdd_measured", qdd_measured, self.nq())?;
+        check_vector("tau_applied", tau_applied, self.nq())?;
         for ((p, i), t) in self
             .expected_momentum
             .iter_mut()

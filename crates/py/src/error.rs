@@ -162,7 +162,7 @@ fn controller_class(err: &controllers::ControllerError) -> Class {
         E::Nn(nn::NnError::NonFinite { .. }) => Class::Input,
         E::Nn(nn::NnError::WorkerFailed { .. }) => Class::Controller,
         E::Nn(_) | E::BankMismatch { .. } => Class::Weights,
-        E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => Class::Input,
+        E::Argument(_) | E::InvalidParameter { .. } => Class::Input,
         _ => Class::Controller,
     }
 }

@@ -1,6 +1,6 @@
 //! Position-only inverse kinematics of the tool origin by damped least squares.
 
-use dynamics::{Data, Model};
+use dynamics::{ArgumentError, Data, Model, check_finite, check_len};
 use nalgebra::{Matrix3, Matrix3xX, Vector3};
 
 use super::sampler::check_joint_indices;
@@ -148,19 +148,8 @@ impl PositionIk {
         point: &Vector3<f64>,
         dq: &mut [f64],
     ) -> Result<f64, ControllerError> {
-        if dq.len() != self.model.nq() {
-            return Err(ControllerError::SizeMismatch {
-                what: "dq",
-                expected: self.model.nq(),
-                got: dq.len(),
-            });
-        }
-        if let Some(index) = point.iter().position(|x| !x.is_finite()) {
-            return Err(ControllerError::NonFinite {
-                what: "point",
-                index,
-            });
-        }
+        check_len("dq", dq.len(), self.model.nq())?;
+        check_finite("point", point.as_slice())?;
         let error = point - self.tool_position(q)?;
         let distance = error.norm();
         let clamped = if distance > self.settings.max_step {
@@ -178,10 +167,11 @@ impl PositionIk {
         let lambda_sq = self.settings.damping * self.settings.damping;
         let gram = &self.jacobian * self.jacobian.transpose() + Matrix3::identity() * lambda_sq;
         let Some(cholesky) = gram.cholesky() else {
-            return Err(ControllerError::NonFinite {
-                what: "tool Jacobian",
+            return Err(ArgumentError::NonFinite {
+                what: "tool Jacobian".into(),
                 index: 0,
-            });
+            }
+            .into());
         };
         let dq_free = self.jacobian.transpose() * cholesky.solve(&clamped);
         dq.fill(0.0);

@@ -2,7 +2,7 @@
 //! singular configurations, within its rated speeds, and within its effort limits under the
 //! computed-torque feedforward the path needs.
 
-use dynamics::{Data, Model};
+use dynamics::{Data, Model, check_len};
 
 use super::{PathCheck, Quintic};
 use crate::error::ControllerError;
@@ -161,13 +161,7 @@ impl LimitsCheck {
     /// feedforward torque.
     pub fn path_rejection(&mut self, path: &Quintic) -> Result<Option<Rejection>, ControllerError> {
         let nq = self.model.nq();
-        if path.nq() != nq {
-            return Err(ControllerError::SizeMismatch {
-                what: "trajectory",
-                expected: nq,
-                got: path.nq(),
-            });
-        }
+        check_len("trajectory", path.nq(), nq)?;
         for (joint, body) in self.model.bodies().iter().enumerate() {
             let speed = path.peak_speed(joint);
             if speed > self.limits.max_speed_fraction * body.limits.velocity {

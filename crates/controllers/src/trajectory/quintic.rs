@@ -1,5 +1,7 @@
 //! The joint-space quintic (paper §IV-B: "polynomial functions ... of 5th degree").
 
+use dynamics::{check_finite, check_len};
+
 use crate::error::ControllerError;
 
 /// A joint-space quintic from `start` to `target` in `duration` seconds with zero velocity and
@@ -30,13 +32,7 @@ impl Quintic {
         duration: f64,
         steps: usize,
     ) -> Result<Quintic, ControllerError> {
-        if target.len() != start.len() {
-            return Err(ControllerError::SizeMismatch {
-                what: "target",
-                expected: start.len(),
-                got: target.len(),
-            });
-        }
+        check_len("target", target.len(), start.len())?;
         check_finite("start", start)?;
         check_finite("target", target)?;
         if !(duration.is_finite() && duration > 0.0) {
@@ -106,15 +102,9 @@ impl Quintic {
         qdd: &mut [f64],
     ) -> Result<(), ControllerError> {
         let n = self.nq();
-        for (what, len) in [("q", q.len()), ("qd", qd.len()), ("qdd", qdd.len())] {
-            if len != n {
-                return Err(ControllerError::SizeMismatch {
-                    what,
-                    expected: n,
-                    got: len,
-                });
-            }
-        }
+        check_len("q", q.len(), n)?;
+        check_len("qd", qd.len(), n)?;
+        check_len("qdd", qdd.len(), n)?;
         let (p, dp, ddp) = self.profile(t);
         for j in 0..n {
             let delta = self.target[j] - self.start[j];
@@ -127,13 +117,7 @@ impl Quintic {
 
     /// Writes the desired position at `t` only (a cheaper [`Quintic::sample`]).
     pub fn position(&self, t: f64, q: &mut [f64]) -> Result<(), ControllerError> {
-        if q.len() != self.nq() {
-            return Err(ControllerError::SizeMismatch {
-                what: "q",
-                expected: self.nq(),
-                got: q.len(),
-            });
-        }
+        check_len("q", q.len(), self.nq())?;
         let (p, _, _) = self.profile(t);
         for (j, qj) in q.iter_mut().enumerate() {
             *qj = lerp(self.start[j], self.target[j], p);
@@ -174,13 +158,6 @@ impl Quintic {
 /// `a·(1 − p) + b·p`, exact at both ends (`p = 0` gives `a`, `p = 1` gives `b`).
 fn lerp(a: f64, b: f64, p: f64) -> f64 {
     a * (1.0 - p) + b * p
-}
-
-fn check_finite(what: &'static str, v: &[f64]) -> Result<(), ControllerError> {
-    match v.iter().position(|x| !x.is_finite()) {
-        Some(index) => Err(ControllerError::NonFinite { what, index }),
-        None => Ok(()),
-    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! Random start and target configurations, redrawn until the whole quintic passes the
 //! workspace check (rejection sampling).
 
-use dynamics::Model;
+use dynamics::{Model, check_len};
 use rand::Rng;
 
 use super::{PAPER_DURATION, PAPER_STEPS, PathCheck, Quintic, WorkspaceCheck, WorkspaceMargins};
@@ -127,21 +127,11 @@ impl TrajectorySampler {
 
 impl JointBox {
     /// Checks the box against an `nq`-joint arm: one bound of each per joint
-    /// ([`ControllerError::SizeMismatch`]), each lower bound finite and below its upper bound
+    /// ([`ControllerError::Argument`]), each lower bound finite and below its upper bound
     /// ([`ControllerError::InvalidParameter`]).
     pub fn check(&self, nq: usize) -> Result<(), ControllerError> {
-        for (what, len) in [
-            ("joint_box.lower", self.lower.len()),
-            ("joint_box.upper", self.upper.len()),
-        ] {
-            if len != nq {
-                return Err(ControllerError::SizeMismatch {
-                    what,
-                    expected: nq,
-                    got: len,
-                });
-            }
-        }
+        check_len("joint_box.lower", self.lower.len(), nq)?;
+        check_len("joint_box.upper", self.upper.len(), nq)?;
         for (lo, hi) in self.lower.iter().zip(&self.upper) {
             if !(lo.is_finite() && hi.is_finite() && lo < hi) {
                 return Err(ControllerError::InvalidParameter {

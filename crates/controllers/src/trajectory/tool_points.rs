@@ -5,7 +5,7 @@
 //! kinematics ([`PositionIk`]) from one home posture, joined by the joint-space quintic
 //! ([`ToolPointSampler`]).
 
-use dynamics::Model;
+use dynamics::{Model, check_vector};
 use nalgebra::Vector3;
 use rand::Rng;
 
@@ -231,19 +231,7 @@ impl<C: PathCheck> ToolPointSampler<C> {
             });
         }
         joint_box.check(nq)?;
-        if settings.home.len() != nq {
-            return Err(ControllerError::SizeMismatch {
-                what: "home",
-                expected: nq,
-                got: settings.home.len(),
-            });
-        }
-        if let Some(index) = settings.home.iter().position(|q| !q.is_finite()) {
-            return Err(ControllerError::NonFinite {
-                what: "home",
-                index,
-            });
-        }
+        check_vector("home", &settings.home, nq)?;
         let outside =
             |(j, q): (usize, &f64)| !(joint_box.lower[j]..=joint_box.upper[j]).contains(q);
         if let Some((_, &value)) = settings.home.iter().enumerate().find(|&jq| outside(jq)) {

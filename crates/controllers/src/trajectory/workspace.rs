@@ -1,7 +1,7 @@
 //! The singularity and workspace margins a configuration or a whole path must keep (see the
 //! module docs of [`crate::trajectory`]).
 
-use dynamics::{Data, Model};
+use dynamics::{Data, Model, check_len};
 
 use super::{PathCheck, Quintic};
 use crate::error::ControllerError;
@@ -152,13 +152,7 @@ impl WorkspaceCheck {
     /// Whether the whole path respects the margins: peak speed and acceleration (closed form)
     /// and every position margin at [`WorkspaceMargins::path_checks`] evenly spaced times.
     pub fn path_ok(&mut self, path: &Quintic) -> Result<bool, ControllerError> {
-        if path.nq() != self.model.nq() {
-            return Err(ControllerError::SizeMismatch {
-                what: "trajectory",
-                expected: self.model.nq(),
-                got: path.nq(),
-            });
-        }
+        check_len("trajectory", path.nq(), self.model.nq())?;
         for (j, body) in self.model.bodies().iter().enumerate() {
             if path.peak_speed(j) > self.margins.max_speed_fraction * body.limits.velocity
                 || path.peak_acceleration(j) > self.margins.max_acceleration

@@ -4,6 +4,7 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use crate::robots::ur5;
+use dynamics::ArgumentError;
 use idlearn_controllers::{
     AccelerationSignal, Backstepping, BacksteppingGains, Controller, ControllerError,
     LearnedConfig, LearnedController, OnlineMode, Quintic, Reference, WorkspaceCheck,
@@ -98,39 +99,39 @@ fn controller_arguments_are_checked_for_length_and_finiteness() {
     assert!(controller.torque(&q, &z, &ok, &mut tau).is_ok());
     assert!(matches!(
         controller.torque(&nan, &z, &ok, &mut tau),
-        Err(ControllerError::NonFinite {
-            what: "q",
+        Err(ControllerError::Argument(ArgumentError::NonFinite {
+            what,
             index: 3
-        })
+        })) if what == "q"
     ));
     assert!(matches!(
         controller.torque(&q, &z[..5], &ok, &mut tau),
-        Err(ControllerError::SizeMismatch { what: "qd", .. })
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "qd"
     ));
     assert!(matches!(
         controller.torque(&q, &z, &reference(&[0.0; 5]), &mut tau),
-        Err(ControllerError::SizeMismatch { what: "q_d", .. })
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "q_d"
     ));
     assert!(matches!(
         controller.torque(&q, &z, &ok, &mut [0.0; 7]),
-        Err(ControllerError::SizeMismatch { what: "tau", .. })
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "tau"
     ));
     let mut learned =
         LearnedController::new(None, &ur5(), OnlineMode::Frozen, LearnedConfig::default()).unwrap();
     learned.torque(&q, &z, &ok, &mut tau).unwrap();
     assert!(matches!(
         learned.observe(&[f64::INFINITY; 6], &z),
-        Err(ControllerError::NonFinite {
-            what: "qdd_measured",
+        Err(ControllerError::Argument(ArgumentError::NonFinite {
+            what,
             index: 0
-        })
+        })) if what == "qdd_measured"
     ));
     assert!(matches!(
         learned.observe(&z, &z[..2]),
-        Err(ControllerError::SizeMismatch {
-            what: "tau_applied",
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch {
+            what,
             ..
-        })
+        })) if what == "tau_applied"
     ));
 }
 
@@ -174,10 +175,10 @@ fn learned_parameters_are_checked_at_their_bounds() {
     }
     assert!(matches!(
         LearnedConfig::default().validate(5),
-        Err(ControllerError::SizeMismatch {
-            what: "offset_reference_q",
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch {
+            what,
             ..
-        })
+        })) if what == "offset_reference_q"
     ));
 }
 

@@ -15,6 +15,7 @@ use controllers::{
     ControllerError, IkSettings, JointBox, LimitsCheck, PathLimits, PositionIk, ToolPointSampler,
     ToolPointSettings, ToolShell, WorkspaceMargins,
 };
+use dynamics::ArgumentError;
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use crate::any_arm_sampler::assert_within;
@@ -384,14 +385,14 @@ fn bad_settings_are_refused_by_name() {
     .unwrap();
     assert!(matches!(
         build(with(|s| s.home.truncate(5)), JointBox::default()),
-        Err(ControllerError::SizeMismatch { what: "home", .. })
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "home"
     ));
     assert!(matches!(
         build(with(|s| s.home[2] = f64::NAN), JointBox::default()),
-        Err(ControllerError::NonFinite {
-            what: "home",
+        Err(ControllerError::Argument(ArgumentError::NonFinite {
+            what,
             index: 2
-        })
+        })) if what == "home"
     ));
     assert!(matches!(
         paper_sampler().holding(&[6]),
@@ -504,14 +505,14 @@ fn the_step_is_damped_least_squares_on_a_finite_difference_jacobian() {
     let nan = Vector3::new(0.3, f64::NAN, 0.2);
     assert!(matches!(
         ik.step(&home, &nan, &mut dq),
-        Err(ControllerError::NonFinite {
-            what: "point",
+        Err(ControllerError::Argument(ArgumentError::NonFinite {
+            what,
             index: 1
-        })
+        })) if what == "point"
     ));
     assert!(matches!(
         ik.step(&home, &Vector3::zeros(), &mut [0.0; 5]),
-        Err(ControllerError::SizeMismatch { what: "dq", .. })
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch { what, .. })) if what == "dq"
     ));
 }
 

@@ -2,6 +2,7 @@
 //! value per joint.
 
 use controllers::ControllerError;
+use dynamics::check_len;
 use serde::{Deserialize, Serialize};
 
 /// `friction = 0.5` (every joint) or `friction = [3.0, 3.0, 2.0, 1.0, 1.0, 1.0]` (one per
@@ -31,16 +32,14 @@ impl JointValues {
     }
 
     /// The values of an `nq`-joint arm; a per-joint list of another length is a
-    /// [`ControllerError::SizeMismatch`] naming `what`.
+    /// [`dynamics::ArgumentError::SizeMismatch`] naming `what`.
     pub fn expand(&self, nq: usize, what: &'static str) -> Result<Vec<f64>, ControllerError> {
         match self {
             JointValues::All(v) => Ok(vec![*v; nq]),
-            JointValues::PerJoint(v) if v.len() == nq => Ok(v.clone()),
-            JointValues::PerJoint(v) => Err(ControllerError::SizeMismatch {
-                what,
-                expected: nq,
-                got: v.len(),
-            }),
+            JointValues::PerJoint(v) => {
+                check_len(what, v.len(), nq)?;
+                Ok(v.clone())
+            }
         }
     }
 
@@ -57,6 +56,8 @@ impl JointValues {
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
+    use dynamics::ArgumentError;
+
     use super::*;
 
     #[test]
@@ -66,11 +67,11 @@ mod tests {
         assert_eq!(list.expand(2, "x").unwrap(), [1.0, 2.0]);
         assert!(matches!(
             list.expand(3, "case friction"),
-            Err(ControllerError::SizeMismatch {
-                what: "case friction",
+            Err(ControllerError::Argument(ArgumentError::SizeMismatch {
+                what,
                 expected: 3,
                 got: 2
-            })
+            })) if what == "case friction"
         ));
         assert_eq!(
             JointValues::All(0.5).scaled(&[3.0, 1.0]),

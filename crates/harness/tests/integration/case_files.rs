@@ -2,6 +2,7 @@
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use controllers::ControllerError;
+use dynamics::ArgumentError;
 use harness::{Case, CaseError};
 
 #[test]
@@ -11,11 +12,11 @@ fn cases_are_checked_value_by_value() {
     case.check_nq(6).unwrap();
     assert!(matches!(
         case.check_nq(7),
-        Err(ControllerError::SizeMismatch {
-            what: "case friction",
+        Err(ControllerError::Argument(ArgumentError::SizeMismatch {
+            what,
             expected: 7,
             got: 6
-        })
+        })) if what == "case friction"
     ));
     let edit = |from: &str, to: &str| {
         assert!(good.contains(from), "{from}");

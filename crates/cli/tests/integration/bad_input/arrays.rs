@@ -188,41 +188,49 @@ fn array_rows() -> Vec<ArrayRow> {
         Bad {
             name: "backstepping: q_d too short",
             input: || torque(backstepping(), &Q, &Z, [&Q[..4], &Z, &Z]),
-            variant: variant!(HarnessError::Controller(
-                ControllerError::SizeMismatch { .. }
-            )),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q_d has length 4, expected 6"],
         },
         Bad {
             name: "backstepping: -inf desired acceleration",
             input: || torque(backstepping(), &Q, &Z, [&Q, &Z, &with_inf(0, -1.0)]),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qdd_d[0] is not finite"],
         },
         Bad {
             name: "learned: NaN velocity",
             input: || torque(learned(), &Q, &with_nan(5), [&Q, &Z, &Z]),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[5] is not finite"],
         },
         Bad {
             name: "learned: NaN measured acceleration",
             input: || Ok(learned().observe(&with_nan(2), &Z)?),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qdd_measured[2] is not finite"],
         },
         Bad {
             name: "learned: applied torque too short",
             input: || Ok(learned().observe(&Z, &Z[..5])?),
-            variant: variant!(HarnessError::Controller(
-                ControllerError::SizeMismatch { .. }
-            )),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["tau_applied has length 5, expected 6"],
         },
         Bad {
             name: "quintic: inf target",
             input: || Ok(Quintic::new(&Q, &with_inf(3, 1.0), 5.0, 1540).map(|_| ())?),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["target[3] is not finite"],
         },
         Bad {
