@@ -36,13 +36,7 @@ impl Bank {
         normalizer: Normalizer,
     ) -> Result<Self, NnError> {
         config.validate()?;
-        if nets.len() != config.output_joints.len() {
-            return Err(NnError::SizeMismatch {
-                what: "nets",
-                expected: config.output_joints.len(),
-                found: nets.len(),
-            });
-        }
+        check_len("nets", config.output_joints.len(), nets.len())?;
         let widths = Self::widths_of(&config);
         for (k, net) in nets.iter().enumerate() {
             if net.widths() != widths {

@@ -1,4 +1,8 @@
-//! The one error type of this crate.
+//! The one error type of this crate, and the length and finiteness checks its modules call.
+//!
+//! The crates above share `dynamics::ArgumentError`; this one depends on no sibling, so it keeps
+//! its own [`NnError::SizeMismatch`] (same message) and [`NnError::NonFinite`] (which also
+//! names the offending value).
 
 use std::path::PathBuf;
 

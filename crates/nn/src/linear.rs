@@ -5,6 +5,7 @@ use rand::Rng;
 
 use crate::NnError;
 use crate::aligned::AlignedVec;
+use crate::error::check_len;
 use crate::kernels;
 
 /// A dense affine layer, `y = W x + b`, in PyTorch's `nn.Linear` layout.
@@ -35,20 +36,8 @@ impl Linear {
                 ),
             });
         }
-        if weight.len() != in_features * out_features {
-            return Err(NnError::SizeMismatch {
-                what: "weight",
-                expected: in_features * out_features,
-                found: weight.len(),
-            });
-        }
-        if bias.len() != out_features {
-            return Err(NnError::SizeMismatch {
-                what: "bias",
-                expected: out_features,
-                found: bias.len(),
-            });
-        }
+        check_len("weight", in_features * out_features, weight.len())?;
+        check_len("bias", out_features, bias.len())?;
         Ok(Self {
             in_features,
             out_features,
@@ -125,20 +114,8 @@ impl Linear {
     /// `y = W x + b` for one sample (portable scalar kernel; an [`crate::Mlp`] or
     /// [`crate::Bank`] pass runs the SIMD one).
     pub fn forward(&self, x: &[f32], y: &mut [f32]) -> Result<(), NnError> {
-        if x.len() != self.in_features {
-            return Err(NnError::SizeMismatch {
-                what: "layer input",
-                expected: self.in_features,
-                found: x.len(),
-            });
-        }
-        if y.len() != self.out_features {
-            return Err(NnError::SizeMismatch {
-                what: "layer output",
-                expected: self.out_features,
-                found: y.len(),
-            });
-        }
+        check_len("layer input", self.in_features, x.len())?;
+        check_len("layer output", self.out_features, y.len())?;
         kernels::affine(
             pulp::Scalar::new(),
             &self.weight,

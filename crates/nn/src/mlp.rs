@@ -5,6 +5,7 @@ use pulp::Simd;
 use rand::Rng;
 
 use crate::aligned::AlignedVec;
+use crate::error::check_len;
 use crate::kernels::{self, flush};
 use crate::optim::Optimizer;
 use crate::{Linear, NnError};
@@ -457,13 +458,7 @@ impl MlpData {
                 found: batch,
             });
         }
-        if input.len() != batch * mlp.n_inputs() {
-            return Err(NnError::SizeMismatch {
-                what: "MLP input",
-                expected: batch * mlp.n_inputs(),
-                found: input.len(),
-            });
-        }
+        check_len("MLP input", batch * mlp.n_inputs(), input.len())?;
         Ok(())
     }
 }

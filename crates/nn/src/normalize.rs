@@ -2,6 +2,7 @@
 //! inputs and learn standardised torques.
 
 use crate::NnError;
+use crate::error::check_len;
 use crate::kernels::flush;
 
 /// Per-feature standardisation `x̃ = (x − mean) / std` of the inputs and its inverse
@@ -23,20 +24,8 @@ impl Normalizer {
         output_mean: Vec<f64>,
         output_std: Vec<f64>,
     ) -> Result<Self, NnError> {
-        if input_std.len() != input_mean.len() {
-            return Err(NnError::SizeMismatch {
-                what: "input_std",
-                expected: input_mean.len(),
-                found: input_std.len(),
-            });
-        }
-        if output_std.len() != output_mean.len() {
-            return Err(NnError::SizeMismatch {
-                what: "output_std",
-                expected: output_mean.len(),
-                found: output_std.len(),
-            });
-        }
+        check_len("input_std", input_mean.len(), input_std.len())?;
+        check_len("output_std", output_mean.len(), output_std.len())?;
         check_values("input_mean", &input_mean, false)?;
         check_values("input_std", &input_std, true)?;
         check_values("output_mean", &output_mean, false)?;

@@ -8,6 +8,7 @@
 //! weight then bias: the order of PyTorch's `module.parameters()`).
 
 use crate::NnError;
+use crate::error::check_len;
 use crate::kernels::flush;
 
 /// A first-order optimizer driven by the backward pass.
@@ -128,12 +129,8 @@ impl Sgd {
 
 impl Optimizer for Sgd {
     fn begin_step(&mut self, n_params: usize) -> Result<(), NnError> {
-        if self.momentum != 0.0 && self.momentum_buffer.len() != n_params {
-            return Err(NnError::SizeMismatch {
-                what: "SGD momentum buffer",
-                expected: n_params,
-                found: self.momentum_buffer.len(),
-            });
+        if self.momentum != 0.0 {
+            check_len("SGD momentum buffer", n_params, self.momentum_buffer.len())?;
         }
         self.steps += 1;
         Ok(())
@@ -283,13 +280,7 @@ fn lerp(a: f32, b: f32, w: f32) -> f32 {
 
 impl Optimizer for Adam {
     fn begin_step(&mut self, n_params: usize) -> Result<(), NnError> {
-        if self.m.len() != n_params {
-            return Err(NnError::SizeMismatch {
-                what: "Adam state",
-                expected: n_params,
-                found: self.m.len(),
-            });
-        }
+        check_len("Adam state", n_params, self.m.len())?;
         self.steps += 1;
         let c = &self.config;
         let t = self.steps as f64;
@@ -342,13 +333,7 @@ impl Gradients {
 
 impl Optimizer for Gradients {
     fn begin_step(&mut self, n_params: usize) -> Result<(), NnError> {
-        if self.grads.len() != n_params {
-            return Err(NnError::SizeMismatch {
-                what: "gradient buffer",
-                expected: n_params,
-                found: self.grads.len(),
-            });
-        }
+        check_len("gradient buffer", n_params, self.grads.len())?;
         Ok(())
     }
 

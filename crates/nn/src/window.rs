@@ -2,7 +2,7 @@
 //! window and the oldest one drops out).
 
 use crate::NnError;
-use crate::error::check_finite;
+use crate::error::{check_finite, check_len};
 
 /// A ring buffer of the last `capacity` samples `(x, τ)` in physical units: input features
 /// (`n_inputs`) and one target torque per net (`n_outputs`). Pushing into a full window drops
@@ -49,20 +49,8 @@ impl SampleWindow {
 
     /// Appends a sample, dropping the oldest one when the window is full.
     pub fn push(&mut self, input: &[f64], target: &[f64]) -> Result<(), NnError> {
-        if input.len() != self.n_inputs {
-            return Err(NnError::SizeMismatch {
-                what: "window input",
-                expected: self.n_inputs,
-                found: input.len(),
-            });
-        }
-        if target.len() != self.n_outputs {
-            return Err(NnError::SizeMismatch {
-                what: "window target",
-                expected: self.n_outputs,
-                found: target.len(),
-            });
-        }
+        check_len("window input", self.n_inputs, input.len())?;
+        check_len("window target", self.n_outputs, target.len())?;
         check_finite("window input", input)?;
         check_finite("window target", target)?;
         let slot = (self.start + self.len) % self.capacity;
