@@ -132,8 +132,7 @@ impl Class {
 fn dynamics_class(err: &dynamics::DynamicsError) -> Class {
     use dynamics::DynamicsError as E;
     match err {
-        E::SizeMismatch { .. }
-        | E::NonFinite { .. }
+        E::Argument(_)
         | E::InvalidJointParameter {
             what: "armature", ..
         }
@@ -147,10 +146,7 @@ fn dynamics_class(err: &dynamics::DynamicsError) -> Class {
 fn sim_class(err: &sim::SimError) -> Class {
     use sim::SimError as E;
     match err {
-        E::SizeMismatch { .. }
-        | E::NonFinite { .. }
-        | E::InvalidConfig { .. }
-        | E::InvalidJointParameter { .. } => Class::Input,
+        E::Argument(_) | E::InvalidConfig { .. } | E::InvalidJointParameter { .. } => Class::Input,
         E::Dynamics(inner) => dynamics_class(inner),
         E::Diverged { .. } | E::ResetRequired { .. } => Class::Divergence,
         _ => Class::Sim,
@@ -166,7 +162,7 @@ fn controller_class(err: &controllers::ControllerError) -> Class {
         E::Nn(nn::NnError::NonFinite { .. }) => Class::Input,
         E::Nn(nn::NnError::WorkerFailed { .. }) => Class::Controller,
         E::Nn(_) | E::BankMismatch { .. } => Class::Weights,
-        E::SizeMismatch { .. } | E::NonFinite { .. } | E::InvalidParameter { .. } => Class::Input,
+        E::Argument(_) | E::InvalidParameter { .. } => Class::Input,
         _ => Class::Controller,
     }
 }

@@ -77,13 +77,17 @@ fn array_rows() -> Vec<ArrayRow> {
         Bad {
             name: "rnea: q too short",
             input: || rnea(&Q[..5], &Z, &Z),
-            variant: variant!(HarnessError::Dynamics(DynamicsError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 5, expected 6"],
         },
         Bad {
             name: "rnea: NaN in qd",
             input: || rnea(&Q, &with_nan(2), &Z),
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[2] is not finite"],
         },
         Bad {
@@ -93,7 +97,9 @@ fn array_rows() -> Vec<ArrayRow> {
                 dynamics::forward_dynamics(&m, &mut Data::new(&m), &Q, &Z, &with_inf(4, 1.0))?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[4] is not finite"],
         },
         Bad {
@@ -103,7 +109,9 @@ fn array_rows() -> Vec<ArrayRow> {
                 dynamics::crba(&m, &mut Data::new(&m), &[0.0; 7])?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 7, expected 6"],
         },
         Bad {
@@ -113,43 +121,57 @@ fn array_rows() -> Vec<ArrayRow> {
                 ur5().set_payload(Payload::point_mass(1.0, com))?;
                 Ok(())
             },
-            variant: variant!(HarnessError::Dynamics(DynamicsError::NonFinite { .. })),
+            variant: variant!(HarnessError::Dynamics(DynamicsError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["payload", "[1] is not finite"],
         },
         Bad {
             name: "plant: tau too long",
             input: || step(&Q, &Z, &[0.0; 7]),
-            variant: variant!(HarnessError::Sim(SimError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["tau has length 7, expected 6"],
         },
         Bad {
             name: "plant: NaN torque",
             input: || step(&Q, &Z, &with_nan(1)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[1] is not finite"],
         },
         Bad {
             name: "plant: +inf torque",
             input: || step(&Q, &Z, &with_inf(0, 1.0)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[0] is not finite"],
         },
         Bad {
             name: "plant: -inf torque",
             input: || step(&Q, &Z, &with_inf(5, -1.0)),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["tau[5] is not finite"],
         },
         Bad {
             name: "plant: q too short",
             input: || step(&Q[..2], &Z, &Z),
-            variant: variant!(HarnessError::Sim(SimError::SizeMismatch { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q has length 2, expected 6"],
         },
         Bad {
             name: "plant: NaN velocity",
             input: || step(&Q, &with_nan(3), &Z),
-            variant: variant!(HarnessError::Sim(SimError::NonFinite { .. })),
+            variant: variant!(HarnessError::Sim(SimError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[3] is not finite"],
         },
         Bad {
@@ -166,41 +188,49 @@ fn array_rows() -> Vec<ArrayRow> {
         Bad {
             name: "backstepping: q_d too short",
             input: || torque(backstepping(), &Q, &Z, [&Q[..4], &Z, &Z]),
-            variant: variant!(HarnessError::Controller(
-                ControllerError::SizeMismatch { .. }
-            )),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["q_d has length 4, expected 6"],
         },
         Bad {
             name: "backstepping: -inf desired acceleration",
             input: || torque(backstepping(), &Q, &Z, [&Q, &Z, &with_inf(0, -1.0)]),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qdd_d[0] is not finite"],
         },
         Bad {
             name: "learned: NaN velocity",
             input: || torque(learned(), &Q, &with_nan(5), [&Q, &Z, &Z]),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qd[5] is not finite"],
         },
         Bad {
             name: "learned: NaN measured acceleration",
             input: || Ok(learned().observe(&with_nan(2), &Z)?),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["qdd_measured[2] is not finite"],
         },
         Bad {
             name: "learned: applied torque too short",
             input: || Ok(learned().observe(&Z, &Z[..5])?),
-            variant: variant!(HarnessError::Controller(
-                ControllerError::SizeMismatch { .. }
-            )),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::SizeMismatch { .. }
+            ))),
             names: &["tau_applied has length 5, expected 6"],
         },
         Bad {
             name: "quintic: inf target",
             input: || Ok(Quintic::new(&Q, &with_inf(3, 1.0), 5.0, 1540).map(|_| ())?),
-            variant: variant!(HarnessError::Controller(ControllerError::NonFinite { .. })),
+            variant: variant!(HarnessError::Controller(ControllerError::Argument(
+                ArgumentError::NonFinite { .. }
+            ))),
             names: &["target[3] is not finite"],
         },
         Bad {
