@@ -6,10 +6,15 @@
 
 use crate::common;
 
-use controllers::JointBox;
+use std::sync::{Arc, Mutex};
+
+use controllers::{Backstepping, Controller, ControllerError, JointBox, Reference, Telemetry};
 use harness::bench::{BenchPlan, Execution};
 use harness::realism::{ActuatorSpec, SensorSpec, VelocitySource};
-use harness::{CaseSpec, ControllerKind, Episode, Harness, Realism, RunOptions};
+use harness::{
+    CaseSpec, ControllerFactory, ControllerKind, CustomController, Episode, Harness, NamedCase,
+    Realism, RunOptions,
+};
 
 /// Every field of a profile written out, each effect zero (the Stribeck velocity must be
 /// positive, and is inert without a Stribeck excess).
@@ -222,27 +227,18 @@ fn quantised_readings_are_whole_counts_and_the_log_keeps_them_beside_the_true_st
         .clone();
     let case = common::case(1);
     let kind = ControllerKind::Backstepping;
+    assert!(whole(h.episode(&case, 2, 0).unwrap().measured().q));
     let run = h.run_trajectory(&case, kind, 2, 0, true).unwrap();
     let log = run.log.as_ref().unwrap();
     let measured = log.measured.as_ref().expect("the readings are logged");
 
     // the loop replayed by hand: what the controller reads is whole counts, and is the log
-    let mut episode: Episode = h.episode(&case, 2, 0).unwrap();
-    let mut controller = h.controller(&case, kind, 2, 0).unwrap();
-    let mut tau = vec![0.0; 6];
     let mut read = Vec::new();
-    while !episode.is_finished() {
+    let episode = replay(&h, &case, kind, 2, 0, |episode| {
         let m = episode.measured();
         assert!(whole(m.q), "step {}: {:?}", episode.steps_taken(), m.q);
-        let (q, qd) = (m.q.to_vec(), m.qd.to_vec());
-        controller
-            .torque(&q, &qd, &episode.reference(), &mut tau)
-            .unwrap();
-        episode.step(&tau).unwrap();
-        let m = episode.measured();
-        controller.observe(m.qdd, m.tau_applied).unwrap();
         read.extend_from_slice(m.q);
-    }
+    });
     assert_eq!(read, measured.q);
     assert_eq!(episode.metrics(), run.metrics);
     assert!(whole(&measured.q));
@@ -255,4 +251,129 @@ fn quantised_readings_are_whole_counts_and_the_log_keeps_them_beside_the_true_st
         log.qd, measured.qd,
         "differenced counts are not the plant's velocity"
     );
+}
+
+/// Trajectory `index` of `case` under `kind`, the loop of [`Harness::run_trajectory`] replayed
+/// by hand: the controller reads [`Episode::measured`] before each step and observes its
+/// acceleration and reported torque after it; `visit` sees the episode after each step.
+fn replay(
+    h: &Harness,
+    case: &NamedCase,
+    kind: ControllerKind,
+    seed: u64,
+    index: u64,
+    mut visit: impl FnMut(&Episode),
+) -> Episode {
+    let mut episode = h.episode(case, seed, index).unwrap();
+    let mut controller = h.controller(case, kind, seed, index).unwrap();
+    let mut tau = vec![0.0; 6];
+    while !episode.is_finished() {
+        let m = episode.measured();
+        let (q, qd) = (m.q.to_vec(), m.qd.to_vec());
+        controller
+            .torque(&q, &qd, &episode.reference(), &mut tau)
+            .unwrap();
+        episode.step(&tau).unwrap();
+        let m = episode.measured();
+        controller.observe(m.qdd, m.tau_applied).unwrap();
+        visit(&episode);
+    }
+    episode
+}
+
+#[test]
+fn the_learner_and_the_observer_train_on_what_is_measured() {
+    let h = common::ur5_setup(
+        on(common::assets().realism("ur5").unwrap()),
+        &[ControllerKind::Learned, ControllerKind::Observer],
+    )
+    .harness()
+    .clone();
+    let case = common::case(2);
+    let differ: Vec<&str> = [ControllerKind::Learned, ControllerKind::Observer]
+        .into_iter()
+        .filter(|&kind| {
+            let run = h.run_trajectory(&case, kind, 3, 0, false).unwrap();
+            replay(&h, &case, kind, 3, 0, |_| {}).metrics() != run.metrics
+        })
+        .map(ControllerKind::name)
+        .collect();
+    assert!(
+        differ.is_empty(),
+        "the harness's loop differs for {differ:?}"
+    );
+}
+
+/// Backstepping that keeps every `observe` call's arguments, acceleration then torque.
+struct Recording {
+    inner: Backstepping,
+    observed: Arc<Mutex<Vec<f64>>>,
+}
+
+impl Controller for Recording {
+    fn nq(&self) -> usize {
+        self.inner.nq()
+    }
+
+    fn torque(
+        &mut self,
+        q: &[f64],
+        qd: &[f64],
+        reference: &Reference<'_>,
+        tau: &mut [f64],
+    ) -> Result<(), ControllerError> {
+        self.inner.torque(q, qd, reference, tau)
+    }
+
+    fn observe(&mut self, qdd: &[f64], tau_applied: &[f64]) -> Result<(), ControllerError> {
+        let mut observed = self.observed.lock().unwrap();
+        observed.extend_from_slice(qdd);
+        observed.extend_from_slice(tau_applied);
+        Ok(())
+    }
+
+    fn telemetry(&self) -> Telemetry<'_> {
+        self.inner.telemetry()
+    }
+}
+
+#[test]
+fn a_controller_observes_the_measured_acceleration_and_the_reported_torque() {
+    let h = common::ur5_setup(
+        on(common::assets().realism("ur5").unwrap()),
+        &[ControllerKind::Backstepping],
+    )
+    .harness()
+    .clone();
+    let case = common::case(2);
+    let observed = Arc::new(Mutex::new(Vec::new()));
+    let seen = observed.clone();
+    let factory: ControllerFactory = Arc::new(move |context| {
+        Ok(Box::new(Recording {
+            inner: Backstepping::new(context.model.clone(), context.params.gains())?,
+            observed: seen.clone(),
+        }) as Box<dyn Controller>)
+    });
+    let custom = CustomController::new("recording", factory).unwrap();
+    h.run_custom(&case, &custom, "ur5", 4, 0, false).unwrap();
+
+    let (mut measured, mut true_state) = (Vec::new(), Vec::new());
+    replay(&h, &case, ControllerKind::Backstepping, 4, 0, |episode| {
+        let m = episode.measured();
+        measured.extend_from_slice(m.qdd);
+        measured.extend_from_slice(m.tau_applied);
+        let s = episode.state();
+        true_state.extend_from_slice(s.qdd.as_slice());
+        true_state.extend_from_slice(s.tau_applied.as_slice());
+    });
+    let observed = observed.lock().unwrap();
+    assert_eq!(observed.len(), h.options().steps * 12);
+    assert_eq!(*observed, measured);
+    // every step's acceleration and torque are off the plant's: counts and report noise
+    for (k, (o, t)) in observed.chunks(12).zip(true_state.chunks(12)).enumerate() {
+        assert!(
+            o[..6] != t[..6] && o[6..] != t[6..],
+            "step {k}: {o:?} vs {t:?}"
+        );
+    }
 }
