@@ -8,6 +8,7 @@ mod custom_controller;
 mod learned;
 mod paper_equations;
 mod parts;
+mod plant_effects;
 mod realism;
 mod report_serde;
 mod robots;
