@@ -1,12 +1,14 @@
 //! A benchmark split into parts ([`Part`]) and merged back ([`Report::merge`]) is the whole
-//! plan's report, byte for byte, whatever the order the parts come in; reports that are not the
-//! parts of one split are refused with the reason.
+//! plan's report, byte for byte, whatever the order the parts come in; an interrupted part
+//! merges into an interrupted report of the runs that finished; reports that are not the parts
+//! of one split (another plan, another realism profile) are refused with the reason.
 
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use harness::HarnessError;
-use harness::bench::{BenchPlan, Execution, Part, Report};
-use harness::{CaseSpec, ControllerKind};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use harness::bench::{Bench, BenchPlan, BenchStatus, Execution, Part, Report};
+use harness::{CaseSpec, ControllerKind, HarnessError, RunOptions};
 
 use crate::common;
 
@@ -71,6 +73,22 @@ fn reports_that_are_not_one_split_are_refused() {
     let other_seed = parts(1, 2);
     let mixed = mismatch(Report::merge(vec![split[0].clone(), other_seed[1].clone()]));
     assert!(mixed.contains("part 1 is of another plan"), "{mixed}");
+    let options = RunOptions {
+        realism: common::assets().realism("ur5:sensors").unwrap(),
+        ..RunOptions::default()
+    };
+    let realistic = Bench::new(common::assets(), common::ur5(), plan(0), options, None)
+        .unwrap()
+        .run(&Execution {
+            part: Some(Part::new(1, 2).unwrap()),
+            ..Execution::default()
+        })
+        .unwrap();
+    let other_arm = mismatch(Report::merge(vec![split[0].clone(), realistic]));
+    assert!(
+        other_arm.contains("part 1 is of another plan or other settings"),
+        "{other_arm}"
+    );
     let whole = common::ur5_bench(plan(0))
         .run(&Execution::default())
         .unwrap();
@@ -81,4 +99,44 @@ fn reports_that_are_not_one_split_are_refused() {
         Part::new(2, 2),
         Err(HarnessError::InvalidPart { index: 2, count: 2 })
     ));
+}
+
+#[test]
+fn an_interrupted_part_merges_into_an_interrupted_report_of_the_runs_that_finished() {
+    let bench = common::ur5_bench(plan(0));
+    let whole = bench.run(&Execution::default()).unwrap();
+    let part = |index, stop: &(dyn Fn() -> bool + Sync), progress: &(dyn Fn() + Sync)| {
+        bench
+            .run(&Execution {
+                threads: 1,
+                stop,
+                progress,
+                part: Some(Part::new(index, 2).unwrap()),
+                ..Execution::default()
+            })
+            .unwrap()
+    };
+    // part 0 stopped after its first run (one thread: the stop is polled between runs)
+    let finished = AtomicUsize::new(0);
+    let stopped = part(0, &|| finished.load(Ordering::SeqCst) >= 1, &|| {
+        finished.fetch_add(1, Ordering::SeqCst);
+    });
+    let split = vec![stopped, part(1, &|| false, &|| {})];
+    assert_eq!(split[0].summary.status, BenchStatus::Interrupted);
+    assert_eq!(split[0].runs.len(), 1);
+    let merged = Report::merge(split).unwrap();
+    assert_eq!(merged.summary.status, BenchStatus::Interrupted);
+    assert_eq!(
+        (merged.summary.runs_planned, merged.summary.runs_completed),
+        (12, 7)
+    );
+    // the runs that finished, in plan order, as the whole plan ran them
+    let kept: Vec<_> = whole
+        .runs
+        .iter()
+        .enumerate()
+        .filter(|(n, _)| n % 2 == 1 || *n == 0)
+        .map(|(_, row)| row.clone())
+        .collect();
+    assert_eq!(merged.runs, kept);
 }
