@@ -244,18 +244,65 @@ mod tests {
     }
 
     #[test]
-    fn the_lag_follows_a_first_order_step_response() {
+    fn the_lag_starts_at_the_first_command_and_follows_a_first_order_step_response() {
         let spec = ActuatorSpec {
             time_constant: 0.02,
             ..ActuatorSpec::default()
         };
-        let out = step_response(&spec, 0.0, 1.0, 40);
+        let out = step_response(&spec, 3.0, 1.0, 40);
+        // the lag starts at the first command: no rise from zero
+        assert_eq!(out[..5], [3.0; 5]);
         for (k, &y) in out.iter().enumerate().skip(5) {
-            // after n updates toward 1: 1 − exp(−n dt / T)
+            // after n updates from 3 toward 1: 1 + 2 exp(−n dt / T)
             let n = (k - 4) as f64;
-            let expected = 1.0 - (-n * 0.01 / 0.02).exp();
+            let expected = 1.0 + 2.0 * (-n * 0.01 / 0.02).exp();
             assert!((y - expected).abs() < 1e-12, "step {k}: {y} vs {expected}");
         }
+    }
+
+    /// The sample variance and lag-1 autocorrelation of `x`.
+    fn variance_and_lag_one_correlation(x: &[f64]) -> (f64, f64) {
+        let n = x.len() as f64;
+        let mean = x.iter().sum::<f64>() / n;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        let cov = x
+            .windows(2)
+            .map(|w| (w[0] - mean) * (w[1] - mean))
+            .sum::<f64>()
+            / (n - 1.0);
+        (var, cov / var)
+    }
+
+    #[test]
+    fn the_ripple_is_white_and_added_after_the_lag() {
+        let (sigma, n) = (0.5, 20_000);
+        let lagged = ActuatorSpec {
+            delay_steps: 1,
+            time_constant: 0.02,
+            ..ActuatorSpec::default()
+        };
+        let rippled = ActuatorSpec {
+            torque_noise: JointValues::All(sigma),
+            ..lagged.clone()
+        };
+        let (mut quiet, mut noisy) = (drives(&lagged, 2), drives(&rippled, 2));
+        let ripple: Vec<f64> = (0..n)
+            .map(|k| {
+                let u = 4.0 * (k as f64 * 0.05).sin();
+                quiet.drive(&[u, u]);
+                noisy.drive(&[u, u]);
+                noisy.output[0] - quiet.output[0]
+            })
+            .collect();
+        let (var, rho) = variance_and_lag_one_correlation(&ripple);
+        // fed through the lag the ripple would have the variance σ² α / (2 − α) and the
+        // correlation 1 − α (α = 1 − exp(−dt / T) ≈ 0.39); after it, σ² and none
+        let var_se = sigma * sigma * (2.0 / (n - 1) as f64).sqrt();
+        assert!((var - sigma * sigma).abs() < 4.5 * var_se, "variance {var}");
+        assert!(
+            rho.abs() < 4.5 / (n as f64).sqrt(),
+            "lag-1 correlation {rho}"
+        );
     }
 
     #[test]
