@@ -261,4 +261,72 @@ mod tests {
         assert!(SensorSpec::default().is_exact());
         assert!(!spec.is_exact());
     }
+
+    /// The (mean, variance) of `x`.
+    fn moments(x: &[f64]) -> (f64, f64) {
+        let n = x.len() as f64;
+        let mean = x.iter().sum::<f64>() / n;
+        (
+            mean,
+            x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0),
+        )
+    }
+
+    #[test]
+    fn a_constant_acceleration_comes_out_of_the_low_pass_as_its_step_response() {
+        let (cutoff, a) = (20.0, 2.5);
+        let spec = SensorSpec {
+            acceleration_cutoff: cutoff,
+            ..SensorSpec::default()
+        };
+        let mut s = Sensors::new(&spec, &ur5(), DT, ChaCha8Rng::seed_from_u64(4));
+        s.start(&state(&[0.0; 6], &[0.0; 6]));
+        // y_n = y_{n−1} + α (a − y_{n−1}) from y_0 = 0: a (1 − (1 − α)^n)
+        let alpha = 1.0 - (-std::f64::consts::TAU * cutoff * DT).exp();
+        for n in 1..=100 {
+            let t = n as f64 * DT;
+            s.measure(&state(&[0.5 * a * t * t; 6], &[a * t; 6]));
+            let expected = a * (1.0 - (1.0 - alpha).powi(n));
+            for &qdd in &s.qdd {
+                assert!(
+                    (qdd - expected).abs() < 1e-9,
+                    "step {n}: {qdd} vs {expected}"
+                );
+            }
+        }
+        assert!(s.qdd[0] > 0.99 * a, "settled: {}", s.qdd[0]);
+    }
+
+    #[test]
+    fn position_noise_before_quantisation_leaves_whole_counts_of_the_noisy_angle() {
+        let (counts, sigma) = (1 << 16, 1e-3);
+        let spec = SensorSpec {
+            counts_per_revolution: counts,
+            position_noise: sigma,
+            ..SensorSpec::default()
+        };
+        let quantum = spec.quantum().unwrap();
+        let mut s = Sensors::new(&spec, &ur5(), DT, ChaCha8Rng::seed_from_u64(5));
+        let q = [0.1, -1.2, 2.0, 0.3, -0.7, 3.1];
+        s.start(&state(&q, &[0.0; 6]));
+        let mut errors = Vec::new();
+        for _ in 0..5000 {
+            s.measure(&state(&q, &[0.0; 6]));
+            for (reading, truth) in s.q.iter().zip(&q) {
+                let c = reading / quantum;
+                assert!((c - c.round()).abs() < 1e-9, "{c} counts");
+                errors.push(reading - truth);
+            }
+        }
+        // the noise and the rounding, independent: σ² + quantum² / 12
+        let (mean, var) = moments(&errors);
+        let m = errors.len() as f64;
+        let expected = sigma * sigma + quantum * quantum / 12.0;
+        assert!(mean.abs() < 4.5 * sigma / m.sqrt(), "mean {mean}");
+        let var_se = expected * (2.0 / (m - 1.0)).sqrt();
+        assert!(
+            (var - expected).abs() < 4.5 * var_se,
+            "variance {var} vs {expected}"
+        );
+    }
 }
