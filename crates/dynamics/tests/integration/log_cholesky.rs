@@ -1,8 +1,9 @@
 //! The log-Cholesky parameters (Rucker & Wensing 2022) and the perturbation built on them:
 //! inertia → parameters → inertia is the identity, a zero spread changes nothing bit for bit,
 //! every perturbation is a physical body (pseudo-inertia positive definite, triangle
-//! inequality), the log-mass moves with the requested σ, the same draw gives the same body,
-//! and `Model::set_body_inertia` takes the result as `Model::new` would.
+//! inequality), a unit draw moves its one parameter by exactly its spread, each parameter
+//! moves with the requested σ, the same draw gives the same body, and
+//! `Model::set_body_inertia` takes the result as `Model::new` would.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use crate::common;
@@ -114,6 +115,104 @@ fn every_perturbation_is_physical_and_the_log_mass_has_the_requested_spread() {
         assert!(
             (var.sqrt() - 0.3).abs() < 4.0 * 0.3 / (2.0 * n).sqrt(),
             "std {}",
+            var.sqrt()
+        );
+    }
+}
+
+/// The ten parameters in the order of the draws that move them: `ln m`, `c`, `ln L_ii`,
+/// `[L_yx, L_zy, L_zx]`.
+fn parameters(r: &RigidInertia) -> [f64; 10] {
+    let p = r.to_log_cholesky().unwrap();
+    let [d0, d1, d2] = p.log_diagonal;
+    let [o0, o1, o2] = p.off_diagonal;
+    [
+        p.log_mass, p.com.x, p.com.y, p.com.z, d0, d1, d2, o0, o1, o2,
+    ]
+}
+
+/// Three different spreads, so that a draw moving the wrong parameter shows.
+const SPREAD: InertiaSpread = InertiaSpread {
+    mass: 0.1,
+    com: 0.02,
+    inertia: 0.3,
+};
+
+/// The σ by which draw `k` moves parameter `k` of `before` (the module's formulas).
+fn parameter_sigma(before: &[f64; 10], k: usize) -> f64 {
+    let l = |i: usize| before[4 + i].exp();
+    match k {
+        0 => SPREAD.mass,
+        1..=3 => SPREAD.com,
+        4..=6 => SPREAD.inertia,
+        // [L_yx, L_zy, L_zx] couple the diagonal entries (1, 0), (2, 1), (2, 0)
+        7 => SPREAD.inertia * (l(1) * l(0)).sqrt(),
+        8 => SPREAD.inertia * (l(2) * l(1)).sqrt(),
+        _ => SPREAD.inertia * (l(2) * l(0)).sqrt(),
+    }
+}
+
+#[test]
+fn a_unit_draw_moves_its_one_parameter_by_exactly_its_spread() {
+    for r in inertias() {
+        let before = parameters(&r);
+        for k in 0..10 {
+            let mut unit = [0.0; 10];
+            unit[k] = 1.0;
+            let moved = r.perturbed(&SPREAD, &unit).unwrap();
+            let after = parameters(&moved);
+            for (i, (a, b)) in after.iter().zip(&before).enumerate() {
+                let expected = if i == k {
+                    parameter_sigma(&before, k)
+                } else {
+                    0.0
+                };
+                // the round trip through the inertia costs a few ulp of each parameter
+                let tolerance = 1e-13 * (1.0 + b.abs());
+                assert!(
+                    (a - b - expected).abs() <= tolerance,
+                    "draw e{k}, parameter {i}: moved by {} instead of {expected}",
+                    a - b
+                );
+            }
+            // e1: the centre of mass's x by exactly the spread, the mass unchanged
+            if k == 1 {
+                assert_eq!(moved.com.x, r.com.x + SPREAD.com);
+                assert_eq!((moved.com.y, moved.com.z), (r.com.y, r.com.z));
+            }
+            if k != 0 {
+                assert!((moved.mass - r.mass).abs() <= 4.0 * f64::EPSILON * r.mass);
+            }
+        }
+    }
+}
+
+#[test]
+fn each_parameter_moves_with_its_requested_standard_deviation() {
+    const N: usize = 1000;
+    let mut rng = rng(805);
+    // the forearm: a long link, its Cholesky factor's diagonal entries far apart
+    let r = ur5().bodies()[2].inertia;
+    let before = parameters(&r);
+    let moves: Vec<[f64; 10]> = (0..N)
+        .map(|_| {
+            let after = parameters(&r.perturbed(&SPREAD, &normals(&mut rng)).unwrap());
+            std::array::from_fn(|k| after[k] - before[k])
+        })
+        .collect();
+    let n = N as f64;
+    for k in 0..10 {
+        let sigma = parameter_sigma(&before, k);
+        let mean = moves.iter().map(|m| m[k]).sum::<f64>() / n;
+        let var = moves.iter().map(|m| (m[k] - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        // 4σ intervals, as above
+        assert!(
+            mean.abs() < 4.0 * sigma / n.sqrt(),
+            "parameter {k}: mean {mean}"
+        );
+        assert!(
+            (var.sqrt() - sigma).abs() < 4.0 * sigma / (2.0 * n).sqrt(),
+            "parameter {k}: std {} vs {sigma}",
             var.sqrt()
         );
     }
