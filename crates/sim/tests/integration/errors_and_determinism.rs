@@ -301,6 +301,45 @@ fn plant_is_send() {
     assert_send::<Plant>();
 }
 
+/// A bare step applies a torque past the effort limits as it is: after it, a checked step
+/// reaches the state a plant whose limits are ten times higher reaches with the same torque,
+/// and not the clamped plant's.
+#[test]
+fn a_bare_step_applies_a_torque_past_the_effort_limits_unclamped() {
+    let model = ur5();
+    let mut bodies = model.bodies().to_vec();
+    for body in &mut bodies {
+        body.limits.effort *= 10.0;
+    }
+    let strong = dynamics::Model::new("ur5", bodies, model.tool().clone()).unwrap();
+    let config = PlantConfig {
+        speed_guard: SpeedGuard::Uniform(f64::INFINITY),
+        ..PlantConfig::frictionless(6)
+    };
+    let (mut bare, mut clamped, mut unlimited) = (
+        Plant::new(&model, config.clone()).unwrap(),
+        Plant::new(&model, config.clone()).unwrap(),
+        Plant::new(&strong, config).unwrap(),
+    );
+    let q = [0.2, -1.0, 1.2, -0.5, 0.8, 0.1];
+    // past the limits on joints 0, 1 and 3 (150, 150, 28 N·m)
+    let tau = [200.0, -151.0, 10.0, 28.5, -3.0, 1.0];
+    for plant in [&mut bare, &mut clamped, &mut unlimited] {
+        plant.reset(&q, &[0.0; 6]).unwrap();
+    }
+    bare.bare_step(&tau);
+    assert_eq!(bare.state().tau_applied.as_slice(), tau);
+    let after_bare = bare.step(&[0.0; 6]).unwrap();
+    unlimited.step(&tau).unwrap();
+    let after_unlimited = unlimited.step(&[0.0; 6]).unwrap();
+    assert_eq!(after_bare.q, after_unlimited.q);
+    assert_eq!(after_bare.qd, after_unlimited.qd);
+    clamped.step(&tau).unwrap();
+    assert!(clamped.state().saturated[..4] == [true, true, false, true]);
+    let after_clamped = clamped.step(&[0.0; 6]).unwrap();
+    assert_ne!(after_bare.qd, after_clamped.qd);
+}
+
 #[test]
 fn bare_steps_reach_the_state_checked_steps_reach_and_read_nothing() {
     let model = ur5();
