@@ -467,3 +467,139 @@ impl MlpData {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Forward and backward passes of `batch` samples at one SIMD level: every layer's ∂L/∂z.
+    struct ForwardBackward<'a> {
+        mlp: &'a Mlp,
+        input: &'a [f32],
+        batch: usize,
+        /// ∂L/∂y of the output, `[batch, n_outputs]`.
+        output_grad: &'a [f32],
+    }
+
+    impl pulp::WithSimd for ForwardBackward<'_> {
+        type Output = Vec<Vec<f32>>;
+
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, simd: S) -> Vec<Vec<f32>> {
+            let Self {
+                mlp,
+                input,
+                batch,
+                output_grad,
+            } = self;
+            let mut data = MlpData::new(mlp, batch);
+            mlp.forward_batch(simd, &mut data, input, batch);
+            let n = batch * mlp.n_outputs();
+            data.output_and_delta(n).1.copy_from_slice(output_grad);
+            mlp.backward(simd, &mut data, batch);
+            data.deltas
+                .iter()
+                .zip(mlp.layers())
+                .map(|(d, layer)| d[..batch * layer.out_features()].to_vec())
+                .collect()
+        }
+    }
+
+    /// The backward pass in f64 by the chain rule: each layer's ∂L/∂z, sample-major.
+    fn chain_rule(mlp: &Mlp, input: &[f32], batch: usize, output_grad: &[f32]) -> Vec<Vec<f64>> {
+        let layers = mlp.layers();
+        let mut deltas: Vec<Vec<f64>> = layers.iter().map(|_| Vec::new()).collect();
+        for b in 0..batch {
+            // forward: each layer's input, tanh after all but the last
+            let n0 = mlp.n_inputs();
+            let mut xs = vec![
+                input[b * n0..(b + 1) * n0]
+                    .iter()
+                    .map(|&v| f64::from(v))
+                    .collect::<Vec<_>>(),
+            ];
+            for (l, layer) in layers.iter().enumerate() {
+                let (w, bias, n_in) = (layer.weight(), layer.bias(), layer.in_features());
+                let x = &xs[l];
+                let z: Vec<f64> = (0..layer.out_features())
+                    .map(|i| {
+                        let row = &w[i * n_in..(i + 1) * n_in];
+                        f64::from(bias[i])
+                            + row
+                                .iter()
+                                .zip(x)
+                                .map(|(&wi, xi)| f64::from(wi) * xi)
+                                .sum::<f64>()
+                    })
+                    .collect();
+                xs.push(if l + 1 < layers.len() {
+                    z.iter().map(|v| v.tanh()).collect()
+                } else {
+                    z
+                });
+            }
+            // backward: ∂L/∂x = Wᵀ δ, then δ_prev = ∂L/∂x ⊙ (1 − x²)
+            let n_out = mlp.n_outputs();
+            let mut delta: Vec<f64> = output_grad[b * n_out..(b + 1) * n_out]
+                .iter()
+                .map(|&v| f64::from(v))
+                .collect();
+            for l in (0..layers.len()).rev() {
+                deltas[l].extend_from_slice(&delta);
+                if l == 0 {
+                    break;
+                }
+                let (w, n_in) = (layers[l].weight(), layers[l].in_features());
+                delta = (0..n_in)
+                    .map(|j| {
+                        let gx: f64 = delta
+                            .iter()
+                            .enumerate()
+                            .map(|(i, d)| d * f64::from(w[i * n_in + j]))
+                            .sum();
+                        gx * (1.0 - xs[l][j] * xs[l][j])
+                    })
+                    .collect();
+            }
+        }
+        deltas
+    }
+
+    #[test]
+    fn the_scalar_backward_pass_is_the_simd_one_and_the_chain_rule() {
+        // widths 19 and 13: blocks of eight rows, one of four and leftover rows; rows of a
+        // whole SIMD chunk and a tail at every level
+        let mlp = Mlp::new_random(
+            &[7, 19, 13, 2],
+            &mut rand_chacha::ChaCha8Rng::seed_from_u64(9),
+        );
+        let batch = 3;
+        let input: Vec<f32> = (0..batch * 7)
+            .map(|k| ((k * 13 % 7) as f32 - 3.0) * 0.3)
+            .collect();
+        let output_grad: Vec<f32> = (0..batch * 2).map(|k| k as f32 * 0.4 - 1.0).collect();
+        let pass = || ForwardBackward {
+            mlp: &mlp,
+            input: &input,
+            batch,
+            output_grad: &output_grad,
+        };
+        let scalar = pulp::WithSimd::with_simd(pass(), pulp::Scalar::new());
+        let simd = pulp::Arch::new().dispatch(pass());
+        let reference = chain_rule(&mlp, &input, batch, &output_grad);
+        for (l, ((s, v), r)) in scalar.iter().zip(&simd).zip(&reference).enumerate() {
+            assert_eq!(s.len(), r.len(), "layer {l}");
+            for (i, ((&s, &v), &r)) in s.iter().zip(v).zip(r).enumerate() {
+                assert!(
+                    (s - v).abs() < 1e-5,
+                    "layer {l}, entry {i}: scalar {s} vs SIMD {v}"
+                );
+                assert!(
+                    (f64::from(s) - r).abs() < 1e-5,
+                    "layer {l}, entry {i}: {s} vs {r}"
+                );
+            }
+        }
+    }
+}
