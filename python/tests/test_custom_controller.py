@@ -2,13 +2,16 @@
 
 A numpy re-implementation of backstepping (paper eq. 14 on the nominal model, the law and
 gains of ``crates/controllers/src/backstepping.rs``) run as a custom controller gives the
-built-in's errors; controllers that raise, return NaN or the wrong shape fail their own runs.
+built-in's errors, on the ideal arm and on a realistic one, where it reads and observes what the
+built-ins do; controllers that raise, return NaN or the wrong shape fail their own runs and leave
+the others' rows and statistics as they are.
 """
 
 from __future__ import annotations
 
 import csv
 import io
+import json
 import pickle
 from pathlib import Path
 from typing import Any
@@ -103,6 +106,67 @@ def test_numpy_backstepping_matches_the_built_in(tmp_path: Path) -> None:
         assert abs(float(meta["rms_tool_error_m"]) - value) <= 1e-12
 
 
+class Recording(NumpyBackstepping):
+    """Backstepping that keeps the state it reads and what it observes, step by step."""
+
+    def __init__(self, context: dict[str, Any]) -> None:
+        super().__init__(context)
+        self.read: list[Array] = []
+        self.observed: list[tuple[Array, Array]] = []
+
+    def torque(self, q: Array, qd: Array, q_d: Array, qd_d: Array, qdd_d: Array) -> Array:
+        self.read.append(q.copy())
+        return super().torque(q, qd, q_d, qd_d, qdd_d)
+
+    def observe(self, qdd: Array, tau_applied: Array) -> None:
+        self.observed.append((qdd.copy(), tau_applied.copy()))
+
+
+def recorded_run(realism: str) -> tuple[Recording, idlearn.Report]:
+    """The run of a `Recording` beside the built-in backstepping on `realism`."""
+    made: list[Recording] = []
+
+    def make(context: dict[str, Any]) -> Recording:
+        made.append(Recording(context))
+        return made[-1]
+
+    report = idlearn.bench(
+        cases=[2],
+        controllers=["backstepping", ("recording", make)],
+        trajectories=1,
+        seed=1,
+        realism=realism,
+    )
+    (controller,) = made
+    return controller, report
+
+
+def test_on_realistic_sensors_it_reads_the_measured_state_as_the_built_ins() -> None:
+    controller, report = recorded_run("ur5:sensors")
+    built_in = idlearn.run_case(2, "backstepping", seed=1, realism="ur5:sensors")
+    read = np.array(controller.read)
+    assert read.shape == (built_in.steps, 6)
+    # step k reads what the sensors gave after step k - 1: whole encoder counts, not the plant's
+    np.testing.assert_array_equal(read[1:], built_in.measured_q[:-1])
+    quantum = 2 * np.pi / 524288
+    assert np.all(np.abs(read / quantum - np.round(read / quantum)) < 1e-6)
+    assert not np.array_equal(read[1:], built_in.q[:-1])
+    (error,) = rms(report, "recording").values()
+    assert abs(error - rms(report, "backstepping")[("case2", 0)]) <= 1e-12
+    assert abs(error - built_in.rms_tool_error) <= 1e-12
+
+
+def test_on_the_ur5_profile_it_observes_the_reported_torque() -> None:
+    controller, _ = recorded_run("ur5")
+    built_in = idlearn.run_case(2, "backstepping", seed=1, realism="ur5")
+    qdd = np.array([o[0] for o in controller.observed])
+    tau = np.array([o[1] for o in controller.observed])
+    np.testing.assert_array_equal(qdd, built_in.measured_qdd)
+    np.testing.assert_array_equal(tau, built_in.measured_tau_applied)
+    # the drives' report noise (0.1 to 0.25 N·m) on every step: not what the plant applied
+    assert np.all(np.any(tau != built_in.tau_applied, axis=1))
+
+
 def test_the_context_is_the_runs() -> None:
     seen: list[dict[str, Any]] = []
 
@@ -160,6 +224,12 @@ def test_bad_controllers_fail_their_own_runs(tmp_path: Path) -> None:
     assert case["controllers"][0]["rms_tool_error"] is not None
     for c in case["controllers"][1:]:
         assert (c["runs"], c["failed"], c["diverged"]) == (TRAJECTORIES, TRAJECTORIES, 0)
+    # the built-in's rows and statistics are those of a bench without the failing controllers
+    alone = idlearn.bench(cases=[1], controllers=["backstepping"], trajectories=TRAJECTORIES)
+    rows = [r for r in report.runs_csv().splitlines() if ",backstepping," in r]
+    assert rows == alone.runs_csv().splitlines()[1:]
+    (alone_case,) = alone.summary["cases"]
+    assert json.dumps(case["controllers"][0]) == json.dumps(alone_case["controllers"][0])
     report.write(tmp_path)
     rows = list(csv.DictReader(io.StringIO((tmp_path / "runs.csv").read_text())))
     assert [r["status"] for r in rows].count("failed") == 4 * TRAJECTORIES
@@ -187,8 +257,6 @@ class WithPrediction(NumpyBackstepping):
 
 
 def test_its_telemetry_is_in_its_log(tmp_path: Path) -> None:
-    import json
-
     from mcap import reader
 
     idlearn.bench(cases=[1], controllers=[("told", WithPrediction)], trajectories=1, mcap=tmp_path)
