@@ -160,7 +160,14 @@ def test_ctrl_c_returns_the_runs_that_finished(tmp_path: Path, workers: int) -> 
     child = subprocess.Popen(
         [sys.executable, str(script)], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
     )
-    time.sleep(5.0)
+    # Ctrl-C once the first run has finished: its log is renamed from `.part` when it is whole
+    deadline = time.monotonic() + 120.0
+    while not list((tmp_path / "logs").glob("*.mcap")):
+        if child.poll() is not None or time.monotonic() > deadline:
+            child.kill()
+            _, err = child.communicate()
+            pytest.fail(f"no run finished before it exited or 120 s passed: {err}")
+        time.sleep(0.05)
     os.kill(child.pid, signal.SIGINT)
     out, err = child.communicate(timeout=120)
     assert child.returncode == 0, err
