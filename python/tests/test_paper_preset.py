@@ -8,7 +8,9 @@ defaults yield to the caller's arguments.
 
 from __future__ import annotations
 
+import hashlib
 import json
+import subprocess
 import tomllib
 from pathlib import Path
 from typing import Any
@@ -59,6 +61,28 @@ def test_its_weights_follow_table_i_and_section_iv_b() -> None:
     assert float(data["duration"]) == 5.0
     assert idlearn.PAPER_STEPS == 1540
     assert idlearn.PAPER_DT * idlearn.PAPER_STEPS == pytest.approx(5.0, rel=1e-15)
+
+
+def test_its_dataset_is_the_collection_its_manifest_names(tmp_path: Path) -> None:
+    data = manifest()["dataset"]
+    meta = data["metadata"]
+    assert (meta["robot"], meta["case"]) == ("ur5", "case1")
+    out = tmp_path / "paper.safetensors"
+    binary = ROOT / "target" / "release" / "idlearn"
+    # assets/weights/README.md's command, its options read back from the manifest
+    options = {key: meta[key] for key in ("seed", "trajectories", "stride", "dither", "window")}
+    done = subprocess.run(
+        [str(binary), "collect"]
+        + [f"--{key}={value}" for key, value in options.items()]
+        + ["--feedback", meta["feedback"], "--hold-joints", meta["hold_joints"] or "none"]
+        + ["--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert hashlib.sha256(out.read_bytes()).hexdigest() == data["sha256"]
 
 
 def test_its_online_parameters_are_eqs_12_and_13_as_printed() -> None:
