@@ -1,7 +1,9 @@
 //! Realism profiles in the closed loop: an all-zero profile is the ideal arm byte for byte, a
 //! realistic benchmark is the same on any thread count, the perturbed plant is the seed's and
-//! the trajectory's, the drives' delay and the encoders' counts reach the episode exactly, and
-//! the step log keeps what the controller read beside the true state.
+//! the trajectory's, the drives' delay and the encoders' counts reach the episode exactly, the
+//! step log keeps what the controller read beside the true state, and the controllers that
+//! learn or observe are given the measured acceleration and the reported torque, never the
+//! plant's.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use crate::common;
