@@ -150,9 +150,18 @@ impl Realism {
 
     /// `base` (the robot's parameters) with the profile's over it.
     pub fn params_over(&self, base: &ControllerParams) -> Result<ControllerParams, HarnessError> {
+        self.params_named(base, &self.name)
+    }
+
+    /// As [`Realism::params_over`], `origin` naming the profile in errors.
+    fn params_named(
+        &self,
+        base: &ControllerParams,
+        origin: &str,
+    ) -> Result<ControllerParams, HarnessError> {
         base.over_table(&self.params)
             .map_err(|e| HarnessError::RealismFile {
-                origin: self.name.clone(),
+                origin: origin.to_owned(),
                 message: format!("[params]: {e}"),
             })
     }
@@ -164,7 +173,7 @@ impl Realism {
             message: e.message().to_owned(),
         })?;
         realism.check_values(origin)?;
-        realism.params_over(&ControllerParams::default())?;
+        realism.params_named(&ControllerParams::default(), origin)?;
         Ok(realism)
     }
 
