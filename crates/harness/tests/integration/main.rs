@@ -10,5 +10,6 @@ mod paper_equations;
 mod parts;
 mod plant_effects;
 mod realism;
+mod realism_profile;
 mod report_serde;
 mod robots;

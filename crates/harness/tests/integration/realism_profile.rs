@@ -1,0 +1,123 @@
+//! A realism profile as a file and an option: the ideal profile is named `ideal`, a profile's
+//! `[params]` come over the robot's, and bad values, bad parameters and per-joint lists of the
+//! wrong length are refused, naming the field, before anything runs.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use controllers::JointValues;
+use harness::realism::PlantError;
+use harness::{Harness, HarnessError, Realism, RunOptions};
+
+use crate::common;
+
+#[test]
+fn the_ideal_profile_is_named_ideal() {
+    assert_eq!(Realism::ideal().name, "ideal");
+    assert_eq!(common::assets().realism("ideal").unwrap(), Realism::ideal());
+}
+
+#[test]
+fn a_profiles_parameters_come_over_the_robots() {
+    let robot = common::ur5();
+    let ur5 = common::assets().realism("ur5").unwrap();
+    // the file's own table, read apart from the profile's parser
+    let path = harness::repository_assets_dir().join("realism/ur5.toml");
+    let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
+    let table = file["params"].as_table().unwrap();
+    assert_eq!(table.len(), 3, "{table:?}");
+    let params = ur5.params_over(robot.params()).unwrap();
+    assert_eq!(params.polyak_c, table["polyak_c"].as_float().unwrap());
+    assert_eq!(params.draws as i64, table["draws"].as_integer().unwrap());
+    assert_eq!(
+        params.sgd_steps as i64,
+        table["sgd_steps"].as_integer().unwrap()
+    );
+    assert_ne!(
+        params,
+        *robot.params(),
+        "the profile changes the robot's parameters"
+    );
+    // every other parameter stays the robot's
+    let mut back = params.clone();
+    (back.polyak_c, back.draws, back.sgd_steps) = (
+        robot.params().polyak_c,
+        robot.params().draws,
+        robot.params().sgd_steps,
+    );
+    assert_eq!(back, *robot.params());
+}
+
+fn refused(result: Result<Realism, HarnessError>) -> String {
+    match result {
+        Err(e @ HarnessError::RealismFile { .. }) => e.to_string(),
+        other => panic!("expected a refused profile, got {other:?}"),
+    }
+}
+
+#[test]
+fn a_profile_with_a_bad_value_or_parameter_is_refused_naming_it() {
+    for (text, field) in [
+        ("[plant]\nmass = -0.1\n", "plant.mass"),
+        (
+            "[sensors]\nvelocity_noise = nan\n",
+            "sensors.velocity_noise",
+        ),
+        (
+            "[actuators]\ntorque_noise = [0.1, -1.0]\n",
+            "actuators.torque_noise",
+        ),
+        ("[params]\noffset_rte = 0.1\n", "[params]: "),
+    ] {
+        let err = refused(Realism::from_toml_str(text, "bad.toml"));
+        assert!(err.contains("bad.toml") && err.contains(field), "{err}");
+    }
+}
+
+/// A harness on the UR5 with `plant` as the profile's plant.
+fn harness_with(plant: PlantError) -> Result<Harness, HarnessError> {
+    let realism = Realism {
+        name: "built".to_owned(),
+        plant,
+        ..Realism::ideal()
+    };
+    let options = RunOptions {
+        realism,
+        ..RunOptions::default()
+    };
+    Harness::new(common::ur5().model, options)
+}
+
+#[test]
+fn a_harness_refuses_a_profile_built_with_a_bad_value_or_list() {
+    // values that no file could pass: the harness checks them again
+    let err = harness_with(PlantError {
+        com: -0.01,
+        ..PlantError::default()
+    })
+    .unwrap_err();
+    assert!(
+        matches!(&err, HarnessError::RealismFile { origin, message }
+            if origin == "built" && message.contains("plant.com")),
+        "{err}"
+    );
+    let err = harness_with(PlantError {
+        armature: JointValues::PerJoint(vec![0.1; 5]),
+        ..PlantError::default()
+    })
+    .unwrap_err();
+    match err {
+        HarnessError::JointCount {
+            field,
+            expected: 6,
+            got: 5,
+            ..
+        } => assert!(field.contains("`built`'s plant.armature"), "{field}"),
+        other => panic!("expected a joint count error, got {other:?}"),
+    }
+    assert!(
+        harness_with(PlantError {
+            armature: JointValues::PerJoint(vec![0.1; 6]),
+            ..PlantError::default()
+        })
+        .is_ok()
+    );
+}
