@@ -371,4 +371,25 @@ mod tests {
             assert!(err.to_string().contains("actuators.report_noise"), "{err}");
         }
     }
+
+    #[test]
+    fn a_joint_without_noise_draws_nothing_from_the_drives_stream() {
+        let spec = ActuatorSpec {
+            torque_noise: JointValues::PerJoint(vec![0.5, 0.0]),
+            report_noise: JointValues::PerJoint(vec![0.0, 2.0]),
+            ..ActuatorSpec::default()
+        };
+        let mut d = drives(&spec, 2);
+        // the stream `drives` gives, read in order: the ripple of joint 0, then its report
+        let mut stream = ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..50 {
+            d.drive(&[1.0, 1.0]);
+            assert_eq!(d.output, [1.0 + 0.5 * standard_normal(&mut stream), 1.0]);
+            d.report(&[-1.0, -1.0]);
+            assert_eq!(
+                d.reported,
+                [-1.0, -1.0 + 2.0 * standard_normal(&mut stream)]
+            );
+        }
+    }
 }

@@ -329,4 +329,33 @@ mod tests {
             "variance {var} vs {expected}"
         );
     }
+
+    #[test]
+    fn a_reading_without_noise_draws_nothing_from_the_sensors_stream() {
+        let (q, qd) = ([0.2; 6], [-0.4; 6]);
+        for (position_noise, velocity_noise) in [(1e-3, 0.0), (0.0, 2e-2)] {
+            let spec = SensorSpec {
+                position_noise,
+                velocity_noise,
+                ..SensorSpec::default()
+            };
+            let mut s = Sensors::new(&spec, &ur5(), DT, ChaCha8Rng::seed_from_u64(6));
+            // the same stream read in order: each reading's noise, joint by joint
+            let mut stream = ChaCha8Rng::seed_from_u64(6);
+            let mut noisy = |x: f64, sigma: f64| {
+                if sigma > 0.0 {
+                    x + sigma * standard_normal(&mut stream)
+                } else {
+                    x
+                }
+            };
+            s.start(&state(&q, &qd));
+            for _ in 0..20 {
+                let expected_q: Vec<f64> = q.iter().map(|&x| noisy(x, position_noise)).collect();
+                let expected_qd: Vec<f64> = qd.iter().map(|&x| noisy(x, velocity_noise)).collect();
+                assert_eq!((&s.q, &s.qd), (&expected_q, &expected_qd));
+                s.measure(&state(&q, &qd));
+            }
+        }
+    }
 }

@@ -1,7 +1,8 @@
 //! Each plant effect of a realism profile alone, against the dynamics it adds: the armature
 //! makes the first step's acceleration `forward_dynamics` with that armature, viscous friction
-//! changes it by `M⁻¹(−b·qd)`, and the Stribeck rise holds at rest a torque between the
-//! Coulomb bound `F` and `F + F_s`, which Coulomb friction alone lets slide.
+//! changes it by `M⁻¹(−b·qd)`, the Stribeck rise holds at rest a torque between the Coulomb
+//! bound `F` and `F + F_s`, which Coulomb friction alone lets slide, and each of the inertia
+//! spreads alone moves the plant off the model.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use controllers::JointValues;
@@ -185,5 +186,38 @@ fn the_stribeck_rise_alone_holds_at_rest_what_coulomb_friction_lets_slide() {
             breakaway > 0.5 * sliding,
             "joint {j}: broke away at {breakaway:e}, not {sliding:e}"
         );
+    }
+}
+
+#[test]
+fn each_inertia_spread_alone_moves_the_plant_off_the_model() {
+    let case = common::case(1);
+    let ideal = after_steps(&harness(Realism::ideal(), 1), &case, &TAU, 1).1;
+    for (what, spread) in [
+        (
+            "mass",
+            PlantError {
+                mass: 0.05,
+                ..PlantError::default()
+            },
+        ),
+        (
+            "com",
+            PlantError {
+                com: 0.01,
+                ..PlantError::default()
+            },
+        ),
+        (
+            "inertia",
+            PlantError {
+                inertia: 0.25,
+                ..PlantError::default()
+            },
+        ),
+    ] {
+        let after = after_steps(&harness(plant_only(spread), 1), &case, &TAU, 1).1;
+        let gap = relative_error(after.qdd.as_slice(), ideal.qdd.as_slice());
+        assert!(gap > 1e-4, "the {what} spread alone: {gap:e}");
     }
 }

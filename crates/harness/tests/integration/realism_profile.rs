@@ -57,9 +57,23 @@ fn refused(result: Result<Realism, HarnessError>) -> String {
 fn a_profile_with_a_bad_value_or_parameter_is_refused_naming_it() {
     for (text, field) in [
         ("[plant]\nmass = -0.1\n", "plant.mass"),
+        ("[plant]\nviscous = [1.0, -1.0]\n", "plant.viscous"),
+        ("[plant]\nstribeck_static = nan\n", "plant.stribeck_static"),
+        (
+            "[plant]\nstribeck_velocity = 0.0\n",
+            "plant.stribeck_velocity",
+        ),
         (
             "[sensors]\nvelocity_noise = nan\n",
             "sensors.velocity_noise",
+        ),
+        (
+            "[sensors]\nacceleration_cutoff = -20.0\n",
+            "sensors.acceleration_cutoff",
+        ),
+        (
+            "[actuators]\ntime_constant = inf\n",
+            "actuators.time_constant",
         ),
         (
             "[actuators]\ntorque_noise = [0.1, -1.0]\n",
