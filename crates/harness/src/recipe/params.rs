@@ -594,23 +594,35 @@ mod tests {
     }
 
     #[test]
-    fn a_summary_leaves_out_the_default_offset_scale_and_the_table_keeps_it() {
+    fn a_summary_leaves_out_the_later_parameters_at_their_defaults_and_the_table_keeps_them() {
         let defaults = ControllerParams::default();
-        assert!(!defaults.summary_table().contains_key("offset_scale"));
-        assert_eq!(
-            defaults.to_table()["offset_scale"].as_str(),
-            Some("inertia")
-        );
+        for (name, default, other) in [
+            ("offset_scale", "inertia", "scalar"),
+            ("online_optimizer", "sgd", "adam"),
+            ("online_batch", "draws", "window"),
+        ] {
+            assert!(ControllerParams::OMITTED_AT_DEFAULT.contains(&name));
+            assert!(!defaults.summary_table().contains_key(name), "{name}");
+            assert_eq!(defaults.to_table()[name].as_str(), Some(default), "{name}");
+            let mut changed = defaults.clone();
+            changed
+                .set(name, toml::Value::String(other.to_owned()))
+                .unwrap();
+            assert_eq!(
+                changed.summary_table()[name].as_str(),
+                Some(other),
+                "{name}"
+            );
+            assert_eq!(changed.to_table()[name].as_str(), Some(other), "{name}");
+            let keys: Vec<String> = changed.to_table().keys().cloned().collect();
+            assert_eq!(keys, ControllerParams::names());
+        }
         let mut scalar = defaults.clone();
         scalar
             .set("offset_scale", toml::Value::String("scalar".to_owned()))
             .unwrap();
-        assert_eq!(scalar.offset_scale, OffsetScale::Scalar);
         assert_eq!(scalar.learned_config().offset_scale, OffsetScale::Scalar);
-        assert_eq!(scalar.summary_table(), scalar.to_table());
-        let keys: Vec<String> = scalar.to_table().keys().cloned().collect();
-        assert_eq!(keys, ControllerParams::names());
-        // a summary without it reads back as the default
+        // a summary without them reads back as the defaults
         let back: ControllerParams = toml::Value::Table(defaults.summary_table())
             .try_into()
             .unwrap();
@@ -629,10 +641,16 @@ mod tests {
             sgd_steps: 7,
             net_input: AccelerationSignal::Desired,
             offset_target: AccelerationSignal::Desired,
+            online_optimizer: OnlineOptimizer::Adam,
+            online_batch: OnlineBatch::Window,
             ..ControllerParams::default()
         };
         let c = p.learned_config();
         assert_eq!(c.gains, p.gains());
+        assert_eq!(
+            (c.online_optimizer, c.online_batch),
+            (OnlineOptimizer::Adam, OnlineBatch::Window)
+        );
         assert_eq!(
             (
                 c.offset_rate,
