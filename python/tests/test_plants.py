@@ -668,3 +668,49 @@ def test_unknown_plants_options_and_missing_engines_name_what_there_is(
         idlearn.run_case(1, "backstepping", plant="mujoco")
     # rapier is no engine of idlearn.plants: it needs no factory
     assert idlearn.run_case(1, "backstepping", plant="rapier").rms_tool_error > 0
+
+
+def test_pybullets_output_is_silenced_on_overlapping_threads_and_then_restored() -> None:
+    # A benchmark builds its PyBullet plants on several workers at once: the silenced blocks
+    # overlap, and the last one out must give the process its own output back.
+    import subprocess
+
+    script = (
+        "import idlearn\n"
+        "idlearn.bench(plant='pybullet', cases=[1], controllers=['backstepping'],"
+        " trajectories=6, threads=2)\n"
+        "print('output after the benchmark', flush=True)\n"
+        "import os; os.write(2, b'error output after the benchmark')\n"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, timeout=300, check=True
+    )
+    assert "output after the benchmark" in done.stdout
+    assert "error output after the benchmark" in done.stderr
+    assert "build time" not in done.stdout + done.stderr
+
+
+def test_overlapping_quiet_blocks_restore_the_descriptors_once_the_last_ends() -> None:
+    import os
+    import threading
+
+    from idlearn.plants import pybullet as pybullet_plant
+
+    before = os.fstat(1)
+    inside = threading.Barrier(2)
+    leave_first = threading.Event()
+
+    def first() -> None:
+        with pybullet_plant._quiet():
+            inside.wait()
+            leave_first.wait()
+
+    worker = threading.Thread(target=first)
+    worker.start()
+    with pybullet_plant._quiet():
+        inside.wait()
+        leave_first.set()
+        worker.join()
+        # the first block has ended, this one has not: still silenced
+        assert os.path.samestat(os.fstat(1), os.stat(os.devnull))
+    assert os.path.samestat(os.fstat(1), before)

@@ -26,6 +26,7 @@ import ctypes
 import os
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator, Mapping
 from typing import Any
 
@@ -43,25 +44,45 @@ from ._setup import (
 )
 
 
-@contextlib.contextmanager
-def _quiet() -> Iterator[None]:
+class _Silencer:
     """The process's standard output and error (file descriptors 1 and 2, where PyBullet's C++
-    side prints its build time and its loader's warnings) sent to /dev/null for the block."""
-    sys.stdout.flush()
-    sys.stderr.flush()
-    saved = [os.dup(1), os.dup(2)]
-    devnull = os.open(os.devnull, os.O_WRONLY)
-    try:
-        os.dup2(devnull, 1)
-        os.dup2(devnull, 2)
-        yield
-    finally:
-        # C's stdio holds what the block printed until it is flushed: flush it into /dev/null
-        ctypes.CDLL(None).fflush(None)
-        for fd, copy in zip((1, 2), saved, strict=True):
-            os.dup2(copy, fd)
-            os.close(copy)
-        os.close(devnull)
+    side prints its build time and its loader's warnings) sent to /dev/null while any thread is
+    in a ``_quiet()`` block: the first block in saves and redirects them, the last one out
+    restores them, so that blocks that overlap on several threads (a benchmark builds its
+    plants on its workers) never restore a redirected copy."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._depth = 0
+        self._saved: list[int] = []
+
+    @contextlib.contextmanager
+    def __call__(self) -> Iterator[None]:
+        with self._lock:
+            if self._depth == 0:
+                sys.stdout.flush()
+                sys.stderr.flush()
+                self._saved = [os.dup(1), os.dup(2)]
+                devnull = os.open(os.devnull, os.O_WRONLY)
+                os.dup2(devnull, 1)
+                os.dup2(devnull, 2)
+                os.close(devnull)
+            self._depth += 1
+        try:
+            yield
+        finally:
+            with self._lock:
+                self._depth -= 1
+                if self._depth == 0:
+                    # C's stdio holds what the blocks printed until it is flushed: flush it
+                    # into /dev/null
+                    ctypes.CDLL(None).fflush(None)
+                    for fd, copy in zip((1, 2), self._saved, strict=True):
+                        os.dup2(copy, fd)
+                        os.close(copy)
+
+
+_quiet = _Silencer()
 
 
 try:
