@@ -200,24 +200,12 @@ impl ClosedLoop {
         trajectory: Quintic,
     ) -> Result<Episode, HarnessError> {
         let steps = 0..trajectory.steps();
-        let arm = Arm {
-            realism: &self.options.realism,
-            plant: &self.options.plant,
-            urdf: self.urdf.as_deref(),
+        let seeds = RealismSeeds {
+            seed,
+            case_id: case.id,
+            trajectory: index,
         };
-        Episode::on_arm(
-            &self.model,
-            case,
-            trajectory,
-            self.options.substeps,
-            steps,
-            arm,
-            RealismSeeds {
-                seed,
-                case_id: case.id,
-                trajectory: index,
-            },
-        )
+        self.episode_under(&self.options.realism, case, trajectory, steps, seeds)
     }
 
     /// The episode of a data collection's trajectory `index` of `case`: `trajectory` over
@@ -230,15 +218,28 @@ impl ClosedLoop {
         steps: std::ops::Range<usize>,
         index: u64,
     ) -> Result<Episode, HarnessError> {
-        let arm = Arm {
-            realism: &Realism::ideal(),
-            plant: &self.options.plant,
-            urdf: self.urdf.as_deref(),
-        };
         let draws = RealismSeeds {
             seed: 0,
             case_id: case.id,
             trajectory: index,
+        };
+        self.episode_under(&Realism::ideal(), case, trajectory, steps, draws)
+    }
+
+    /// The episode of `trajectory` over `steps` on the options' plant under `realism`, its
+    /// effects drawn from `seeds`' streams.
+    fn episode_under(
+        &self,
+        realism: &Realism,
+        case: &NamedCase,
+        trajectory: Quintic,
+        steps: std::ops::Range<usize>,
+        seeds: RealismSeeds,
+    ) -> Result<Episode, HarnessError> {
+        let arm = Arm {
+            realism,
+            plant: &self.options.plant,
+            urdf: self.urdf.as_deref(),
         };
         Episode::on_arm(
             &self.model,
@@ -247,7 +248,7 @@ impl ClosedLoop {
             self.options.substeps,
             steps,
             arm,
-            draws,
+            seeds,
         )
     }
 
