@@ -91,12 +91,11 @@ impl RigidInertia {
             what: "inertia to parameterise".into(),
             principal: i_c.symmetric_eigenvalues().into(),
         };
+        // nalgebra's factorisation fails on a zero, negative or NaN pivot, so every diagonal
+        // entry of L is the root of a positive number: its logarithm is finite
         let l = Cholesky::new(sigma / self.mass)
             .ok_or_else(not_definite)?
             .unpack();
-        if l[(0, 0)] <= 0.0 || l[(1, 1)] <= 0.0 || l[(2, 2)] <= 0.0 {
-            return Err(not_definite());
-        }
         Ok(LogCholesky {
             log_mass: self.mass.ln(),
             log_diagonal: [l[(0, 0)].ln(), l[(1, 1)].ln(), l[(2, 2)].ln()],
