@@ -22,7 +22,10 @@
 //!    error over a minibatch of the newest sample plus [`LearnedConfig::draws`] samples drawn
 //!    (seeded) from the window, each net's rate held to its stochastic Polyak cap when
 //!    [`LearnedConfig::polyak_c`] is set. The next step's prediction uses the weights after
-//!    these steps, the paper's order.
+//!    these steps, the paper's order. The paper prints no optimiser, batch or rate for these
+//!    steps; two other readings are options: Adam in place of SGD
+//!    ([`LearnedConfig::online_optimizer`], Table I's offline optimiser) and the whole window
+//!    as the minibatch ([`LearnedConfig::online_batch`]).
 //!
 //! # Which acceleration the net reads
 //! At `qdd_ref` the outer-loop terms act through the net's slope `∂f/∂qdd`, its learned
