@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Any
 
 import idlearn
 
@@ -56,12 +57,22 @@ def main() -> None:
 
 
 def row(
-    controller: str, params: dict[str, float], trajectories: int, preset: str | None = None
+    controller: str,
+    params: dict[str, float],
+    trajectories: int,
+    preset: str | None = None,
+    world: dict[str, Any] | None = None,
 ) -> None:
-    """One table row: ``controller`` under ``params`` (and ``preset``) on seed 1."""
+    """One table row: ``controller`` under ``params`` (and ``preset``, and ``world``'s
+    keywords, which the row does not print) on seed 1."""
     start = time.perf_counter()
     report = idlearn.bench(
-        controllers=[controller], trajectories=trajectories, seed=1, preset=preset, **params
+        controllers=[controller],
+        trajectories=trajectories,
+        seed=1,
+        preset=preset,
+        **(world or {}),
+        **params,
     )  # type: ignore[arg-type]
     means, diverged, saturating = [], 0, 0
     for case in report.summary["cases"]:
