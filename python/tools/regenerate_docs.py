@@ -136,6 +136,134 @@ def ladder_experiments() -> dict[str, dict[str, Any]]:
 
 EXPERIMENTS.update(ladder_experiments())
 
+#: PyBullet as the paper would have met it (``docs/plants.md``): its default loading, a link
+#: without ``<inertial>`` (the UR5's ``tool0``) a 1 kg body of unit inertia, with the velocity
+#: motors off (on, they hold every joint at rest) and the inertias from the file (recomputed
+#: from the mesh-less URDF's shapes, the arm diverges within 50 steps).
+PYBULLET_AS_LOADED = {"loading": "default", "velocity_motors": "off", "inertia": "file"}
+#: The one scalar ``eta`` of eq. 12 on PyBullet as loaded, chosen on seed 1 on the paper's
+#: trajectories as printed (``python/tools/tune_paper.py --only world-eta``); its tool body
+#: lifts the bound that holds the preset's 2e-4 on the arm as the file describes it.
+PYBULLET_AS_LOADED_ETA = 0.3
+
+
+def shipped_weights(stem: str) -> str:
+    return str(ROOT / "assets" / "weights" / f"{stem}.safetensors")
+
+
+#: The paper's world: each engine and trajectory family, its ``idlearn.bench`` keywords over
+#: the preset ``paper``. The exact engines reproduce Rapier's plant, so they run Rapier's
+#: models; PyBullet as loaded runs the models of data collected on it
+#: (``assets/weights/README.md``).
+WORLDS: list[tuple[str, str, dict[str, Any]]] = [
+    ("rapier-joint-box", "Rapier, joint box", {}),
+    (
+        "rapier-tool-points",
+        "Rapier, tool points",
+        {"trajectory_family": "tool_points", "weights": shipped_weights("ur5_paper_tool_points")},
+    ),
+    ("pybullet-exact-joint-box", "PyBullet exact, joint box", {"plant": "pybullet"}),
+    (
+        "pybullet-exact-tool-points",
+        "PyBullet exact, tool points",
+        {
+            "plant": "pybullet",
+            "trajectory_family": "tool_points",
+            "weights": shipped_weights("ur5_paper_tool_points"),
+        },
+    ),
+    ("mujoco-joint-box", "MuJoCo, joint box", {"plant": "mujoco"}),
+    (
+        "mujoco-tool-points",
+        "MuJoCo, tool points",
+        {
+            "plant": "mujoco",
+            "trajectory_family": "tool_points",
+            "weights": shipped_weights("ur5_paper_tool_points"),
+        },
+    ),
+    (
+        "pybullet-loaded-joint-box",
+        "PyBullet as loaded, joint box",
+        {
+            "plant": "pybullet",
+            "plant_options": PYBULLET_AS_LOADED,
+            "offset_rate": PYBULLET_AS_LOADED_ETA,
+            "weights": shipped_weights("ur5_paper_pybullet_joint_box"),
+        },
+    ),
+    (
+        "pybullet-loaded-tool-points",
+        "PyBullet as loaded, tool points",
+        {
+            "plant": "pybullet",
+            "plant_options": PYBULLET_AS_LOADED,
+            "offset_rate": PYBULLET_AS_LOADED_ETA,
+            "trajectory_family": "tool_points",
+            "weights": shipped_weights("ur5_paper_pybullet_tool_points"),
+        },
+    ),
+]
+#: The readings of the online step the paper leaves open, each over its world: its name, what
+#: it is, the flags, and ``idlearn.bench``'s keywords. The whole window as the batch is
+#: measured on seed 1 only ([record/tuning.md]): 200 samples a step cost too much for 250 runs.
+READINGS: list[tuple[str, str, str, dict[str, Any]]] = [
+    ("printed", "as printed", "", {}),
+    ("adam", "Adam online", "--online-optimizer adam", {"online_optimizer": "adam"}),
+    (
+        "policy",
+        "`qdd_d` as an acceleration policy",
+        "--net-input reference --offset-target reference",
+        {"net_input": "reference", "offset_target": "reference"},
+    ),
+    (
+        "all",
+        "Adam, `qdd_d` as a policy",
+        "--online-optimizer adam --net-input reference --offset-target reference",
+        {"online_optimizer": "adam", "net_input": "reference", "offset_target": "reference"},
+    ),
+]
+
+
+def world_experiment(world: str, reading: str) -> str:
+    """The experiment of ``world`` under ``reading``: the preset itself for Rapier's joint box
+    as printed."""
+    return (
+        "paper"
+        if (world, reading) == ("rapier-joint-box", "printed")
+        else f"world-{world}-{reading}"
+    )
+
+
+def world_experiments() -> dict[str, dict[str, Any]]:
+    """The paper's world's experiments: backstepping once per world (as printed), the learned
+    controller under every reading."""
+    experiments = {}
+    for world, _, over in WORLDS:
+        for reading, _, _, kwargs in READINGS:
+            name = world_experiment(world, reading)
+            if name == "paper":
+                continue
+            kinds = ["backstepping", "learned"] if reading == "printed" else ["learned"]
+            experiments[name] = {"preset": "paper", "controllers": kinds, **over, **kwargs}
+    return experiments
+
+
+EXPERIMENTS.update(world_experiments())
+#: The world and reading that work best without the nets: the offset of eq. 12 alone.
+OFFSET_ONLY_WORLD = ("pybullet-loaded-tool-points", "policy")
+EXPERIMENTS["world-offset-only"] = {
+    **EXPERIMENTS[world_experiment(*OFFSET_ONLY_WORLD)],
+    "controllers": ["offset-only"],
+}
+
+#: Table III of the shipped controllers on each other engine, at its exact settings.
+ENGINES = {"pybullet": "PyBullet", "mujoco": "MuJoCo"}
+ENGINE_CONTROLLERS = ["backstepping", "learned", "observer"]
+EXPERIMENTS.update(
+    {f"engine-{e}": {"plant": e, "controllers": ENGINE_CONTROLLERS} for e in ENGINES}
+)
+
 #: The files of an experiment that are committed (``runs.json`` repeats ``runs.csv`` with the
 #: trajectories' end points; only the main job's is kept, to check the main job byte for byte).
 EXPERIMENT_FILES = ("runs.csv", "summary.json", "table3.md")
@@ -558,6 +686,7 @@ def paper_finding() -> dict[str, Any]:
         "keeps_mean": alone[keeps]["mean"],
         "lowest": min(s["mean"] for s in alone.values()),
         "shipped": learned_summary("main")["mean"],
+        "world": block_paper_world(),
     }
 
 
@@ -668,11 +797,118 @@ def block_cli_help(binary: Path) -> dict[str, Any]:
     return {"helps": helps}
 
 
+def block_paper_world() -> dict[str, Any]:
+    """docs/paper-recipe.md: the paper's recipe on every engine and trajectory family under
+    every reading of its online step, and which of them reach the paper's Table III."""
+    rows = []
+    for world, label, _ in WORLDS:
+        backstepping = [
+            controller(c, "backstepping") for c in load(world_experiment(world, "printed"))["cases"]
+        ]
+        for reading, what, flags, _ in READINGS:
+            learned = [
+                controller(c, "learned") for c in load(world_experiment(world, reading))["cases"]
+            ]
+            means = [mean(c) * MM if c["rms_tool_error"] else math.inf for c in learned]
+            rows.append(
+                {
+                    "key": (world, reading),
+                    "world": label,
+                    "reading": what,
+                    "flags": flags,
+                    "learned": learned,
+                    "backstepping": backstepping if reading == "printed" else None,
+                    "lost": sum(lost(c) for c in learned),
+                    "diverged": sum(c["diverged"] for c in learned),
+                    "saturating": sum(c["runs_with_saturation"] for c in learned),
+                    "runs": sum(c["runs"] for c in learned),
+                    "best": min(means),
+                    "worst": max(means),
+                    "reaches": max(means) < 1.0 and sum(lost(c) for c in learned) == 0,
+                }
+            )
+    # the lowest worst case among the combinations that lose no run
+    clean = min((r for r in rows if r["lost"] == 0), key=lambda r: r["worst"], default=None)
+    world, reading = OFFSET_ONLY_WORLD
+    offset_only = [controller(c, "offset-only") for c in load("world-offset-only")["cases"]]
+    paper_learned = [c["paper"]["learned_mean"] * MM for c in load("paper")["cases"]]
+    return {
+        "rows": rows,
+        "reaching": [r for r in rows if r["reaches"]],
+        "below_1mm": [r for r in rows if r["worst"] < 1.0 and not r["reaches"]],
+        "printed_loaded": next(
+            r for r in rows if r["key"] == ("pybullet-loaded-tool-points", "printed")
+        ),
+        "exact_printed_lost_min": min(
+            r["lost"]
+            for r in rows
+            if r["key"][1] == "printed" and not r["key"][0].startswith("pybullet-loaded")
+        ),
+        "clean": clean,
+        "paper_learned": paper_learned,
+        "offset_only": {
+            "world": {w: label for w, label, _ in WORLDS}[world],
+            "reading": {r: what for r, what, _, _ in READINGS}[reading],
+            "cases": offset_only,
+            "lost": sum(lost(c) for c in offset_only),
+            "worst": max(mean(c) * MM if c["rms_tool_error"] else math.inf for c in offset_only),
+        },
+        "eta": PYBULLET_AS_LOADED_ETA,
+        "preset_eta": load("paper")["parameters"]["offset_rate"],
+    }
+
+
+def block_engines() -> dict[str, Any]:
+    """docs/results.md: Table III of backstepping, the learned controller and the observer on
+    Rapier, PyBullet and MuJoCo (each at its exact settings), and whether each finding's
+    direction holds on every engine."""
+    engines = {
+        "Rapier": cases_of(load("main")),
+        **{label: cases_of(load(f"engine-{e}")) for e, label in ENGINES.items()},
+    }
+    rapier_observer = cases_of(load("baselines"))
+    names = list(cases_of(load("main")))
+
+    def of(engine: str, name: str, kind: str) -> dict[str, Any]:
+        if engine == "Rapier" and kind == "observer":
+            return controller(rapier_observer[name], kind)
+        return controller(engines[engine][name], kind)
+
+    rows = [
+        {
+            "case": case_number(engines["Rapier"][name]),
+            "cells": [of(e, name, k) for e in engines for k in ENGINE_CONTROLLERS],
+        }
+        for name in names
+    ]
+
+    def order(engine: str, name: str) -> list[str]:
+        return sorted(ENGINE_CONTROLLERS, key=lambda k: mean(of(engine, name, k)))
+
+    differ = [
+        {"case": case_number(engines["Rapier"][name]), "engine": e, "order": order(e, name)}
+        for name in names
+        for e in ENGINES.values()
+        if order(e, name) != order("Rapier", name)
+    ]
+    return {
+        "engines": list(engines),
+        "controllers": ENGINE_CONTROLLERS,
+        "rows": rows,
+        "differ": differ,
+        "lost": {
+            e: sum(lost(of(e, n, k)) for n in names for k in ENGINE_CONTROLLERS) for e in engines
+        },
+    }
+
+
 BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "table3": block_table3,
     "findings": block_findings,
     "baselines": block_baselines,
     "paper-recipe": block_paper_recipe,
+    "paper-world": block_paper_world,
+    "engines": block_engines,
     "ladder-alone": block_ladder_alone,
     "ladder-together": block_ladder_together,
     "deviations": block_deviations,
@@ -692,6 +928,7 @@ PAGES: dict[str, list[str]] = {
     "README.md": ["table3", "findings"],
     "docs/cli.md": ["cli-help"],
     "docs/paper-map.md": ["deviations"],
+    "docs/paper-recipe.md": ["paper-world"],
     "docs/plants.md": ["pybullet-options"],
     "docs/realism.md": ["realism-profile", "realism-params"],
     "docs/results.md": [
@@ -704,6 +941,7 @@ PAGES: dict[str, list[str]] = {
         "arms",
         "realistic",
         "realistic-effects",
+        "engines",
     ],
 }
 
