@@ -307,19 +307,23 @@ impl LearnedConfig {
 /// on this thread (its moments and bias correction are the whole bank's).
 #[derive(Debug)]
 enum Nets {
-    Sgd(ParallelBank),
-    Adam {
-        bank: Bank,
-        data: BankData,
-        adam: Adam,
-    },
+    Sgd(Box<ParallelBank>),
+    Adam(Box<AdamNets>),
+}
+
+/// The bank under Adam: its weights, workspaces and moments.
+#[derive(Debug)]
+struct AdamNets {
+    bank: Bank,
+    data: BankData,
+    adam: Adam,
 }
 
 impl Nets {
     fn config(&self) -> &nn::BankConfig {
         match self {
             Nets::Sgd(bank) => bank.config(),
-            Nets::Adam { bank, .. } => bank.config(),
+            Nets::Adam(nets) => nets.bank.config(),
         }
     }
 }
@@ -444,7 +448,7 @@ impl LearnedController {
             .as_ref()
             .map(|l| match &l.bank {
                 Nets::Sgd(bank) => bank.to_bank(),
-                Nets::Adam { bank, .. } => Ok(bank.clone()),
+                Nets::Adam(nets) => Ok(nets.bank.clone()),
             })
             .transpose()?;
         Ok(bank)
@@ -489,10 +493,12 @@ impl Learner {
             OnlineBatch::Window => config.window,
         };
         let nets = match config.online_optimizer {
-            OnlineOptimizer::Sgd => {
-                Nets::Sgd(ParallelBank::new(bank, max_batch, config.net_threads)?)
-            }
-            OnlineOptimizer::Adam => Nets::Adam {
+            OnlineOptimizer::Sgd => Nets::Sgd(Box::new(ParallelBank::new(
+                bank,
+                max_batch,
+                config.net_threads,
+            )?)),
+            OnlineOptimizer::Adam => Nets::Adam(Box::new(AdamNets {
                 data: BankData::new(&bank, max_batch),
                 adam: Adam::new(
                     AdamConfig {
@@ -502,7 +508,7 @@ impl Learner {
                     bank.n_params(),
                 ),
                 bank,
-            },
+            })),
         };
         Ok(Learner {
             bank: nets,
@@ -528,7 +534,10 @@ impl Learner {
             .assemble_input(q, qd, qdd, &mut self.input)?;
         match &mut self.bank {
             Nets::Sgd(bank) => bank.predict(&self.input, &mut self.output)?,
-            Nets::Adam { bank, data, .. } => bank.predict(data, &self.input, &mut self.output)?,
+            Nets::Adam(nets) => {
+                let AdamNets { bank, data, .. } = nets.as_mut();
+                bank.predict(data, &self.input, &mut self.output)?
+            }
         }
         for (p, net) in prediction.iter_mut().zip(&self.net_of_joint) {
             *p = net.map_or(0.0, |k| self.output[k]);
@@ -576,7 +585,8 @@ impl Learner {
                 bank.queue_step(minibatch, step, config.sgd_steps)?;
             }
             // the steps before the next prediction, as the queued SGD steps run
-            Nets::Adam { bank, data, adam } => {
+            Nets::Adam(nets) => {
+                let AdamNets { bank, data, adam } = nets.as_mut();
                 for _ in 0..config.sgd_steps {
                     bank.step(data, minibatch, adam)?;
                 }

@@ -151,7 +151,7 @@ fn beyond_gravity(
         .unwrap()
         .as_slice()
         .to_vec();
-    let sign = if j % 2 == 0 { 1.0 } else { -1.0 };
+    let sign = if j.is_multiple_of(2) { 1.0 } else { -1.0 };
     tau[j] += sign * (friction[j] + share * STRIBECK[j]);
     tau
 }
