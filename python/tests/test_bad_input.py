@@ -694,8 +694,8 @@ CASE_ROWS = [
         "unknown field `when`",
     ),
     Bad(
-        "missing keys",
-        case_file("bad.toml", "name = 'x'\n"),
+        "missing name",
+        case_file("bad.toml", "description = 'no name'\n"),
         idlearn.CaseError,
         r"malformed case file .*bad\.toml",
     ),

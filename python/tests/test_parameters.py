@@ -23,18 +23,24 @@ BINARY = ROOT / "target" / "release" / "idlearn"
 SIGNALS = ("q", "qd", "tau_command", "tau_applied", "offset", "prediction", "qdd_reference")
 
 # every parameter away from its default, kp != kd so that a swap shows
+#: The parameters a summary leaves out at their defaults (``ControllerParams::OMITTED_AT_DEFAULT``),
+#: with those defaults.
+OMITTED_AT_DEFAULT = {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
+
 TUNED: dict[str, Any] = {
     "kp": 4.0,
     "kd": 6.0,
     "offset_rate": 2e-4,
     "offset_scale": "scalar",
     "learning_rate": 1e-3,
-    "polyak_c": 0.5,
+    "polyak_c": 0.0,  # Adam online takes no Polyak cap
     "window": 50,
     "draws": 2,
     "sgd_steps": 2,
     "net_input": "desired",
     "offset_target": "desired",
+    "online_optimizer": "adam",
+    "online_batch": "window",
     "ki": 100.0,  # below the stability bound (kp + kd)(kd kp + 1) = 250
     "observer_gain": 30.0,
     "adaptation_gain": 10.0,
@@ -301,11 +307,9 @@ def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
     default = idlearn.bench(
         cases=[1], controllers=["backstepping", "learned"], trajectories=1, seed=2
     )
-    # a summary leaves out offset_scale at its default (the form of results made before it)
+    # a summary leaves out the parameters added after the first results at their defaults
     expected = {
-        k: v
-        for k, v in idlearn.default_parameters().items()
-        if (k, v) != ("offset_scale", "inertia")
+        k: v for k, v in idlearn.default_parameters().items() if OMITTED_AT_DEFAULT.get(k) != v
     }
     assert default.summary["parameters"] == expected
     for tuned, plain in zip(result.runs, default.runs, strict=True):

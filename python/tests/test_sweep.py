@@ -159,11 +159,10 @@ def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(tmp_path: P
     # the robot's defaults, as its bench records them, under the grid
     recorded = idlearn.bench(cases=[2], controllers=["learned"], trajectories=1, robot="panda")
     robot_defaults = recorded.summary["parameters"]
-    # a summary leaves out offset_scale at its default
+    # a summary leaves out the parameters added after the first results at their defaults
+    omitted = {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
     in_summary = {
-        k: v
-        for k, v in idlearn.default_parameters("panda").items()
-        if (k, v) != ("offset_scale", "inertia")
+        k: v for k, v in idlearn.default_parameters("panda").items() if omitted.get(k) != v
     }
     assert robot_defaults == in_summary
     assert idlearn.default_parameters("panda") != idlearn.default_parameters()
