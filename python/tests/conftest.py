@@ -13,6 +13,13 @@ def model() -> idlearn.Model:
     return idlearn.Model.ur5()
 
 
+@pytest.fixture(scope="session")
+def omitted_at_default() -> dict[str, str]:
+    """The parameters a summary leaves out at their defaults, with those defaults
+    (``ControllerParams::OMITTED_AT_DEFAULT``): those added after the first committed results."""
+    return {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
+
+
 #: Every reason a test may be skipped for, in one place: the test command installs every
 #: reference library and builds every binary the tests use, so any other skip fails the run
 #: (a missing package would otherwise turn its tests into silent skips).

@@ -23,10 +23,6 @@ BINARY = ROOT / "target" / "release" / "idlearn"
 SIGNALS = ("q", "qd", "tau_command", "tau_applied", "offset", "prediction", "qdd_reference")
 
 # every parameter away from its default, kp != kd so that a swap shows
-#: The parameters a summary leaves out at their defaults (``ControllerParams::OMITTED_AT_DEFAULT``),
-#: with those defaults.
-OMITTED_AT_DEFAULT = {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
-
 TUNED: dict[str, Any] = {
     "kp": 4.0,
     "kd": 6.0,
@@ -267,7 +263,9 @@ def test_unknown_keyword_is_a_type_error() -> None:
         idlearn.run_case(1, "backstepping", kpp=1.0)  # type: ignore[call-arg]
 
 
-def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
+def test_bench_equals_the_binary_given_the_same_options(
+    tmp_path: Path, omitted_at_default: dict[str, str]
+) -> None:
     options = [f"--{k.replace('_', '-')}={v}" for k, v in TUNED.items()]
     done = subprocess.run(
         [
@@ -309,7 +307,7 @@ def test_bench_equals_the_binary_given_the_same_options(tmp_path: Path) -> None:
     )
     # a summary leaves out the parameters added after the first results at their defaults
     expected = {
-        k: v for k, v in idlearn.default_parameters().items() if OMITTED_AT_DEFAULT.get(k) != v
+        k: v for k, v in idlearn.default_parameters().items() if omitted_at_default.get(k) != v
     }
     assert default.summary["parameters"] == expected
     for tuned, plain in zip(result.runs, default.runs, strict=True):

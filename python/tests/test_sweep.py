@@ -145,7 +145,9 @@ def test_a_study_row_is_the_binarys_row_under_the_same_parameter_file(
     assert suffixes(threaded.runs, 3) == cli_rows
 
 
-def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(tmp_path: Path) -> None:
+def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(
+    tmp_path: Path, omitted_at_default: dict[str, str]
+) -> None:
     study = {
         "name": "panda",
         "robot": "panda",
@@ -160,9 +162,10 @@ def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(tmp_path: P
     recorded = idlearn.bench(cases=[2], controllers=["learned"], trajectories=1, robot="panda")
     robot_defaults = recorded.summary["parameters"]
     # a summary leaves out the parameters added after the first results at their defaults
-    omitted = {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
     in_summary = {
-        k: v for k, v in idlearn.default_parameters("panda").items() if omitted.get(k) != v
+        k: v
+        for k, v in idlearn.default_parameters("panda").items()
+        if omitted_at_default.get(k) != v
     }
     assert robot_defaults == in_summary
     assert idlearn.default_parameters("panda") != idlearn.default_parameters()

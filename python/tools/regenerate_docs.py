@@ -63,6 +63,12 @@ EXPERIMENTS: dict[str, dict[str, Any]] = {
     },
 }
 
+
+def shipped_weights(stem: str) -> str:
+    """The path of the shipped weights ``assets/weights/<stem>.safetensors``."""
+    return str(ROOT / "assets" / "weights" / f"{stem}.safetensors")
+
+
 #: The deviation ladder: the preset ``paper`` (the paper's recipe as printed), then each of the
 #: shipped recipe's departures from it, alone and then one after another in this order up to
 #: the shipped defaults. Each rung: its name, what it switches, the command line's flags, and
@@ -99,7 +105,7 @@ LADDER: list[tuple[str, str, str, dict[str, Any]]] = [
         "model",
         "the shipped model (data recipe, 40 epochs, best held-out epoch, wrist 3 held)",
         "--weights assets/weights/ur5_table1.safetensors",
-        {"weights": str(ROOT / "assets/weights/ur5_table1.safetensors")},
+        {"weights": shipped_weights("ur5_table1")},
     ),
 ]
 #: Rungs the ladder takes alone only: the shipped model's two halves, each on the paper's side
@@ -109,13 +115,13 @@ LADDER_ALONE: list[tuple[str, str, str, dict[str, Any]]] = [
         "data",
         "data recipe: windows, dither, backstepping's feedback (200 epochs, every joint)",
         "--weights assets/weights/ur5_windows_wrist_free.safetensors",
-        {"weights": str(ROOT / "assets/weights/ur5_windows_wrist_free.safetensors")},
+        {"weights": shipped_weights("ur5_windows_wrist_free")},
     ),
     (
         "epochs",
         "40 epochs, best held-out epoch kept (the paper's data)",
         "--weights assets/weights/ur5_paper_early_stop.safetensors",
-        {"weights": str(ROOT / "assets/weights/ur5_paper_early_stop.safetensors")},
+        {"weights": shipped_weights("ur5_paper_early_stop")},
     ),
 ]
 
@@ -145,10 +151,6 @@ PYBULLET_AS_LOADED = {"loading": "default", "velocity_motors": "off", "inertia":
 #: trajectories as printed (``python/tools/tune_paper.py --only world-eta``); its tool body
 #: lifts the bound that holds the preset's 2e-4 on the arm as the file describes it.
 PYBULLET_AS_LOADED_ETA = 0.3
-
-
-def shipped_weights(stem: str) -> str:
-    return str(ROOT / "assets" / "weights" / f"{stem}.safetensors")
 
 
 #: The paper's world: each engine and trajectory family, its ``idlearn.bench`` keywords over
@@ -398,6 +400,11 @@ def mean(c: dict[str, Any]) -> float:
 def lost(c: dict[str, Any]) -> int:
     """A controller's runs that diverged or touched a torque limit."""
     return int(c["diverged"] + c["runs_with_saturation"])
+
+
+def means_mm(cs: list[dict[str, Any]]) -> list[float]:
+    """Each controller summary's mean RMS tool error in mm, infinite where every run diverged."""
+    return [mean(c) * MM if c["rms_tool_error"] else math.inf for c in cs]
 
 
 def best(cells: dict[str, dict[str, Any]]) -> str:
@@ -809,7 +816,8 @@ def block_paper_world() -> dict[str, Any]:
             learned = [
                 controller(c, "learned") for c in load(world_experiment(world, reading))["cases"]
             ]
-            means = [mean(c) * MM if c["rms_tool_error"] else math.inf for c in learned]
+            means = means_mm(learned)
+            runs_lost = sum(lost(c) for c in learned)
             rows.append(
                 {
                     "key": (world, reading),
@@ -818,13 +826,13 @@ def block_paper_world() -> dict[str, Any]:
                     "flags": flags,
                     "learned": learned,
                     "backstepping": backstepping if reading == "printed" else None,
-                    "lost": sum(lost(c) for c in learned),
+                    "lost": runs_lost,
                     "diverged": sum(c["diverged"] for c in learned),
                     "saturating": sum(c["runs_with_saturation"] for c in learned),
                     "runs": sum(c["runs"] for c in learned),
                     "best": min(means),
                     "worst": max(means),
-                    "reaches": max(means) < 1.0 and sum(lost(c) for c in learned) == 0,
+                    "reaches": max(means) < 1.0 and runs_lost == 0,
                 }
             )
     # the lowest worst case among the combinations that lose no run
@@ -851,7 +859,7 @@ def block_paper_world() -> dict[str, Any]:
             "reading": {r: what for r, what, _, _ in READINGS}[reading],
             "cases": offset_only,
             "lost": sum(lost(c) for c in offset_only),
-            "worst": max(mean(c) * MM if c["rms_tool_error"] else math.inf for c in offset_only),
+            "worst": max(means_mm(offset_only)),
         },
         "eta": PYBULLET_AS_LOADED_ETA,
         "preset_eta": load("paper")["parameters"]["offset_rate"],

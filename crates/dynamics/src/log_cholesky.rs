@@ -87,14 +87,13 @@ impl RigidInertia {
         let i_c = (self.inertia_about_com + self.inertia_about_com.transpose()) * 0.5;
         // Σ_c = ½ tr(I_c) 1 − I_c, the second moment of mass about the centre of mass
         let sigma = Matrix3::identity() * (0.5 * i_c.trace()) - i_c;
-        let not_definite = || DynamicsError::TriangleInequality {
-            what: "inertia to parameterise".into(),
-            principal: i_c.symmetric_eigenvalues().into(),
-        };
         // nalgebra's factorisation fails on a zero, negative or NaN pivot, so every diagonal
         // entry of L is the root of a positive number: its logarithm is finite
         let l = Cholesky::new(sigma / self.mass)
-            .ok_or_else(not_definite)?
+            .ok_or_else(|| DynamicsError::TriangleInequality {
+                what: "inertia to parameterise".into(),
+                principal: i_c.symmetric_eigenvalues().into(),
+            })?
             .unpack();
         Ok(LogCholesky {
             log_mass: self.mass.ln(),
