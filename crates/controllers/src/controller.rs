@@ -75,6 +75,13 @@ pub trait Controller: Send {
 
     /// Internal signals of the last [`Controller::torque`] call.
     fn telemetry(&self) -> Telemetry<'_>;
+
+    /// Tells the controller that it commands the arm again after another one did for a while
+    /// (a supervisor's fallback): neither [`Controller::torque`] nor [`Controller::observe`]
+    /// was called in between, so what it learned or adapted is as it left it. A controller
+    /// whose state integrates the arm's motion restarts that integral here (the momentum
+    /// observer's); the default keeps everything.
+    fn resume(&mut self) {}
 }
 
 /// Checks the arguments of [`Controller::torque`]: the state and the reference have length `nq`

@@ -159,4 +159,10 @@ impl Controller for MomentumObserver {
     fn telemetry(&self) -> Telemetry<'_> {
         Telemetry::reference_only(&self.qdd_ref)
     }
+
+    /// Restarts the momentum integral from the arm's state at the next command: the steps
+    /// another controller commanded are missing from it, so the residual starts again at 0.
+    fn resume(&mut self) {
+        self.started = false;
+    }
 }
