@@ -210,6 +210,18 @@ pub enum HarnessError {
         /// What went wrong.
         reason: String,
     },
+    /// The arm made a protective stop after a step: a joint beyond its rated speed, or
+    /// farther from its desired position than the robot file's following-error limit; the run
+    /// ends there.
+    #[error("protective stop after step {step}: joint {joint}: {reason}")]
+    ProtectiveStop {
+        /// The control step (0-based) after which the arm stopped.
+        step: usize,
+        /// The joint that stopped it.
+        joint: String,
+        /// What it exceeded.
+        reason: String,
+    },
     /// A custom plant's factory refused the run's plant: an effect its engine cannot apply, an
     /// engine option it does not know, an engine that is not installed.
     #[error("plant `{plant}`: {message}")]
@@ -233,6 +245,14 @@ pub enum HarnessError {
         /// The parameter.
         name: String,
         /// What is wrong with its value.
+        message: String,
+    },
+    /// A supervisor setting that is unknown, of the wrong type or out of its range.
+    #[error("supervisor setting {name}: {message}")]
+    InvalidSupervisor {
+        /// The setting (`supervisor.slew_limit`), or `supervisor` for the whole.
+        name: String,
+        /// What is wrong with it.
         message: String,
     },
     /// A controller parameter's value written as text (a command-line flag's) that is no value
@@ -372,6 +392,18 @@ pub enum CaseError {
 }
 
 impl HarnessError {
+    /// Whether this is a run that ended in the arm's protective stop
+    /// ([`HarnessError::ProtectiveStop`]): a result of a benchmark, not a failure of it.
+    pub fn is_protective_stop(&self) -> bool {
+        match self {
+            HarnessError::ProtectiveStop { .. } => true,
+            HarnessError::InRun { source, .. } | HarnessError::Logged { source, .. } => {
+                source.is_protective_stop()
+            }
+            _ => false,
+        }
+    }
+
     /// Whether this is a run that lost the arm (the plant diverged or the controller's torque
     /// became non-finite): a result of a benchmark, not a failure of it.
     pub fn is_divergence(&self) -> bool {

@@ -13,7 +13,9 @@
 //! - [`closed_loop`]: the loop itself, [`ClosedLoop`] (a whole trajectory a call, with its
 //!   record: [`RunRecord`], [`StepLog`]) and [`Episode`] (one trajectory that a loop of your own
 //!   steps, a control step a call), controllers you bring ([`CustomController`]: a
-//!   [`ControllerFactory`] given a [`ControllerContext`]) and the Table III metrics;
+//!   [`ControllerFactory`] given a [`ControllerContext`]), the supervisor around any of them
+//!   ([`SupervisorSettings`]: bounds, a model-based fallback, the return) and the Table III
+//!   metrics;
 //! - [`plant`]: the plant door: the Rapier plant by default, or an engine you bring
 //!   ([`CustomPlant`]), built for each run under the case and the profile's plant effects;
 //! - [`realism`]: what the controllers read and what the drives apply on a realistic arm;
@@ -53,6 +55,9 @@ pub use closed_loop::custom_controller::{ControllerContext, ControllerFactory, C
 pub use closed_loop::episode::{Episode, Measured};
 pub use closed_loop::metrics::{TrackingAccumulator, TrackingMetrics};
 pub use closed_loop::record::{MeasuredLog, PayloadTracking, RunRecord, StepLog};
+pub use closed_loop::supervisor::{
+    Bound, Bounds, Supervision, SupervisorRequest, SupervisorSettings, SupervisorStep,
+};
 pub use closed_loop::{ClosedLoop, StoppedRun};
 pub use error::{CaseError, HarnessError};
 pub use plant::{CustomPlant, PlantChoice, PlantContext, PlantFactory, TorquePlant};

@@ -26,7 +26,8 @@ use crate::recipe::testbed::{Testbed, in_run};
 pub use paper::{PaperRow, paper_row};
 pub use part::Part;
 pub use report::{
-    BenchStatus, CaseReport, ControllerReport, Report, ReportSummary, RunOutcome, RunRow, STATISTIC,
+    BenchStatus, CaseReport, ControllerReport, Report, ReportSummary, RunOutcome, RunRow,
+    STATISTIC, SupervisionSummary,
 };
 
 /// What to run on a request's testbed: every case of the request × controller × trajectory
@@ -251,6 +252,7 @@ impl Bench {
         for outcome in outcomes.into_iter().flatten() {
             runs.push(outcome?);
         }
+        let options = self.testbed.closed_loop().options();
         let summary = ReportSummary {
             status: if runs.len() == tasks.len() {
                 BenchStatus::Complete
@@ -270,15 +272,18 @@ impl Bench {
                 .joint_names()
                 .map(str::to_owned)
                 .collect(),
-            hold_joints: self.testbed.closed_loop().options().hold_joints.clone(),
+            hold_joints: options.hold_joints.clone(),
             weights_sha256: self.testbed.weights_sha256().map(str::to_owned),
-            parameters: self.testbed.closed_loop().options().params.clone(),
-            realism: Some(self.testbed.closed_loop().options().realism.clone())
-                .filter(|r| !r.is_ideal()),
+            parameters: options.params.clone(),
+            realism: Some(options.realism.clone()).filter(|r| !r.is_ideal()),
             statistic: STATISTIC.to_owned(),
             part: execution.part,
-            plant: Some(self.testbed.closed_loop().options().plant.name().to_owned())
-                .filter(|_| !self.testbed.closed_loop().options().plant.is_rapier()),
+            plant: Some(options.plant.name().to_owned()).filter(|_| !options.plant.is_rapier()),
+            protective_stops: options.protective_stops,
+            following_error_limit: options
+                .following_error_limit
+                .filter(|_| options.protective_stops),
+            supervisor: options.supervisor.clone(),
             cases: self
                 .cases()
                 .iter()
@@ -336,36 +341,40 @@ impl Bench {
                 write_log(&record, None)?;
                 Ok(RunRow::of(&record))
             }
-            // a controller that loses the arm is a result of the benchmark, not a failure of
-            // it; its log holds the steps before the loss
-            Err(StoppedRun { error, partial }) if error.is_divergence() => {
+            // a controller that loses the arm, or an arm that stops, is a result of the
+            // benchmark, not a failure of it, and so is a custom controller or another engine
+            // that fails its own run (the others go on); the log holds the steps before the end
+            Err(StoppedRun {
+                error,
+                partial,
+                supervision,
+            }) => {
+                let status = if error.is_divergence() {
+                    RunOutcome::Diverged
+                } else if error.is_protective_stop() {
+                    RunOutcome::ProtectiveStop
+                } else if error.is_run_failure() {
+                    RunOutcome::Failed
+                } else {
+                    return Err(in_task(error));
+                };
                 if let Some(partial) = partial {
                     write_log(&partial, Some(&error))?;
                 }
-                Ok(RunRow::diverged(
+                let row = RunRow::stopped(
+                    status,
                     name,
                     case.id,
                     id.clone(),
                     task.trajectory,
                     seed,
                     error.to_string(),
-                ))
+                );
+                Ok(RunRow {
+                    supervision: supervision.map(|s| *s),
+                    ..row
+                })
             }
-            // a custom controller or another engine that fails fails its own run; the others go on
-            Err(StoppedRun { error, partial }) if error.is_run_failure() => {
-                if let Some(partial) = partial {
-                    write_log(&partial, Some(&error))?;
-                }
-                Ok(RunRow::failed(
-                    name,
-                    case.id,
-                    id.clone(),
-                    task.trajectory,
-                    seed,
-                    error.to_string(),
-                ))
-            }
-            Err(StoppedRun { error, .. }) => Err(in_task(error)),
         }
     }
 }

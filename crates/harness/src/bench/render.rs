@@ -29,7 +29,28 @@ fn mean_std(c: &ControllerReport) -> String {
     if c.failed > 0 {
         let _ = write!(cell, " ({} failed)", c.failed);
     }
+    if c.protective_stops > 0 {
+        let _ = write!(cell, " ({} protective stops)", c.protective_stops);
+    }
     cell
+}
+
+/// The supervisor's interventions: runs tripped of all and the share of steps in fallback.
+fn interventions(c: &ControllerReport) -> String {
+    c.supervision.map_or_else(
+        || "-".to_owned(),
+        |s| {
+            let share = if s.steps > 0 {
+                100.0 * s.fallback_steps as f64 / s.steps as f64
+            } else {
+                0.0
+            };
+            format!(
+                "{}/{} tripped, {share:.1} % fallback",
+                s.runs_tripped, c.runs
+            )
+        },
+    )
 }
 
 fn summary_cell(s: Option<Summary>, cell: impl Fn(&Summary) -> String) -> String {
@@ -70,7 +91,14 @@ impl Report {
         for name in &self.summary.joint_names {
             let _ = write!(out, ",rms_joint_error_rad_{name}");
         }
-        out.push_str(",saturated_steps\n");
+        out.push_str(",saturated_steps");
+        let supervised = self.summary.supervisor.is_some();
+        if supervised {
+            out.push_str(
+                ",supervisor_trips,supervisor_first_trip_step,supervisor_fallback_steps,supervisor_bounds",
+            );
+        }
+        out.push('\n');
         let nq = self.summary.joint_names.len();
         for r in &self.runs {
             // writing to a String cannot fail
@@ -95,7 +123,20 @@ impl Report {
                     r.rms_joint_errors.get(j).copied().unwrap_or(f64::NAN)
                 );
             }
-            let _ = writeln!(out, ",{}", r.saturated_steps);
+            let _ = write!(out, ",{}", r.saturated_steps);
+            if supervised {
+                match &r.supervision {
+                    Some(s) => {
+                        let first = s
+                            .first_trip_step
+                            .map_or_else(String::new, |k| k.to_string());
+                        let bounds = s.bounds.joined();
+                        let _ = write!(out, ",{},{first},{},{bounds}", s.trips, s.fallback_steps);
+                    }
+                    None => out.push_str(",,,,"),
+                }
+            }
+            out.push('\n');
         }
         out
     }
@@ -128,6 +169,10 @@ impl Report {
         if paired {
             header.extend(["wins".to_owned(), "Wilcoxon p".to_owned()]);
         }
+        let supervised = self.summary.supervisor.is_some();
+        if supervised {
+            header.extend(kinds.iter().map(|k| format!("{k} supervisor")));
+        }
         header.extend(["paper bs / learned".to_owned(), "paper impr.".to_owned()]);
         let rows = self
             .summary
@@ -145,6 +190,9 @@ impl Report {
                 }
                 if paired && let Some(c) = others.clone().next() {
                     row.extend([wins(c), p_value(c)]);
+                }
+                if supervised {
+                    row.extend(case.controllers.iter().map(interventions));
                 }
                 row.extend(paper_cells(case));
                 row
@@ -172,6 +220,9 @@ impl Report {
                     format!("{k} wins"),
                     format!("{k} Wilcoxon p"),
                 ]);
+            }
+            if self.summary.supervisor.is_some() {
+                header.push(format!("{k} supervisor"));
             }
         }
         header.extend([
@@ -201,6 +252,9 @@ impl Report {
                     if c.controller != ControllerKind::Backstepping && has_backstepping {
                         row.extend([percent(c.improvement_percent), wins(c), p_value(c)]);
                     }
+                    if self.summary.supervisor.is_some() {
+                        row.push(interventions(c));
+                    }
                 }
                 row.extend(paper_cells(case));
                 row
@@ -215,6 +269,12 @@ impl Report {
             "Table III: RMS tool-position error (mm) over {} trajectories per case (robot {}, seed {}; mean ± sample std)",
             s.trajectories, s.robot, s.seed
         );
+        if let Some(supervisor) = &s.supervisor {
+            let _ = write!(t, "; supervised, fallback {}", supervisor.fallback);
+        }
+        if s.protective_stops {
+            t.push_str("; protective stops on");
+        }
         if s.status != BenchStatus::Complete {
             let _ = write!(
                 t,

@@ -9,6 +9,7 @@ use crate::bench::paper::{PaperRow, paper_row};
 use crate::bench::statistics::{Wilcoxon, wilcoxon};
 use crate::bench::summary::{Summary, improvement_percent};
 use crate::closed_loop::record::{PayloadTracking, RunRecord};
+use crate::closed_loop::supervisor::{Bound, Supervision, SupervisorSettings};
 use crate::error::HarnessError;
 use crate::output::{pretty_json, write_atomic};
 use crate::recipe::controller_id::{ControllerId, ControllerKind};
@@ -16,7 +17,7 @@ use crate::recipe::params::ControllerParams;
 
 /// How a run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
+#[serde(rename_all = "snake_case")]
 pub enum RunOutcome {
     /// Every step ran.
     Ok,
@@ -25,15 +26,19 @@ pub enum RunOutcome {
     /// A custom controller failed (its error, or a torque that is not finite): the run says
     /// nothing of the controller's tracking.
     Failed,
+    /// The arm made a protective stop (a joint beyond its rated speed or its following-error
+    /// limit, [`crate::RunOptions::protective_stops`]) and the run ended there.
+    ProtectiveStop,
 }
 
 impl RunOutcome {
-    /// `ok` or `diverged`, as the result files write it.
+    /// `ok`, `diverged`, `failed` or `protective_stop`, as the result files write it.
     pub fn name(self) -> &'static str {
         match self {
             RunOutcome::Ok => "ok",
             RunOutcome::Diverged => "diverged",
             RunOutcome::Failed => "failed",
+            RunOutcome::ProtectiveStop => "protective_stop",
         }
     }
 }
@@ -51,10 +56,11 @@ pub struct RunRow {
     pub trajectory: u64,
     /// Master seed.
     pub seed: u64,
-    /// `ok`, `diverged` or `failed`; the metrics of a diverged or failed run are NaN (`null`
-    /// in JSON) and it is left out of the statistics, which count it separately.
+    /// `ok`, `diverged`, `failed` or `protective_stop`; the metrics of a run that did not
+    /// finish are NaN (`null` in JSON) and it is left out of the statistics, which count it
+    /// separately.
     pub status: RunOutcome,
-    /// What happened, for a diverged or failed run.
+    /// What happened, for a run that did not finish.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
     /// RMS over time of the tool position error (m): the Table III quantity.
@@ -79,6 +85,10 @@ pub struct RunRow {
     /// An adaptive controller's payload estimate at the end and when it settled; JSON only.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload_estimate: Option<PayloadTracking>,
+    /// What the supervisor did, when the benchmark had one (its trips, first trip step,
+    /// fallback steps and bounds are also `runs.csv` columns).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervision: Option<Supervision>,
 }
 
 impl RunRow {
@@ -101,6 +111,7 @@ impl RunRow {
             start: record.start.clone(),
             target: record.target.clone(),
             payload_estimate: record.payload_estimate,
+            supervision: record.supervision,
         }
     }
 
@@ -144,7 +155,8 @@ impl RunRow {
         )
     }
 
-    fn stopped(
+    /// The row of a run that `status` (not `ok`) ended before its end: `message` says where.
+    pub fn stopped(
         status: RunOutcome,
         case: &str,
         case_id: u64,
@@ -170,6 +182,7 @@ impl RunRow {
             start: Vec::new(),
             target: Vec::new(),
             payload_estimate: None,
+            supervision: None,
         }
     }
 
@@ -190,6 +203,9 @@ pub struct ControllerReport {
     /// Runs whose custom controller failed (left out of the statistics).
     #[serde(default, skip_serializing_if = "is_zero")]
     pub failed: usize,
+    /// Runs that ended in a protective stop (left out of the statistics).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub protective_stops: usize,
     /// The Table III statistic: RMS tool position error (m) over the trajectories.
     pub rms_tool_error: Option<Summary>,
     /// Final tool position error (m).
@@ -208,6 +224,29 @@ pub struct ControllerReport {
     /// How an adaptive controller's payload mass estimate ended, over its finished runs.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub payload_estimate: Option<PayloadSummary>,
+    /// What the supervisor did over the runs, when the benchmark had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervision: Option<SupervisionSummary>,
+}
+
+/// The supervisor's interventions over the runs of one controller on one case (every run,
+/// those that did not finish included).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct SupervisionSummary {
+    /// Runs in which a bound tripped.
+    pub runs_tripped: usize,
+    /// Trips over every run.
+    pub trips: usize,
+    /// Steps whose command was not the controller's own, over every run.
+    pub fallback_steps: usize,
+    /// Steps supervised over every run (the share in fallback is `fallback_steps / steps`).
+    pub steps: usize,
+    /// Runs in which the slew limit tripped.
+    pub slew: usize,
+    /// Runs in which the model bound tripped.
+    pub model: usize,
+    /// Runs in which the tracking bound tripped.
+    pub tracking: usize,
 }
 
 /// An adaptive controller's payload mass estimates over the trajectories of a case.
@@ -294,6 +333,15 @@ pub struct ReportSummary {
     /// The plant's engine when it is not Rapier's (`pybullet`); absent for the Rapier plant.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub plant: Option<String>,
+    /// Whether the runs ended where the arm would make a protective stop; absent when not.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub protective_stops: bool,
+    /// The arm's following-error limit (rad), when the protective stops had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub following_error_limit: Option<f64>,
+    /// The supervisor's settings, when the runs had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervisor: Option<SupervisorSettings>,
     /// What the statistics are.
     pub statistic: String,
     /// The part of a split plan these runs are ([`super::Part`]), absent for a whole plan.
@@ -354,15 +402,15 @@ pub(crate) fn case_report(
                 )
             })
             .collect();
-        let failed = all
-            .iter()
-            .filter(|r| r.status == RunOutcome::Failed)
-            .count();
+        let count = |status: RunOutcome| all.iter().filter(|r| r.status == status).count();
+        let (failed, protective_stops) =
+            (count(RunOutcome::Failed), count(RunOutcome::ProtectiveStop));
         ControllerReport {
             controller: kind.clone(),
             runs: all.len(),
-            diverged: all.len() - mine.len() - failed,
+            diverged: count(RunOutcome::Diverged),
             failed,
+            protective_stops,
             rms_tool_error: of(|r| r.rms_tool_error),
             final_tool_error: of(|r| r.final_tool_error),
             rms_joint_error: of(|r| r.rms_joint_error),
@@ -371,6 +419,7 @@ pub(crate) fn case_report(
             improvement_percent: None,
             against_backstepping: None,
             payload_estimate: payload_summary(&mine),
+            supervision: supervision_summary(&all),
         }
     };
     let mut controllers: Vec<ControllerReport> = kinds.iter().map(stats).collect();
@@ -395,6 +444,31 @@ pub(crate) fn case_report(
         controllers,
         paper: paper_row(name),
     }
+}
+
+/// The supervisor's interventions over `rows` (every run of one controller on one case), if
+/// they were supervised.
+fn supervision_summary(rows: &[&RunRow]) -> Option<SupervisionSummary> {
+    let supervised: Vec<&Supervision> =
+        rows.iter().filter_map(|r| r.supervision.as_ref()).collect();
+    if supervised.is_empty() {
+        return None;
+    }
+    let tripped = |bound: Bound| {
+        supervised
+            .iter()
+            .filter(|s| s.bounds.contains(bound))
+            .count()
+    };
+    Some(SupervisionSummary {
+        runs_tripped: supervised.iter().filter(|s| s.trips > 0).count(),
+        trips: supervised.iter().map(|s| s.trips).sum(),
+        fallback_steps: supervised.iter().map(|s| s.fallback_steps).sum(),
+        steps: supervised.iter().map(|s| s.steps).sum(),
+        slew: tripped(Bound::Slew),
+        model: tripped(Bound::Model),
+        tracking: tripped(Bound::Tracking),
+    })
 }
 
 /// The payload estimates of `rows` (finished runs of one controller), if it estimates one.
@@ -442,6 +516,13 @@ impl Report {
     /// The runs whose custom controller failed.
     pub fn failed(&self) -> impl Iterator<Item = &RunRow> {
         self.runs.iter().filter(|r| r.status == RunOutcome::Failed)
+    }
+
+    /// The runs that ended in a protective stop.
+    pub fn protective_stops(&self) -> impl Iterator<Item = &RunRow> {
+        self.runs
+            .iter()
+            .filter(|r| r.status == RunOutcome::ProtectiveStop)
     }
 
     /// The whole report as pretty JSON (`{"runs": [...], "summary": {...}}`).

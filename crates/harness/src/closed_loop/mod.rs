@@ -3,8 +3,8 @@
 //! damping.
 //!
 //! The loop's parts each have their file: the trajectory on the plant ([`episode`]), what a run
-//! records ([`record`]) and scores ([`metrics`]), and the controllers a user brings
-//! ([`custom_controller`]).
+//! records ([`record`]) and scores ([`metrics`]), the controllers a user brings
+//! ([`custom_controller`]) and the supervisor around any controller ([`supervisor`]).
 //!
 //! Every run is a pure function of `(case, controller, seed, trajectory index, options)`: the
 //! trajectory's random stream is derived from `(seed, case id, trajectory index)` (the same
@@ -16,6 +16,7 @@ pub mod custom_controller;
 pub mod episode;
 pub mod metrics;
 pub mod record;
+pub mod supervisor;
 
 use controllers::{
     Backstepping, ComputedTorquePid, Controller, LearnedConfig, LearnedController,
@@ -29,6 +30,7 @@ use rand_chacha::ChaCha8Rng;
 use crate::closed_loop::custom_controller::{Checked, ControllerContext, CustomController};
 use crate::closed_loop::episode::{Arm, Episode};
 use crate::closed_loop::record::{PayloadTracking, RunRecord, StepLog};
+use crate::closed_loop::supervisor::{Supervision, Supervisor, within};
 use crate::error::HarnessError;
 use crate::realism::{Realism, RealismSeeds};
 use crate::recipe::case_spec::NamedCase;
@@ -58,6 +60,8 @@ pub struct StoppedRun {
     pub error: HarnessError,
     /// The steps before it, when the run kept its signals and took a step.
     pub partial: Option<Box<RunRecord>>,
+    /// What the supervisor did before it, when the run had one.
+    pub supervision: Option<Box<Supervision>>,
 }
 
 impl From<HarnessError> for StoppedRun {
@@ -66,6 +70,7 @@ impl From<HarnessError> for StoppedRun {
         StoppedRun {
             error,
             partial: None,
+            supervision: None,
         }
     }
 }
@@ -104,6 +109,17 @@ impl ClosedLoop {
         }
         .validate(model.nq())?;
         options.realism.validate(model.name(), model.nq())?;
+        if let Some(settings) = &options.supervisor {
+            settings.validate()?;
+        }
+        if let Some(limit) = options.following_error_limit
+            && (limit.is_nan() || limit <= 0.0)
+        {
+            return Err(HarnessError::InvalidParameter {
+                name: "following_error_limit".to_owned(),
+                message: format!("{limit} must be > 0"),
+            });
+        }
         Ok(ClosedLoop {
             model,
             urdf: None,
@@ -380,7 +396,7 @@ impl ClosedLoop {
     }
 
     /// One run of `id` (its steps watched by [`Checked`] if `checked`), the controller from
-    /// `build` once the trajectory is drawn.
+    /// `build` once the trajectory is drawn, under the options' supervisor if they have one.
     #[expect(
         clippy::too_many_arguments,
         reason = "the run's coordinates, passed through from the two public entries"
@@ -398,6 +414,14 @@ impl ClosedLoop {
         let trajectory = self.trajectory(case.id, seed, index)?;
         let (start, target) = (trajectory.start().to_vec(), trajectory.target().to_vec());
         let mut controller = build()?;
+        let fallback = match &self.options.supervisor {
+            Some(settings) => Some((
+                settings,
+                self.controller(case, settings.fallback, seed, index)?,
+            )),
+            None => None,
+        };
+        let steps = trajectory.steps();
         let nq = self.model.nq();
         let mut step_log = log.then(|| {
             let realism = &self.options.realism;
@@ -420,12 +444,29 @@ impl ClosedLoop {
                 record(l, view);
             }
         };
-        let outcome = if checked {
-            let mut watched = Checked::new(controller.as_mut());
-            self.simulate(&mut episode, &mut watched, &mut visit)
-                .map_err(|e| watched.error(id, e))
-        } else {
-            self.simulate(&mut episode, controller.as_mut(), &mut visit)
+        let (outcome, supervision) = match fallback {
+            Some((settings, fallback)) => {
+                let mut supervisor = Supervisor::new(
+                    controller.as_mut(),
+                    fallback,
+                    self.nominal(case)?,
+                    self.options.params.gains(),
+                    self.options.dt(),
+                    settings,
+                    log.then_some(steps),
+                );
+                let outcome = self.drive(&mut episode, &mut supervisor, checked, id, &mut visit);
+                if let (Some(l), Some(mut steps)) = (step_log.as_mut(), supervisor.take_log()) {
+                    // a step the plant refused has no row
+                    steps.truncate(l.time.len());
+                    l.supervisor = Some(steps);
+                }
+                (outcome, Some(supervisor.supervision()))
+            }
+            None => (
+                self.drive(&mut episode, controller.as_mut(), checked, id, &mut visit),
+                None,
+            ),
         };
         if let Some(l) = step_log.as_mut() {
             l.payload_events = case
@@ -447,6 +488,7 @@ impl ClosedLoop {
             metrics: episode.metrics(),
             saturated_steps,
             payload_estimate: payload.finish(),
+            supervision,
             log: step_log,
         };
         match outcome {
@@ -454,12 +496,34 @@ impl ClosedLoop {
             Err(error) => Err(StoppedRun {
                 error,
                 partial: record.log.is_some().then(|| Box::new(record)),
+                supervision: supervision.map(Box::new),
             }),
         }
     }
 
+    /// [`ClosedLoop::simulate`] of `controller`, watched by [`Checked`] as controller `id` if
+    /// `checked`.
+    fn drive(
+        &self,
+        episode: &mut Episode,
+        controller: &mut dyn Controller,
+        checked: bool,
+        id: &ControllerId,
+        visit: &mut impl FnMut(&StepView<'_>),
+    ) -> Result<(), HarnessError> {
+        if checked {
+            let mut watched = Checked::new(controller);
+            self.simulate(episode, &mut watched, visit)
+                .map_err(|e| watched.error(id, e))
+        } else {
+            self.simulate(episode, controller, visit)
+        }
+    }
+
     /// The loop itself: for each control step of the episode, asks the controller for a
-    /// torque, steps the episode, reports the outcome to the controller and to `visit`.
+    /// torque, steps the episode, reports the outcome to the controller and to `visit`, and,
+    /// when the options turn the arm's own stops on, stops the run where the arm would make a
+    /// protective stop ([`HarnessError::ProtectiveStop`]).
     pub(crate) fn simulate(
         &self,
         episode: &mut Episode,
@@ -483,6 +547,46 @@ impl ClosedLoop {
                 tau_command: &tau,
                 controller: &*controller,
             });
+            if self.options.protective_stops {
+                self.check_protective_stop(episode)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// The protective stop the arm makes after the last step of `episode`, if any: a joint
+    /// faster than its rated speed (the URDF's velocity limit), then a joint position error
+    /// `|q − q_d|` beyond the robot file's following-error limit, each on the plant's true
+    /// state (what the arm's own safety system reads), the first joint first.
+    fn check_protective_stop(&self, episode: &Episode) -> Result<(), HarnessError> {
+        let state = episode.state();
+        let step = episode.steps_taken() - 1;
+        let names = || self.model.joint_names();
+        for ((qd, body), joint) in state.qd.iter().zip(self.model.bodies()).zip(names()) {
+            if !within(qd.abs(), body.limits.velocity) {
+                return Err(HarnessError::ProtectiveStop {
+                    step,
+                    joint: joint.to_owned(),
+                    reason: format!(
+                        "speed {:.4} beyond its rated {}",
+                        qd.abs(),
+                        body.limits.velocity
+                    ),
+                });
+            }
+        }
+        if let Some(limit) = self.options.following_error_limit {
+            let desired = episode.reference().q;
+            for ((q, q_d), joint) in state.q.iter().zip(desired).zip(names()) {
+                let error = (q_d - q).abs();
+                if !within(error, limit) {
+                    return Err(HarnessError::ProtectiveStop {
+                        step,
+                        joint: joint.to_owned(),
+                        reason: format!("following error {error:.4} beyond its limit {limit}"),
+                    });
+                }
+            }
         }
         Ok(())
     }

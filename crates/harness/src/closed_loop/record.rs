@@ -3,6 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::closed_loop::metrics::TrackingMetrics;
+use crate::closed_loop::supervisor::{Supervision, SupervisorStep};
 use crate::recipe::controller_id::ControllerId;
 
 /// Per-step signals of one run, row-major `steps × nq` (or `steps × 3`) arrays.
@@ -62,6 +63,9 @@ pub struct StepLog {
     /// make it differ from the true state above; `None` otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub measured: Option<MeasuredLog>,
+    /// The supervisor's steps, when the run had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervisor: Option<Vec<SupervisorStep>>,
 }
 
 /// The readings of a run on a realistic arm, row-major `steps × nq` as [`StepLog`]'s.
@@ -114,6 +118,7 @@ impl StepLog {
                 qdd: joint(),
                 tau_applied: joint(),
             }),
+            supervisor: None,
         }
     }
 
@@ -146,6 +151,9 @@ pub struct RunRecord {
     pub saturated_steps: usize,
     /// How an adaptive controller's payload estimate followed the payload; `None` for others.
     pub payload_estimate: Option<PayloadTracking>,
+    /// What the supervisor did, when the run had one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub supervision: Option<Supervision>,
     /// Per-step signals, when asked for.
     pub log: Option<StepLog>,
 }

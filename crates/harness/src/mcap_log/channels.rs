@@ -4,9 +4,11 @@
 use serde::Serialize;
 use serde_json::Value;
 
+use crate::closed_loop::supervisor::SupervisorStep;
 use crate::mcap_log::schemas::{
     self, FrameTransformMsg, FrameTransformsMsg, JointStateMsg, JointTargetMsg, JointVectorMsg,
-    PayloadEstimateMsg, PayloadEventMsg, Quat, SaturationMsg, Time, ToolTrackingMsg, Vec3,
+    PayloadEstimateMsg, PayloadEventMsg, Quat, SaturationMsg, SupervisorMsg, Time, ToolTrackingMsg,
+    Vec3,
 };
 use crate::mcap_log::writer::McapFile;
 use crate::mcap_log::{JointReading, JointTarget, LogError, Step, UrdfTree, topics};
@@ -24,6 +26,7 @@ pub(super) struct Channels {
     pub(super) prediction: Option<u16>,
     pub(super) payload_estimate: Option<u16>,
     pub(super) joint_states_measured: Option<u16>,
+    pub(super) supervisor: Option<u16>,
 }
 
 impl Channels {
@@ -41,6 +44,7 @@ impl Channels {
             prediction: None,
             payload_estimate: None,
             joint_states_measured: None,
+            supervisor: None,
         })
     }
 }
@@ -227,6 +231,27 @@ impl StepWriter<'_> {
             center_of_mass: Vec3 { x, y, z },
         };
         self.put(channel, topic, &msg)
+    }
+
+    /// `/supervisor`: who commanded the step, what the controller's command broke and how
+    /// close it came.
+    pub(super) fn supervisor(
+        &mut self,
+        slot: &mut Option<u16>,
+        s: &SupervisorStep,
+    ) -> Result<(), LogError> {
+        let channel = self.optional_channel(slot, topics::SUPERVISOR, schemas::supervisor)?;
+        let tripped: Vec<&str> = s.tripped.iter().map(|b| b.name()).collect();
+        let msg = SupervisorMsg {
+            timestamp: self.timestamp(),
+            mode: s.mode,
+            tripped: &tripped,
+            trips: s.trips,
+            slew: s.slew,
+            model: s.model,
+            tracking: s.tracking,
+        };
+        self.put(channel, topics::SUPERVISOR, &msg)
     }
 
     /// `/tf`: every joint's child frame in its parent frame at the joint positions `q`.

@@ -13,6 +13,7 @@
 //! | `/controller/offset` | `idlearn.JointVector` | one per step, learned controllers only (`w`) |
 //! | `/controller/prediction` | `idlearn.JointVector` | one per step, learned controllers only (`f`) |
 //! | `/controller/payload_estimate` | `idlearn.PayloadEstimate` | one per step, adaptive controller only |
+//! | `/supervisor` | `idlearn.Supervisor` | one per step, supervised runs only: who commanded, the bounds the controller's command broke, the trips so far, its rate, its distance from the nominal command and the tracking error |
 //! | `/payload` | `idlearn.PayloadEvent` | one at the start, one per pick / release |
 //! | `/tf` | `foxglove.FrameTransforms` | one per step: every URDF joint's parent-from-child pose |
 //!
@@ -67,6 +68,8 @@ pub mod topics {
     pub const PREDICTION: &str = "/controller/prediction";
     /// The adaptive controller's payload estimate.
     pub const PAYLOAD_ESTIMATE: &str = "/controller/payload_estimate";
+    /// The supervisor's step.
+    pub const SUPERVISOR: &str = "/supervisor";
     /// Payload pick / release events.
     pub const PAYLOAD: &str = "/payload";
     /// Link poses for Foxglove's 3D panel.
@@ -127,6 +130,7 @@ mod tests {
             payload_estimate: None,
             payload_mass: 0.0,
             measured: None,
+            supervisor: None,
         }
     }
 

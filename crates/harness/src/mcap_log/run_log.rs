@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use crate::closed_loop::record::RunRecord;
+use crate::closed_loop::supervisor::SupervisorStep;
 use crate::mcap_log::channels::{Channels, StepWriter};
 use crate::mcap_log::schemas::{self, StringMsg};
 use crate::mcap_log::writer::McapFile;
@@ -98,6 +99,8 @@ pub struct Step<'a> {
     /// What the controller read, where a realism profile's sensors or drives make it differ
     /// from the state above (`/joint_states/measured`).
     pub measured: Option<JointReading<'a>>,
+    /// What the supervisor did this step, when the run had one (`/supervisor`).
+    pub supervisor: Option<SupervisorStep>,
 }
 
 impl Step<'_> {
@@ -289,6 +292,9 @@ impl RunLogger {
         if let Some(estimate) = s.payload_estimate {
             w.payload_estimate(&mut c.payload_estimate, estimate)?;
         }
+        if let Some(step) = &s.supervisor {
+            w.supervisor(&mut c.supervisor, step)?;
+        }
         w.transforms(c.tf, &self.tree, s.q)?;
         self.steps_logged += 1;
         Ok(())
@@ -402,6 +408,9 @@ pub fn write_run_log(
     if estimates {
         check_len("log.payload_estimate", &log.payload_estimate, steps * 4)?;
     }
+    if let Some(supervisor) = &log.supervisor {
+        check_len("log.supervisor", supervisor, steps)?;
+    }
     let mut logger = RunLogger::create(path, meta, robot)?;
     let has_offset = record.controller.has_offset() || gave(&log.offset);
     let has_network = record.controller.needs_bank() || gave(&log.prediction);
@@ -439,6 +448,7 @@ pub fn write_run_log(
                 qdd: row(&m.qdd, nq, k),
                 tau: row(&m.tau_applied, nq, k),
             }),
+            supervisor: log.supervisor.as_ref().map(|s| s[k]),
         })?;
     }
     logger.finish(end.clone())?;

@@ -128,6 +128,18 @@ pub struct PayloadEventMsg {
     pub(super) previous_mass: f64,
 }
 
+/// `/supervisor` (`idlearn.Supervisor`).
+#[derive(Debug, Serialize)]
+pub struct SupervisorMsg<'a> {
+    pub(super) timestamp: Time,
+    pub(super) mode: crate::closed_loop::supervisor::Mode,
+    pub(super) tripped: &'a [&'a str],
+    pub(super) trips: usize,
+    pub(super) slew: Option<f64>,
+    pub(super) model: Option<f64>,
+    pub(super) tracking: f64,
+}
+
 /// One element of `foxglove.FrameTransforms`.
 #[derive(Debug, Serialize)]
 pub struct FrameTransformMsg<'a> {
@@ -275,6 +287,23 @@ pub fn saturation() -> (&'static str, Value) {
         name,
         object(name, "Torque saturation against the effort limits", props),
     )
+}
+
+/// Schema name and JSON Schema of `/supervisor`.
+pub fn supervisor() -> (&'static str, Value) {
+    let name = "idlearn.Supervisor";
+    let props = json!({
+        "timestamp": time_schema(),
+        "mode": {"type": "string", "enum": ["primary", "fallback", "returning"],
+            "description": "who commanded the step: the controller, the fallback, or the controller again while the command moves back to its own"},
+        "tripped": {"type": "array", "items": {"type": "string", "enum": ["slew", "model", "tracking"]},
+            "description": "the bounds the controller's command broke this step (a trip)"},
+        "trips": {"type": "integer", "minimum": 0, "description": "trips so far, this step's included"},
+        "slew": {"type": ["number", "null"], "description": "max over joints of |tau - tau_last| / (effort limit * dt) (1/s), null where not checked"},
+        "model": {"type": ["number", "null"], "description": "max over joints of |tau - RNEA(q, qd, qdd_ref)| / effort limit, null while the controller is frozen"},
+        "tracking": {"type": "number", "description": "max over joints of |q - q_d| (rad)"},
+    });
+    (name, object(name, "The supervisor's step", props))
 }
 
 /// Schema name and JSON Schema of `/payload`.

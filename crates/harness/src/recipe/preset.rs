@@ -11,6 +11,7 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
+use crate::closed_loop::supervisor::SupervisorSettings;
 use crate::error::HarnessError;
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::CaseSpec;
@@ -44,6 +45,13 @@ pub struct Preset {
     /// Controller parameters over the robot's.
     #[serde(default)]
     pub params: toml::Table,
+    /// The supervisor's settings, which turn it on ([`crate::SupervisorSettings`]' fields
+    /// over its defaults; an empty table takes them all).
+    #[serde(default)]
+    pub supervisor: Option<toml::Table>,
+    /// Whether the runs end where the arm would make a protective stop.
+    #[serde(default)]
+    pub protective_stops: Option<bool>,
 }
 
 impl Preset {
@@ -55,6 +63,14 @@ impl Preset {
         })?;
         preset.name = name.to_owned();
         preset.params_over(&ControllerParams::default())?;
+        if let Some(table) = &preset.supervisor {
+            SupervisorSettings::default()
+                .over_table(table)
+                .map_err(|e| HarnessError::PresetFile {
+                    origin: name.to_owned(),
+                    message: format!("[supervisor]: {e}"),
+                })?;
+        }
         Ok(preset)
     }
 

@@ -14,12 +14,17 @@
 //! | a parameter file (`--params`) | its lines |
 //! | the request's own values (flags, keywords) | each value given |
 //!
+//! The supervisor (`--supervisor`) and the arm's protective stops (`--protective-stops`) are
+//! off unless the preset or the request turns them on; the request's supervisor settings come
+//! over the preset's, and those over [`crate::SupervisorSettings::default`]'s.
+//!
 //! [`RunRequest::resolve`] reads every file, layers them, checks the result once (the closed
 //! loop's checks, against the robot's joint count and control period) and loads the weights
 //! when a controller needs them.
 
 use std::path::PathBuf;
 
+use crate::closed_loop::supervisor::SupervisorRequest;
 use crate::error::HarnessError;
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
@@ -60,6 +65,12 @@ pub struct RunRequest {
     pub cases: Option<Vec<CaseSpec>>,
     /// The plant the runs meet: Rapier's by default.
     pub plant: PlantChoice,
+    /// The supervisor around every controller (`--supervisor`): the preset's, or none, by
+    /// default.
+    pub supervisor: Option<SupervisorRequest>,
+    /// Whether the runs end where the arm would make a protective stop
+    /// (`--protective-stops`): the preset's, or off, by default.
+    pub protective_stops: Option<bool>,
 }
 
 impl RunRequest {
@@ -113,6 +124,14 @@ impl RunRequest {
         }
         options.realism = realism;
         options.plant = self.plant.clone();
+        options.supervisor = SupervisorRequest::resolve(
+            self.supervisor.as_ref(),
+            preset.as_ref().and_then(|p| p.supervisor.as_ref()),
+        )?;
+        options.protective_stops = self
+            .protective_stops
+            .or_else(|| preset.as_ref().and_then(|p| p.protective_stops))
+            .unwrap_or(false);
         let cases = match &self.cases {
             Some(specs) => specs.clone(),
             None => preset

@@ -111,6 +111,12 @@ pub struct RobotFile {
     /// default: the middle of the trajectories' joint box.
     #[serde(default)]
     pub reference_q: Option<Vec<f64>>,
+    /// The arm's following-error limit (rad): with the protective stops on
+    /// ([`RunOptions::protective_stops`]), a run whose joint leaves its desired position by
+    /// more stops there, as a real arm's safety system stops it; none by default (the rated
+    /// speed, the URDF's velocity limit, still stops it).
+    #[serde(default)]
+    pub following_error_limit: Option<f64>,
     /// What a case's one value of friction or damping is multiplied by per joint (1 for every
     /// joint by default).
     #[serde(default = "unit_scale")]
@@ -325,6 +331,13 @@ impl Robot {
         let params = ControllerParams::default()
             .over_table(&file.params)
             .map_err(|e| invalid(format!("[params]: {e}")))?;
+        if let Some(limit) = file.following_error_limit
+            && !(limit.is_finite() && limit > 0.0)
+        {
+            return Err(invalid(format!(
+                "following_error_limit {limit} must be finite and > 0"
+            )));
+        }
         if file.net_joints.is_empty() {
             return Err(invalid("net_joints names no joint".to_owned()));
         }
@@ -387,6 +400,7 @@ impl Robot {
             trajectory_family: self.file.trajectories.family,
             tool_points: self.file.trajectories.tool_points.clone(),
             hold_joints: self.file.hold_joints.clone(),
+            following_error_limit: self.file.following_error_limit,
             joint_box,
             ..RunOptions::with_params(params)
         }

@@ -3,6 +3,7 @@
 use controllers::{JointBox, ToolPointSettings, WorkspaceMargins};
 use sim::PlantConfig;
 
+use crate::closed_loop::supervisor::SupervisorSettings;
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
 use crate::recipe::params::ControllerParams;
@@ -44,6 +45,16 @@ pub struct RunOptions {
     pub realism: Realism,
     /// The engine that simulates the plant: Rapier's by default.
     pub plant: PlantChoice,
+    /// The supervisor around every controller of the runs
+    /// ([`crate::closed_loop::supervisor`]); none by default.
+    pub supervisor: Option<SupervisorSettings>,
+    /// Whether a run ends where the arm would make a protective stop: a joint beyond its rated
+    /// speed (the URDF's velocity limit) or, with a following-error limit, a joint that far
+    /// from its desired position; off by default.
+    pub protective_stops: bool,
+    /// The largest joint position error `|q − q_d|` the arm follows with (rad), the robot
+    /// file's; none by default.
+    pub following_error_limit: Option<f64>,
 }
 
 impl Default for RunOptions {
@@ -62,6 +73,9 @@ impl Default for RunOptions {
             offset_reference_q: controllers::LearnedConfig::default().offset_reference_q,
             realism: Realism::ideal(),
             plant: PlantChoice::Rapier,
+            supervisor: None,
+            protective_stops: false,
+            following_error_limit: None,
         }
     }
 }

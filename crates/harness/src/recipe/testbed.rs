@@ -176,7 +176,7 @@ impl Testbed {
                 .run_trajectory(case, kind, seed, trajectory, signals || log.is_some());
         let record = match outcome {
             Ok(record) => record,
-            Err(StoppedRun { error, partial }) => {
+            Err(StoppedRun { error, partial, .. }) => {
                 let error = in_run(case, kind, trajectory, error);
                 return match (partial, log) {
                     (Some(partial), Some(log)) => {

@@ -15,3 +15,4 @@ mod realism_profile;
 mod report_serde;
 mod request;
 mod robots;
+mod supervisor;

@@ -167,3 +167,76 @@ fn a_request_is_checked_once_and_names_what_is_wrong() {
     });
     assert!(err.to_string().contains("for the robot `ur5`"), "{err}");
 }
+
+#[test]
+fn a_presets_supervisor_and_stops_reach_the_runs_and_the_request_layers_over_them() {
+    use harness::{SupervisorRequest, SupervisorSettings};
+
+    let dir = std::env::temp_dir().join(format!("idlearn-preset-sup-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let paper = std::fs::read_to_string(assets_file("presets/paper.toml")).unwrap();
+    let file = dir.join("guarded.toml");
+    std::fs::write(
+        &file,
+        format!(
+            "protective_stops = true\n{paper}\n[supervisor]\nfallback = \"pid\"\nhold_time = 0.5\n"
+        ),
+    )
+    .unwrap();
+    let preset = Some(file.to_string_lossy().into_owned());
+    let options = |request: RunRequest| {
+        request
+            .resolve(&[])
+            .unwrap()
+            .closed_loop()
+            .options()
+            .clone()
+    };
+    let guarded = options(RunRequest {
+        preset: preset.clone(),
+        ..RunRequest::default()
+    });
+    let from_preset = SupervisorSettings {
+        fallback: ControllerKind::Pid,
+        hold_time: 0.5,
+        ..SupervisorSettings::default()
+    };
+    assert_eq!(guarded.supervisor.as_ref(), Some(&from_preset));
+    assert!(guarded.protective_stops);
+    // the request's settings over the preset's, the preset's kept where the request is silent
+    let over: toml::Table = "hold_time = 0.2".parse().unwrap();
+    let mine = options(RunRequest {
+        preset: preset.clone(),
+        supervisor: Some(SupervisorRequest::On(over)),
+        protective_stops: Some(false),
+        ..RunRequest::default()
+    });
+    assert_eq!(
+        mine.supervisor,
+        Some(SupervisorSettings {
+            hold_time: 0.2,
+            ..from_preset
+        })
+    );
+    assert!(!mine.protective_stops);
+    let off = options(RunRequest {
+        preset: preset.clone(),
+        supervisor: Some(SupervisorRequest::Off),
+        ..RunRequest::default()
+    });
+    assert_eq!(off.supervisor, None);
+    // neither: no supervisor, no stops
+    let plain = options(RunRequest::default());
+    assert_eq!((plain.supervisor, plain.protective_stops), (None, false));
+    // a preset's wrong setting is refused with the file's name and the setting's
+    std::fs::write(&file, format!("{paper}\n[supervisor]\nslew = 1.0\n")).unwrap();
+    let err = RunRequest {
+        preset,
+        ..RunRequest::default()
+    }
+    .resolve(&[])
+    .unwrap_err();
+    assert!(matches!(err, HarnessError::PresetFile { .. }), "{err}");
+    assert!(err.to_string().contains("supervisor.slew"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
