@@ -157,6 +157,23 @@ def _parser() -> argparse.ArgumentParser:
         metavar="NAME=VALUE",
         help="an engine option of --plant (repeat for several), e.g. loading=default",
     )
+    bench.add_argument(
+        "--supervisor",
+        nargs="?",
+        const="",
+        metavar="SPEC",
+        help="supervise every controller (docs/supervisor.md): alone, the defaults (the observer "
+        "as fallback); a fallback's name; name=value settings separated by commas "
+        "(fallback, slew_limit, model_bound, tracking_bound, return_bound, hold_time, "
+        "recovery_time); or off",
+    )
+    bench.add_argument(
+        "--protective-stops",
+        action="store_const",
+        const=True,
+        help="end each run where the arm would make a protective stop (a joint beyond its rated "
+        "speed or the robot file's following-error limit)",
+    )
     for parameter in _native.parameter_table():
         name = parameter["name"]
         bench.add_argument(
@@ -186,6 +203,7 @@ _KEYWORDS = (
     "realism",
     "preset",
     "plant",
+    "protective_stops",
 )
 
 
@@ -198,6 +216,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     keywords["params_file"] = args.params
     if args.plant_option:
         keywords["plant_options"] = dict(args.plant_option)
+    if args.supervisor is not None:
+        # the command line's form: "" for the defaults, a name, or name=value pairs
+        keywords["supervisor"] = args.supervisor or True
     for parameter in _native.parameter_table():
         name = parameter["name"]
         if getattr(args, name) is not None:

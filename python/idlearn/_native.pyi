@@ -52,7 +52,7 @@ PAPER_STEPS: Final[int]
 REQUEST_KEYWORDS: Final[tuple[str, ...]]
 """The run request's keywords every binding shares (beside the controller parameters):
 assets, robot, preset, realism, params_file, weights, hold_joints, trajectory_family,
-net_threads, plant, plant_options."""
+net_threads, plant, plant_options, supervisor, protective_stops."""
 
 _F64 = npt.NDArray[np.float64]
 _ArrayLike = npt.ArrayLike
@@ -422,6 +422,41 @@ class Run:
     def measured_qdd(self) -> _F64 | None: ...
     @property
     def measured_tau_applied(self) -> _F64 | None: ...
+    @property
+    def supervision(self) -> _Supervision | None: ...
+
+class _Supervision(TypedDict):
+    """What a run's supervisor did (docs/supervisor.md)."""
+
+    steps: int
+    trips: int
+    first_trip_step: int | None
+    fallback_steps: int
+    bounds: list[Literal["slew", "model", "tracking"]]
+    peak_slew: float
+    peak_model: float
+    peak_tracking: float
+
+class _SupervisorSettings(TypedDict, total=False):
+    """The supervisor's settings; those left out take their defaults."""
+
+    fallback: Literal["backstepping", "pid", "adaptive", "observer"]
+    slew_limit: float
+    """The largest command rate, in effort limits per second (1/s)."""
+    model_bound: float
+    """The largest distance from backstepping's command on the nominal model (effort limits)."""
+    tracking_bound: float
+    """The largest joint position error (rad)."""
+    hold_time: float
+    """How long the error stays inside the return bound before control returns (s)."""
+    return_bound: float
+    """The tracking error under which control may return (rad), at most the tracking bound."""
+    recovery_time: float
+    """The time constant with which the fallback's reference joins the trajectory (s)."""
+
+_SupervisorEntry = (
+    bool | Literal["backstepping", "pid", "adaptive", "observer", "off"] | _SupervisorSettings
+)
 
 @final
 class Report:
@@ -549,6 +584,8 @@ def run_case(
     net_threads: int | None = None,
     plant: _PlantEntry | None = None,
     plant_options: dict[str, Any] | None = None,
+    supervisor: _SupervisorEntry | None = None,
+    protective_stops: bool | None = None,
     **params: Unpack[_Tuning],
 ) -> Run: ...
 def sample_trajectory(
@@ -635,6 +672,8 @@ def bench(
     trajectory_family: Literal["joint_box", "tool_points"] | None = None,
     plant: _PlantEntry | None = None,
     plant_options: dict[str, Any] | None = None,
+    supervisor: _SupervisorEntry | None = None,
+    protective_stops: bool | None = None,
     **params: Unpack[_Tuning],
 ) -> Report:
     """The Table III benchmark; ``workers`` > 1 runs it in that many processes (for Python

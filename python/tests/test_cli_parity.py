@@ -246,6 +246,42 @@ def test_bench_on_another_arm_is_the_binarys_byte_for_byte(tmp_path: Path) -> No
     assert len(report.runs[0]["start"]) == 7
 
 
+def test_a_supervised_bench_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
+    # the adaptive controller on the realistic UR5 trips the slew limit; the stops are on
+    options = [
+        "--realism",
+        "ur5",
+        "--cases",
+        "2",
+        "--controllers",
+        "adaptive,observer",
+        "--trajectories",
+        "3",
+        "--seed",
+        "1",
+        "--protective-stops",
+        "--supervisor",
+        "fallback=pid,hold_time=0.3",
+    ]
+    cli("bench", *options, "--out", str(tmp_path / "binary"))
+    report = idlearn.bench(
+        cases=[2],
+        controllers=["adaptive", "observer"],
+        trajectories=3,
+        seed=1,
+        realism="ur5",
+        protective_stops=True,
+        supervisor={"fallback": "pid", "hold_time": 0.3},
+    )
+    report.write(tmp_path / "bench")
+    module_bench_matches(tmp_path, options)
+    summary = report.summary
+    assert summary["supervisor"]["fallback"] == "pid" and summary["supervisor"]["hold_time"] == 0.3
+    assert summary["protective_stops"] is True
+    tripped = [r for r in report.runs if r["supervision"]["trips"] > 0]
+    assert tripped, "the test needs a run that trips"
+
+
 def option_names(help_text: str) -> set[str]:
     return set(re.findall(r"(?<![\w-])--[a-z][a-z-]*", help_text)) - {"--help", "--version"}
 

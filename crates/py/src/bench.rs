@@ -101,6 +101,8 @@ const BENCH: Accepts = Accepts {
         Keyword::TrajectoryFamily,
         Keyword::Plant,
         Keyword::PlantOptions,
+        Keyword::Supervisor,
+        Keyword::ProtectiveStops,
     ],
     params: true,
 };

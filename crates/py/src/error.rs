@@ -6,7 +6,8 @@
 //!       ├── InputError (+ ValueError) wrong shape, dtype, length, NaN/inf, out-of-range argument,
 //!       │                             unknown controller, parameter, realism profile or plant
 //!       ├── ModelError                URDF, model or payload problems
-//!       ├── SimError                  the plant: Rapier's, or another engine's step
+//!       ├── SimError                  the plant: Rapier's, or another engine's step, or the
+//!       │                             arm's protective stop
 //!       │    └── DivergenceError      non-finite or runaway state on a step
 //!       ├── ControllerError           trajectories and controllers
 //!       ├── WeightsError              network weights and their manifest
@@ -183,6 +184,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::InvalidControllerName { .. }
         | E::UnknownParameter { .. }
         | E::InvalidParameter { .. }
+        | E::InvalidSupervisor { .. }
         | E::ParameterFile { .. }
         | E::UnknownRealism { .. }
         | E::RealismFile { .. }
@@ -196,7 +198,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         | E::InvalidWindow { .. }
         | E::Output { .. } => Class::Input,
         E::UnknownCase { .. } | E::EventAfterRun { .. } => Class::Case,
-        E::EpisodeFinished { .. } => Class::Sim,
+        E::EpisodeFinished { .. } | E::ProtectiveStop { .. } => Class::Sim,
         E::ControllerFailed { .. } => Class::Controller,
         E::InRun { source, .. } | E::Logged { source, .. } => harness_class(source),
         _ => Class::Base,

@@ -58,7 +58,13 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
 /// `plant` (the plant's engine: `"rapier"`, the default, an engine of `idlearn.plants` such as
 /// `"pybullet"` or `"mujoco"`, or a `(name, make)` pair, `make(context)` returning an object
 /// with `reset(q, qd)`, `set_payload(mass, com, inertia)` and `step(tau) -> (q, qd)`) with its
-/// `plant_options` (a dict); and the controller parameters of `idlearn run`, the names of
+/// `plant_options` (a dict); `supervisor` (`--supervisor`: `True` for a supervisor with the
+/// defaults, a fallback's name such as `"pid"`, a dict of its settings, `fallback`,
+/// `slew_limit`, `model_bound`, `tracking_bound`, `return_bound`, `hold_time`, `recovery_time`,
+/// or `False`; the run's `supervision` then says what it did, docs/supervisor.md);
+/// `protective_stops` (`--protective-stops`: the run ends where the arm would make a
+/// protective stop, raising `SimError` naming it); and the
+/// controller parameters of `idlearn run`, the names of
 /// `default_parameters()`: `kp`, `kd`, `offset_rate`, `offset_scale`, `learning_rate`,
 /// `polyak_c`, `window`, `draws`, `sgd_steps`, `net_input`, `offset_target`, `online_optimizer`,
 /// `online_batch`, `ki`,

@@ -1,13 +1,16 @@
 //! A binding's keywords as one run request: `run_case`, `bench`, `Episode`, `Controller` and
 //! `sample_trajectory` take the request's keywords (the assets folder, the robot, a preset, a
 //! realism profile, a parameter file, the weights, the held joints, the nets' threads, the
-//! plant) and the controller parameters in one `**options`, and this module only translates
+//! plant, the supervisor, the protective stops) and the controller parameters in one `**options`, and this module only translates
 //! them into a `harness::RunRequest`, which layers and checks them as it does the command
 //! line's flags.
 
 use std::path::PathBuf;
 
-use harness::{Assets, ControllerKind, ControllerParams, Robot, RobotSpec, RunRequest, Testbed};
+use harness::{
+    Assets, ControllerKind, ControllerParams, Robot, RobotSpec, RunRequest, SupervisorRequest,
+    Testbed,
+};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -40,11 +43,17 @@ pub(crate) enum Keyword {
     Plant,
     /// `plant_options`: the engine's options, a dict.
     PlantOptions,
+    /// `supervisor`: the supervisor around every controller (`--supervisor`): `True` for the
+    /// defaults, a fallback's name, a dict of settings, or `False` for none.
+    Supervisor,
+    /// `protective_stops`: whether the runs end where the arm would make a protective stop
+    /// (`--protective-stops`).
+    ProtectiveStops,
 }
 
 impl Keyword {
     /// Every keyword, in the order the stubs list them.
-    pub(crate) const ALL: [Keyword; 11] = [
+    pub(crate) const ALL: [Keyword; 13] = [
         Keyword::Assets,
         Keyword::Robot,
         Keyword::Preset,
@@ -56,6 +65,8 @@ impl Keyword {
         Keyword::NetThreads,
         Keyword::Plant,
         Keyword::PlantOptions,
+        Keyword::Supervisor,
+        Keyword::ProtectiveStops,
     ];
 
     /// The keyword's name.
@@ -72,6 +83,8 @@ impl Keyword {
             Keyword::NetThreads => "net_threads",
             Keyword::Plant => "plant",
             Keyword::PlantOptions => "plant_options",
+            Keyword::Supervisor => "supervisor",
+            Keyword::ProtectiveStops => "protective_stops",
         }
     }
 }
@@ -142,6 +155,14 @@ pub(crate) fn request(
                     input_error(format!("net_threads must be an integer >= 1, not {value}"))
                 })?);
             }
+            Some(Keyword::Supervisor) => request.supervisor = Some(supervisor(&value)?),
+            Some(Keyword::ProtectiveStops) => {
+                request.protective_stops = Some(value.extract::<bool>().map_err(|_| {
+                    input_error(format!(
+                        "protective_stops must be True or False, not {value}"
+                    ))
+                })?);
+            }
             Some(Keyword::Plant) => plant = Some(value.clone()),
             Some(Keyword::PlantOptions) => plant_options = Some(value.clone()),
             None => {
@@ -157,6 +178,27 @@ pub(crate) fn request(
         ));
     }
     Ok(request)
+}
+
+/// The supervisor `supervisor=` asks for: `True` (the defaults), `False` (none), a fallback's
+/// name (or `"off"`), or a dict of settings.
+fn supervisor(value: &Bound<'_, PyAny>) -> PyResult<SupervisorRequest> {
+    if let Ok(on) = value.extract::<bool>() {
+        return Ok(if on {
+            SupervisorRequest::On(toml::Table::new())
+        } else {
+            SupervisorRequest::Off
+        });
+    }
+    if let Ok(name) = value.extract::<String>() {
+        return SupervisorRequest::parse(&name).map_err(error::harness);
+    }
+    match to_toml(value, "supervisor") {
+        Ok(toml::Value::Table(table)) => Ok(SupervisorRequest::On(table)),
+        _ => Err(input_error(format!(
+            "supervisor must be True, False, a fallback's name or a dict of settings, not {value}"
+        ))),
+    }
 }
 
 /// The `TypeError` of a keyword the binding does not take, naming what it does take.

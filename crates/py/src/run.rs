@@ -196,6 +196,21 @@ impl PyRun {
         crate::pickle::reduce(py, "Run", &(&self.record, &self.log_status))
     }
 
+    /// What the supervisor did (`trips`, `first_trip_step`, `fallback_steps`, `bounds`, the
+    /// peaks), as a row of `runs.json` gives it; `None` for a run without one.
+    #[getter]
+    fn supervision<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        self.record
+            .supervision
+            .as_ref()
+            .map(|s| {
+                let bytes = serde_json::to_vec(s)
+                    .map_err(|e| error::Error::new_err(format!("serialising: {e}")))?;
+                convert::json(py, &bytes)
+            })
+            .transpose()
+    }
+
     fn __repr__(&self) -> String {
         format!(
             "Run(case={:?}, controller={:?}, seed={}, trajectory={}, rms_tool_error={:.3e})",

@@ -90,9 +90,13 @@ pub fn bench(request: RunRequest, args: &BenchArgs, interrupt: &Interrupt) -> an
     });
     progress.finish();
     let report = report?;
-    for r in report.diverged() {
+    for (r, what) in report.diverged().map(|r| (r, "diverged")).chain(
+        report
+            .protective_stops()
+            .map(|r| (r, "ended in a protective stop")),
+    ) {
         eprintln!(
-            "warning: {} {} trajectory {} diverged: {}",
+            "warning: {} {} trajectory {} {what}: {}",
             r.case,
             r.controller,
             r.trajectory,

@@ -11,7 +11,7 @@ mod run;
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand};
-use harness::{ControllerKind, RobotSpec, RunRequest, TrajectoryFamily};
+use harness::{ControllerKind, RobotSpec, RunRequest, SupervisorRequest, TrajectoryFamily};
 
 pub use interrupt::Interrupt;
 
@@ -100,8 +100,29 @@ struct RequestArgs {
     /// [default: ideal].
     #[arg(long, value_name = "NAME|FILE[:EFFECT]")]
     realism: Option<String>,
+    /// Supervise every controller (docs/supervisor.md): a slew limit, a bound on the distance
+    /// from backstepping's command on the nominal model and a tracking bound; when one trips,
+    /// the controller's online learning freezes and a model-based fallback takes over
+    /// bumplessly, from where the arm is, until the tracking error has stayed inside the return
+    /// bound for the hold time. Alone, the defaults (the observer as fallback);
+    /// `--supervisor pid`, another fallback; `--supervisor fallback=pid,tracking_bound=0.2`, any
+    /// of the settings `fallback`, `slew_limit` (1/s), `model_bound` (effort limits),
+    /// `tracking_bound`, `return_bound` (rad), `hold_time`, `recovery_time` (s); `off`, none,
+    /// whatever the preset says [default: the preset's, or none].
+    #[arg(long, value_name = "SPEC", num_args = 0..=1, default_missing_value = "", value_parser = parse_supervisor)]
+    supervisor: Option<SupervisorRequest>,
+    /// End each run where the arm would make a protective stop: a joint beyond its rated speed
+    /// (the URDF's velocity limit) or beyond the robot file's following-error limit; such a
+    /// run is `protective_stop`, counted apart from the finished ones [default: the preset's,
+    /// or off].
+    #[arg(long)]
+    protective_stops: bool,
     #[command(flatten)]
     params: params::ParamArgs,
+}
+
+fn parse_supervisor(s: &str) -> Result<SupervisorRequest, String> {
+    SupervisorRequest::parse(s).map_err(|e| e.to_string())
 }
 
 impl RequestArgs {
@@ -116,6 +137,8 @@ impl RequestArgs {
             hold_joints: self.paths.joints(),
             trajectory_family: self.paths.trajectory_family,
             weights: self.weights.clone(),
+            supervisor: self.supervisor.clone(),
+            protective_stops: self.protective_stops.then_some(true),
             ..common.request()
         }
     }
