@@ -215,6 +215,27 @@ def wilcoxon(x: np.ndarray, y: np.ndarray) -> dict[str, Any] | None:
     return {"n": len(x), "statistic": result.statistic, "p_value": result.pvalue, "exact": exact}
 
 
+def assert_supervision(recorded: dict[str, Any] | None, rows: list[dict[str, str]]) -> None:
+    """A controller's supervisor summary against its ``runs.csv`` rows: the runs tripped, the
+    trips, the steps in fallback and the runs each bound tripped in."""
+    if "supervisor_trips" not in rows[0]:
+        assert recorded is None
+        return
+    assert recorded is not None
+    trips = [int(r["supervisor_trips"]) for r in rows]
+    assert recorded["runs_tripped"] == sum(t > 0 for t in trips)
+    assert recorded["trips"] == sum(trips)
+    assert recorded["fallback_steps"] == sum(int(r["supervisor_fallback_steps"]) for r in rows)
+    for bound in ("slew", "model", "tracking"):
+        tripped = sum(bound in r["supervisor_bounds"].split("+") for r in rows)
+        assert recorded[bound] == tripped, bound
+    # the first trip is where there was one
+    assert all(
+        (r["supervisor_first_trip_step"] == "") == (t == 0)
+        for r, t in zip(rows, trips, strict=True)
+    )
+
+
 @pytest.mark.parametrize("experiment", list(docs.EXPERIMENTS))
 def test_each_summary_is_the_statistics_of_its_runs(experiment: str) -> None:
     runs = docs.load_runs(experiment)
@@ -239,7 +260,11 @@ def test_each_summary_is_the_statistics_of_its_runs(experiment: str) -> None:
             rows = [r for r in mine if r["controller"] == c["controller"]]
             finished = [r for r in rows if r["status"] == "ok"]
             assert len(rows) == c["runs"] == 50
-            assert len(rows) - len(finished) == c["diverged"]
+            statuses = [r["status"] for r in rows]
+            assert statuses.count("diverged") == c["diverged"]
+            assert statuses.count("protective_stop") == c.get("protective_stops", 0)
+            assert len(rows) - len(finished) == c["diverged"] + c.get("protective_stops", 0)
+            assert_supervision(c.get("supervision"), rows)
             assert sum(int(r["saturated_steps"]) > 0 for r in finished) == c["runs_with_saturation"]
             for metric, column in (
                 ("rms_tool_error", "rms_tool_error_m"),
@@ -261,6 +286,10 @@ def test_each_summary_is_the_statistics_of_its_runs(experiment: str) -> None:
             # paired with backstepping on the trajectories both finished
             errors = ok(c["controller"], "rms_tool_error_m")
             baseline = ok("backstepping", "rms_tool_error_m")
+            if not baseline:
+                # every backstepping run lost (stopped): nothing to pair with or improve on
+                assert c["against_backstepping"] is None and c["improvement_percent"] is None
+                continue
             both = sorted(set(errors) & set(baseline))
             x, y = np.array([errors[t] for t in both]), np.array([baseline[t] for t in both])
             paired = c["against_backstepping"]

@@ -266,6 +266,34 @@ EXPERIMENTS.update(
     {f"engine-{e}": {"plant": e, "controllers": ENGINE_CONTROLLERS} for e in ENGINES}
 )
 
+#: The supervisor's worlds (docs/supervisor.md): every shipped arm on the ideal plant, and the
+#: realistic UR5 whole and each effect alone; each world's experiment name and its label.
+SUPERVISOR_WORLDS: dict[str, tuple[str, dict[str, Any]]] = {
+    "ur5": ("UR5", {}),
+    "ur10": ("UR10", {"robot": "ur10"}),
+    "panda": ("Panda", {"robot": "panda"}),
+    "realistic": ("realistic UR5", {"realism": "ur5"}),
+    **{f"realistic-{e}": (f"realistic UR5, {e} alone", {"realism": f"ur5:{e}"}) for e in EFFECTS},
+}
+#: The controllers run with and without the supervisor.
+SUPERVISED_CONTROLLERS = ["backstepping", "learned", "pid", "adaptive", "observer"]
+#: How much the supervised mean may exceed the better of the controller and its fallback alone.
+SUPERVISOR_MARGIN = 0.10
+#: Every world twice, the arm's protective stops on: ``stops-<world>`` without the supervisor,
+#: ``supervised-<world>`` with it at its defaults.
+EXPERIMENTS.update(
+    {
+        f"{name}-{world}": {
+            "controllers": SUPERVISED_CONTROLLERS,
+            "protective_stops": True,
+            **over,
+            **extra,
+        }
+        for world, (_, over) in SUPERVISOR_WORLDS.items()
+        for name, extra in (("stops", {}), ("supervised", {"supervisor": True}))
+    }
+)
+
 #: The files of an experiment that are committed (``runs.json`` repeats ``runs.csv`` with the
 #: trajectories' end points; only the main job's is kept, to check the main job byte for byte).
 EXPERIMENT_FILES = ("runs.csv", "summary.json", "table3.md")
@@ -651,6 +679,7 @@ def block_findings() -> dict[str, Any]:
         "paper": paper_finding(),
         "arms": arms_finding(),
         "realistic": realistic_finding(),
+        "supervisor": supervisor_finding(),
     }
 
 
@@ -910,6 +939,95 @@ def block_engines() -> dict[str, Any]:
     }
 
 
+def lost_runs(c: dict[str, Any]) -> int:
+    """A controller's runs lost to the arm: diverged, saturating or in a protective stop."""
+    return lost(c) + int(c.get("protective_stops", 0))
+
+
+def is_lost(run: dict[str, str]) -> bool:
+    """Whether a ``runs.csv`` row is a lost run: not finished, or touching a torque limit."""
+    return run["status"] != "ok" or int(run["saturated_steps"]) > 0
+
+
+def supervisor_row(world: str, kind: str) -> dict[str, Any]:
+    """One controller on one of the supervisor's worlds, without and with the supervisor."""
+    alone, watched = cases_of(load(f"stops-{world}")), cases_of(load(f"supervised-{world}"))
+    fallback = load(f"supervised-{world}")["supervisor"]["fallback"]
+    names = list(alone)
+    cells = {
+        n: (
+            controller(alone[n], kind),
+            controller(watched[n], kind),
+            controller(alone[n], fallback),
+        )
+        for n in names
+    }
+    # the means over the cases where all three have finished runs
+    kept = [n for n in names if all(c["rms_tool_error"] for c in cells[n])]
+    means = [
+        sum(mean(cells[n][i]) for n in kept) / len(kept) * MM if kept else math.nan
+        for i in range(3)
+    ]
+    runs = {
+        (r["case"], r["trajectory"]): r
+        for r in load_runs(f"supervised-{world}")
+        if r["controller"] == kind
+    }
+    lost_rows = [r for r in runs.values() if is_lost(r)]
+    steps = sum(c[1]["supervision"]["steps"] for c in cells.values())
+    summary = {
+        "lost_alone": sum(lost_runs(c[0]) for c in cells.values()),
+        "stops_alone": sum(c[0].get("protective_stops", 0) for c in cells.values()),
+        "lost": len(lost_rows),
+        "lost_untripped": sum(r["supervisor_trips"] == "0" for r in lost_rows),
+        "runs": sum(c[1]["runs"] for c in cells.values()),
+        "tripped": sum(c[1]["supervision"]["runs_tripped"] for c in cells.values()),
+        "fallback_share": sum(c[1]["supervision"]["fallback_steps"] for c in cells.values())
+        / steps,
+        "mean_alone": means[0],
+        "mean": means[1],
+        "mean_fallback": means[2],
+        "cases": [case_number(alone[n]) for n in kept] if len(kept) < len(names) else None,
+    }
+    better = min(means[0], means[2])
+    summary["excess"] = means[1] / better - 1
+    summary["met"] = summary["lost"] == 0 and summary["excess"] <= SUPERVISOR_MARGIN
+    return summary
+
+
+def block_supervisor() -> dict[str, Any]:
+    """docs/results.md: every controller on every supervisor world, the arm's stops on, without
+    and with the supervisor, and the target (no run lost, the mean within the margin of the
+    better of the controller and its fallback)."""
+    rows = [
+        {"world": label, "controller": kind, **supervisor_row(world, kind)}
+        for world, (label, _) in SUPERVISOR_WORLDS.items()
+        for kind in SUPERVISED_CONTROLLERS
+    ]
+    settings = load("supervised-ur5")["supervisor"]
+    return {"rows": rows, "margin": SUPERVISOR_MARGIN, "settings": settings}
+
+
+def supervisor_finding() -> dict[str, Any]:
+    """The findings' line on the arm's stops and the supervisor."""
+    rows = block_supervisor()["rows"]
+    # the drives alone stop the arm before any bound can trip (docs/results.md): the rest
+    rest = [r for r in rows if not r["world"].endswith("actuators alone")]
+    return {
+        "rest_lost_alone": sum(r["lost_alone"] for r in rest),
+        "rest_lost": sum(r["lost"] for r in rest),
+        "rest_runs": sum(r["runs"] for r in rest),
+        "runs": sum(r["runs"] for r in rows),
+        "stops_alone": sum(r["stops_alone"] for r in rows),
+        "lost_alone": sum(r["lost_alone"] for r in rows),
+        "lost": sum(r["lost"] for r in rows),
+        "lost_untripped": sum(r["lost_untripped"] for r in rows),
+        "met": sum(r["met"] for r in rows),
+        "rows": len(rows),
+        "margin": SUPERVISOR_MARGIN,
+    }
+
+
 BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "table3": block_table3,
     "findings": block_findings,
@@ -924,6 +1042,7 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "arms": block_arms,
     "realistic": block_realistic,
     "realistic-effects": block_realistic_effects,
+    "supervisor": block_supervisor,
     "realism-profile": block_realism_profile,
     "realism-params": block_realism_params,
     "pybullet-options": block_pybullet_options,
@@ -949,6 +1068,7 @@ PAGES: dict[str, list[str]] = {
         "arms",
         "realistic",
         "realistic-effects",
+        "supervisor",
         "engines",
     ],
 }
