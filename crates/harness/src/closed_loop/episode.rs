@@ -157,14 +157,13 @@ impl Episode {
         let actuators = if realism.actuators.is_exact() {
             None
         } else {
-            let (torque_noise, report_noise) =
-                realism
-                    .actuators
-                    .per_joint(model.name(), &realism.name, nq)?;
+            let joints = realism
+                .actuators
+                .per_joint(model.name(), &realism.name, nq)?;
             Some(Actuators::new(
                 &realism.actuators,
-                torque_noise,
-                report_noise,
+                joints,
+                model,
                 dt,
                 draws.rng(Stream::Actuation),
             ))
@@ -299,9 +298,9 @@ impl Episode {
         }
         match self.actuators.as_mut() {
             Some(drives) => {
-                drives.drive(tau);
+                drives.drive(tau, self.plant.state().q.as_slice());
                 self.plant.step(&drives.output)?;
-                drives.report(self.plant.state().tau_applied.as_slice());
+                drives.report();
             }
             None => {
                 self.plant.step(tau)?;

@@ -1,8 +1,10 @@
 //! The plant that is not the controllers' model: each link's inertia perturbed, the joints'
-//! armature (reflected rotor inertia), and friction beyond the case's Coulomb value.
+//! armature (reflected rotor inertia), and friction beyond the case's: Coulomb, viscous and
+//! Stribeck, the armature and the friction drawn per run around their nominal values.
 
 use controllers::standard_normal;
 use dynamics::{InertiaSpread, Model};
+use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 use sim::Stribeck;
@@ -24,16 +26,28 @@ pub struct PlantError {
     /// (its Cholesky factor's entries, so that every draw is a physical body; see
     /// [`dynamics::RigidInertia::perturbed`]).
     pub inertia: f64,
-    /// Each joint's armature, the reflected inertia of its rotor and gearbox (kg·m², or kg on
-    /// prismatic joints), added to the mass matrix's diagonal.
+    /// Each joint's nominal armature, the reflected inertia of its rotor and gearbox (kg·m²,
+    /// or kg on prismatic joints), added to the mass matrix's diagonal.
     pub armature: JointValues,
+    /// Relative standard deviation of each joint's armature around its nominal value, drawn
+    /// per run (log-normal, `armature · exp(σ n)`): rotor inertias within their datasheet
+    /// tolerance.
+    pub armature_spread: f64,
+    /// Coulomb friction (N·m or N), added to the case's friction value (the Coulomb torque,
+    /// or the threshold of the paper's rule).
+    pub coulomb: JointValues,
     /// Viscous friction (N·m·s/rad or N·s/m), added to the case's damping.
     pub viscous: JointValues,
-    /// Static friction above the case's Coulomb value at rest (N·m or N): the Stribeck effect,
-    /// whose excess decays as `exp(−(qd / stribeck_velocity)²)`.
+    /// Static friction above the Coulomb bound at rest (N·m or N), the case's and
+    /// [`PlantError::coulomb`] together: the Stribeck effect, whose excess decays as
+    /// `exp(−(qd / stribeck_velocity)²)`.
     pub stribeck_static: JointValues,
     /// The Stribeck velocity (rad/s or m/s), positive where `stribeck_static` is.
     pub stribeck_velocity: JointValues,
+    /// Half-width of the uniform factor, drawn per joint and run in `[1 − d, 1 + d]`, on the
+    /// joint's [`PlantError::coulomb`], [`PlantError::viscous`] and
+    /// [`PlantError::stribeck_static`]: friction's drift with the joint's temperature.
+    pub friction_drift: f64,
 }
 
 impl Default for PlantError {
@@ -43,9 +57,12 @@ impl Default for PlantError {
             com: 0.0,
             inertia: 0.0,
             armature: JointValues::All(0.0),
+            armature_spread: 0.0,
+            coulomb: JointValues::All(0.0),
             viscous: JointValues::All(0.0),
             stribeck_static: JointValues::All(0.0),
             stribeck_velocity: JointValues::All(1.0),
+            friction_drift: 0.0,
         }
     }
 }
@@ -54,8 +71,18 @@ impl Default for PlantError {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct PlantJoints {
     pub armature: Vec<f64>,
+    pub coulomb: Vec<f64>,
     pub viscous: Vec<f64>,
     pub stribeck: Vec<Stribeck>,
+}
+
+/// One run's plant as a profile draws it: its model and its joints' values.
+#[derive(Debug, Clone)]
+pub(crate) struct DrawnPlant {
+    /// The robot's model with the drawn inertias and armature.
+    pub model: Model,
+    /// The joints' armature, Coulomb, viscous and Stribeck friction as drawn.
+    pub joints: PlantJoints,
 }
 
 impl PlantError {
@@ -65,6 +92,7 @@ impl PlantError {
             && self.com == 0.0
             && self.inertia == 0.0
             && !self.armature.any_positive()
+            && !self.coulomb.any_positive()
             && !self.viscous.any_positive()
             && !self.stribeck_static.any_positive()
     }
@@ -86,6 +114,7 @@ impl PlantError {
             ("plant.mass", self.mass),
             ("plant.com", self.com),
             ("plant.inertia", self.inertia),
+            ("plant.armature_spread", self.armature_spread),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(bad(field, "must be a finite number >= 0"));
@@ -93,6 +122,7 @@ impl PlantError {
         }
         for (field, values) in [
             ("plant.armature", &self.armature),
+            ("plant.coulomb", &self.coulomb),
             ("plant.viscous", &self.viscous),
             ("plant.stribeck_static", &self.stribeck_static),
         ] {
@@ -103,6 +133,12 @@ impl PlantError {
             {
                 return Err(bad(field, "every value must be a finite number >= 0"));
             }
+        }
+        if !(self.friction_drift.is_finite() && (0.0..1.0).contains(&self.friction_drift)) {
+            return Err(bad(
+                "plant.friction_drift",
+                "must be a finite number >= 0 and < 1",
+            ));
         }
         if self
             .stribeck_velocity
@@ -131,6 +167,7 @@ impl PlantError {
         let stribeck_velocity = expand(&self.stribeck_velocity, "plant.stribeck_velocity")?;
         Ok(PlantJoints {
             armature: expand(&self.armature, "plant.armature")?,
+            coulomb: expand(&self.coulomb, "plant.coulomb")?,
             viscous: expand(&self.viscous, "plant.viscous")?,
             stribeck: stribeck_static
                 .into_iter()
@@ -143,15 +180,17 @@ impl PlantError {
         })
     }
 
-    /// The plant's model: `model` with every link's inertia perturbed by draws from `rng`
-    /// (ten standard normals a link, root to leaf) and the armature set. The payload schedule
-    /// stays the case's.
-    pub(crate) fn plant_model(
+    /// The plant of one run: `model` with every link's inertia perturbed (ten standard normals
+    /// a link, root to leaf), then each joint's armature drawn around its nominal value (one
+    /// standard normal a joint), then each joint's friction factor (one uniform a joint), all
+    /// from `rng`, each draw made only where its spread is positive. The payload schedule stays
+    /// the case's.
+    pub(crate) fn draw(
         &self,
         model: &Model,
-        joints: &PlantJoints,
+        nominal: &PlantJoints,
         rng: &mut ChaCha8Rng,
-    ) -> Result<Model, HarnessError> {
+    ) -> Result<DrawnPlant, HarnessError> {
         let mut plant = model.clone();
         let spread = self.spread();
         if self.mass > 0.0 || self.com > 0.0 || self.inertia > 0.0 {
@@ -161,9 +200,27 @@ impl PlantError {
                 plant.set_body_inertia(i, inertia)?;
             }
         }
+        let mut joints = nominal.clone();
+        if self.armature_spread > 0.0 {
+            for a in &mut joints.armature {
+                *a *= (self.armature_spread * standard_normal(rng)).exp();
+            }
+        }
+        if self.friction_drift > 0.0 {
+            let d = self.friction_drift;
+            for j in 0..joints.coulomb.len() {
+                let factor = rng.random_range(1.0 - d..=1.0 + d);
+                joints.coulomb[j] *= factor;
+                joints.viscous[j] *= factor;
+                joints.stribeck[j].static_excess *= factor;
+            }
+        }
         if joints.armature.iter().any(|&a| a > 0.0) {
             plant.set_armature(&joints.armature)?;
         }
-        Ok(plant)
+        Ok(DrawnPlant {
+            model: plant,
+            joints,
+        })
     }
 }

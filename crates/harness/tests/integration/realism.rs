@@ -29,9 +29,12 @@ mass = 0.0
 com = 0.0
 inertia = 0.0
 armature = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+armature_spread = 0.0
+coulomb = 0.0
 viscous = 0.0
 stribeck_static = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
 stribeck_velocity = 0.02
+friction_drift = 0.0
 
 [sensors]
 counts_per_revolution = 0
@@ -43,7 +46,10 @@ acceleration_cutoff = 0.0
 [actuators]
 delay_steps = 0
 time_constant = 0.0
+ripple = 0.0
+ripple_cycles = 202.0
 torque_noise = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+torque_constant_error = 0.0
 report_noise = 0.0
 "#;
 
@@ -204,6 +210,47 @@ fn a_two_step_delay_applies_a_torque_step_exactly_two_steps_late() {
             "step {k}: exact report"
         );
     }
+}
+
+#[test]
+fn the_ripple_moves_the_plant_and_the_drive_reports_the_motor_torque() {
+    let rippled = Realism {
+        name: "ripple".to_owned(),
+        actuators: ActuatorSpec {
+            ripple: harness::JointValues::PerJoint(vec![0.2, 0.2, 0.2, 0.0, 0.0, 0.0]),
+            ripple_cycles: harness::JointValues::All(202.0),
+            ..ActuatorSpec::default()
+        },
+        ..Realism::ideal()
+    };
+    let h = common::ur5_setup(on(rippled), &[ControllerKind::Backstepping])
+        .closed_loop()
+        .clone();
+    let case = common::case(1);
+    let mut episode = h.episode(&case, 0, 0).unwrap();
+    let command = [30.0, -40.0, 10.0, 0.0, 0.0, 0.0];
+    let mut seen = Vec::new();
+    for _ in 0..30 {
+        let q = episode.state().q.as_slice().to_vec();
+        episode.step(&command).unwrap();
+        assert_eq!(
+            episode.measured().tau_applied,
+            command,
+            "the report is the motor's"
+        );
+        let applied = episode.state().tau_applied.as_slice();
+        assert_eq!(applied[3..], command[3..]);
+        for j in 0..3 {
+            let ripple = applied[j] - command[j];
+            assert!(ripple.abs() <= 0.2 + 1e-12, "joint {j}: {ripple}");
+            seen.push((j, q[j], ripple));
+        }
+    }
+    // a sinusoid in q: the joint that moved sweeps its ripple, sin(202 q + φ)
+    let moved: Vec<f64> = seen.iter().filter(|s| s.0 == 1).map(|s| s.2).collect();
+    let spread = moved.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - moved.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.3, "the ripple follows the joint: {spread}");
 }
 
 #[test]
