@@ -120,6 +120,7 @@ impl ClosedLoop {
                 message: format!("{limit} must be > 0"),
             });
         }
+        options.check_period()?;
         Ok(ClosedLoop {
             model,
             urdf: None,

@@ -40,6 +40,11 @@ pub struct Realism {
     /// One line: what arm this is and where its values come from.
     #[serde(default)]
     pub description: String,
+    /// The control period (s) the arm's controller runs at; the paper's `5 / 1540` s when left
+    /// out. The trajectories keep their duration, so the period sets their step count, which
+    /// must be whole (5 s at 2 ms is 2500 steps; [`crate::RunOptions::with_realism`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control_period: Option<f64>,
     /// The plant that is not the model.
     #[serde(default)]
     pub plant: PlantError,
@@ -123,12 +128,13 @@ impl Realism {
     }
 
     /// This profile with only `effect` kept (the others exact), named `<name>:<effect>`; the
-    /// controller parameters stay the arm's.
+    /// control period and the controller parameters stay the arm's.
     pub fn only(&self, effect: Effect) -> Realism {
         let ideal = Realism::ideal();
         Realism {
             name: format!("{}:{}", self.name, effect.name()),
             description: self.description.clone(),
+            control_period: self.control_period,
             plant: if effect == Effect::Plant {
                 self.plant.clone()
             } else {
@@ -192,6 +198,11 @@ impl Realism {
             origin: origin.to_owned(),
             message: format!("{field}: {reason}"),
         };
+        if let Some(period) = self.control_period
+            && !(period.is_finite() && period > 0.0)
+        {
+            return Err(bad("control_period", "must be a finite number > 0"));
+        }
         self.plant.check_values(&bad)?;
         self.sensors.check_values(&bad)?;
         self.actuators.check_values(&bad)

@@ -105,7 +105,9 @@ impl PayloadSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PayloadEvent {
-    /// The first control step (0-based) that runs with the new payload.
+    /// The first control step (0-based) that runs with the new payload, counted in the paper's
+    /// periods (5/1540 s); on an arm of another control period, the first step at or after
+    /// that time ([`Case::on_steps`]).
     pub step: usize,
     /// The payload carried from then on.
     pub payload: PayloadSpec,
@@ -247,6 +249,24 @@ impl Case {
         }
     }
 
+    /// This case on trajectories of `steps` control steps. An event's step counts the paper's
+    /// periods (a 5 s trajectory of [`controllers::trajectory::PAPER_STEPS`] steps), so on
+    /// another control period it falls on the first step at or after the same time,
+    /// `⌈step · steps / PAPER_STEPS⌉`; at the paper's step count the case is unchanged. Events
+    /// that would fall on one step are refused.
+    pub fn on_steps(&self, steps: usize) -> Result<Case, CaseError> {
+        let paper = controllers::trajectory::PAPER_STEPS;
+        if steps == paper {
+            return Ok(self.clone());
+        }
+        let mut case = self.clone();
+        for event in &mut case.events {
+            event.step = (event.step * steps).div_ceil(paper);
+        }
+        case.validate()?;
+        Ok(case)
+    }
+
     /// The event that takes effect exactly at control step `step`, if any.
     pub fn event_at(&self, step: usize) -> Option<&PayloadEvent> {
         self.events.iter().find(|e| e.step == step)
@@ -296,6 +316,35 @@ mod tests {
                 Case::from_file(path).unwrap()
             })
             .collect()
+    }
+
+    #[test]
+    fn an_event_keeps_its_time_on_another_control_period() {
+        let case5 = &paper_cases()[4];
+        let paper_dt = 5.0 / 1540.0;
+        assert_eq!(case5.on_steps(1540).unwrap(), *case5);
+        for steps in [2500, 3080, 1541] {
+            let dt = 5.0 / steps as f64;
+            let moved = case5.on_steps(steps).unwrap();
+            for (before, after) in case5.events.iter().zip(&moved.events) {
+                // the first step at or after the paper's time of the event
+                let t = before.step as f64 * paper_dt;
+                assert!(after.step as f64 * dt >= t - 1e-12, "{steps}: {after:?}");
+                assert!((after.step as f64 - 1.0) * dt < t, "{steps}: {after:?}");
+                assert_eq!(after.payload, before.payload);
+            }
+        }
+        // 5 s at 500 Hz: 200 and 1300 paper steps are 0.649 s and 4.221 s
+        let steps: Vec<usize> = case5
+            .on_steps(2500)
+            .unwrap()
+            .events
+            .iter()
+            .map(|e| e.step)
+            .collect();
+        assert_eq!(steps, [325, 2111]);
+        let err = case5.on_steps(1).unwrap_err().to_string();
+        assert!(err.contains("increasing step order"), "{err}");
     }
 
     #[test]

@@ -122,7 +122,7 @@ impl RunRequest {
             }
             options.net_threads = threads;
         }
-        options.realism = realism;
+        let mut options = options.with_realism(realism)?;
         options.plant = self.plant.clone();
         options.supervisor = SupervisorRequest::resolve(
             self.supervisor.as_ref(),

@@ -4,6 +4,7 @@ use controllers::{JointBox, ToolPointSettings, WorkspaceMargins};
 use sim::PlantConfig;
 
 use crate::closed_loop::supervisor::SupervisorSettings;
+use crate::error::HarnessError;
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
 use crate::recipe::params::ControllerParams;
@@ -18,7 +19,8 @@ const WRIST_3: usize = 5;
 pub struct RunOptions {
     /// Trajectory duration (s); the paper's 5 s by default.
     pub duration: f64,
-    /// Control steps per trajectory; the paper's 1540 by default.
+    /// Control steps per trajectory; the paper's 1540 by default, or those of a realism
+    /// profile's control period ([`RunOptions::with_realism`]).
     pub steps: usize,
     /// Plant substeps per control step (see [`sim::PlantConfig::substeps`]).
     pub substeps: usize,
@@ -92,5 +94,45 @@ impl RunOptions {
     /// Control period `duration / steps` (s).
     pub fn dt(&self) -> f64 {
         self.duration / self.steps as f64
+    }
+
+    /// These options on the arm `realism` describes, at its control period where it gives one:
+    /// the trajectories keep their duration and take the steps of that period, refused unless
+    /// whole.
+    pub fn with_realism(mut self, realism: Realism) -> Result<RunOptions, HarnessError> {
+        if let Some(period) = realism.control_period {
+            let steps = (self.duration / period).round();
+            if !(steps >= 1.0 && (steps * period - self.duration).abs() <= 1e-9 * self.duration) {
+                return Err(HarnessError::RealismFile {
+                    origin: realism.name.clone(),
+                    message: format!(
+                        "control_period: {period} s does not divide the trajectories' {} s into \
+                         whole steps",
+                        self.duration
+                    ),
+                });
+            }
+            self.steps = steps as usize;
+        }
+        self.realism = realism;
+        Ok(self)
+    }
+
+    /// Refused unless the options run at the control period of their realism profile (where it
+    /// gives one).
+    pub(crate) fn check_period(&self) -> Result<(), HarnessError> {
+        match self.realism.control_period {
+            Some(period) if (self.dt() - period).abs() > 1e-9 * period => {
+                Err(HarnessError::RealismFile {
+                    origin: self.realism.name.clone(),
+                    message: format!(
+                        "control_period: the arm runs every {period} s, these options every {} s \
+                         (RunOptions::with_realism sets their steps)",
+                        self.dt()
+                    ),
+                })
+            }
+            _ => Ok(()),
+        }
     }
 }

@@ -131,9 +131,12 @@ impl Testbed {
         self.weights_sha256.as_deref()
     }
 
-    /// The case `spec` names, from the assets, fitted to the robot ([`Robot::fit_case`]).
+    /// The case `spec` names, from the assets, fitted to the robot ([`Robot::fit_case`]) and
+    /// its events to the control period ([`crate::Case::on_steps`]).
     pub fn case(&self, spec: &CaseSpec) -> Result<NamedCase, HarnessError> {
-        self.assets.case_on(spec, &self.robot)
+        let mut case = self.assets.case_on(spec, &self.robot)?;
+        case.case = case.case.on_steps(self.harness.options().steps)?;
+        Ok(case)
     }
 
     /// The data collection of `options` on the robot ([`ClosedLoop::collect`]); the dataset's

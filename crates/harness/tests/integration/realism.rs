@@ -425,3 +425,55 @@ fn a_controller_observes_the_measured_acceleration_and_the_reported_torque() {
         );
     }
 }
+
+#[test]
+fn a_profiles_control_period_sets_the_steps_and_the_events_keep_their_time() {
+    let dir = std::env::temp_dir().join(format!("idlearn-period-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let profile = |name: &str, period: f64| {
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(
+            &path,
+            format!(
+                "name = \"{name}\"\ncontrol_period = {period}\n[sensors]\nposition_noise = 1e-6\n"
+            ),
+        )
+        .unwrap();
+        path.display().to_string()
+    };
+    let request = |realism: String| harness::RunRequest {
+        realism: Some(realism),
+        cases: Some(vec![CaseSpec::Number(5)]),
+        ..harness::RunRequest::default()
+    };
+    let testbed = request(profile("fast", 0.002))
+        .resolve(&[ControllerKind::Backstepping])
+        .unwrap();
+    let h = testbed.closed_loop();
+    assert_eq!((h.options().steps, h.options().duration), (2500, 5.0));
+    let case = &testbed.cases()[0];
+    let steps: Vec<usize> = case.case.events.iter().map(|e| e.step).collect();
+    // 200 and 1300 periods of 5/1540 s: 0.649 and 4.221 s
+    assert_eq!(steps, [325, 2111]);
+    let run = h
+        .run_trajectory(case, ControllerKind::Backstepping, 0, 0, true)
+        .unwrap();
+    let log = run.log.unwrap();
+    assert_eq!(log.time.len(), 2500);
+    assert!((log.time[0] - 0.002).abs() < 1e-15 && (log.time[2499] - 5.0).abs() < 1e-12);
+    assert_eq!(log.payload_events, [(325, 2.2), (2111, 0.2)]);
+    // a period that does not divide the 5 s is refused, naming the field
+    let err = request(profile("odd", 0.003))
+        .resolve(&[ControllerKind::Backstepping])
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("control_period"), "{err}");
+    // options built by hand must run at the profile's period
+    let fast = common::assets().realism(&profile("fast", 0.002)).unwrap();
+    let err = ClosedLoop::new(common::ur5().model.clone(), on(fast.clone())).unwrap_err();
+    assert!(err.to_string().contains("control_period"), "{err}");
+    let options = RunOptions::default().with_realism(fast).unwrap();
+    assert_eq!(options.steps, 2500);
+    ClosedLoop::new(common::ur5().model.clone(), options).unwrap();
+    std::fs::remove_dir_all(&dir).unwrap();
+}
