@@ -97,6 +97,8 @@ class _Parameters(TypedDict):
     observer_gain: float
     adaptation_gain: float
     friction_adaptation_gain: float
+    model_armature: NotRequired[bool]
+    """Absent from a summary at its default, ``True``."""
 
 class _Tuning(TypedDict, total=False):
     """The keyword-only controller parameters of ``run_case``, ``bench`` and ``Controller``; one
@@ -119,6 +121,7 @@ class _Tuning(TypedDict, total=False):
     observer_gain: float | None
     adaptation_gain: float | None
     friction_adaptation_gain: float | None
+    model_armature: bool | None
 
 class Error(Exception):
     """Base class of every error idlearn raises."""

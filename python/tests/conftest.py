@@ -14,10 +14,15 @@ def model() -> idlearn.Model:
 
 
 @pytest.fixture(scope="session")
-def omitted_at_default() -> dict[str, str]:
+def omitted_at_default() -> dict[str, str | bool]:
     """The parameters a summary leaves out at their defaults, with those defaults
     (``ControllerParams::OMITTED_AT_DEFAULT``): those added after the first committed results."""
-    return {"offset_scale": "inertia", "online_optimizer": "sgd", "online_batch": "draws"}
+    return {
+        "offset_scale": "inertia",
+        "online_optimizer": "sgd",
+        "online_batch": "draws",
+        "model_armature": True,
+    }
 
 
 #: Every reason a test may be skipped for, in one place: the test command installs every

@@ -41,6 +41,7 @@ TUNED: dict[str, Any] = {
     "observer_gain": 30.0,
     "adaptation_gain": 10.0,
     "friction_adaptation_gain": 0.5,
+    "model_armature": False,
 }
 
 
@@ -77,6 +78,8 @@ def table_defaults(page: str, name_cell: int) -> dict[str, str]:
 
 def same_value(text: str, value: Any) -> bool:
     """Whether a default written as text is ``value`` (a number read as one)."""
+    if isinstance(value, bool):
+        return text == str(value).lower()
     return text == value if isinstance(value, str) else float(text) == value
 
 
@@ -266,7 +269,11 @@ def test_unknown_keyword_is_a_type_error() -> None:
 def test_bench_equals_the_binary_given_the_same_options(
     tmp_path: Path, omitted_at_default: dict[str, str]
 ) -> None:
-    options = [f"--{k.replace('_', '-')}={v}" for k, v in TUNED.items()]
+    # a flag's boolean is Rust's `true` or `false`
+    options = [
+        f"--{k.replace('_', '-')}={str(v).lower() if isinstance(v, bool) else v}"
+        for k, v in TUNED.items()
+    ]
     done = subprocess.run(
         [
             str(BINARY),

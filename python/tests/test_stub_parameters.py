@@ -19,7 +19,7 @@ import idlearn
 STUB = Path(idlearn.__file__).parent / "_native.pyi"
 
 #: What the Rust side calls each stub type when it refuses a value of another type.
-RUST_TYPES = {float: "f64", int: "usize", str: "variant"}
+RUST_TYPES = {float: "f64", int: "usize", str: "variant", bool: "a boolean"}
 
 
 def stub_module() -> ast.Module:
@@ -61,7 +61,7 @@ def meaning(annotation: ast.expr) -> tuple[set[Any], bool]:
     if isinstance(annotation, ast.Name):
         if annotation.id in aliases():
             return meaning(aliases()[annotation.id])
-        return {{"float": float, "int": int, "str": str}[annotation.id]}, False
+        return {{"float": float, "int": int, "str": str, "bool": bool}[annotation.id]}, False
     if isinstance(annotation, ast.Subscript) and isinstance(annotation.value, ast.Name):
         if annotation.value.id == "NotRequired":
             return meaning(annotation.slice)

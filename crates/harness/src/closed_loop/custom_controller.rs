@@ -3,8 +3,9 @@
 //! the same loop, on the same plant and trajectories, as the built-ins.
 //!
 //! A custom controller sees what a built-in sees: the measured state, the desired motion, and
-//! the nominal model the built-ins are given (the case's controller payload on the URDF model,
-//! never the plant). What it returns is checked every step; an error or a torque that is not
+//! the nominal model the model-based built-ins are given (the case's controller payload on the
+//! URDF model, with a realism profile's nominal rotor inertia where it gives one; never the
+//! plant). What it returns is checked every step; an error or a torque that is not
 //! finite fails its run with [`HarnessError::ControllerFailed`], naming it and the step.
 
 use std::fmt;
@@ -21,8 +22,9 @@ use crate::recipe::params::ControllerParams;
 /// What a custom controller's factory is given for one run.
 #[derive(Debug, Clone, Copy)]
 pub struct ControllerContext<'a> {
-    /// The nominal model: the robot's URDF model carrying the case's controller payload, the
-    /// model the built-in controllers are given (never the plant).
+    /// The nominal model: the robot's URDF model carrying the case's controller payload and a
+    /// realism profile's nominal rotor inertia (`[model] armature`), the model the model-based
+    /// built-in controllers are given (never the plant).
     pub model: &'a Model,
     /// The case of the run.
     pub case: &'a NamedCase,

@@ -277,6 +277,23 @@ impl ClosedLoop {
         Ok(nominal)
     }
 
+    /// The model-based controllers' model for `case`: the nominal model with the realism
+    /// profile's nominal rotor inertia on its mass matrix diagonal, unless the parameters
+    /// leave it out (`model_armature = false`) or the profile gives none.
+    fn engineered(&self, case: &NamedCase) -> Result<Model, HarnessError> {
+        let mut model = self.nominal(case)?;
+        let realism = &self.options.realism;
+        if self.options.params.model_armature
+            && let Some(armature) =
+                realism
+                    .model
+                    .armature(self.model.name(), &realism.name, self.model.nq())?
+        {
+            model.set_armature(&armature)?;
+        }
+        Ok(model)
+    }
+
     /// The controller `kind` for `case`, with its random stream for `(seed, case id, index)`.
     pub fn controller(
         &self,
@@ -285,7 +302,13 @@ impl ClosedLoop {
         seed: u64,
         index: u64,
     ) -> Result<Box<dyn Controller>, HarnessError> {
-        let nominal = self.nominal(case)?;
+        // the learned controllers' nets learn what the URDF lacks; the others get the
+        // engineer's model
+        let nominal = if kind.needs_bank() || kind.has_offset() {
+            self.nominal(case)?
+        } else {
+            self.engineered(case)?
+        };
         let params = &self.options.params;
         let dt = self.options.duration / self.options.steps as f64;
         let bank = || {
@@ -383,7 +406,7 @@ impl ClosedLoop {
         log: bool,
     ) -> Result<RunRecord, StoppedRun> {
         self.run_with(case, &custom.id, true, seed, index, log, || {
-            let nominal = self.nominal(case)?;
+            let nominal = self.engineered(case)?;
             custom.build(&ControllerContext {
                 model: &nominal,
                 case,
@@ -450,7 +473,7 @@ impl ClosedLoop {
                 let mut supervisor = Supervisor::new(
                     controller.as_mut(),
                     fallback,
-                    self.nominal(case)?,
+                    self.engineered(case)?,
                     self.options.params.gains(),
                     self.options.dt(),
                     settings,

@@ -54,6 +54,9 @@ pub struct Realism {
     /// What the drives apply.
     #[serde(default)]
     pub actuators: ActuatorSpec,
+    /// What an engineer puts into the model-based controllers' model beside the URDF.
+    #[serde(default, skip_serializing_if = "ModelKnowledge::is_none")]
+    pub model: ModelKnowledge,
     /// The controller parameters an engineer gives this arm (`name = value`, as a parameter
     /// file), over the robot file's; a parameter file, flags and keywords replace them in turn
     /// ([`Realism::params_over`]). Chosen on seed 1, as every default is.
@@ -63,6 +66,39 @@ pub struct Realism {
 
 fn ideal_name() -> String {
     "ideal".to_owned()
+}
+
+/// What an engineer knows of the arm beyond its URDF and gives the model-based controllers
+/// (backstepping, PID, adaptive, observer) and a custom controller's context: a datasheet's
+/// nominal rotor inertia. The learned controllers keep the URDF model (their nets learn what it
+/// lacks). The parameter `model_armature = false` leaves it out, to show what it does.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelKnowledge {
+    /// Each joint's nominal armature (kg·m², reflected rotor inertia `J_m·N²`), added to the
+    /// model's mass matrix diagonal (RBDA ch. 9); none by default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub armature: Option<JointValues>,
+}
+
+impl ModelKnowledge {
+    /// Whether it adds nothing to the model.
+    pub fn is_none(&self) -> bool {
+        self.armature.is_none()
+    }
+
+    /// The armature per joint of `robot`'s `nq` joints, if the profile gives one.
+    pub(crate) fn armature(
+        &self,
+        robot: &str,
+        profile: &str,
+        nq: usize,
+    ) -> Result<Option<Vec<f64>>, HarnessError> {
+        self.armature
+            .as_ref()
+            .map(|a| expand(a, nq, robot, profile, "model.armature"))
+            .transpose()
+    }
 }
 
 /// One of a profile's three effects, to run alone ([`Realism::only`]).
@@ -150,6 +186,12 @@ impl Realism {
             } else {
                 ideal.actuators
             },
+            // the model knows the rotor only where the plant has it
+            model: if effect == Effect::Plant {
+                self.model.clone()
+            } else {
+                ideal.model
+            },
             params: self.params.clone(),
         }
     }
@@ -205,7 +247,19 @@ impl Realism {
         }
         self.plant.check_values(&bad)?;
         self.sensors.check_values(&bad)?;
-        self.actuators.check_values(&bad)
+        self.actuators.check_values(&bad)?;
+        if let Some(armature) = &self.model.armature
+            && armature
+                .as_slice()
+                .iter()
+                .any(|v| !(v.is_finite() && *v >= 0.0))
+        {
+            return Err(bad(
+                "model.armature",
+                "every value must be a finite number >= 0",
+            ));
+        }
+        Ok(())
     }
 
     /// Checks the profile against `robot`'s `nq` joints (its per-joint lists), as every
@@ -214,6 +268,7 @@ impl Realism {
         self.check_values(&self.name)?;
         self.plant.per_joint(robot, &self.name, nq)?;
         self.actuators.per_joint(robot, &self.name, nq)?;
+        self.model.armature(robot, &self.name, nq)?;
         Ok(())
     }
 }

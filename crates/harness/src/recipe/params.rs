@@ -157,6 +157,11 @@ parameter_table! {
         /// The adaptive controller's friction adaptation gain `γ_f`.
         #[value_name = "GAIN"]
         pub friction_adaptation_gain: f64,
+        /// Whether the model-based controllers' model (backstepping, PID, adaptive, observer)
+        /// carries the realism profile's nominal rotor inertia (its `[model] armature`); `false`
+        /// gives them the URDF's alone.
+        #[value_name = "BOOL"]
+        pub model_armature: bool,
     }
 }
 
@@ -188,6 +193,7 @@ impl Default for ControllerParams {
             observer_gain: DEFAULT_OBSERVER_GAIN,
             adaptation_gain: DEFAULT_ADAPTATION_GAIN,
             friction_adaptation_gain: DEFAULT_FRICTION_ADAPTATION_GAIN,
+            model_armature: true,
         }
     }
 }
@@ -270,8 +276,12 @@ impl ControllerParams {
 
     /// The parameters a summary leaves out at their defaults: those added after the first
     /// committed results.
-    pub const OMITTED_AT_DEFAULT: [&'static str; 3] =
-        ["offset_scale", "online_optimizer", "online_batch"];
+    pub const OMITTED_AT_DEFAULT: [&'static str; 4] = [
+        "offset_scale",
+        "online_optimizer",
+        "online_batch",
+        "model_armature",
+    ];
 
     /// The parameter names, in declaration order.
     pub fn names() -> Vec<String> {
@@ -401,7 +411,8 @@ mod tests {
                 "ki",
                 "observer_gain",
                 "adaptation_gain",
-                "friction_adaptation_gain"
+                "friction_adaptation_gain",
+                "model_armature"
             ]
         );
     }

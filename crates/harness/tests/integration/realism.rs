@@ -12,7 +12,7 @@ use std::sync::{Arc, Mutex};
 
 use controllers::{Backstepping, Controller, ControllerError, JointBox, Reference, Telemetry};
 use harness::bench::{BenchPlan, Execution};
-use harness::realism::{ActuatorSpec, SensorSpec, VelocitySource};
+use harness::realism::{ActuatorSpec, Effect, SensorSpec, VelocitySource};
 use harness::{
     CaseSpec, ClosedLoop, ControllerFactory, ControllerKind, CustomController, Episode, NamedCase,
     Realism, RunOptions,
@@ -476,4 +476,65 @@ fn a_profiles_control_period_sets_the_steps_and_the_events_keep_their_time() {
     assert_eq!(options.steps, 2500);
     ClosedLoop::new(common::ur5().model.clone(), options).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Backstepping (paper eq. 14) on the model its context gives, keeping that model's armature.
+fn context_backstepping(seen: Arc<Mutex<Vec<f64>>>) -> CustomController {
+    let factory: ControllerFactory = Arc::new(move |context| {
+        seen.lock()
+            .unwrap()
+            .clone_from(&context.model.armature().to_vec());
+        Ok(Box::new(Backstepping::new(
+            context.model.clone(),
+            context.params.gains(),
+        )?) as Box<dyn Controller>)
+    });
+    CustomController::new("context-backstepping", factory).unwrap()
+}
+
+#[test]
+fn the_model_based_controllers_get_the_profiles_armature_and_can_be_denied_it() {
+    // the shipped profile, its model given the plant's nominal armature
+    let mut profile = common::assets().realism("ur5").unwrap();
+    let nominal = profile.plant.armature.clone();
+    profile.model.armature = Some(nominal.clone());
+    let case = common::case(2);
+    let run = |options: RunOptions| {
+        let h = common::ur5_setup(options, &[ControllerKind::Backstepping])
+            .closed_loop()
+            .clone();
+        let seen = Arc::new(Mutex::new(Vec::new()));
+        let custom = h
+            .run_custom(
+                &case,
+                &context_backstepping(seen.clone()),
+                "ur5",
+                1,
+                0,
+                false,
+            )
+            .unwrap();
+        let builtin = h
+            .run_trajectory(&case, ControllerKind::Backstepping, 1, 0, false)
+            .unwrap();
+        let armature = seen.lock().unwrap().clone();
+        (custom.metrics, builtin.metrics, armature)
+    };
+    // with the profile's [model]: the context's model carries the nominal armature, and the
+    // built-in backstepping is backstepping on that model, bit for bit
+    let (custom, builtin, armature) = run(on(profile.clone()));
+    assert_eq!(armature, nominal.expand(6, "armature").unwrap());
+    assert_eq!(custom, builtin);
+    // denied it: the URDF's model, no armature, and another run
+    let mut denied = on(profile.clone());
+    denied.params.model_armature = false;
+    let (custom_off, builtin_off, armature_off) = run(denied);
+    assert_eq!(armature_off, [0.0; 6]);
+    assert_eq!(custom_off, builtin_off);
+    assert_ne!(builtin_off, builtin);
+    // the model knows the rotor only where the plant has it: not on the sensors alone
+    let (_, _, sensors) = run(on(profile.only(Effect::Sensors)));
+    assert_eq!(sensors, [0.0; 6]);
+    let (_, _, plant) = run(on(profile.only(Effect::Plant)));
+    assert_eq!(plant, nominal.expand(6, "armature").unwrap());
 }
