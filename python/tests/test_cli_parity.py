@@ -247,7 +247,8 @@ def test_bench_on_another_arm_is_the_binarys_byte_for_byte(tmp_path: Path) -> No
 
 
 def test_a_supervised_bench_is_the_binarys_byte_for_byte(tmp_path: Path) -> None:
-    # the adaptive controller on the realistic UR5 trips the slew limit; the stops are on
+    # the adaptive controller on the realistic UR5, its model without the armature, trips the
+    # slew limit; the stops are on
     options = [
         "--realism",
         "ur5",
@@ -262,6 +263,8 @@ def test_a_supervised_bench_is_the_binarys_byte_for_byte(tmp_path: Path) -> None
         "--protective-stops",
         "--supervisor",
         "fallback=pid,hold_time=0.3",
+        "--model-armature",
+        "false",
     ]
     cli("bench", *options, "--out", str(tmp_path / "binary"))
     report = idlearn.bench(
@@ -272,6 +275,7 @@ def test_a_supervised_bench_is_the_binarys_byte_for_byte(tmp_path: Path) -> None
         realism="ur5",
         protective_stops=True,
         supervisor={"fallback": "pid", "hold_time": 0.3},
+        model_armature=False,
     )
     report.write(tmp_path / "bench")
     module_bench_matches(tmp_path, options)
