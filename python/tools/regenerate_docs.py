@@ -41,6 +41,8 @@ REALISTIC_CONTROLLERS = ["backstepping", "learned", "frozen", "pid", "adaptive",
 #: Backstepping's gain ``Kp = Kd`` for its own best tracking, chosen on seed 1
 #: (``python/tools/tune_paper.py --only stiff``), beside the calibrated 21.1.
 STIFF_GAIN = 200.0
+#: The model-based controllers, whose model a profile's ``[model]`` reaches.
+MODEL_BASED = ["backstepping", "pid", "adaptive", "observer"]
 #: The effects of a realism profile, each run alone.
 EFFECTS = ("plant", "sensors", "actuators")
 
@@ -60,6 +62,11 @@ EXPERIMENTS: dict[str, dict[str, Any]] = {
     **{
         f"realistic-{effect}": {"realism": f"ur5:{effect}", "controllers": ["learned", "observer"]}
         for effect in EFFECTS
+    },
+    "realistic-unmodelled": {
+        "realism": "ur5",
+        "controllers": MODEL_BASED,
+        "model_armature": False,
     },
 }
 
@@ -570,6 +577,23 @@ def block_realistic_effects() -> dict[str, Any]:
     }
 
 
+def block_realistic_armature() -> dict[str, Any]:
+    """docs/results.md: the model-based controllers on the realistic UR5 with the profile's
+    armature in their model (as shipped) and without it."""
+    given, withheld = cases_of(load("realistic")), cases_of(load("realistic-unmodelled"))
+    return {
+        "kinds": MODEL_BASED,
+        "rows": [
+            {
+                "case": case_number(case),
+                "given": row({k: controller(case, k) for k in MODEL_BASED}),
+                "withheld": row({k: controller(withheld[n], k) for k in MODEL_BASED}),
+            }
+            for n, case in given.items()
+        ],
+    }
+
+
 def ladder_row(experiment: str) -> dict[str, Any]:
     """A ladder row: the learned and backstepping summaries of cases 1-5."""
     cases = load(experiment)["cases"]
@@ -1042,6 +1066,7 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "arms": block_arms,
     "realistic": block_realistic,
     "realistic-effects": block_realistic_effects,
+    "realistic-armature": block_realistic_armature,
     "supervisor": block_supervisor,
     "realism-profile": block_realism_profile,
     "realism-params": block_realism_params,
@@ -1068,6 +1093,7 @@ PAGES: dict[str, list[str]] = {
         "arms",
         "realistic",
         "realistic-effects",
+        "realistic-armature",
         "supervisor",
         "engines",
     ],
