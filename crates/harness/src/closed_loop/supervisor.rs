@@ -1285,6 +1285,20 @@ mod tests {
                 },
                 "supervisor.fallback",
             ),
+            (
+                SupervisorSettings {
+                    fallback: ControllerKind::OffsetOnly,
+                    ..SupervisorSettings::default()
+                },
+                "supervisor.fallback",
+            ),
+            (
+                SupervisorSettings {
+                    return_bound: 0.0,
+                    ..SupervisorSettings::default()
+                },
+                "supervisor.return_bound",
+            ),
         ] {
             match settings.validate() {
                 Err(HarnessError::InvalidSupervisor { name: got, .. }) => assert_eq!(got, name),
@@ -1334,5 +1348,70 @@ mod tests {
             SupervisorRequest::On(table("fallback = 'pid'"))
         );
         assert!(SupervisorRequest::parse("fallback=pid,hold_time").is_err());
+    }
+
+    #[test]
+    fn a_trip_on_the_first_step_sends_the_fallbacks_command_at_once() {
+        // nothing was sent before: no transfer to slew from
+        let settings = SupervisorSettings::default();
+        let mut primary = Scripted::new(nominal);
+        let mut s = supervisor(&mut primary, FAR, &settings);
+        // the supervisor is a controller of the wrapped one's joints
+        assert_eq!(s.nq(), 6);
+        let sent = run(&mut s, &point(-1.01 * settings.tracking_bound), 2);
+        assert_eq!(s.supervision().first_trip_step, Some(0));
+        assert_eq!(sent[0], FAR);
+    }
+
+    #[test]
+    fn the_bounds_read_back_by_name_and_an_unknown_one_is_refused() {
+        let mut bounds = Bounds::default();
+        bounds.insert(Bound::Slew);
+        bounds.insert(Bound::Tracking);
+        let text = serde_json::to_string(&bounds).unwrap();
+        assert_eq!(text, r#"["slew","tracking"]"#);
+        assert_eq!(serde_json::from_str::<Bounds>(&text).unwrap(), bounds);
+        assert_eq!(
+            serde_json::from_str::<Bounds>("[]").unwrap(),
+            Bounds::default()
+        );
+        let err = serde_json::from_str::<Bounds>(r#"["slew","jerk"]"#).unwrap_err();
+        assert!(err.to_string().contains("unknown bound `jerk`"), "{err}");
+        // each bound alone is the one it contains
+        for bound in Bound::ALL {
+            let mut one = Bounds::default();
+            one.insert(bound);
+            let others: Vec<Bound> = Bound::ALL.into_iter().filter(|b| *b != bound).collect();
+            assert!(one.contains(bound) && others.iter().all(|b| !one.contains(*b)));
+        }
+    }
+
+    #[test]
+    fn a_request_layers_over_a_presets_settings_and_off_wins() {
+        let table = |text: &str| text.parse::<toml::Table>().unwrap();
+        let preset = table("fallback = 'pid'");
+        let resolve = SupervisorRequest::resolve;
+        assert_eq!(resolve(None, None).unwrap(), None);
+        assert_eq!(
+            resolve(Some(&SupervisorRequest::On(toml::Table::new())), None).unwrap(),
+            Some(SupervisorSettings::default())
+        );
+        let pid = SupervisorSettings {
+            fallback: ControllerKind::Pid,
+            ..SupervisorSettings::default()
+        };
+        assert_eq!(resolve(None, Some(&preset)).unwrap(), Some(pid.clone()));
+        let mine = SupervisorRequest::On(table("hold_time = 0.5"));
+        assert_eq!(
+            resolve(Some(&mine), Some(&preset)).unwrap(),
+            Some(SupervisorSettings {
+                hold_time: 0.5,
+                ..pid
+            })
+        );
+        assert_eq!(
+            resolve(Some(&SupervisorRequest::Off), Some(&preset)).unwrap(),
+            None
+        );
     }
 }
