@@ -1,6 +1,6 @@
 """Type stubs of the native module built from crates/py (checked by ``mypy.stubtest``)."""
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from os import PathLike
 from typing import Any, Final, Literal, NotRequired, Protocol, TypedDict, Unpack, final
 
@@ -99,6 +99,9 @@ class _Parameters(TypedDict):
     friction_adaptation_gain: float
     model_armature: NotRequired[bool]
     """Absent from a summary at its default, ``True``."""
+
+_ControllerParams = Mapping[str, Mapping[str, float | int | str | bool]]
+"""Each controller's own parameters by its name: ``{"observer": {"observer_gain": 200.0}}``."""
 
 class _Tuning(TypedDict, total=False):
     """The keyword-only controller parameters of ``run_case``, ``bench`` and ``Controller``; one
@@ -323,6 +326,7 @@ class Controller:
         preset: str | None = None,
         realism: _StrPath | None = None,
         params_file: _StrPath | None = None,
+        controller_params: _ControllerParams | None = None,
         weights: _StrPath | None = None,
         net_threads: int | None = None,
         **params: Unpack[_Tuning],
@@ -554,7 +558,11 @@ class _CaseInfo(TypedDict):
     events: list[tuple[int, _PayloadSpec]]
 
 def default_parameters(
-    robot: _StrPath | None = None, *, assets: _StrPath | None = None
+    robot: _StrPath | None = None,
+    *,
+    assets: _StrPath | None = None,
+    realism: str | None = None,
+    controller: str | None = None,
 ) -> _Parameters: ...
 def parameters_toml(**params: Unpack[_Tuning]) -> str: ...
 
@@ -581,6 +589,7 @@ def run_case(
     preset: str | None = None,
     realism: _StrPath | None = None,
     params_file: _StrPath | None = None,
+    controller_params: _ControllerParams | None = None,
     weights: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
     trajectory_family: Literal["joint_box", "tool_points"] | None = None,
@@ -670,6 +679,7 @@ def bench(
     preset: str | None = None,
     realism: _StrPath | None = None,
     params_file: _StrPath | None = None,
+    controller_params: _ControllerParams | None = None,
     weights: _StrPath | None = None,
     hold_joints: Sequence[int] | None = None,
     trajectory_family: Literal["joint_box", "tool_points"] | None = None,

@@ -319,3 +319,44 @@ def test_bench_equals_the_binary_given_the_same_options(
     assert default.summary["parameters"] == expected
     for tuned, plain in zip(result.runs, default.runs, strict=True):
         assert tuned["rms_tool_error"] != plain["rms_tool_error"]
+
+
+def test_a_controllers_own_parameters_reach_it_alone() -> None:
+    kinds = ["pid", "observer"]
+    own = idlearn.bench(
+        cases=[2],
+        controllers=kinds,
+        trajectories=1,
+        kp=30.0,
+        controller_params={"observer": {"observer_gain": 80.0, "kp": 50.0}},
+    )
+    # each controller's run is its run at those values given to every controller
+    shared = {
+        "pid": idlearn.bench(cases=[2], controllers=["pid"], trajectories=1, kp=30.0),
+        "observer": idlearn.bench(
+            cases=[2], controllers=["observer"], trajectories=1, kp=50.0, observer_gain=80.0
+        ),
+    }
+    for kind in kinds:
+        (row,) = [r for r in own.runs_csv().splitlines()[1:] if f",{kind}," in r]
+        assert row == shared[kind].runs_csv().splitlines()[1], kind
+    recorded = own.summary["controller_parameters"]
+    assert set(recorded) == {"observer"}
+    assert (recorded["observer"]["observer_gain"], recorded["observer"]["kp"]) == (80.0, 50.0)
+    assert own.summary["parameters"]["kp"] == 30.0
+
+
+@pytest.mark.parametrize(
+    ("value", "words"),
+    [
+        ({"observer": {"window": 3}}, "observer.window"),
+        ({"observers": {"kp": 3.0}}, "observers"),
+        ({"observer": {"kp": "high"}}, "observer.kp"),
+        ({"observer": 3.0}, "a dict of each controller's parameters"),
+    ],
+)
+def test_a_controllers_own_parameter_it_does_not_read_is_refused(
+    value: dict[str, Any], words: str
+) -> None:
+    with pytest.raises(idlearn.InputError, match=re.escape(words)):
+        idlearn.bench(cases=[2], controllers=["observer"], trajectories=1, controller_params=value)

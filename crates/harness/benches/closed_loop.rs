@@ -12,7 +12,8 @@
 
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use harness::{
-    Assets, CaseSpec, ClosedLoop, ControllerKind, NamedCase, Robot, RobotSpec, RunOptions, Testbed,
+    Assets, CaseSpec, ClosedLoop, ControllerKind, NamedCase, ParamSet, Robot, RobotSpec,
+    RunOptions, Testbed,
 };
 use std::hint::black_box;
 
@@ -145,22 +146,27 @@ fn variants(c: &mut Criterion) {
         ControllerKind::Learned,
     );
     let profile = assets.realism("ur5").unwrap();
-    let realistic = |params| {
+    let realistic = |params: ParamSet| {
         setup(
             &assets,
             &robot,
             RunOptions {
                 realism: profile.clone(),
-                ..RunOptions::with_params(params)
+                controller_params: params.own().clone(),
+                ..RunOptions::with_params(params.shared().clone())
             },
         )
     };
-    let same_params = realistic(robot.params().clone());
+    let same_params = realistic(ParamSet::new(robot.params().clone()));
     for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
         let name = format!("{}_realistic_ur5", kind.name());
         run(&mut group, &name, &same_params, kind);
     }
-    let tuned = realistic(profile.params_over(robot.params()).unwrap());
+    let tuned = realistic(
+        profile
+            .params_over(&ParamSet::new(robot.params().clone()))
+            .unwrap(),
+    );
     run(
         &mut group,
         "learned_realistic_ur5_tuned",

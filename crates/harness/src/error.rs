@@ -239,6 +239,14 @@ pub enum HarnessError {
         /// The valid names.
         expected: String,
     },
+    /// A controller's own parameter table names a parameter that controller does not read.
+    #[error("`{name}`: the controller does not read it (it reads {reads})")]
+    ParameterNotRead {
+        /// `controller.parameter`.
+        name: String,
+        /// The parameters it reads.
+        reads: String,
+    },
     /// A controller parameter of the wrong type.
     #[error("controller parameter {name}: {message}")]
     InvalidParameter {

@@ -69,6 +69,7 @@ pub use recipe::case::{Case, NOMINAL_PAYLOAD_MASS, PayloadEvent, PayloadSpec};
 pub use recipe::case_spec::{CaseSpec, NamedCase, case_id};
 pub use recipe::controller_id::{ControllerId, ControllerKind};
 pub use recipe::joint_values::JointValues;
+pub use recipe::param_set::{ParamSet, parameters_read_by};
 pub use recipe::params::{ControllerParams, Parameter};
 pub use recipe::path_check::{AnyCheck, PathTest};
 pub use recipe::preset::Preset;

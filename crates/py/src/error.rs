@@ -183,6 +183,7 @@ fn harness_class(err: &harness::HarnessError) -> Class {
         E::UnknownController { .. }
         | E::InvalidControllerName { .. }
         | E::UnknownParameter { .. }
+        | E::ParameterNotRead { .. }
         | E::InvalidParameter { .. }
         | E::InvalidSupervisor { .. }
         | E::ParameterFile { .. }

@@ -68,7 +68,10 @@ const SAMPLE_TRAJECTORY: Accepts = Accepts {
 /// `default_parameters()`: `kp`, `kd`, `offset_rate`, `offset_scale`, `learning_rate`,
 /// `polyak_c`, `window`, `draws`, `sgd_steps`, `net_input`, `offset_target`, `online_optimizer`,
 /// `online_batch`, `ki`, `observer_gain`, `adaptation_gain`, `friction_adaptation_gain`,
-/// `model_armature`. The GIL is released while it runs but for a Python plant's steps.
+/// `model_armature`, over every controller; and `controller_params`, each controller's own
+/// (`{"observer": {"observer_gain": 200.0}}`, a profile's `[params.observer]`; a parameter the
+/// controller does not read is refused by name). The GIL is released while it runs but for a
+/// Python plant's steps.
 #[pyfunction]
 #[pyo3(signature = (case, controller, seed = 0, trajectory = 0, *, mcap = None, **options))]
 pub(crate) fn run_case(

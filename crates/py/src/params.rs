@@ -4,13 +4,13 @@
 
 use std::path::PathBuf;
 
-use harness::{ControllerParams, RunOptions};
+use harness::{ControllerKind, ControllerParams, RobotSpec, RunOptions, RunRequest};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::convert::{from_toml, to_toml};
-use crate::error;
+use crate::error::{self, guard};
 
 /// The parameters in `kwargs` (the `**params` of a binding) over the defaults; a keyword set to
 /// `None` keeps its default. An unknown keyword is a `TypeError`, as for any Python function; a
@@ -66,23 +66,41 @@ pub(crate) fn params_dict<'py>(
 
 /// The default controller parameters, a fresh dict on each call: what `run_case`, `bench` and
 /// `Controller` use for a keyword left out or `None`; with `robot` (a name or a robot file, as
-/// their `robot=`), that robot's: its file's `[params]` over the defaults.
+/// their `robot=`), that robot's: its file's `[params]` over the defaults; with `realism` (a
+/// profile, as their `realism=`), the profile's over those, and with `controller` that
+/// controller's (the profile's `[params.<controller>]` over its shared lines).
 #[pyfunction]
-#[pyo3(signature = (robot = None, *, assets = None))]
+#[pyo3(signature = (robot = None, *, assets = None, realism = None, controller = None))]
 pub(crate) fn default_parameters(
     py: Python<'_>,
     robot: Option<PathBuf>,
     assets: Option<PathBuf>,
+    realism: Option<String>,
+    controller: Option<String>,
 ) -> PyResult<Bound<'_, PyDict>> {
-    match robot {
-        None => params_dict(py, &ControllerParams::default()),
-        Some(robot) => params_dict(
-            py,
-            crate::request::assets_and_robot(assets, Some(robot))?
-                .1
-                .params(),
-        ),
+    let kind: Option<ControllerKind> = controller
+        .map(|name| name.parse().map_err(error::harness))
+        .transpose()?;
+    if realism.is_none() {
+        return match robot {
+            None => params_dict(py, &ControllerParams::default()),
+            Some(robot) => params_dict(
+                py,
+                crate::request::assets_and_robot(assets, Some(robot))?
+                    .1
+                    .params(),
+            ),
+        };
     }
+    let request = RunRequest {
+        assets,
+        robot: robot.map(|r| RobotSpec::parse(&r.to_string_lossy())),
+        realism,
+        ..RunRequest::default()
+    };
+    let testbed = guard(|| request.resolve(&[]).map_err(error::harness))?;
+    let options = testbed.closed_loop().options();
+    params_dict(py, kind.map_or(&options.params, |k| options.params_of(k)))
 }
 
 /// The parameters given (over the defaults, checked as `bench` checks them) as a parameter

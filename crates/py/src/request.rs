@@ -89,6 +89,11 @@ impl Keyword {
     }
 }
 
+/// The keyword of each controller's own parameters, beside the shared ones:
+/// `controller_params={"observer": {"observer_gain": 200.0}}`, a profile's
+/// `[params.observer]`.
+const CONTROLLER_PARAMS: &str = "controller_params";
+
 /// What a binding accepts: the keywords its call takes, and whether it takes the controller
 /// parameters.
 #[derive(Debug, Clone, Copy)]
@@ -112,7 +117,8 @@ pub(crate) fn request(
     for (key, value) in options.into_iter().flat_map(|d| d.iter()) {
         let key: String = key.extract()?;
         let keyword = accepts.keywords.iter().copied().find(|k| k.name() == key);
-        let is_param = accepts.params && ControllerParams::names().contains(&key);
+        let is_param = accepts.params
+            && (ControllerParams::names().contains(&key) || key == CONTROLLER_PARAMS);
         if keyword.is_none() && !is_param {
             return Err(unexpected(&key, accepts));
         }
@@ -165,6 +171,22 @@ pub(crate) fn request(
             }
             Some(Keyword::Plant) => plant = Some(value.clone()),
             Some(Keyword::PlantOptions) => plant_options = Some(value.clone()),
+            None if key == CONTROLLER_PARAMS => {
+                let tables = match to_toml(&value, &key) {
+                    Ok(toml::Value::Table(tables))
+                        if tables.values().all(toml::Value::is_table) =>
+                    {
+                        tables
+                    }
+                    _ => {
+                        return Err(input_error(format!(
+                            "{CONTROLLER_PARAMS} must be a dict of each controller's parameters \
+                             ({{\"observer\": {{\"observer_gain\": 200.0}}}}), not {value}"
+                        )));
+                    }
+                };
+                request.params.extend(tables);
+            }
             None => {
                 request.params.insert(key.clone(), to_toml(&value, &key)?);
             }
@@ -206,7 +228,7 @@ fn unexpected(key: &str, accepts: Accepts) -> PyErr {
     let keywords: Vec<&str> = accepts.keywords.iter().map(|k| k.name()).collect();
     let params = if accepts.params {
         format!(
-            "; the controller parameters are {}",
+            "; the controller parameters are {} and {CONTROLLER_PARAMS}",
             ControllerParams::names().join(", ")
         )
     } else {

@@ -275,6 +275,13 @@ impl Bench {
             hold_joints: options.hold_joints.clone(),
             weights_sha256: self.testbed.weights_sha256().map(str::to_owned),
             parameters: options.params.clone(),
+            // those of the plan's controllers
+            controller_parameters: options
+                .controller_params
+                .iter()
+                .filter(|(kind, _)| controllers.contains(&ControllerId::BuiltIn(**kind)))
+                .map(|(kind, params)| (*kind, params.clone()))
+                .collect(),
             realism: Some(options.realism.clone()).filter(|r| !r.is_ideal()),
             statistic: STATISTIC.to_owned(),
             part: execution.part,

@@ -1,6 +1,7 @@
 //! The benchmark's result: one row per run and the statistics per case and controller
 //! (Table III), serialisable as the result files write them.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use serde::{Deserialize, Serialize};
@@ -326,6 +327,14 @@ pub struct ReportSummary {
     /// default, [`ControllerParams::summary_table`]).
     #[serde(serialize_with = "summary_parameters")]
     pub parameters: ControllerParams,
+    /// The parameters of each controller with its own (a profile's `[params.observer]`), in
+    /// `parameters`' form; absent when none has.
+    #[serde(
+        default,
+        skip_serializing_if = "BTreeMap::is_empty",
+        serialize_with = "summary_controller_parameters"
+    )]
+    pub controller_parameters: BTreeMap<ControllerKind, ControllerParams>,
     /// The realism profile the runs met, absent for the ideal arm (the plant is the model,
     /// exact sensors and drives).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -368,6 +377,13 @@ fn summary_parameters<S: serde::Serializer>(
     serializer: S,
 ) -> Result<S::Ok, S::Error> {
     params.summary_table().serialize(serializer)
+}
+
+fn summary_controller_parameters<S: serde::Serializer>(
+    params: &BTreeMap<ControllerKind, ControllerParams>,
+    serializer: S,
+) -> Result<S::Ok, S::Error> {
+    serializer.collect_map(params.iter().map(|(k, p)| (k, p.summary_table())))
 }
 
 fn is_zero(n: &usize) -> bool {

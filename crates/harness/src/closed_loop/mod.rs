@@ -35,6 +35,7 @@ use crate::error::HarnessError;
 use crate::realism::{Realism, RealismSeeds};
 use crate::recipe::case_spec::NamedCase;
 use crate::recipe::controller_id::{ControllerId, ControllerKind};
+use crate::recipe::params::ControllerParams;
 use crate::recipe::path_check::AnyCheck;
 use crate::recipe::robot::TrajectoryFamily;
 use crate::recipe::run_options::RunOptions;
@@ -99,15 +100,15 @@ impl ClosedLoop {
     /// the options.
     pub fn new(model: Model, options: RunOptions) -> Result<ClosedLoop, HarnessError> {
         Self::sampler(&model, &options)?;
-        options
-            .params
-            .validate(model.nq(), options.duration / options.steps as f64)?;
-        LearnedConfig {
-            net_threads: options.net_threads,
-            offset_reference_q: options.offset_reference_q.clone(),
-            ..options.params.learned_config()
+        for params in std::iter::once(&options.params).chain(options.controller_params.values()) {
+            params.validate(model.nq(), options.dt())?;
+            LearnedConfig {
+                net_threads: options.net_threads,
+                offset_reference_q: options.offset_reference_q.clone(),
+                ..params.learned_config()
+            }
+            .validate(model.nq())?;
         }
-        .validate(model.nq())?;
         options.realism.validate(model.name(), model.nq())?;
         if let Some(settings) = &options.supervisor {
             settings.validate()?;
@@ -278,12 +279,16 @@ impl ClosedLoop {
     }
 
     /// The model-based controllers' model for `case`: the nominal model with the realism
-    /// profile's nominal rotor inertia on its mass matrix diagonal, unless the parameters
-    /// leave it out (`model_armature = false`) or the profile gives none.
-    fn engineered(&self, case: &NamedCase) -> Result<Model, HarnessError> {
+    /// profile's nominal rotor inertia on its mass matrix diagonal, unless `params` leave it
+    /// out (`model_armature = false`) or the profile gives none.
+    fn engineered(
+        &self,
+        case: &NamedCase,
+        params: &ControllerParams,
+    ) -> Result<Model, HarnessError> {
         let mut model = self.nominal(case)?;
         let realism = &self.options.realism;
-        if self.options.params.model_armature
+        if params.model_armature
             && let Some(armature) =
                 realism
                     .model
@@ -304,12 +309,12 @@ impl ClosedLoop {
     ) -> Result<Box<dyn Controller>, HarnessError> {
         // the learned controllers' nets learn what the URDF lacks; the others get the
         // engineer's model
+        let params = self.options.params_of(kind);
         let nominal = if kind.needs_bank() || kind.has_offset() {
             self.nominal(case)?
         } else {
-            self.engineered(case)?
+            self.engineered(case, params)?
         };
-        let params = &self.options.params;
         let dt = self.options.duration / self.options.steps as f64;
         let bank = || {
             self.bank.clone().ok_or(HarnessError::NoBank {
@@ -406,7 +411,7 @@ impl ClosedLoop {
         log: bool,
     ) -> Result<RunRecord, StoppedRun> {
         self.run_with(case, &custom.id, true, seed, index, log, || {
-            let nominal = self.engineered(case)?;
+            let nominal = self.engineered(case, &self.options.params)?;
             custom.build(&ControllerContext {
                 model: &nominal,
                 case,
@@ -470,11 +475,13 @@ impl ClosedLoop {
         };
         let (outcome, supervision) = match fallback {
             Some((settings, fallback)) => {
+                // the model bound is backstepping's command, at backstepping's parameters
+                let bound = self.options.params_of(ControllerKind::Backstepping);
                 let mut supervisor = Supervisor::new(
                     controller.as_mut(),
                     fallback,
-                    self.engineered(case)?,
-                    self.options.params.gains(),
+                    self.engineered(case, bound)?,
+                    bound.gains(),
                     self.options.dt(),
                     settings,
                     log.then_some(steps),

@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::HarnessError;
 use crate::recipe::joint_values::JointValues;
-use crate::recipe::params::ControllerParams;
+use crate::recipe::param_set::ParamSet;
 use crate::seed::{self, Stream};
 
 pub use crate::plant::PlantError;
@@ -196,17 +196,14 @@ impl Realism {
         }
     }
 
-    /// `base` (the robot's parameters) with the profile's over it.
-    pub fn params_over(&self, base: &ControllerParams) -> Result<ControllerParams, HarnessError> {
+    /// `base` (the robot's parameters) with the profile's over it: its `name = value` lines for
+    /// every controller, its `[params.<controller>]` tables for one.
+    pub fn params_over(&self, base: &ParamSet) -> Result<ParamSet, HarnessError> {
         self.params_named(base, &self.name)
     }
 
     /// As [`Realism::params_over`], `origin` naming the profile in errors.
-    fn params_named(
-        &self,
-        base: &ControllerParams,
-        origin: &str,
-    ) -> Result<ControllerParams, HarnessError> {
+    fn params_named(&self, base: &ParamSet, origin: &str) -> Result<ParamSet, HarnessError> {
         base.over_table(&self.params)
             .map_err(|e| HarnessError::RealismFile {
                 origin: origin.to_owned(),
@@ -221,7 +218,7 @@ impl Realism {
             message: e.message().to_owned(),
         })?;
         realism.check_values(origin)?;
-        realism.params_named(&ControllerParams::default(), origin)?;
+        realism.params_named(&ParamSet::default(), origin)?;
         Ok(realism)
     }
 

@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::error::HarnessError;
 
 /// Which controller (or ablation) drives a run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum ControllerKind {
     /// Paper eq. 14 on the nominal model.

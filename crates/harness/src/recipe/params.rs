@@ -324,13 +324,7 @@ impl ControllerParams {
 
     /// These parameters with the values of a parameter file's text replacing theirs.
     pub fn over_toml_text(&self, text: &str) -> Result<ControllerParams, HarnessError> {
-        let table: toml::Table =
-            text.parse()
-                .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
-                    name: "file".to_owned(),
-                    message: e.message().to_owned(),
-                })?;
-        self.over_table(&table)
+        self.over_table(&parameter_table(text)?)
     }
 
     /// These parameters with the values of `table` (`name = value`) replacing theirs.
@@ -350,15 +344,7 @@ impl ControllerParams {
     /// These parameters with the values of the parameter file at `path` replacing theirs; the
     /// error names the file.
     pub fn over_file(&self, path: &Path) -> Result<ControllerParams, HarnessError> {
-        let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        self.over_toml_text(&text)
-            .map_err(|e| HarnessError::ParameterFile {
-                path: path.to_owned(),
-                message: e.to_string(),
-            })
+        with_parameter_file(path, |table| self.over_table(table))
     }
 
     /// Every parameter as a parameter file's text, in declaration order: what
@@ -383,6 +369,32 @@ impl ControllerParams {
             })
             .collect()
     }
+}
+
+/// The table of a parameter file's text.
+fn parameter_table(text: &str) -> Result<toml::Table, HarnessError> {
+    text.parse()
+        .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
+            name: "file".to_owned(),
+            message: e.message().to_owned(),
+        })
+}
+
+/// What `apply` makes of the table of the parameter file at `path`; any error names the file.
+pub(crate) fn with_parameter_file<T>(
+    path: &Path,
+    apply: impl FnOnce(&toml::Table) -> Result<T, HarnessError>,
+) -> Result<T, HarnessError> {
+    let text = std::fs::read_to_string(path).map_err(|source| HarnessError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    parameter_table(&text)
+        .and_then(|table| apply(&table))
+        .map_err(|e| HarnessError::ParameterFile {
+            path: path.to_owned(),
+            message: e.to_string(),
+        })
 }
 
 #[cfg(test)]

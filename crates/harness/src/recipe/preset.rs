@@ -15,7 +15,7 @@ use crate::closed_loop::supervisor::SupervisorSettings;
 use crate::error::HarnessError;
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::CaseSpec;
-use crate::recipe::params::ControllerParams;
+use crate::recipe::param_set::ParamSet;
 use crate::recipe::robot::{Robot, TrajectoryFamily};
 
 /// The folder of the presets in an assets folder.
@@ -62,7 +62,7 @@ impl Preset {
             message: e.message().to_owned(),
         })?;
         preset.name = name.to_owned();
-        preset.params_over(&ControllerParams::default())?;
+        preset.params_over(&ParamSet::default())?;
         if let Some(table) = &preset.supervisor {
             SupervisorSettings::default()
                 .over_table(table)
@@ -74,8 +74,9 @@ impl Preset {
         Ok(preset)
     }
 
-    /// `base` (the robot's parameters) with the preset's over it.
-    pub fn params_over(&self, base: &ControllerParams) -> Result<ControllerParams, HarnessError> {
+    /// `base` (the robot's parameters) with the preset's over it (its `[params.<controller>]`
+    /// tables for one controller).
+    pub fn params_over(&self, base: &ParamSet) -> Result<ParamSet, HarnessError> {
         base.over_table(&self.params)
             .map_err(|e| HarnessError::PresetFile {
                 origin: self.name.clone(),

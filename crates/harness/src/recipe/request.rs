@@ -11,8 +11,12 @@
 //! | the robot file (`[params]`, `hold_joints`, `weights`, `[trajectories]`) | the arm's parameters, held joints, weights, trajectories |
 //! | a preset (`--preset`) | its cases, weights, held joints, trajectory family, `[params]` |
 //! | a realism profile (`--realism`) | its `[params]` |
-//! | a parameter file (`--params`) | its lines |
+//! | a parameter file (`--params`) | its lines and `[controller]` tables |
 //! | the request's own values (flags, keywords) | each value given |
+//!
+//! A layer's `name = value` sets the parameter for every controller, over any controller's own
+//! value from the layers below; its `[params.<controller>]` (a parameter file's
+//! `[<controller>]`) sets it for that controller alone ([`crate::ParamSet`]).
 //!
 //! The supervisor (`--supervisor`) and the arm's protective stops (`--protective-stops`) are
 //! off unless the preset or the request turns them on; the request's supervisor settings come
@@ -31,6 +35,7 @@ use crate::realism::Realism;
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::CaseSpec;
 use crate::recipe::controller_id::ControllerKind;
+use crate::recipe::param_set::ParamSet;
 use crate::recipe::robot::{RobotSpec, TrajectoryFamily};
 use crate::recipe::testbed::Testbed;
 
@@ -50,7 +55,8 @@ pub struct RunRequest {
     /// A parameter file (`--params`).
     pub params_file: Option<PathBuf>,
     /// Controller parameters given one by one (`--kp 7`, `kp=7`), over every layer; a value is
-    /// in a parameter file's form ([`crate::ControllerParams::set`]).
+    /// in a parameter file's form ([`crate::ControllerParams::set`]), a table one controller's
+    /// own values (`observer = { observer_gain = 200 }`).
     pub params: toml::Table,
     /// Joints the trajectories hold at their start angle (`--hold-joints`).
     pub hold_joints: Option<Vec<usize>>,
@@ -89,7 +95,7 @@ impl RunRequest {
             Some(spec) => assets.realism(spec)?,
             None => Realism::ideal(),
         };
-        let mut params = robot.params().clone();
+        let mut params = ParamSet::new(robot.params().clone());
         if let Some(preset) = &preset {
             preset.check_robot(&robot)?;
             params = preset.params_over(&params)?;
@@ -99,7 +105,8 @@ impl RunRequest {
             params = params.over_file(path)?;
         }
         params = params.over_table(&self.params)?;
-        let mut options = robot.run_options(params);
+        let mut options = robot.run_options(params.shared().clone());
+        options.controller_params = params.own().clone();
         if let Some(joints) = self
             .hold_joints
             .clone()

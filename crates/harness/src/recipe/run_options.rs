@@ -1,5 +1,7 @@
 //! Settings shared by every run of an experiment.
 
+use std::collections::BTreeMap;
+
 use controllers::{JointBox, ToolPointSettings, WorkspaceMargins};
 use sim::PlantConfig;
 
@@ -7,6 +9,7 @@ use crate::closed_loop::supervisor::SupervisorSettings;
 use crate::error::HarnessError;
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
+use crate::recipe::controller_id::ControllerKind;
 use crate::recipe::params::ControllerParams;
 use crate::recipe::path_check::PathTest;
 use crate::recipe::robot::TrajectoryFamily;
@@ -24,8 +27,11 @@ pub struct RunOptions {
     pub steps: usize,
     /// Plant substeps per control step (see [`sim::PlantConfig::substeps`]).
     pub substeps: usize,
-    /// The controllers' parameters.
+    /// The controllers' parameters: those of every controller without its own below.
     pub params: ControllerParams,
+    /// The parameters of each controller with its own (a profile's `[params.observer]`),
+    /// [`RunOptions::params_of`].
+    pub controller_params: BTreeMap<ControllerKind, ControllerParams>,
     /// Threads a learned controller's network bank runs on, the control loop's own included
     /// ([`controllers::LearnedConfig::net_threads`]); changes no number.
     pub net_threads: usize,
@@ -66,6 +72,7 @@ impl Default for RunOptions {
             steps: controllers::trajectory::PAPER_STEPS,
             substeps: PlantConfig::default().substeps,
             params: ControllerParams::default(),
+            controller_params: BTreeMap::new(),
             net_threads: 1,
             joint_box: JointBox::default(),
             path_test: PathTest::Ur5Workspace(WorkspaceMargins::default()),
@@ -89,6 +96,11 @@ impl RunOptions {
             params,
             ..RunOptions::default()
         }
+    }
+
+    /// The parameters controller `kind` runs with: its own, or the shared ones.
+    pub fn params_of(&self, kind: ControllerKind) -> &ControllerParams {
+        self.controller_params.get(&kind).unwrap_or(&self.params)
     }
 
     /// Control period `duration / steps` (s).

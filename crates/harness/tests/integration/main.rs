@@ -5,6 +5,7 @@ mod baselines;
 mod case_files;
 mod closed_loop;
 mod common;
+mod controller_params;
 mod custom_controller;
 mod learned;
 mod paper_equations;

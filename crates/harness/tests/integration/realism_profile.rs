@@ -5,7 +5,7 @@
 
 use harness::JointValues;
 use harness::realism::PlantError;
-use harness::{ClosedLoop, HarnessError, Realism, RunOptions};
+use harness::{ClosedLoop, ControllerKind, HarnessError, ParamSet, Realism, RunOptions};
 
 use crate::common;
 
@@ -23,27 +23,32 @@ fn a_profiles_parameters_come_over_the_robots() {
     let path = harness::repository_assets_dir().join("realism/ur5.toml");
     let file: toml::Table = std::fs::read_to_string(path).unwrap().parse().unwrap();
     let table = file["params"].as_table().unwrap();
-    assert_eq!(table.len(), 3, "{table:?}");
-    let params = ur5.params_over(robot.params()).unwrap();
-    assert_eq!(params.polyak_c, table["polyak_c"].as_float().unwrap());
-    assert_eq!(params.draws as i64, table["draws"].as_integer().unwrap());
-    assert_eq!(
-        params.sgd_steps as i64,
-        table["sgd_steps"].as_integer().unwrap()
-    );
+    assert!(!table.is_empty());
+    let params = ur5
+        .params_over(&ParamSet::new(robot.params().clone()))
+        .unwrap();
+    let robots = robot.params().to_table();
+    for kind in ControllerKind::ALL {
+        let mine = params.of(kind).to_table();
+        let own = table.get(kind.name()).and_then(toml::Value::as_table);
+        for (name, value) in &mine {
+            // the controller's own table, else the profile's shared line, else the robot's
+            let expected = own
+                .and_then(|t| t.get(name))
+                .or_else(|| table.get(name).filter(|v| !v.is_table()))
+                .unwrap_or(&robots[name]);
+            let number = |v: &toml::Value| v.as_float().or(v.as_integer().map(|i| i as f64));
+            match (number(expected), number(value)) {
+                (Some(a), Some(b)) => assert_eq!(a, b, "{kind}.{name}"),
+                _ => assert_eq!(expected, value, "{kind}.{name}"),
+            }
+        }
+    }
     assert_ne!(
-        params,
-        *robot.params(),
-        "the profile changes the robot's parameters"
+        params.of(ControllerKind::Learned),
+        robot.params(),
+        "the profile changes the learned controller's parameters"
     );
-    // every other parameter stays the robot's
-    let mut back = params.clone();
-    (back.polyak_c, back.draws, back.sgd_steps) = (
-        robot.params().polyak_c,
-        robot.params().draws,
-        robot.params().sgd_steps,
-    );
-    assert_eq!(back, *robot.params());
 }
 
 fn refused(result: Result<Realism, HarnessError>) -> String {

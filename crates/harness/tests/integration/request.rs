@@ -40,7 +40,12 @@ fn each_parameter_is_the_topmost_layers_that_sets_it() {
         ..RunRequest::default()
     };
     let testbed = request.resolve(&[]).unwrap();
-    let got = testbed.closed_loop().options().params.to_table();
+    // the learned controller's: every layer's shared lines, and the profile's learned table
+    let got = testbed
+        .closed_loop()
+        .options()
+        .params_of(ControllerKind::Learned)
+        .to_table();
 
     let mut expected = ControllerParams::default().to_table();
     for layer in [
@@ -50,8 +55,15 @@ fn each_parameter_is_the_topmost_layers_that_sets_it() {
         std::fs::read_to_string(&file).unwrap().parse().unwrap(),
         explicit,
     ] {
-        for (name, value) in layer {
-            expected.insert(name, value);
+        // a layer's own table for the learned controller comes over its shared lines
+        let own = layer
+            .get("learned")
+            .and_then(toml::Value::as_table)
+            .cloned();
+        for (name, value) in layer.into_iter().chain(own.into_iter().flatten()) {
+            if !value.is_table() {
+                expected.insert(name, value);
+            }
         }
     }
     for (name, value) in &expected {
@@ -238,5 +250,43 @@ fn a_presets_supervisor_and_stops_reach_the_runs_and_the_request_layers_over_the
     .unwrap_err();
     assert!(matches!(err, HarnessError::PresetFile { .. }), "{err}");
     assert!(err.to_string().contains("supervisor.slew"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_parameter_files_controller_table_reaches_that_controller_alone() {
+    let dir = std::env::temp_dir().join(format!("idlearn-request-own-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("params.toml");
+    std::fs::write(
+        &file,
+        "kp = 30.0\n[observer]\nkp = 50.0\nobserver_gain = 100.0\n",
+    )
+    .unwrap();
+    let request = |params: &str| RunRequest {
+        params_file: Some(file.clone()),
+        params: params.parse().unwrap(),
+        ..RunRequest::default()
+    };
+    let testbed = request("").resolve(&[]).unwrap();
+    let options = testbed.closed_loop().options();
+    let observer = options.params_of(ControllerKind::Observer);
+    assert_eq!((observer.kp, observer.observer_gain), (50.0, 100.0));
+    assert_eq!(options.params_of(ControllerKind::Pid).kp, 30.0);
+    // the request's own shared value comes over the file's table, its own table over that
+    let testbed = request("kp = 7.0\npid = { ki = 100.0 }\n")
+        .resolve(&[])
+        .unwrap();
+    let options = testbed.closed_loop().options();
+    let observer = options.params_of(ControllerKind::Observer);
+    assert_eq!((observer.kp, observer.observer_gain), (7.0, 100.0));
+    assert_eq!(options.params_of(ControllerKind::Pid).ki, 100.0);
+    // a parameter the controller does not read names the file
+    std::fs::write(&file, "[observer]\nwindow = 10\n").unwrap();
+    let err = request("").resolve(&[]).unwrap_err();
+    assert!(
+        matches!(&err, HarnessError::ParameterFile { message, .. } if message.contains("observer.window")),
+        "{err}"
+    );
     std::fs::remove_dir_all(&dir).unwrap();
 }
