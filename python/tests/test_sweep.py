@@ -207,6 +207,66 @@ def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(
         )
 
 
+def test_a_study_on_a_profile_runs_its_controllers_own_values_as_the_binary_does(
+    tmp_path: Path,
+) -> None:
+    profile = tmp_path / "arm.toml"
+    profile.write_text(
+        'name = "arm"\n[sensors]\ncounts_per_revolution = 524288\n'
+        "[params]\nki = 1000.0\n[params.observer]\nkp = 40.0\nobserver_gain = 80.0\n"
+    )
+    study = {
+        "cases": [2],
+        "controllers": ["observer"],
+        "trajectories": 2,
+        "seeds": [1],
+        "realism": str(profile),
+        "grid": {"kd": [15.0, 25.0]},
+    }
+    # the profile's shared line and the controller's own table, under the grid
+    (first, _) = sweep.load_study(study).configurations()
+    assert (first["ki"], first["kp"], first["observer_gain"], first["kd"]) == (
+        1000.0,
+        40.0,
+        80.0,
+        15.0,
+    )
+    assert first == {
+        **idlearn.default_parameters(realism=str(profile), controller="observer"),
+        "kd": 15.0,
+    }
+    result = sweep.run_study(study, tmp_path / "study", workers=1)
+    done = subprocess.run(
+        [
+            str(BINARY),
+            "bench",
+            "--realism",
+            str(profile),
+            "--cases",
+            "2",
+            "--controllers",
+            "observer",
+            "--trajectories",
+            "2",
+            "--seed",
+            "1",
+            "--kd",
+            "15",
+            "--out",
+            str(tmp_path / "cli"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    assert suffixes(result.runs, 0) == (tmp_path / "cli" / "runs.csv").read_text().splitlines()[1:]
+    # two controllers the profile gives different values cannot share one configuration
+    with pytest.raises(idlearn.InputError, match="one controller per study"):
+        sweep.load_study({**study, "controllers": ["observer", "pid"]}).configurations()
+
+
 def test_an_interrupted_study_resumes_to_the_same_table(
     threaded: sweep.StudyResult, tmp_path: Path
 ) -> None:
@@ -409,9 +469,9 @@ def test_a_tune_search_writes_a_parameter_file_that_replays_its_best_score(
     assert found.best_score == float(trials[0]["score"]) <= found.base_score
     replayed = idlearn.read_parameters(found.best_file)
     assert replayed == found.best
-    again, _ = evaluate(sweep.load_study(study).to_dict(), replayed)
+    again, _, _ = evaluate(sweep.load_study(study).to_dict(), replayed)
     assert again == found.best_score
-    base, _ = evaluate(sweep.load_study(study).to_dict(), idlearn.default_parameters())
+    base, _, _ = evaluate(sweep.load_study(study).to_dict(), idlearn.default_parameters())
     assert base == found.base_score
 
 

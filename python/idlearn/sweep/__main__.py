@@ -1,7 +1,7 @@
 """``python -m idlearn.sweep``: run a study, tune, or plot a study's summary.
 
-    python -m idlearn.sweep STUDY.toml --out DIR [--workers N] [--address local|auto|ray://...]
-    python -m idlearn.sweep tune STUDY.toml --out DIR [--samples N] [--workers N] [--address ...]
+    python -m idlearn.sweep STUDY.toml --out DIR [--realism P] [--workers N] [--address ...]
+    python -m idlearn.sweep tune STUDY.toml --out DIR [--realism P] [--samples N] [--workers N]
     python -m idlearn.sweep plot DIR --x PARAM [--panel PARAM] [--png FILE]
 
 Exit codes: 0 success, 1 an idlearn error, 2 a usage error, 130 interrupted (the finished
@@ -11,13 +11,14 @@ chunks are kept; the same command resumes).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import sys
 import time
 from collections.abc import Sequence
 
 from .. import _native
 from .engine import run_study
-from .study import Chunk
+from .study import Chunk, Study, load_study
 
 COMMANDS = ("run", "tune", "plot")
 
@@ -39,6 +40,11 @@ def _parser() -> argparse.ArgumentParser:
         metavar="ADDRESS",
         help="run on Ray: `local` (start one here), `auto` (the running "
         "cluster) or ray://host:10001",
+    )
+    engine.add_argument(
+        "--realism",
+        metavar="PROFILE",
+        help="the arm the runs meet, as idlearn bench --realism (over the study's `realism`)",
     )
     run = commands.add_parser("run", parents=[engine], help="run a study (the default command)")
     run.add_argument("study", help="the study's TOML file")
@@ -64,6 +70,12 @@ def _progress(chunk: Chunk, done: int, total: int) -> None:
     )
 
 
+def _study(path: str, realism: str | None) -> Study:
+    """The study at ``path``, on the profile ``realism`` where one is given."""
+    study = load_study(path)
+    return study if realism is None else dataclasses.replace(study, realism=realism)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     args = list(sys.argv[1:] if argv is None else argv)
     if args and args[0] not in COMMANDS and not args[0].startswith("-"):
@@ -73,7 +85,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if parsed.command == "run":
             start = time.perf_counter()
             result = run_study(
-                parsed.study,
+                _study(parsed.study, parsed.realism),
                 parsed.out,
                 workers=parsed.workers,
                 address=parsed.address,
@@ -87,7 +99,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             from .tune import tune
 
             found = tune(
-                parsed.study,
+                _study(parsed.study, parsed.realism),
                 parsed.out,
                 samples=parsed.samples,
                 address=parsed.address,

@@ -11,6 +11,7 @@ before any work::
     seeds = [1]                        # tune on seed 1, report on seed 0
     threads = 1                        # worker threads of each task
     # robot = "ur10"                   # as idlearn --robot: a name or a robot file (the UR5)
+    # realism = "ur5"                  # as idlearn bench --realism: the arm the runs meet
     # weights = "path/to.safetensors"  # default: the robot's shipped model
     # hold_joints = [5]                # default: wrist 3, as idlearn bench
 
@@ -23,7 +24,11 @@ before any work::
 
 ``configurations = [{...}, ...]`` lists configurations instead of a grid (one of the two, or
 neither for the defaults alone). Parameters left out take the robot's defaults
-(:func:`idlearn.default_parameters` of ``robot``), as ``idlearn --robot R bench`` does.
+(:func:`idlearn.default_parameters` of ``robot``), as ``idlearn --robot R bench`` does, and on
+a ``realism`` profile the profile's, those of the study's controller where the profile gives
+it a table of its own (``[params.observer]``); a study of several controllers on a profile that
+gives them different parameters is refused, since each configuration sets every parameter of
+every controller: tune one controller per study.
 ``[search]`` describes a Ray Tune search (:func:`idlearn.sweep.tune`).
 
 The study expands into *chunks*, one per (configuration, case, seed), in a fixed order: a chunk
@@ -52,6 +57,7 @@ KEYS = frozenset(
         "seeds",
         "threads",
         "robot",
+        "realism",
         "weights",
         "hold_joints",
         "params",
@@ -90,6 +96,7 @@ class Study:
     seeds: tuple[int, ...]
     threads: int = 1
     robot: str | None = None
+    realism: str | None = None
     weights: str | None = None
     hold_joints: tuple[int, ...] | None = None
     params: Mapping[str, Any] = field(default_factory=dict)
@@ -101,7 +108,7 @@ class Study:
         """Every configuration: the fixed ``params`` under each grid point (last grid key
         varying fastest) or listed configuration, over the robot's defaults; each a full
         parameter dict."""
-        defaults = _native.default_parameters(self.robot)
+        defaults = self.defaults()
         if self.grid:
             names = list(self.grid)
             points = [
@@ -113,6 +120,23 @@ class Study:
         else:
             points = [{}]
         return [{**defaults, **self.params, **point} for point in points]
+
+    def defaults(self) -> dict[str, Any]:
+        """The parameters the study's controllers run with before its own: the robot's, under
+        the realism profile's for the study's controller (see the module docs)."""
+        if self.realism is None:
+            return dict(_native.default_parameters(self.robot))
+        each = [
+            dict(_native.default_parameters(self.robot, realism=self.realism, controller=c))
+            for c in self.controllers
+        ]
+        if any(d != each[0] for d in each):
+            raise _error(
+                f"the profile `{self.realism}` gives the controllers {list(self.controllers)} "
+                "different parameters, which one configuration cannot keep: one controller "
+                "per study"
+            )
+        return each[0]
 
     def chunks(self) -> list[Chunk]:
         """Every chunk, configuration-major, then case, then seed."""
@@ -129,6 +153,8 @@ class Study:
         }
         if self.robot is not None:
             kwargs["robot"] = self.robot
+        if self.realism is not None:
+            kwargs["realism"] = self.realism
         if self.weights is not None:
             kwargs["weights"] = self.weights
         if self.hold_joints is not None:
@@ -147,6 +173,8 @@ class Study:
         }
         if self.robot is not None:
             out["robot"] = self.robot
+        if self.realism is not None:
+            out["realism"] = self.realism
         if self.weights is not None:
             out["weights"] = self.weights
         if self.hold_joints is not None:
@@ -234,6 +262,7 @@ def load_study(source: Mapping[str, Any] | str | PathLike[str]) -> Study:
         seeds=_int_list(data.get("seeds", [0]), "seeds"),
         threads=threads,
         robot=None if data.get("robot") is None else str(data["robot"]),
+        realism=None if data.get("realism") is None else str(data["realism"]),
         weights=None if data.get("weights") is None else str(data["weights"]),
         hold_joints=None if hold is None else tuple(hold),
         params=params,

@@ -13,7 +13,9 @@ The study's ``[search]`` table names the space and the budget::
 Each trial runs the study's cases and seeds (tune on seed 1, never on seed 0) under one
 configuration and scores it by the geometric mean over cases of the mean RMS tool error, a
 figure each case moves in proportion (case 1's errors are 30x smaller than case 5's, so an
-arithmetic mean would weigh case 5 alone); a diverged run scores infinity. The search is Ray
+arithmetic mean would weigh case 5 alone); a lost run (diverged, failed, stopped) or one that
+saturated a joint's torque scores the trial infinity, so a search cannot buy tracking with
+saturation. The search is Ray
 Tune's random search (``BasicVariantGenerator`` with a fixed random state), and the first trial
 is the base configuration (the defaults under ``[params]``), so the result says whether the
 defaults were beaten. Written to ``out``: ``trials.csv`` (every trial, best first) and
@@ -38,11 +40,16 @@ from .study import Study, load_study
 DISTRIBUTIONS = ("loguniform", "uniform", "randint", "choice")
 
 
+def lost(row: dict[str, str]) -> bool:
+    """Whether a ``runs.csv`` row counts as lost in a search: not ``ok``, or saturated."""
+    return row["status"] != "ok" or int(row["saturated_steps"]) > 0
+
+
 def score(bench_csv_rows: list[dict[str, str]]) -> tuple[float, dict[str, float]]:
     """The trial's score and each case's mean RMS tool error (m), from ``runs.csv`` rows."""
     by_case: dict[str, list[float]] = {}
     for row in bench_csv_rows:
-        value = float(row["rms_tool_error_m"]) if row["status"] == "ok" else math.inf
+        value = math.inf if lost(row) else float(row["rms_tool_error_m"])
         by_case.setdefault(row["case"], []).append(value)
     means = {case: statistics.fmean(v) for case, v in by_case.items()}
     if any(math.isinf(m) for m in means.values()):
@@ -52,8 +59,9 @@ def score(bench_csv_rows: list[dict[str, str]]) -> tuple[float, dict[str, float]
 
 def evaluate(
     study: dict[str, Any], configuration: dict[str, Any]
-) -> tuple[float, dict[str, float]]:
-    """Runs every case and seed of ``study`` under ``configuration``; its score."""
+) -> tuple[float, dict[str, float], int]:
+    """Runs every case and seed of ``study`` under ``configuration``: its score, each case's
+    mean and the runs lost."""
     description = load_study(study)
     rows: list[dict[str, str]] = []
     for seed in description.seeds:
@@ -61,7 +69,7 @@ def evaluate(
             cases=list(description.cases), seed=seed, **description.bench_kwargs(configuration)
         )
         rows += list(csv.DictReader(io.StringIO(report.runs_csv())))
-    return score(rows)
+    return (*score(rows), sum(map(lost, rows)))
 
 
 def _space(search: Mapping[str, Any]) -> dict[str, Any]:
@@ -135,8 +143,10 @@ def tune(
     description = study.to_dict()
 
     def trial(config: dict[str, Any]) -> None:
-        value, means = evaluate(description, {**base, **_plain(config)})
-        ray_tune.report({"score": value, **{f"mean_{c}": m for c, m in means.items()}})
+        value, means, runs_lost = evaluate(description, {**base, **_plain(config)})
+        ray_tune.report(
+            {"score": value, "lost": runs_lost, **{f"mean_{c}": m for c, m in means.items()}}
+        )
 
     root = Path(out).resolve()
     root.mkdir(parents=True, exist_ok=True)
@@ -178,13 +188,14 @@ def tune(
     trials = root / "trials.csv"
     with open(trials, "w", newline="") as f:
         writer = csv.writer(f, lineterminator="\n")
-        writer.writerow(["score", *names, *case_columns, "is_base"])
+        writer.writerow(["score", *names, *case_columns, "lost", "is_base"])
         for value, point, metrics in rows:
             writer.writerow(
                 [
                     repr(value),
                     *map(repr, point),
                     *(repr(metrics.get(c, math.nan)) for c in case_columns),
+                    metrics.get("lost", ""),
                     point == base_point,
                 ]
             )
