@@ -122,8 +122,16 @@ class Recording(NumpyBackstepping):
         self.observed.append((qdd.copy(), tau_applied.copy()))
 
 
+def gains(realism: str) -> dict[str, float]:
+    """Backstepping's gains on `realism` (the profile's own for it), to give every controller:
+    a custom controller reads the shared parameters."""
+    own = idlearn.default_parameters(realism=realism, controller="backstepping")
+    return {"kp": own["kp"], "kd": own["kd"]}
+
+
 def recorded_run(realism: str) -> tuple[Recording, idlearn.Report]:
-    """The run of a `Recording` beside the built-in backstepping on `realism`."""
+    """The run of a `Recording` beside the built-in backstepping on `realism`, both at the
+    built-in's gains there."""
     made: list[Recording] = []
 
     def make(context: dict[str, Any]) -> Recording:
@@ -136,6 +144,7 @@ def recorded_run(realism: str) -> tuple[Recording, idlearn.Report]:
         trajectories=1,
         seed=1,
         realism=realism,
+        **gains(realism),
     )
     (controller,) = made
     return controller, report
@@ -143,7 +152,9 @@ def recorded_run(realism: str) -> tuple[Recording, idlearn.Report]:
 
 def test_on_realistic_sensors_it_reads_the_measured_state_as_the_built_ins() -> None:
     controller, report = recorded_run("ur5:sensors")
-    built_in = idlearn.run_case(2, "backstepping", seed=1, realism="ur5:sensors")
+    built_in = idlearn.run_case(
+        2, "backstepping", seed=1, realism="ur5:sensors", **gains("ur5:sensors")
+    )
     read = np.array(controller.read)
     assert read.shape == (built_in.steps, 6)
     # step k reads what the sensors gave after step k - 1: whole encoder counts, not the plant's
@@ -158,7 +169,7 @@ def test_on_realistic_sensors_it_reads_the_measured_state_as_the_built_ins() -> 
 
 def test_on_the_ur5_profile_it_observes_the_reported_torque() -> None:
     controller, _ = recorded_run("ur5")
-    built_in = idlearn.run_case(2, "backstepping", seed=1, realism="ur5")
+    built_in = idlearn.run_case(2, "backstepping", seed=1, realism="ur5", **gains("ur5"))
     qdd = np.array([o[0] for o in controller.observed])
     tau = np.array([o[1] for o in controller.observed])
     np.testing.assert_array_equal(qdd, built_in.measured_qdd)
