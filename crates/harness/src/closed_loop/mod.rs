@@ -475,8 +475,12 @@ impl ClosedLoop {
         };
         let (outcome, supervision) = match fallback {
             Some((settings, fallback)) => {
-                // the model bound is backstepping's command, at backstepping's parameters
-                let bound = self.options.params_of(ControllerKind::Backstepping);
+                // the model bound is backstepping's command at the supervised controller's
+                // gains (a custom controller's: the shared ones)
+                let bound = match id {
+                    ControllerId::BuiltIn(kind) => self.options.params_of(*kind),
+                    ControllerId::Custom(_) => &self.options.params,
+                };
                 let mut supervisor = Supervisor::new(
                     controller.as_mut(),
                     fallback,

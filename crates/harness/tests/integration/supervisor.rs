@@ -65,6 +65,28 @@ fn a_supervisor_that_never_trips_changes_no_number_of_the_run() {
     }
 }
 
+#[test]
+fn the_model_bound_is_backstepping_at_the_supervised_controllers_own_gains() {
+    // backstepping at gains of its own commands exactly the bound's reference: distance 0
+    let mut stiff = harness::ControllerParams::default();
+    (stiff.kp, stiff.kd) = (60.0, 90.0);
+    let options = RunOptions {
+        controller_params: [(ControllerKind::Backstepping, stiff)].into(),
+        ..supervised(SupervisorSettings::default())
+    };
+    let harness = common::shipped(options);
+    let record = harness
+        .run_trajectory(&common::case(2), ControllerKind::Backstepping, 0, 1, false)
+        .unwrap();
+    let supervision = record.supervision.unwrap();
+    assert_eq!(supervision.trips, 0);
+    assert!(
+        supervision.peak_model < 1e-12,
+        "distance {} from the bound's reference",
+        supervision.peak_model
+    );
+}
+
 /// Backstepping whose command leaves the model (a learner gone wrong) from step `wild_from` on.
 struct GoesWild {
     inner: Backstepping,
