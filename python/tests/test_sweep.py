@@ -59,6 +59,19 @@ def suffixes(runs_csv: Path, configuration: int) -> list[str]:
     ]
 
 
+def binary_rows(out: Path, *args: str) -> list[str]:
+    """The ``runs.csv`` rows (header aside) of ``idlearn <args> --out out``, seed 1."""
+    done = subprocess.run(
+        [str(BINARY), *args, "--seed", "1", "--out", str(out)],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        check=False,
+    )
+    assert done.returncode == 0, done.stderr
+    return (out / "runs.csv").read_text().splitlines()[1:]
+
+
 @pytest.fixture(scope="module")
 def local_ray() -> Any:
     import ray
@@ -118,30 +131,18 @@ def test_a_study_row_is_the_binarys_row_under_the_same_parameter_file(
     params = tmp_path / "params.toml"
     params.write_text(idlearn.parameters_toml(**configuration))
     assert idlearn.read_parameters(params) == configuration
-    done = subprocess.run(
-        [
-            str(BINARY),
-            "bench",
-            "--cases",
-            "2,4",
-            "--controllers",
-            "backstepping,learned",
-            "--trajectories",
-            "2",
-            "--seed",
-            "1",
-            "--params",
-            str(params),
-            "--out",
-            str(tmp_path / "cli"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
+    cli_rows = binary_rows(
+        tmp_path / "cli",
+        "bench",
+        "--cases",
+        "2,4",
+        "--controllers",
+        "backstepping,learned",
+        "--trajectories",
+        "2",
+        "--params",
+        str(params),
     )
-    assert done.returncode == 0, done.stderr
-    cli_rows = (tmp_path / "cli" / "runs.csv").read_text().splitlines()[1:]
     assert suffixes(threaded.runs, 3) == cli_rows
 
 
@@ -176,35 +177,21 @@ def test_a_study_on_another_arm_runs_its_defaults_as_the_binary_does(
     result = sweep.run_study(study, tmp_path / "study", workers=2)
     assert json.loads((result.out / "study.json").read_text())["robot"] == "panda"
     for index, kd in enumerate((15.0, 25.0)):
-        done = subprocess.run(
-            [
-                str(BINARY),
-                "--robot",
-                "panda",
-                "bench",
-                "--cases",
-                "2",
-                "--controllers",
-                "learned",
-                "--trajectories",
-                "2",
-                "--seed",
-                "1",
-                "--kd",
-                str(kd),
-                "--out",
-                str(tmp_path / f"cli{index}"),
-            ],
-            capture_output=True,
-            text=True,
-            timeout=600,
-            check=False,
+        rows = binary_rows(
+            tmp_path / f"cli{index}",
+            "--robot",
+            "panda",
+            "bench",
+            "--cases",
+            "2",
+            "--controllers",
+            "learned",
+            "--trajectories",
+            "2",
+            "--kd",
+            str(kd),
         )
-        assert done.returncode == 0, done.stderr
-        assert (
-            suffixes(result.runs, index)
-            == (tmp_path / f"cli{index}" / "runs.csv").read_text().splitlines()[1:]
-        )
+        assert suffixes(result.runs, index) == rows
 
 
 def test_a_study_on_a_profile_runs_its_controllers_own_values_as_the_binary_does(
@@ -236,32 +223,21 @@ def test_a_study_on_a_profile_runs_its_controllers_own_values_as_the_binary_does
         "kd": 15.0,
     }
     result = sweep.run_study(study, tmp_path / "study", workers=1)
-    done = subprocess.run(
-        [
-            str(BINARY),
-            "bench",
-            "--realism",
-            str(profile),
-            "--cases",
-            "2",
-            "--controllers",
-            "observer",
-            "--trajectories",
-            "2",
-            "--seed",
-            "1",
-            "--kd",
-            "15",
-            "--out",
-            str(tmp_path / "cli"),
-        ],
-        capture_output=True,
-        text=True,
-        timeout=600,
-        check=False,
+    rows = binary_rows(
+        tmp_path / "cli",
+        "bench",
+        "--realism",
+        str(profile),
+        "--cases",
+        "2",
+        "--controllers",
+        "observer",
+        "--trajectories",
+        "2",
+        "--kd",
+        "15",
     )
-    assert done.returncode == 0, done.stderr
-    assert suffixes(result.runs, 0) == (tmp_path / "cli" / "runs.csv").read_text().splitlines()[1:]
+    assert suffixes(result.runs, 0) == rows
     # two controllers the profile gives different values cannot share one configuration
     with pytest.raises(idlearn.InputError, match="one controller per study"):
         sweep.load_study({**study, "controllers": ["observer", "pid"]}).configurations()
