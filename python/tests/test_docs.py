@@ -21,6 +21,7 @@ import csv
 import functools
 import io
 import json
+import math
 import os
 import re
 import shlex
@@ -509,3 +510,61 @@ def test_the_ladders_last_rung_is_its_results() -> None:
     learned = [docs.controller(c, "learned") for c in docs.load("ladder-to-model")["cases"]]
     assert max(docs.mean(c) * docs.MM for c in learned) < float(bound)
     assert sum(docs.lost(c) for c in learned) == 0
+
+
+def test_the_profiles_controller_tables_are_their_searches_best_trials() -> None:
+    import tomllib
+
+    profile = tomllib.loads((ROOT / "assets" / "realism" / "ur5.toml").read_text())
+    tables = profile["params"]
+    assert set(tables) == set(docs.TUNED), "each tuned controller has its own table, only they"
+    for kind in docs.TUNED:
+        rows = docs.trials(kind)
+        study = tomllib.loads(
+            (ROOT / "assets" / "studies" / f"tune_realistic_{kind}.toml").read_text()
+        )
+        # the equal budget: the base configuration and the same number of draws for each
+        assert len(rows) == study["search"]["samples"] + 1 == 40, kind
+        assert sum(r["is_base"] == "True" for r in rows) == 1, kind
+        scores = [float(r["score"]) for r in rows]
+        assert scores == sorted(scores), f"{kind}: the trials are not best first"
+        best = rows[0]
+        assert int(best["lost"]) == 0 and math.isfinite(scores[0]), kind
+        for name in docs.searched(kind):
+            assert tables[kind][name] == type(tables[kind][name])(best[name]), f"{kind}.{name}"
+        # the profile gives the controller the searched parameters and the study's fixed ones
+        assert set(tables[kind]) == set(docs.searched(kind)) | set(study.get("params", {}))
+
+
+def test_the_values_before_the_equal_budget_are_the_ideal_arms() -> None:
+    import idlearn
+
+    defaults = idlearn.default_parameters()
+    assert {k: defaults[k] for k in docs.AS_SHIPPED} == docs.AS_SHIPPED
+    # and every parameter the searches moved is pinned back to them
+    assert {n for k in docs.TUNED for n in docs.searched(k)} <= set(docs.AS_SHIPPED)
+
+
+def test_the_break_point_inputs_are_the_profile_and_case_with_one_value_moved(
+    tmp_path: Path,
+) -> None:
+    import tomllib
+
+    docs.break_points.write_inputs(tmp_path)
+    committed = sorted(p.name for p in docs.break_points.INPUTS.glob("*.toml"))
+    assert committed == sorted(p.name for p in tmp_path.iterdir())
+    for name in committed:
+        assert (tmp_path / name).read_text() == (docs.break_points.INPUTS / name).read_text()
+    profile = tomllib.loads(docs.break_points.PROFILE.read_text())
+    # one value moved, read back through the TOML parser
+    moved = tomllib.loads((tmp_path / "break-delay-3.toml").read_text())
+    assert moved["actuators"]["delay_steps"] == 3
+    assert {k: v for k, v in moved.items() if k not in ("name", "description", "actuators")} == {
+        k: v for k, v in profile.items() if k not in ("name", "description", "actuators")
+    }
+    noisy = tomllib.loads((tmp_path / "break-noise-4.toml").read_text())
+    assert (
+        noisy["sensors"]["counts_per_revolution"] * 4 == profile["sensors"]["counts_per_revolution"]
+    )
+    heavy = tomllib.loads((tmp_path / "break-payload-5.toml").read_text())
+    assert heavy["payload"]["mass"] == 5.0

@@ -31,6 +31,8 @@ from typing import Any
 
 import jinja2
 
+import break_points
+
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "docs" / "results"
 TEMPLATES = ROOT / "docs" / "templates"
@@ -69,6 +71,36 @@ EXPERIMENTS: dict[str, dict[str, Any]] = {
         "model_armature": False,
     },
 }
+#: The controllers of the equal tuning budget on the realistic UR5, each searched by its study
+#: ``assets/studies/tune_realistic_<controller>.toml``; their trials are
+#: ``docs/results/tuning/<controller>.csv`` and the values found the profile's
+#: ``[params.<controller>]``.
+TUNED = ["backstepping", "learned", "pid", "adaptive", "observer"]
+TUNING = RESULTS / "tuning"
+#: What every controller ran with on the realistic UR5 before the equal budget: its ideal-arm
+#: values (the defaults, as the docs test checks), the learned controller's online step from its
+#: own earlier search on this arm (docs/record/tuning.md).
+AS_SHIPPED: dict[str, Any] = {
+    "kp": 21.1,
+    "kd": 21.1,
+    "offset_rate": 0.15,
+    "learning_rate": 4e-3,
+    "polyak_c": 0.25,
+    "draws": 0,
+    "sgd_steps": 1,
+    "ki": 2000.0,
+    "observer_gain": 300.0,
+    "adaptation_gain": 100.0,
+    "friction_adaptation_gain": 30.0,
+}
+AS_SHIPPED_LEARNED: dict[str, Any] = {"polyak_c": 1.0, "draws": 1, "sgd_steps": 3}
+EXPERIMENTS["realistic-as-shipped"] = {
+    "realism": "ur5",
+    "controllers": REALISTIC_CONTROLLERS,
+    **AS_SHIPPED,
+    "controller_params": {"learned": AS_SHIPPED_LEARNED},
+}
+EXPERIMENTS.update(break_points.experiments())
 
 
 def shipped_weights(stem: str) -> str:
@@ -544,15 +576,131 @@ def block_arms() -> dict[str, Any]:
     }
 
 
-def block_realistic() -> dict[str, Any]:
-    """docs/results.md: Table III on the realistic UR5, every controller."""
+def realistic_table(experiment: str) -> dict[str, Any]:
+    """Table III of ``experiment`` on the realistic UR5, every controller."""
     return {
         "kinds": REALISTIC_CONTROLLERS,
         "rows": [
             row({k: controller(case, k) for k in REALISTIC_CONTROLLERS}, case=case_number(case))
-            for case in load("realistic")["cases"]
+            for case in load(experiment)["cases"]
         ],
     }
+
+
+def block_realistic() -> dict[str, Any]:
+    """docs/results.md: Table III on the realistic UR5 at the equal budget's values."""
+    return realistic_table("realistic")
+
+
+def block_realistic_as_shipped() -> dict[str, Any]:
+    """docs/results.md: Table III on the realistic UR5 before the equal budget."""
+    return realistic_table("realistic-as-shipped")
+
+
+def trials(kind: str) -> list[dict[str, str]]:
+    """The committed trials of ``kind``'s equal-budget search, best first."""
+    with (TUNING / f"{kind}.csv").open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def searched(kind: str) -> list[str]:
+    """The parameters ``kind``'s equal-budget study searches."""
+    import tomllib
+
+    study = tomllib.loads((ROOT / "assets" / "studies" / f"tune_realistic_{kind}.toml").read_text())
+    return list(study["search"]["space"])
+
+
+def block_equal_budget() -> dict[str, Any]:
+    """docs/record/tuning.md, docs/results.md: each controller's equal-budget search on the
+    realistic UR5, its score before and after (the geometric mean over cases of the mean RMS
+    tool error, mm) and the values it found."""
+    out = []
+    for kind in TUNED:
+        rows = trials(kind)
+        (base,) = [r for r in rows if r["is_base"] == "True"]
+        out.append(
+            {
+                "kind": kind,
+                "trials": len(rows),
+                "kept": sum(math.isfinite(float(r["score"])) for r in rows),
+                "base": float(base["score"]) * MM,
+                "best": float(rows[0]["score"]) * MM,
+                # a count as it is, a gain to three figures
+                "found": {
+                    name: rows[0][name] if rows[0][name].isdigit() else sig(float(rows[0][name]))
+                    for name in searched(kind)
+                },
+            }
+        )
+    return {"controllers": out}
+
+
+def break_rows(sweep: str) -> list[dict[str, Any]]:
+    """One sweep's points: the swept value, and per controller the mean of its cases' mean
+    RMS tool errors (mm, over the runs that did not diverge; infinite where every run of a case
+    diverged) and its runs lost (diverged or saturating)."""
+    _, values, _ = break_points.SWEEPS[sweep]
+    out = []
+    for value in values:
+        cases = load(break_points.experiment(sweep, value))["cases"]
+        cells = {k: [controller(c, k) for c in cases] for k in break_points.CONTROLLERS}
+        out.append(
+            {
+                "value": value,
+                "error": {k: sum(means_mm(cs)) / len(cs) for k, cs in cells.items()},
+                "lost": {k: sum(map(lost, cs)) for k, cs in cells.items()},
+                "runs": sum(c["runs"] for c in cells[break_points.CONTROLLERS[0]]),
+            }
+        )
+    return out
+
+
+def block_break_points() -> dict[str, Any]:
+    """docs/results.md: where each controller breaks, one table per sweep."""
+    return {
+        "kinds": break_points.CONTROLLERS,
+        "sweeps": [
+            {
+                "name": sweep,
+                "label": label,
+                "nominal": nominal,
+                "figure": f"break-points-{sweep}.png",
+                "rows": break_rows(sweep),
+            }
+            for sweep, (label, _, nominal) in break_points.SWEEPS.items()
+        ],
+    }
+
+
+def break_finding() -> dict[str, Any]:
+    """The findings' line on the break points: which controller has the lowest mean at how
+    many points, and where each first loses runs along each sweep."""
+    rows = {sweep: break_rows(sweep) for sweep in break_points.SWEEPS}
+    winners: dict[str, int] = {}
+    for points in rows.values():
+        for r in points:
+            kind = min(break_points.CONTROLLERS, key=lambda k: r["error"][k])
+            winners[kind] = winners.get(kind, 0) + 1
+    return {
+        "points": sum(map(len, rows.values())),
+        "winners": dict(sorted(winners.items(), key=lambda kv: -kv[1])),
+        "first_lost": {
+            k: {
+                sweep: next(r["value"] for r in points if r["lost"][k])
+                for sweep, points in rows.items()
+                if any(r["lost"][k] for r in points)
+            }
+            for k in break_points.CONTROLLERS
+        },
+        "labels": {sweep: label for sweep, (label, _, _) in break_points.SWEEPS.items()},
+    }
+
+
+def plot_break_points() -> None:
+    """docs/break-points-<sweep>.png: each sweep's figure, from the committed results."""
+    for sweep in break_points.SWEEPS:
+        break_points.plot(sweep, break_rows(sweep), ROOT / "docs" / f"break-points-{sweep}.png")
 
 
 def block_realistic_effects() -> dict[str, Any]:
@@ -703,6 +851,7 @@ def block_findings() -> dict[str, Any]:
         "paper": paper_finding(),
         "arms": arms_finding(),
         "realistic": realistic_finding(),
+        "breaks": break_finding(),
         "supervisor": supervisor_finding(),
     }
 
@@ -781,10 +930,21 @@ def realistic_finding() -> dict[str, Any]:
     observer = {n: controller(real[n], "observer") for n in names}
     bs = {n: controller(real[n], "backstepping") for n in names}
     effects = {e: cases_of(load(f"realistic-{e}")) for e in EFFECTS}
+    before = cases_of(load("realistic-as-shipped"))
+    winners_before: dict[str, list[str]] = {}
+    for n in names:
+        winner = best({k: controller(before[n], k) for k in REALISTIC_CONTROLLERS})
+        winners_before.setdefault(winner, []).append(case_number(before[n]))
     return {
         "winners": winners,
+        "winners_before": winners_before,
+        # each tuned controller's mean before the equal budget over its mean after, per case
+        "tuning_gain": {
+            k: [mean(controller(before[n], k)) / mean(controller(real[n], k)) for n in names]
+            for k in TUNED
+        },
         "of_observer": [mean(learned[n]) / mean(observer[n]) for n in names],
-        "below_backstepping": [mean(bs[n]) / mean(learned[n]) for n in names],
+        "of_backstepping": [mean(learned[n]) / mean(bs[n]) for n in names],
         "lost": sum(lost(c) for c in learned.values()),
         "lost_seed1": sum(lost(controller(c, "learned")) for c in load("realistic-seed1")["cases"]),
         "runs": sum(c["runs"] for c in learned.values()),
@@ -820,12 +980,24 @@ def block_realism_profile() -> dict[str, Any]:
 
 
 def block_realism_params() -> dict[str, Any]:
-    """docs/realism.md: the controller parameters the realistic UR5 runs with, where they
-    differ from the ideal arm's (the main job's)."""
-    ideal, real = load("main")["parameters"], load("realistic")["parameters"]
-    if set(ideal) != set(real):
-        raise ValueError(f"the two runs record different parameters: {set(ideal) ^ set(real)}")
-    return {"changed": {k: (ideal[k], real[k]) for k in ideal if ideal[k] != real[k]}}
+    """docs/realism.md: each controller's parameters on the realistic UR5 where they differ
+    from the ideal arm's (the main job's), as the realistic experiment ran them."""
+    ideal, real = load("main")["parameters"], load("realistic")
+    if real["parameters"] != ideal:
+        raise ValueError("the realistic UR5's shared parameters are not the ideal arm's")
+    rows = [
+        {
+            "kind": kind,
+            "name": name,
+            "ideal": ideal[name],
+            # a count as it is, a gain to three figures
+            "real": value if isinstance(value, int) else sig(value),
+        }
+        for kind, params in real["controller_parameters"].items()
+        for name, value in params.items()
+        if value != ideal[name]
+    ]
+    return {"rows": rows}
 
 
 def block_pybullet_options() -> dict[str, Any]:
@@ -1067,6 +1239,9 @@ BLOCKS: dict[str, Callable[[], dict[str, Any]]] = {
     "realistic": block_realistic,
     "realistic-effects": block_realistic_effects,
     "realistic-armature": block_realistic_armature,
+    "realistic-as-shipped": block_realistic_as_shipped,
+    "equal-budget": block_equal_budget,
+    "break-points": block_break_points,
     "supervisor": block_supervisor,
     "realism-profile": block_realism_profile,
     "realism-params": block_realism_params,
@@ -1083,6 +1258,7 @@ PAGES: dict[str, list[str]] = {
     "docs/paper-recipe.md": ["paper-world"],
     "docs/plants.md": ["pybullet-options"],
     "docs/realism.md": ["realism-profile", "realism-params"],
+    "docs/record/tuning.md": ["equal-budget"],
     "docs/results.md": [
         "table3",
         "ablations",
@@ -1092,8 +1268,11 @@ PAGES: dict[str, list[str]] = {
         "baselines",
         "arms",
         "realistic",
+        "equal-budget",
+        "realistic-as-shipped",
         "realistic-effects",
         "realistic-armature",
+        "break-points",
         "supervisor",
         "engines",
     ],
@@ -1189,13 +1368,23 @@ def main(argv: list[str] | None = None) -> int:
         "--check", action="store_true", help="change nothing; exit 1 if a block is stale"
     )
     parser.add_argument(
+        "--plots",
+        action="store_true",
+        help="redraw the break-point figures (docs/break-points-*.png) from the results",
+    )
+    parser.add_argument(
         "--binary", type=Path, default=BINARY, help=f"the idlearn binary (default: {BINARY})"
     )
     args = parser.parse_args(argv)
     if args.run is not None:
-        for name in args.run or EXPERIMENTS:
+        names = args.run or list(EXPERIMENTS)
+        if any(name in break_points.experiments() for name in names):
+            break_points.write_inputs()
+        for name in names:
             print(f"running experiment `{name}`", file=sys.stderr)
             run_experiment(name, RESULTS / name)
+    if args.plots:
+        plot_break_points()
     if args.check:
         problems = stale(args.binary)
         for problem in problems:
