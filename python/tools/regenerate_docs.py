@@ -603,12 +603,13 @@ def trials(kind: str) -> list[dict[str, str]]:
         return list(csv.DictReader(f))
 
 
-def searched(kind: str) -> list[str]:
+@functools.cache
+def searched(kind: str) -> tuple[str, ...]:
     """The parameters ``kind``'s equal-budget study searches."""
     import tomllib
 
     study = tomllib.loads((ROOT / "assets" / "studies" / f"tune_realistic_{kind}.toml").read_text())
-    return list(study["search"]["space"])
+    return tuple(study["search"]["space"])
 
 
 def block_equal_budget() -> dict[str, Any]:

@@ -477,10 +477,7 @@ impl ClosedLoop {
             Some((settings, fallback)) => {
                 // the model bound is backstepping's command at the supervised controller's
                 // gains (a custom controller's: the shared ones)
-                let bound = match id {
-                    ControllerId::BuiltIn(kind) => self.options.params_of(*kind),
-                    ControllerId::Custom(_) => &self.options.params,
-                };
+                let bound = self.options.params_for(id);
                 let mut supervisor = Supervisor::new(
                     controller.as_mut(),
                     fallback,

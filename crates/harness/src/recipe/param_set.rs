@@ -80,9 +80,8 @@ impl ParamSet {
     /// parameter (`observer.window`). Types are checked here, ranges by
     /// [`ControllerParams::validate`].
     pub fn over_table(&self, table: &toml::Table) -> Result<ParamSet, HarnessError> {
-        let is_own = |key: &String, value: &toml::Value| {
-            value.is_table() && !ControllerParams::names().contains(key)
-        };
+        let names = ControllerParams::names();
+        let is_own = |key: &String, value: &toml::Value| value.is_table() && !names.contains(key);
         let given: toml::Table = table
             .iter()
             .filter(|(key, value)| !is_own(key, value))
@@ -100,7 +99,7 @@ impl ParamSet {
             let values = value.as_table().map_or_else(Default::default, Clone::clone);
             if let Some(bad) = values.keys().find(|n| !read.contains(&n.as_str())) {
                 let (name, reads) = (format!("{kind}.{bad}"), read.join(", "));
-                return Err(if ControllerParams::names().contains(bad) {
+                return Err(if names.contains(bad) {
                     HarnessError::ParameterNotRead { name, reads }
                 } else {
                     HarnessError::UnknownParameter {

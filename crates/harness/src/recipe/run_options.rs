@@ -9,7 +9,7 @@ use crate::closed_loop::supervisor::SupervisorSettings;
 use crate::error::HarnessError;
 use crate::plant::PlantChoice;
 use crate::realism::Realism;
-use crate::recipe::controller_id::ControllerKind;
+use crate::recipe::controller_id::{ControllerId, ControllerKind};
 use crate::recipe::params::ControllerParams;
 use crate::recipe::path_check::PathTest;
 use crate::recipe::robot::TrajectoryFamily;
@@ -101,6 +101,15 @@ impl RunOptions {
     /// The parameters controller `kind` runs with: its own, or the shared ones.
     pub fn params_of(&self, kind: ControllerKind) -> &ControllerParams {
         self.controller_params.get(&kind).unwrap_or(&self.params)
+    }
+
+    /// The parameters the run of `id` has: a built-in's [`RunOptions::params_of`], a custom
+    /// controller's the shared ones (its context's).
+    pub fn params_for(&self, id: &ControllerId) -> &ControllerParams {
+        match id {
+            ControllerId::BuiltIn(kind) => self.params_of(*kind),
+            ControllerId::Custom(_) => &self.params,
+        }
     }
 
     /// Control period `duration / steps` (s).

@@ -9,7 +9,7 @@ use crate::error::HarnessError;
 use crate::mcap_log::{self, RunMetadata, RunStatus};
 use crate::recipe::assets::Assets;
 use crate::recipe::case_spec::{CaseSpec, NamedCase};
-use crate::recipe::controller_id::{ControllerId, ControllerKind};
+use crate::recipe::controller_id::ControllerKind;
 use crate::recipe::preset::Preset;
 use crate::recipe::robot::Robot;
 use crate::recipe::run_options::RunOptions;
@@ -255,11 +255,7 @@ impl Testbed {
         .chain((!options.realism.is_ideal()).then(|| ("realism", options.realism.name.clone())))
         .map(|(k, v)| (k.to_owned(), v))
         .collect();
-        if let ControllerId::BuiltIn(kind) = &record.controller {
-            extra.extend(options.params_of(*kind).to_strings());
-        } else {
-            extra.extend(options.params.to_strings());
-        }
+        extra.extend(options.params_for(&record.controller).to_strings());
         RunMetadata {
             case: record.case.clone(),
             controller: record.controller.name().to_owned(),
