@@ -963,15 +963,21 @@ def arms_finding() -> list[dict[str, Any]]:
     ]
 
 
+def case_winners(cases: dict[str, Any]) -> dict[str, list[str]]:
+    """The cases (their numbers) in which each realistic controller has the lowest mean."""
+    winners: dict[str, list[str]] = {}
+    for case in cases.values():
+        winner = best({k: controller(case, k) for k in REALISTIC_CONTROLLERS})
+        winners.setdefault(winner, []).append(case_number(case))
+    return winners
+
+
 def ur5e_finding() -> dict[str, Any]:
     """The findings' line on the realistic UR5e: who wins there, what the learned controller is
     against the observer and backstepping, and what each controller's search gained."""
     real = cases_of(load("ur5e-realistic"))
     names = list(real)
-    winners: dict[str, list[str]] = {}
-    for n in names:
-        winner = best({k: controller(real[n], k) for k in REALISTIC_CONTROLLERS})
-        winners.setdefault(winner, []).append(case_number(real[n]))
+    winners = case_winners(real)
     learned = {n: controller(real[n], "learned") for n in names}
     searches = equal_budget("ur5e")["controllers"]
     return {
@@ -992,22 +998,14 @@ def realistic_finding() -> dict[str, Any]:
     """The findings' line on the realistic UR5: who wins there, and what the learned one loses."""
     real = cases_of(load("realistic"))
     names = list(real)
-    winners: dict[str, list[str]] = {}
-    for n in names:
-        winner = best({k: controller(real[n], k) for k in REALISTIC_CONTROLLERS})
-        winners.setdefault(winner, []).append(case_number(real[n]))
     learned = {n: controller(real[n], "learned") for n in names}
     observer = {n: controller(real[n], "observer") for n in names}
     bs = {n: controller(real[n], "backstepping") for n in names}
     effects = {e: cases_of(load(f"realistic-{e}")) for e in EFFECTS}
     before = cases_of(load("realistic-as-shipped"))
-    winners_before: dict[str, list[str]] = {}
-    for n in names:
-        winner = best({k: controller(before[n], k) for k in REALISTIC_CONTROLLERS})
-        winners_before.setdefault(winner, []).append(case_number(before[n]))
     return {
-        "winners": winners,
-        "winners_before": winners_before,
+        "winners": case_winners(real),
+        "winners_before": case_winners(before),
         # each tuned controller's mean before the equal budget over its mean after, per case
         "tuning_gain": {
             k: [mean(controller(before[n], k)) / mean(controller(real[n], k)) for n in names]
