@@ -451,6 +451,25 @@ def test_a_tune_search_writes_a_parameter_file_that_replays_its_best_score(
     assert base == found.base_score
 
 
+def test_a_draw_of_the_base_values_is_a_draw_and_not_the_base(
+    local_ray: Any, tmp_path: Path
+) -> None:
+    # a space of one value: every draw repeats the base configuration
+    study = {
+        "cases": [1],
+        "controllers": ["backstepping"],
+        "trajectories": 1,
+        "seeds": [1],
+        "params": {"kp": 10.0},
+        "search": {"samples": 2, "seed": 0, "space": {"kp": {"choice": [10.0]}}},
+    }
+    found = sweep.tune(study, tmp_path / "tune")
+    trials = table.read_rows(found.trials)
+    assert [t["kp"] for t in trials] == ["10.0"] * 3
+    assert [t["is_base"] for t in trials] == ["True", "False", "False"]
+    assert found.base_score == float(trials[0]["score"])
+
+
 def test_the_summary_plot_has_one_panel_per_value(
     threaded: sweep.StudyResult, tmp_path: Path
 ) -> None:

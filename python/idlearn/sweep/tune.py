@@ -178,28 +178,35 @@ def tune(
         if started:
             ray.shutdown()
     names = list(space)
-    rows = sorted(
-        ((float(m.get("score", math.inf)), [c[n] for n in names], m) for m, c in results),
-        key=lambda r: (r[0], repr(r[1])),
-    )
     base_point = [base[n] for n in names]
-    base_score = next((s for s, point, _ in rows if point == base_point), math.nan)
-    case_columns = sorted({k for _, _, m in rows for k in m if k.startswith("mean_")})
+    # the base trial is the first evaluated; a later draw of the same values is a draw
+    base_index = next(
+        (i for i, (_, c) in enumerate(results) if [c[n] for n in names] == base_point), None
+    )
+    rows = sorted(
+        (
+            (float(m.get("score", math.inf)), [c[n] for n in names], m, i == base_index)
+            for i, (m, c) in enumerate(results)
+        ),
+        key=lambda r: (r[0], repr(r[1]), not r[3]),
+    )
+    base_score = next((s for s, _, _, is_base in rows if is_base), math.nan)
+    case_columns = sorted({k for _, _, m, _ in rows for k in m if k.startswith("mean_")})
     trials = root / "trials.csv"
     with open(trials, "w", newline="") as f:
         writer = csv.writer(f, lineterminator="\n")
         writer.writerow(["score", *names, *case_columns, "lost", "is_base"])
-        for value, point, metrics in rows:
+        for value, point, metrics, is_base in rows:
             writer.writerow(
                 [
                     repr(value),
                     *map(repr, point),
                     *(repr(metrics.get(c, math.nan)) for c in case_columns),
                     metrics.get("lost", ""),
-                    point == base_point,
+                    is_base,
                 ]
             )
-    best_score, best_point, _ = rows[0]
+    best_score, best_point, _, _ = rows[0]
     best = {**base, **dict(zip(names, best_point, strict=True))}
     best_file = root / "best.toml"
     best_file.write_text(_native.parameters_toml(**best))
