@@ -522,6 +522,21 @@ def test_the_ladders_last_rung_is_its_results() -> None:
 
 
 @pytest.mark.parametrize("realism", list(docs.SEARCHES))
+def test_the_profile_params_writer_puts_back_each_searched_value(realism: str) -> None:
+    text = (ROOT / "assets" / "realism" / f"{realism}.toml").read_text()
+    # every searched value of every table moved, the file's other lines untouched
+    moved = text
+    for kind in docs.TUNED:
+        for name in docs.searched(kind, realism):
+            moved = re.sub(
+                rf"(\[params\.{kind}\][^\[]*?^{name} = )\S+$", r"\g<1>1.5", moved, flags=re.M
+            )
+    changed = sum(a != b for a, b in zip(moved.splitlines(), text.splitlines(), strict=True))
+    assert changed == sum(len(docs.searched(kind, realism)) for kind in docs.TUNED)
+    assert docs.with_best_params(moved, realism) == text
+
+
+@pytest.mark.parametrize("realism", list(docs.SEARCHES))
 def test_the_profiles_controller_tables_are_their_searches_best_trials(realism: str) -> None:
     import tomllib
 

@@ -3,6 +3,7 @@
     python python/tools/regenerate_docs.py --run     # re-run every experiment into docs/results/
     python python/tools/regenerate_docs.py           # rewrite the generated blocks from them
     python python/tools/regenerate_docs.py --check   # exit 1 if a generated block is stale
+    python python/tools/regenerate_docs.py --profile-params ur5e  # a profile's tuned tables
 
 An experiment is one ``idlearn.bench`` call (``EXPERIMENTS``); ``--run`` writes its ``Report``
 to ``docs/results/<experiment>/`` exactly as ``idlearn bench --out`` would. A generated block is
@@ -628,6 +629,38 @@ def searched(kind: str, profile: str = "ur5") -> tuple[str, ...]:
     import tomllib
 
     return tuple(tomllib.loads(study_path(kind, profile).read_text())["search"]["space"])
+
+
+def with_best_params(text: str, profile: str) -> str:
+    """``text``, a realism profile's file, with each searched parameter of each
+    ``[params.<controller>]`` table set to the best trial of that controller's search on
+    ``profile`` (``SEARCHES``), the value written as the trials file has it; every other line
+    (comments, the tables' fixed values) as it was."""
+    lines = text.splitlines(keepends=True)
+    best: dict[str, str] = {}
+    for i, line in enumerate(lines):
+        if line.startswith("["):
+            header = re.fullmatch(r"\[params\.(\w+)\]\s*", line)
+            kind = header[1] if header else None
+            best = {}
+            if kind in TUNED:
+                row = trials(kind, profile)[0]
+                best = {name: row[name] for name in searched(kind, profile)}
+            continue
+        key = re.match(r"(\w+) = ", line)
+        if key and key[1] in best:
+            lines[i] = f"{key[1]} = {best[key[1]]}\n"
+    return "".join(lines)
+
+
+def write_best_params(profile: str) -> None:
+    """Writes ``assets/realism/<profile>.toml``'s controller tables from its searches."""
+    path = ROOT / "assets" / "realism" / f"{profile}.toml"
+    text = path.read_text()
+    new = with_best_params(text, profile)
+    if new != text:
+        path.write_text(new)
+        print(f"rewrote {path.relative_to(ROOT)}", file=sys.stderr)
 
 
 def block_equal_budget() -> dict[str, Any]:
@@ -1480,9 +1513,19 @@ def main(argv: list[str] | None = None) -> int:
         help="redraw the break-point figures (docs/break-points-*.png) from the results",
     )
     parser.add_argument(
+        "--profile-params",
+        nargs="+",
+        choices=list(SEARCHES),
+        metavar="PROFILE",
+        help="first write these realism profiles' [params.<controller>] tables from the best "
+        "trials of their searches (docs/results/tuning/)",
+    )
+    parser.add_argument(
         "--binary", type=Path, default=BINARY, help=f"the idlearn binary (default: {BINARY})"
     )
     args = parser.parse_args(argv)
+    for profile in args.profile_params or []:
+        write_best_params(profile)
     if args.run is not None:
         names = args.run or list(EXPERIMENTS)
         if any(name in break_points.experiments() for name in names):
