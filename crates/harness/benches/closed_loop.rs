@@ -7,13 +7,15 @@
 //! - `closed_loop_case1`: the learned controller with its nets on two threads
 //!   (`--net-threads 2`), and on the realistic UR5 (`--realism ur5`) both controllers with
 //!   the ideal arm's parameters, whose ratio to the ideal runs is the cost of the realism
-//!   itself, and the learned one with the profile's own parameters.
+//!   itself, and the learned one with the profile's own parameters; and both controllers under
+//!   the default supervisor (`--supervisor`), whose ratio to `closed_loop_concurrent`'s one run
+//!   alone is the supervisor's cost on a run that never trips.
 #![allow(missing_docs, clippy::unwrap_used, clippy::expect_used)]
 
 use criterion::{BenchmarkGroup, Criterion, Throughput, criterion_group, criterion_main};
 use harness::{
     Assets, CaseSpec, ClosedLoop, ControllerKind, NamedCase, ParamSet, Robot, RobotSpec,
-    RunOptions, Testbed,
+    RunOptions, SupervisorSettings, Testbed,
 };
 use std::hint::black_box;
 
@@ -173,6 +175,18 @@ fn variants(c: &mut Criterion) {
         &tuned,
         ControllerKind::Learned,
     );
+    let supervised = setup(
+        &assets,
+        &robot,
+        RunOptions {
+            supervisor: Some(SupervisorSettings::default()),
+            ..RunOptions::default()
+        },
+    );
+    for kind in [ControllerKind::Backstepping, ControllerKind::Learned] {
+        let name = format!("{}_supervised", kind.name());
+        run(&mut group, &name, &supervised, kind);
+    }
     group.finish();
 }
 
