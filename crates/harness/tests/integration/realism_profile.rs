@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use harness::JointValues;
-use harness::realism::PlantError;
+use harness::realism::{Effect, PlantError};
 use harness::{ClosedLoop, ControllerKind, HarnessError, ParamSet, Realism, RunOptions};
 
 use crate::common;
@@ -85,10 +85,36 @@ fn a_profile_with_a_bad_value_or_parameter_is_refused_naming_it() {
             "actuators.torque_noise",
         ),
         ("[params]\noffset_rte = 0.1\n", "[params]: "),
+        // the period must be finite and above zero: each bound alone
+        ("control_period = 0.0\n", "control_period"),
+        ("control_period = -0.002\n", "control_period"),
+        ("control_period = inf\n", "control_period"),
+        ("[model]\narmature = [0.1, -0.1]\n", "model.armature"),
+        ("[model]\narmature = inf\n", "model.armature"),
     ] {
         let err = refused(Realism::from_toml_str(text, "bad.toml"));
         assert!(err.contains("bad.toml") && err.contains(field), "{err}");
     }
+}
+
+#[test]
+fn a_profile_with_any_one_effect_is_not_ideal_and_keeps_its_model_when_written() {
+    let ur5e = common::assets().realism("ur5e").unwrap();
+    assert!(!ur5e.is_ideal() && Realism::ideal().is_ideal());
+    for effect in Effect::ALL {
+        assert!(!ur5e.only(effect).is_ideal(), "{}", effect.name());
+    }
+    // the model's armature is written where the profile gives one, and only there
+    assert!(ur5e.model.armature.is_some());
+    let written = toml::to_string(&ur5e).unwrap();
+    assert_eq!(
+        Realism::from_toml_str(&written, "written.toml").unwrap(),
+        ur5e
+    );
+    let table: toml::Table = written.parse().unwrap();
+    assert!(table.contains_key("model"));
+    let ideal: toml::Table = toml::to_string(&Realism::ideal()).unwrap().parse().unwrap();
+    assert!(!ideal.contains_key("model"), "{ideal:?}");
 }
 
 /// A harness on the UR5 with `plant` as the profile's plant.
