@@ -381,6 +381,32 @@ mod tests {
     }
 
     #[test]
+    fn the_ripple_is_its_amplitude_times_the_sine_at_the_runs_drawn_phase() {
+        let spec = ActuatorSpec {
+            ripple: JointValues::PerJoint(vec![0.4, 0.0, 0.0, 0.1, 0.0, 0.0]),
+            ripple_cycles: JointValues::PerJoint(vec![202.0, 1.0, 1.0, 3.0, 1.0, 1.0]),
+            ..ActuatorSpec::default()
+        };
+        let mut d = drives_at(&spec, DT, 5);
+        // the run's phases, first from the drive's stream, for the joints with a ripple
+        let mut stream = ChaCha8Rng::seed_from_u64(5);
+        let phase: [f64; 2] =
+            std::array::from_fn(|_| stream.random_range(0.0..std::f64::consts::TAU));
+        let command = [2.0, -1.0, 0.5, 0.25, 0.0, 1.5];
+        for q in [0.0, 0.3, -1.2, 2.9] {
+            d.drive(&command, &[q, 0.0, 0.0, -q, 0.0, 0.0]);
+            let expected = [
+                0.4 * (202.0 * q + phase[0]).sin(),
+                0.1 * (-3.0 * q + phase[1]).sin(),
+            ];
+            let got = [d.output[0] - command[0], d.output[3] - command[3]];
+            for (g, e) in got.iter().zip(expected) {
+                assert!((g - e).abs() < 1e-12, "q {q}: {got:?} against {expected:?}");
+            }
+        }
+    }
+
+    #[test]
     fn the_ripple_reaches_the_plant_periodic_in_q_and_not_the_report() {
         let spec = ActuatorSpec {
             ripple: JointValues::PerJoint(vec![0.4, 0.0, 0.0, 0.1, 0.0, 0.0]),
