@@ -1010,11 +1010,10 @@ def ur5e_finding() -> dict[str, Any]:
     against the observer and backstepping, and what each controller's search gained."""
     real = cases_of(load("ur5e-realistic"))
     names = list(real)
-    winners = case_winners(real)
     learned = {n: controller(real[n], "learned") for n in names}
     searches = equal_budget("ur5e")["controllers"]
     return {
-        "winners": winners,
+        "winners": case_winners(real),
         "of_observer": [mean(learned[n]) / mean(controller(real[n], "observer")) for n in names],
         "of_backstepping": [
             mean(learned[n]) / mean(controller(real[n], "backstepping")) for n in names

@@ -178,15 +178,14 @@ def tune(
         if started:
             ray.shutdown()
     names = list(space)
+    points = [[c[n] for n in names] for _, c in results]
     base_point = [base[n] for n in names]
     # the base trial is the first evaluated; a later draw of the same values is a draw
-    base_index = next(
-        (i for i, (_, c) in enumerate(results) if [c[n] for n in names] == base_point), None
-    )
+    base_index = points.index(base_point) if base_point in points else None
     rows = sorted(
         (
-            (float(m.get("score", math.inf)), [c[n] for n in names], m, i == base_index)
-            for i, (m, c) in enumerate(results)
+            (float(m.get("score", math.inf)), point, m, i == base_index)
+            for i, ((m, _), point) in enumerate(zip(results, points, strict=True))
         ),
         key=lambda r: (r[0], repr(r[1]), not r[3]),
     )

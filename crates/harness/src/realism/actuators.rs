@@ -312,6 +312,12 @@ mod tests {
         Actuators::new(spec, joints, &ur5(), dt, ChaCha8Rng::seed_from_u64(seed))
     }
 
+    /// [`drives_at`] `DT` on `seed`, and the random stream they draw from, to replay their
+    /// draws.
+    fn drives_and_stream(spec: &ActuatorSpec, seed: u64) -> (Actuators, ChaCha8Rng) {
+        (drives_at(spec, DT, seed), ChaCha8Rng::seed_from_u64(seed))
+    }
+
     /// The first joint's output for a command of `before` for 5 steps, then `after`.
     fn step_response(
         spec: &ActuatorSpec,
@@ -387,9 +393,8 @@ mod tests {
             ripple_cycles: JointValues::PerJoint(vec![202.0, 1.0, 1.0, 3.0, 1.0, 1.0]),
             ..ActuatorSpec::default()
         };
-        let mut d = drives_at(&spec, DT, 5);
+        let (mut d, mut stream) = drives_and_stream(&spec, 5);
         // the run's phases, first from the drive's stream, for the joints with a ripple
-        let mut stream = ChaCha8Rng::seed_from_u64(5);
         let phase: [f64; 2] =
             std::array::from_fn(|_| stream.random_range(0.0..std::f64::consts::TAU));
         let command = [2.0, -1.0, 0.5, 0.25, 0.0, 1.5];
@@ -626,10 +631,9 @@ mod tests {
             report_noise: JointValues::PerJoint(vec![0.0, 2.0, 0.0, 0.0, 0.0, 0.0]),
             ..ActuatorSpec::default()
         };
-        let mut d = drives_at(&spec, DT, 3);
-        // the stream `drives_at` gives, read in order: the white ripple of joint 0, then the
-        // report noise of joint 1 (no ripple phase, no torque-constant error drawn)
-        let mut stream = ChaCha8Rng::seed_from_u64(3);
+        // the drives' stream, read in order: the white ripple of joint 0, then the report
+        // noise of joint 1 (no ripple phase, no torque-constant error drawn)
+        let (mut d, mut stream) = drives_and_stream(&spec, 3);
         let mut expected = [1.0; 6];
         for _ in 0..50 {
             d.drive(&[1.0; 6], &[0.0; 6]);
