@@ -296,22 +296,7 @@ impl ControllerParams {
     /// valid real number, a real number is not a valid count). Only the type is checked here;
     /// the ranges are checked by [`ControllerParams::validate`].
     pub fn set(&mut self, name: &str, value: toml::Value) -> Result<(), HarnessError> {
-        let mut table = self.to_table();
-        match table.get_mut(name) {
-            Some(slot) => *slot = value,
-            None => {
-                return Err(HarnessError::UnknownParameter {
-                    name: name.to_owned(),
-                    expected: table.keys().cloned().collect::<Vec<_>>().join(", "),
-                });
-            }
-        }
-        *self = toml::Value::Table(table)
-            .try_into()
-            .map_err(|e: toml::de::Error| HarnessError::InvalidParameter {
-                name: name.to_owned(),
-                message: e.message().to_owned(),
-            })?;
+        *self = self.over_table(&toml::Table::from_iter([(name.to_owned(), value)]))?;
         Ok(())
     }
 
@@ -328,12 +313,34 @@ impl ControllerParams {
     }
 
     /// These parameters with the values of `table` (`name = value`) replacing theirs.
+    /// One conversion of the whole table, as [`ControllerParams::set`] converts a value; an
+    /// unknown name or a value of the wrong type is an error naming it.
     pub fn over_table(&self, table: &toml::Table) -> Result<ControllerParams, HarnessError> {
-        let mut params = self.clone();
+        let mut merged = self.to_table();
         for (name, value) in table {
-            params.set(name, value.clone())?;
+            let slot = merged
+                .get_mut(name)
+                .ok_or_else(|| HarnessError::UnknownParameter {
+                    name: name.clone(),
+                    expected: ControllerParams::names().join(", "),
+                })?;
+            *slot = value.clone();
         }
-        Ok(params)
+        toml::Value::Table(merged)
+            .try_into()
+            .map_err(|e: toml::de::Error| {
+                // the value that does not convert: the only one, or the first that fails alone
+                let mut names = table.iter().map(|(name, _)| name);
+                let name = if table.len() == 1 {
+                    names.next()
+                } else {
+                    names.find(|&name| self.clone().set(name, table[name].clone()).is_err())
+                };
+                HarnessError::InvalidParameter {
+                    name: name.map_or_else(|| "file".to_owned(), Clone::clone),
+                    message: e.message().to_owned(),
+                }
+            })
     }
 
     /// The parameters of the parameter file at `path`; the error names the file.
@@ -576,6 +583,17 @@ mod tests {
             p.set("kpp", toml::Value::Float(1.0)),
             Err(HarnessError::UnknownParameter { .. })
         ));
+        // a table: every value in one conversion, the one of the wrong type named among others
+        let table = |text: &str| text.parse::<toml::Table>().unwrap();
+        let over = before.over_table(&table("kd = 3\nwindow = 9")).unwrap();
+        assert_eq!((over.kp, over.kd, over.window), (4.0, 3.0, 9));
+        for bad in ["draws = 1.5\nkd = 3", "kd = 3\ndraws = 1.5\nwindow = 9"] {
+            let err = before.over_table(&table(bad)).unwrap_err();
+            assert!(
+                matches!(&err, HarnessError::InvalidParameter { name, .. } if name == "draws"),
+                "{bad}: {err}"
+            );
+        }
     }
 
     #[test]
