@@ -1249,57 +1249,25 @@ mod tests {
 
     #[test]
     fn settings_out_of_range_are_refused_by_name() {
-        for (settings, name) in [
+        type Edit = fn(&mut SupervisorSettings);
+        let bad: [(Edit, &str); 7] = [
+            (|s| s.return_bound = 0.6, "supervisor.return_bound"),
+            (|s| s.recovery_time = 0.0, "supervisor.recovery_time"),
+            (|s| s.slew_limit = f64::NAN, "supervisor.slew_limit"),
+            (|s| s.hold_time = -1.0, "supervisor.hold_time"),
             (
-                SupervisorSettings {
-                    return_bound: 0.6,
-                    ..SupervisorSettings::default()
-                },
-                "supervisor.return_bound",
-            ),
-            (
-                SupervisorSettings {
-                    recovery_time: 0.0,
-                    ..SupervisorSettings::default()
-                },
-                "supervisor.recovery_time",
-            ),
-            (
-                SupervisorSettings {
-                    slew_limit: f64::NAN,
-                    ..SupervisorSettings::default()
-                },
-                "supervisor.slew_limit",
-            ),
-            (
-                SupervisorSettings {
-                    hold_time: -1.0,
-                    ..SupervisorSettings::default()
-                },
-                "supervisor.hold_time",
-            ),
-            (
-                SupervisorSettings {
-                    fallback: ControllerKind::Learned,
-                    ..SupervisorSettings::default()
-                },
+                |s| s.fallback = ControllerKind::Learned,
                 "supervisor.fallback",
             ),
             (
-                SupervisorSettings {
-                    fallback: ControllerKind::OffsetOnly,
-                    ..SupervisorSettings::default()
-                },
+                |s| s.fallback = ControllerKind::OffsetOnly,
                 "supervisor.fallback",
             ),
-            (
-                SupervisorSettings {
-                    return_bound: 0.0,
-                    ..SupervisorSettings::default()
-                },
-                "supervisor.return_bound",
-            ),
-        ] {
+            (|s| s.return_bound = 0.0, "supervisor.return_bound"),
+        ];
+        for (set, name) in bad {
+            let mut settings = SupervisorSettings::default();
+            set(&mut settings);
             match settings.validate() {
                 Err(HarnessError::InvalidSupervisor { name: got, .. }) => assert_eq!(got, name),
                 other => panic!("{name}: {other:?}"),
