@@ -602,6 +602,8 @@ mod tests {
         p.set("kp", toml::Value::Float(f64::NAN)).unwrap();
         assert!(p.validate(6, 1e-3).is_err());
         assert!(ControllerParams::default().validate(6, 1e-3).is_ok());
+        // the reference pose is the validated arm's, of any joint count (the Panda's 7)
+        assert!(ControllerParams::default().validate(7, 1e-3).is_ok());
     }
 
     #[test]
@@ -676,7 +678,9 @@ mod tests {
             kp: 1.0,
             kd: 2.0,
             offset_rate: 0.3,
-            learning_rate: 4e-3,
+            offset_scale: OffsetScale::Scalar,
+            learning_rate: 7e-4,
+            polyak_c: 0.5,
             window: 5,
             draws: 6,
             sgd_steps: 7,
@@ -689,9 +693,15 @@ mod tests {
         let c = p.learned_config();
         assert_eq!(c.gains, p.gains());
         assert_eq!(
-            (c.online_optimizer, c.online_batch),
-            (OnlineOptimizer::Adam, OnlineBatch::Window)
+            (c.online_optimizer, c.online_batch, c.offset_scale),
+            (
+                OnlineOptimizer::Adam,
+                OnlineBatch::Window,
+                OffsetScale::Scalar
+            )
         );
+        // every value differs from the controller's own default, so none is left at it
+        assert_eq!((c.polyak_c, c.learning_rate), (0.5, 7e-4));
         assert_eq!(
             (
                 c.offset_rate,
@@ -704,7 +714,7 @@ mod tests {
             ),
             (
                 0.3,
-                4e-3,
+                7e-4,
                 5,
                 6,
                 7,
