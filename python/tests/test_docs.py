@@ -121,6 +121,17 @@ def test_a_block_deleted_and_typed_over_is_found() -> None:
     ]
 
 
+def test_a_rerun_resumes_from_an_experiment_and_refuses_unknown_names() -> None:
+    every = list(docs.EXPERIMENTS)
+    assert docs.experiments_to_run([]) == every
+    assert docs.experiments_to_run([], every[3]) == every[3:]
+    assert docs.experiments_to_run(["ur10", "main", "panda"], "main") == ["main", "panda"]
+    with pytest.raises(SystemExit, match="unknown experiment nonesuch"):
+        docs.experiments_to_run(["main", "nonesuch"])
+    with pytest.raises(SystemExit, match="--from ur10: not among"):
+        docs.experiments_to_run(["main", "panda"], "ur10")
+
+
 def test_the_main_job_reproduces_its_committed_results(tmp_path: Path) -> None:
     docs.run_experiment("main", tmp_path)
     for name in docs.MAIN_FILES:

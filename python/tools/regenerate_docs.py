@@ -1,6 +1,7 @@
 """Writes every results table of README.md and docs/ from the committed benchmark results.
 
     python python/tools/regenerate_docs.py --run     # re-run every experiment into docs/results/
+    python python/tools/regenerate_docs.py --run --from NAME  # … from experiment NAME on
     python python/tools/regenerate_docs.py           # rewrite the generated blocks from them
     python python/tools/regenerate_docs.py --check   # exit 1 if a generated block is stale
     python python/tools/regenerate_docs.py --profile-params ur5e  # a profile's tuned tables
@@ -26,6 +27,7 @@ import math
 import re
 import subprocess
 import sys
+import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
@@ -1493,6 +1495,20 @@ def stale(binary: Path = BINARY) -> list[str]:
     return [f"stale generated block in {page}" for page in changed] + misplaced(texts)
 
 
+def experiments_to_run(names: list[str], start: str | None = None) -> list[str]:
+    """The experiments ``--run NAMES`` runs (every one where none is named), from ``start`` on
+    if given; an unknown name or a ``start`` outside them is refused."""
+    names = names or list(EXPERIMENTS)
+    unknown = [name for name in names if name not in EXPERIMENTS]
+    if unknown:
+        raise SystemExit(f"unknown experiment {', '.join(unknown)}")
+    if start is None:
+        return names
+    if start not in names:
+        raise SystemExit(f"--from {start}: not among the experiments to run")
+    return names[names.index(start) :]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
@@ -1502,6 +1518,13 @@ def main(argv: list[str] | None = None) -> int:
         nargs="*",
         metavar="EXPERIMENT",
         help=f"re-run these experiments (default: all of {', '.join(EXPERIMENTS)}) first",
+    )
+    parser.add_argument(
+        "--from",
+        dest="start",
+        choices=list(EXPERIMENTS),
+        metavar="EXPERIMENT",
+        help="with --run: its experiments from this one on, in their order (resumes a re-run)",
     )
     parser.add_argument(
         "--check", action="store_true", help="change nothing; exit 1 if a block is stale"
@@ -1526,12 +1549,14 @@ def main(argv: list[str] | None = None) -> int:
     for profile in args.profile_params or []:
         write_best_params(profile)
     if args.run is not None:
-        names = args.run or list(EXPERIMENTS)
+        names = experiments_to_run(args.run, args.start)
         if any(name in break_points.experiments() for name in names):
             break_points.write_inputs()
         for name in names:
             print(f"running experiment `{name}`", file=sys.stderr)
+            start = time.monotonic()
             run_experiment(name, RESULTS / name)
+            print(f"  {time.monotonic() - start:.0f} s", file=sys.stderr)
     if args.plots:
         plot_break_points()
     if args.check:
