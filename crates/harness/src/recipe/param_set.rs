@@ -217,6 +217,18 @@ mod tests {
     }
 
     #[test]
+    fn a_table_under_a_parameters_name_is_a_value_of_the_wrong_type() {
+        // `[kp]` is the shared `kp` given a table, not a controller's own table
+        let err = ParamSet::default()
+            .over_table(&layer("[kp]\nx = 1\n"))
+            .unwrap_err();
+        assert!(
+            matches!(&err, HarnessError::InvalidParameter { name, .. } if name == "kp"),
+            "{err:?}"
+        );
+    }
+
+    #[test]
     fn a_parameter_its_controller_does_not_read_is_refused_by_name() {
         let err = ParamSet::default()
             .over_table(&layer("[observer]\nwindow = 10\n"))
