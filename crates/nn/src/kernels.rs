@@ -449,59 +449,46 @@ pub(crate) fn flush(x: f32) -> f32 {
     if x.abs() < f32::MIN_POSITIVE { 0.0 } else { x }
 }
 
-/// Below this magnitude tanh uses its odd polynomial, above it the exponential form.
-const TANH_POLY_MAX: f32 = 0.625;
-/// tanh(x) rounds to ±1 in f32 well before this; clamping keeps exp(2|x|) finite.
-const TANH_CLAMP: f32 = 10.0;
-/// Coefficients c1..c6 of tanh(x)/x − 1 = Σ c_k t^k, t = x², on |x| ≤ 0.625: a
-/// least-squares fit on Chebyshev nodes (numpy), max error 0.74 ulp in f32.
-const TANH_POLY: [f32; 6] = [
-    -0.333_333_3,
-    0.133_332_06,
-    -0.053_946_704,
-    0.021_700_501,
-    -0.008_177_093,
-    0.002_142_803_7,
+/// tanh(x) rounds to ±1 in f32 beyond this magnitude; the rational form is clamped there.
+const TANH_CLAMP: f32 = 7.998_811_7;
+/// The odd numerator's coefficients α₁, α₃, …, α₁₃ (see [`tanh`]).
+const TANH_P: [f32; 7] = [
+    4.893_524_6e-3,
+    6.372_619_3e-4,
+    1.485_722_4e-5,
+    5.122_297e-8,
+    -8.604_672e-11,
+    2.000_188e-13,
+    -2.760_768_5e-16,
 ];
-/// 1.5 · 2^23: adding it rounds an f32 of magnitude < 2^22 to the nearest integer,
-/// which then sits in the low mantissa bits.
-const ROUND_MAGIC: f32 = 12_582_912.0;
+/// The even denominator's coefficients β₀, β₂, β₄, β₆ (see [`tanh`]).
+const TANH_Q: [f32; 4] = [4.893_525e-3, 2.268_434_6e-3, 1.185_347e-4, 1.198_258_4e-6];
 
-/// exp(y) for y in [0, 2·TANH_CLAMP], by Cody–Waite reduction y = k ln2 + r, |r| ≤ ln2/2,
-/// and the degree-7 Taylor polynomial of exp(r) (truncation error below 6e-9 relative).
-#[inline(always)]
-fn exp_reduced(y: f32) -> f32 {
-    const LN2_HI: f32 = 0.693_145_75;
-    const LN2_LO: f32 = 1.428_606_8e-6;
-    let shifted = y * std::f32::consts::LOG2_E + ROUND_MAGIC;
-    let k = shifted - ROUND_MAGIC;
-    let k_bits = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
-    let r = (y - k * LN2_HI) - k * LN2_LO;
-    let p = 1.0
-        + r * (1.0
-            + r * (0.5
-                + r * (1.0 / 6.0
-                    + r * (1.0 / 24.0
-                        + r * (1.0 / 120.0 + r * (1.0 / 720.0 + r * (1.0 / 5040.0)))))));
-    p * f32::from_bits(k_bits.wrapping_add(127) << 23)
-}
-
-/// tanh of one value, within about 1.5 ulp of the correctly rounded result.
+/// tanh of one value, within 6 ulp of the correctly rounded result (the kernels' test
+/// measures it on a dense grid).
 ///
-/// |x| < 0.625: x + x·t·P(t) with t = x²; otherwise 1 − 2/(exp(2|x|) + 1) with the sign of
-/// x. Both branches are computed and one is selected so that a slice loop vectorises.
+/// Eigen's single-precision rational approximation (`ptanh_float`, numerator of degree 13,
+/// denominator of degree 6): `tanh(x) ≈ x·P(x²) / Q(x²)` on `|x| ≤ 7.9988`, with `P` of degree
+/// 6 and `Q` of degree 3 in `x²` evaluated by Horner's rule in fused multiply-adds, so one
+/// division and no exponential; the input is clamped to that range (beyond it the value rounds
+/// to ±1). Odd by construction (`tanh(−x)` is `−tanh(x)` bit for bit, −0 stays −0); NaN stays
+/// NaN. Branch-free, so a slice loop vectorises.
 #[inline(always)]
 pub(crate) fn tanh(x: f32) -> f32 {
-    let ax = x.abs();
-    let t = ax * ax;
-    let [c1, c2, c3, c4, c5, c6] = TANH_POLY;
-    let poly = ax + ax * (t * (c1 + t * (c2 + t * (c3 + t * (c4 + t * (c5 + t * c6))))));
-    // NaN fails the comparison and stays NaN.
-    let clamped = if ax > TANH_CLAMP { TANH_CLAMP } else { ax };
-    let e = exp_reduced(2.0 * clamped);
-    let big = 1.0 - 2.0 / (e + 1.0);
-    let r = if ax < TANH_POLY_MAX { poly } else { big };
-    r.copysign(x)
+    // `clamp` propagates NaN
+    let c = x.clamp(-TANH_CLAMP, TANH_CLAMP);
+    let t = c * c;
+    let [p1, p3, p5, p7, p9, p11, p13] = TANH_P;
+    let mut p = t.mul_add(p13, p11);
+    for coefficient in [p9, p7, p5, p3, p1] {
+        p = t.mul_add(p, coefficient);
+    }
+    let [q0, q2, q4, q6] = TANH_Q;
+    let mut q = t.mul_add(q6, q4);
+    for coefficient in [q2, q0] {
+        q = t.mul_add(q, coefficient);
+    }
+    c * p / q
 }
 
 /// Applies [`tanh`] to every element.
@@ -524,26 +511,49 @@ mod tests {
         (f64::from(got) - reference).abs() / spacing
     }
 
+    /// tanh over a slice inside a pulp dispatch: the SIMD level the passes use, FMA where the
+    /// CPU has it.
+    struct TanhSlice<'a>(&'a mut [f32]);
+
+    impl pulp::WithSimd for TanhSlice<'_> {
+        type Output = ();
+        #[inline(always)]
+        fn with_simd<S: Simd>(self, _simd: S) {
+            tanh_in_place(self.0);
+        }
+    }
+
     #[test]
-    fn tanh_is_within_two_ulp_of_f64_tanh_on_a_dense_grid() {
+    fn tanh_is_within_six_ulp_of_f64_tanh_on_a_dense_grid_and_odd() {
+        // every 6e-5 on [−12, 12], both sides of the clamp
+        let grid: Vec<f32> = (-200_000..=200_000).map(|i| i as f32 * 6.0e-5).collect();
+        let mut dispatched = grid.clone();
+        pulp::Arch::new().dispatch(TanhSlice(&mut dispatched));
         let mut worst = 0.0f64;
         let mut worst_x = 0.0f32;
-        for i in -200_000..=200_000 {
-            let x = i as f32 * 6.0e-5;
-            let e = ulps(tanh(x), f64::from(x).tanh());
+        for (&x, &yd) in grid.iter().zip(&dispatched) {
+            let y = tanh(x);
+            // mul_add rounds once on every level, so the levels agree bit for bit
+            assert_eq!(y.to_bits(), yd.to_bits(), "x = {x}");
+            assert_eq!(tanh(-x).to_bits(), (-y).to_bits(), "odd at x = {x}");
+            assert!(y.abs() <= 1.0, "|tanh({x})| = {y} > 1");
+            let e = ulps(y, f64::from(x).tanh());
             if e > worst {
                 worst = e;
                 worst_x = x;
             }
         }
-        assert!(worst <= 2.0, "tanh off by {worst} ulp at x = {worst_x}");
+        // the rational fit's error and the rounding of its twelve operations, worst here
+        // 5.8 ulp (3.5e-7) near |x| = 7.15; the bound is 25 times inside the 1e-5 parity with
+        // PyTorch that the nets are tested to
+        assert!(worst <= 6.0, "tanh off by {worst} ulp at x = {worst_x}");
     }
 
     #[test]
     fn tanh_handles_tiny_huge_and_nan_inputs() {
         for &x in &[1e-30f32, -3e-12, 9.5, 50.0, -1e30, f32::INFINITY] {
             let e = ulps(tanh(x), f64::from(x).tanh());
-            assert!(e <= 2.0, "x = {x}: {e} ulp");
+            assert!(e <= 6.0, "x = {x}: {e} ulp");
         }
         assert!(tanh(f32::NAN).is_nan());
         assert_eq!(tanh(-0.0).to_bits(), (-0.0f32).to_bits());
