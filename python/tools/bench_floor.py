@@ -20,10 +20,11 @@ A job's floor is what its runs cannot take less than, shared out over the cores:
   an online step can make. A controller without nets adds nothing (its own law is part of the
   ratio).
 
-Each job's runs and their cases come from its `runs.csv`, its `sgd_steps` and `draws` from its
-`summary.json`; every run is counted at the whole trajectory's steps (a diverged run's are
-fewer, so it is flagged). The plant's part is the ideal arm's in every job (a realistic job's
-perturbed plant, sensors and drives add to its ratio). Each job's wall time is also given
+Each job's runs and their cases come from its `runs.csv`, each controller's `sgd_steps` and
+`draws` from its `summary.json` (the controller's own values where it has some); every run is
+counted at the whole trajectory's steps (a diverged run's are fewer, so it is flagged). The
+plant's part is the ideal arm's in every job (a realistic job's perturbed plant, sensors and
+drives add to its ratio). Each job's wall time is also given
 against the first job's (the main job in `scripts/bench-floor.sh`). Standard library only.
 """
 
@@ -49,6 +50,15 @@ def net_passes(controller: str, sgd_steps: int, draws: int) -> tuple[int, int]:
     if controller == "frozen":
         return 1, 0
     return 0, 0
+
+
+def online_steps(summary: dict, controller: str) -> tuple[int, int]:
+    """`controller`'s `sgd_steps` and `draws` in a job's `summary` (its summary.json): its own
+    values where the job gave it some (`controller_parameters`, as a realism profile's
+    `[params.<controller>]`), else the job's shared `parameters`."""
+    own = summary.get("controller_parameters") or {}
+    params = own.get(controller, summary["parameters"])
+    return int(params["sgd_steps"]), int(params["draws"])
 
 
 def estimate_file(criterion: Path, bench: str, round_name: str, name: str) -> Path:
@@ -163,15 +173,18 @@ class Parts:
         reads, updates = net_passes(controller, sgd_steps, draws)
         return reads * self.read + updates * self.update
 
-    def floor_s(self, runs: list[dict[str, str]], params: dict, cores: int) -> float:
-        """The floor of `runs` (rows of a runs.csv) with the job's parameters `params` (its
-        summary.json's) on `cores` cores, in seconds."""
+    def floor_s(self, runs: list[dict[str, str]], summary: dict, cores: int) -> float:
+        """The floor of `runs` (rows of a runs.csv) of the job whose summary.json is `summary`
+        on `cores` cores, in seconds."""
         unknown = sorted({r["case"] for r in runs} - self.plant.keys())
         if unknown:
             sys.exit(f"bench_floor: cases without a plant_alone bench: {unknown}")
-        steps, draws = int(params["sgd_steps"]), int(params["draws"])
         total_us = sum(
-            self.steps * (self.plant[r["case"]] + self.nets(r["controller"], steps, draws))
+            self.steps
+            * (
+                self.plant[r["case"]]
+                + self.nets(r["controller"], *online_steps(summary, r["controller"]))
+            )
             for r in runs
         )
         return total_us / 1e6 / cores
@@ -218,8 +231,8 @@ def main() -> None:
     for name, folder, wall in args.job:
         with (folder / "runs.csv").open(newline="") as f:
             runs = list(csv.DictReader(f))
-        params = json.loads((folder / "summary.json").read_text())["parameters"]
-        floors = [r.floor_s(runs, params, args.cores) for r in rounds]
+        summary = json.loads((folder / "summary.json").read_text())
+        floors = [r.floor_s(runs, summary, args.cores) for r in rounds]
         mean = sum(floors) / len(floors)
         spread = " | ".join(f"{f:.1f}" for f in floors)
         ratios = "–".join(f"{wall / f:.2f}" for f in sorted(floors, reverse=True))
