@@ -24,8 +24,8 @@ Each job's runs and their cases come from its `runs.csv`, each controller's `sgd
 `draws` from its `summary.json` (the controller's own values where it has some); every run is
 counted at the whole trajectory's steps (a diverged run's are fewer, so it is flagged). The
 plant's part is the ideal arm's in every job (a realistic job's perturbed plant, sensors and
-drives add to its ratio). Each job's wall time is also given
-against the first job's (the main job in `scripts/bench-floor.sh`). Standard library only.
+drives add to its ratio). Each job's wall time is also given against the first job's (the main
+job in `scripts/bench-floor.sh`). Standard library only.
 """
 
 from __future__ import annotations
@@ -179,14 +179,11 @@ class Parts:
         unknown = sorted({r["case"] for r in runs} - self.plant.keys())
         if unknown:
             sys.exit(f"bench_floor: cases without a plant_alone bench: {unknown}")
-        total_us = sum(
-            self.steps
-            * (
-                self.plant[r["case"]]
-                + self.nets(r["controller"], *online_steps(summary, r["controller"]))
-            )
-            for r in runs
-        )
+        nets = {
+            kind: self.nets(kind, *online_steps(summary, kind))
+            for kind in {r["controller"] for r in runs}
+        }
+        total_us = sum(self.steps * (self.plant[r["case"]] + nets[r["controller"]]) for r in runs)
         return total_us / 1e6 / cores
 
 

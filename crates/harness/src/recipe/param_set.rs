@@ -177,6 +177,11 @@ mod tests {
         text.parse().unwrap()
     }
 
+    /// The error of the default parameters under the layer `text`.
+    fn refused(text: &str) -> HarnessError {
+        ParamSet::default().over_table(&layer(text)).unwrap_err()
+    }
+
     #[test]
     fn a_controllers_table_is_its_own_and_the_others_keep_the_shared_values() {
         let set = ParamSet::default()
@@ -219,9 +224,7 @@ mod tests {
     #[test]
     fn a_table_under_a_parameters_name_is_a_value_of_the_wrong_type() {
         // `[kp]` is the shared `kp` given a table, not a controller's own table
-        let err = ParamSet::default()
-            .over_table(&layer("[kp]\nx = 1\n"))
-            .unwrap_err();
+        let err = refused("[kp]\nx = 1\n");
         assert!(
             matches!(&err, HarnessError::InvalidParameter { name, .. } if name == "kp"),
             "{err:?}"
@@ -230,32 +233,24 @@ mod tests {
 
     #[test]
     fn a_parameter_its_controller_does_not_read_is_refused_by_name() {
-        let err = ParamSet::default()
-            .over_table(&layer("[observer]\nwindow = 10\n"))
-            .unwrap_err();
+        let err = refused("[observer]\nwindow = 10\n");
         assert!(
             matches!(&err, HarnessError::ParameterNotRead { name, .. } if name == "observer.window"),
             "{err:?}"
         );
         assert!(err.to_string().contains("kp, kd, observer_gain"), "{err}");
-        let err = ParamSet::default()
-            .over_table(&layer("[observer]\nobserver_gian = 10\n"))
-            .unwrap_err();
+        let err = refused("[observer]\nobserver_gian = 10\n");
         assert!(
             matches!(&err, HarnessError::UnknownParameter { name, .. } if name == "observer.observer_gian"),
             "{err:?}"
         );
-        let err = ParamSet::default()
-            .over_table(&layer("[observers]\nkp = 10\n"))
-            .unwrap_err();
+        let err = refused("[observers]\nkp = 10\n");
         assert!(
             matches!(&err, HarnessError::UnknownParameter { name, expected }
                 if name == "observers" && expected.contains("offset-only")),
             "{err:?}"
         );
-        let err = ParamSet::default()
-            .over_table(&layer("[learned]\nwindow = \"ten\"\n"))
-            .unwrap_err();
+        let err = refused("[learned]\nwindow = \"ten\"\n");
         assert!(
             matches!(&err, HarnessError::InvalidParameter { name, .. } if name == "learned.window"),
             "{err:?}"
